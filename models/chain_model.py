@@ -1,0 +1,115 @@
+r"""A chain's Pinocchio model, with forward kinematics and the planar Jacobian.
+
+Forward kinematics of the ``ee`` frame in the chain's 2-D frame:
+
+.. math::
+
+    x = e_1 \cdot (p(q) - o), \quad y = e_2 \cdot (p(q) - o), \quad
+    \varphi = \varphi_0 + \operatorname{atan2}(e_2 \cdot R(q) u,\; e_1 \cdot R(q) u)
+
+with :math:`p, R` the ``ee`` placement from Pinocchio [m], :math:`o, e_1, e_2`
+the plane (:class:`PlaneMap`), :math:`u` the tip-frame vector equal to
+:math:`e_1` at :math:`q = 0` and :math:`\varphi_0` the last link's angle at
+:math:`q = 0` [rad]. The Jacobian rows are those of the ``LOCAL_WORLD_ALIGNED``
+frame Jacobian projected on :math:`e_1, e_2` (linear) and :math:`n` (angular).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pinocchio as pin
+
+from ikcompare.models.chain import Chain
+from ikcompare.models.plane_map import FloatArray, PlaneMap
+
+EE_FRAME = "ee"
+
+
+@dataclass
+class ChainModel:
+    """A built chain: Pinocchio model and data, ``ee`` frame id and plane map.
+
+    Attributes:
+        chain: The chain description.
+        model: The Pinocchio model (position limits set from the chain).
+        data: A Pinocchio data for ``model``; overwritten by every call.
+        frame_id: Index of the ``ee`` frame.
+        plane: The chain's plane map.
+    """
+
+    chain: Chain
+    model: pin.Model
+    data: pin.Data
+    frame_id: int
+    plane: PlaneMap
+
+    @staticmethod
+    def from_chain(chain: Chain) -> ChainModel:
+        """Build the model of a programmatic chain or load the URDF of a URDF chain."""
+        if chain.urdf is not None:
+            from ikcompare.models.urdf_chain import load_urdf_model
+
+            model = load_urdf_model(chain.urdf)
+        else:
+            model = _build_programmatic(chain)
+        model.lowerPositionLimit = chain.lower.copy()
+        model.upperPositionLimit = chain.upper.copy()
+        frame_id = model.getFrameId(EE_FRAME)
+        return ChainModel(chain, model, model.createData(), frame_id, chain.plane)
+
+    @property
+    def nq(self) -> int:
+        """Number of configuration variables."""
+        return int(self.model.nq)
+
+    def placement(self, q: FloatArray) -> pin.SE3:
+        """World placement of the ``ee`` frame at ``q`` (a copy)."""
+        pin.forwardKinematics(self.model, self.data, q)
+        return pin.SE3(pin.updateFramePlacement(self.model, self.data, self.frame_id))
+
+    def fk(self, q: FloatArray) -> tuple[float, float, float]:
+        """End-effector (x [m], y [m], φ [rad]) of ``q`` in the chain's 2-D frame."""
+        pin.forwardKinematics(self.model, self.data, np.asarray(q, dtype=np.float64))
+        oMf = pin.updateFramePlacement(self.model, self.data, self.frame_id)
+        return self._project(oMf.translation, oMf.rotation)
+
+    def _project(self, p: FloatArray, rot: FloatArray) -> tuple[float, float, float]:
+        pl = self.plane
+        d = p - pl.origin
+        v = rot @ pl.tip_axis
+        phi = pl.tip_angle + math.atan2(float(pl.e2 @ v), float(pl.e1 @ v))
+        return float(pl.e1 @ d), float(pl.e2 @ d), phi
+
+    def fk_jacobian(self, q: FloatArray) -> tuple[tuple[float, float, float], FloatArray]:
+        """FK (x, y, φ) and the 3×nq planar Jacobian d(x, y, φ)/dq at ``q``."""
+        q = np.asarray(q, dtype=np.float64)
+        jac6 = pin.computeFrameJacobian(
+            self.model, self.data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED
+        )
+        oMf = pin.updateFramePlacement(self.model, self.data, self.frame_id)
+        return self._project(oMf.translation, oMf.rotation), self._proj @ jac6
+
+    def __post_init__(self) -> None:
+        """Cache the Jacobian projector."""
+        self._proj = self.plane.projector()
+
+
+def _build_programmatic(chain: Chain) -> pin.Model:
+    """Build a chain in the XY plane: revolute joints about +Z, sliders along the link."""
+    model = pin.Model()
+    model.name = chain.name
+    parent = 0
+    placement = pin.SE3.Identity()
+    frame_parent = 0
+    for joint in chain.joints:
+        jmodel = pin.JointModelRZ() if joint.is_revolute else pin.JointModelPX()
+        jid = model.addJoint(parent, jmodel, placement, joint.name)
+        frame_parent = model.addJointFrame(jid, frame_parent)
+        model.appendBodyToJoint(jid, pin.Inertia.Zero(), pin.SE3.Identity())
+        parent = jid
+        placement = pin.SE3(np.eye(3), np.array([joint.length, 0.0, 0.0]))
+    model.addFrame(pin.Frame(EE_FRAME, parent, frame_parent, placement, pin.FrameType.OP_FRAME))
+    return model

@@ -1,0 +1,254 @@
+r"""Planar chains from URDF files.
+
+A URDF chain is the serial path from the model root to a named tip frame. Its
+*active* joints (default: every movable joint on that path) are kept; every
+other joint is locked (default at 0) with :func:`pinocchio.buildReducedModel`.
+The reduced chain is planar when all active joints are revolute with parallel
+axes. Then, in the zero configuration :math:`q = 0`:
+
+* the plane normal :math:`n` is the first joint's axis up to sign, and the
+  2-D axes :math:`e_1, e_2` are the two world axes least aligned with
+  :math:`n`, projected on the plane, with :math:`n = e_1 \times e_2`;
+* the origin is the first joint's axis in that plane;
+* joint :math:`i` has sign :math:`s_i = \operatorname{sign}(a_i \cdot n)`;
+  link :math:`i` is the in-plane vector from joint :math:`i` to the next joint
+  (or the tip), of length :math:`l_i` and angle :math:`\alpha_i`, and the
+  offsets are :math:`o_1 = \alpha_1`, :math:`o_i = \alpha_i - \alpha_{i-1}`.
+
+Limit rule: a revolute joint whose URDF range is empty (lower = upper, as in
+``double_pendulum*.urdf``) would lock the joint; ikcompare warns and uses
+[-π, π] instead. Pass explicit limits to override.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from ikcompare.exceptions import ChainFileError, NotPlanarError
+from ikcompare.models.chain import Chain
+from ikcompare.models.joint import REVOLUTE, Joint
+from ikcompare.models.plane_map import FloatArray, PlaneMap
+from ikcompare.quiet import silenced
+
+#: Largest sine of the angle between two joint axes still called parallel.
+PARALLEL_TOL = 1e-9
+#: Shortest in-plane link kept [m].
+MIN_LINK = 1e-9
+EMPTY_RANGE_RULE = (-math.pi, math.pi)
+
+
+@dataclass(frozen=True)
+class UrdfSource:
+    """What to load from a URDF file.
+
+    Attributes:
+        path: The URDF file.
+        tip: Name of the tip frame.
+        active: Names of the joints kept; None for every movable joint on the path.
+        locked: Values [rad] or [m] of locked joints, as ``(name, value)`` pairs (default 0).
+    """
+
+    path: str
+    tip: str
+    active: tuple[str, ...] | None = None
+    locked: tuple[tuple[str, float], ...] = ()
+
+
+def _read_urdf(path: str) -> pin.Model:
+    file = Path(path)
+    if not file.is_file():
+        raise ChainFileError(f"URDF file {path!r} does not exist", path=path)
+    try:
+        with silenced("stderr"):
+            return pin.buildModelFromUrdf(str(file))
+    except (ValueError, RuntimeError) as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise ChainFileError(f"URDF file {path!r} is not a valid URDF: {first}", path=path) from exc
+
+
+def _path_joints(model: pin.Model, tip_frame: int) -> list[int]:
+    jid = model.frames[tip_frame].parentJoint
+    path = []
+    while jid > 0:
+        path.append(jid)
+        jid = model.parents[jid]
+    return path[::-1]
+
+
+def _reduce(src: UrdfSource) -> tuple[pin.Model, list[str]]:
+    """The reduced model (active joints only) with an ``ee`` frame; and the active names."""
+    full = _read_urdf(src.path)
+    if not full.existFrame(src.tip):
+        frames = [f.name for f in full.frames if f.type in (pin.FrameType.BODY, pin.FrameType.OP_FRAME)]
+        raise ChainFileError(
+            f"URDF {src.path!r} has no frame {src.tip!r}; expected one of {', '.join(frames)}",
+            path=src.path,
+        )
+    tip_id = full.getFrameId(src.tip)
+    on_path = [full.names[j] for j in _path_joints(full, tip_id)]
+    active = list(src.active) if src.active is not None else on_path
+    for name in active:
+        if name not in on_path:
+            raise ChainFileError(
+                f"URDF {src.path!r}: joint {name!r} is not on the path to {src.tip!r}; "
+                f"expected some of {', '.join(on_path)}",
+                path=src.path,
+            )
+        jm = full.joints[full.getJointId(name)]
+        if jm.nq != 1:
+            raise NotPlanarError(
+                f"URDF {src.path!r}: joint {name!r} ({jm.shortname()}) has nq = {jm.nq}; "
+                "only 1-DoF revolute joints are supported (continuous joints are not)"
+            )
+    locked_values = dict(src.locked)
+    for name in locked_values:
+        if not full.existJointName(name):
+            raise ChainFileError(f"URDF {src.path!r}: no joint {name!r} to lock", path=src.path)
+    q_ref = pin.neutral(full)
+    lock_ids = []
+    for jid in range(1, full.njoints):
+        name = full.names[jid]
+        if name in active:
+            continue
+        lock_ids.append(jid)
+        if name in locked_values:
+            jm = full.joints[jid]
+            if jm.nq != 1:
+                raise ChainFileError(f"URDF {src.path!r}: cannot lock {name!r} (nq = {jm.nq})")
+            q_ref[jm.idx_q] = float(locked_values[name])
+    model = pin.buildReducedModel(full, lock_ids, q_ref) if lock_ids else full
+    tip = model.frames[model.getFrameId(src.tip)]
+    model.addFrame(pin.Frame("ee", tip.parentJoint, model.getFrameId(src.tip), tip.placement,
+                             pin.FrameType.OP_FRAME))
+    names = [model.names[j] for j in range(1, model.njoints)]
+    return model, names
+
+
+def load_urdf_model(src: UrdfSource) -> pin.Model:
+    """Load the reduced Pinocchio model of a URDF chain, with its ``ee`` frame."""
+    return _reduce(src)[0]
+
+
+def _plane_axes(normal: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    order = np.argsort(np.abs(normal), kind="stable")
+    axes = np.eye(3)
+    e1 = axes[order[0]] - (axes[order[0]] @ normal) * normal
+    e1 /= np.linalg.norm(e1)
+    e2 = axes[order[1]] - (axes[order[1]] @ normal) * normal - (axes[order[1]] @ e1) * e1
+    e2 /= np.linalg.norm(e2)
+    return e1, e2, np.cross(e1, e2)
+
+
+def urdf_chain(
+    path: str,
+    tip: str,
+    name: str | None = None,
+    active: tuple[str, ...] | None = None,
+    locked: tuple[tuple[str, float], ...] = (),
+    limits: list[tuple[float, float]] | None = None,
+) -> Chain:
+    """Derive the planar chain of a URDF (see the module docstring for the rules).
+
+    Raises:
+        ChainFileError: the file is missing or malformed, or the tip frame is unknown.
+        NotPlanarError: the chain is not a planar RR or RRR chain.
+    """
+    src = UrdfSource(str(path), tip, active, tuple(locked))
+    model, names = _reduce(src)
+    if len(names) not in (2, 3):
+        raise NotPlanarError(
+            f"URDF {path!r}: {len(names)} active joints {names}; a closed form exists for "
+            "2 or 3 revolute joints (choose them with active joints)"
+        )
+    data = model.createData()
+    q0 = np.zeros(model.nq)
+    pin.computeJointJacobians(model, data, q0)
+    pin.updateFramePlacements(model, data)
+    axes, points = [], []
+    for jid in range(1, model.njoints):
+        jac = pin.getJointJacobian(model, data, jid, pin.WORLD)
+        col = model.joints[jid].idx_v
+        omega = jac[3:, col]
+        if np.linalg.norm(omega) < 0.5:
+            raise NotPlanarError(
+                f"URDF {path!r}: joint {model.names[jid]!r} is prismatic; URDF chains "
+                "support revolute joints only"
+            )
+        axes.append(omega / np.linalg.norm(omega))
+        points.append(data.oMi[jid].translation.copy())
+    normal0 = axes[0]
+    for nm, axis in zip(names[1:], axes[1:], strict=True):
+        sine = float(np.linalg.norm(np.cross(normal0, axis)))
+        if sine > PARALLEL_TOL:
+            raise NotPlanarError(
+                f"URDF {path!r}: joint {nm!r} axis {np.round(axis, 6).tolist()} is not parallel "
+                f"to joint {names[0]!r} axis {np.round(normal0, 6).tolist()} "
+                f"(angle {math.degrees(math.asin(min(1.0, sine))):.3g} deg); the chain is not planar"
+            )
+    e1, e2, normal = _plane_axes(normal0)
+    origin = points[0]
+    ee = data.oMf[model.getFrameId("ee")]
+    pts2 = [np.array([e1 @ (p - origin), e2 @ (p - origin)]) for p in [*points, ee.translation]]
+    lengths, angles = [], []
+    for i in range(len(names)):
+        vec = pts2[i + 1] - pts2[i]
+        length = float(np.hypot(vec[0], vec[1]))
+        if length < MIN_LINK:
+            raise NotPlanarError(
+                f"URDF {path!r}: link after joint {names[i]!r} has in-plane length {length:.3g} m; "
+                "expected a positive length (choose a tip frame further out)"
+            )
+        lengths.append(length)
+        angles.append(math.atan2(vec[1], vec[0]))
+    offsets = [angles[0]] + [angles[i] - angles[i - 1] for i in range(1, len(angles))]
+    offsets = [math.remainder(o, 2 * math.pi) for o in offsets]
+    signs = [1.0 if a @ normal > 0 else -1.0 for a in axes]
+    notes: list[str] = []
+    joints = []
+    for i, nm in enumerate(names):
+        lo = float(model.lowerPositionLimit[i])
+        hi = float(model.upperPositionLimit[i])
+        if limits is None and not lo < hi:
+            msg = (
+                f"URDF {Path(path).name}: joint {nm!r} has an empty range [{lo:g}, {hi:g}]; "
+                f"using [{EMPTY_RANGE_RULE[0]:.6g}, {EMPTY_RANGE_RULE[1]:.6g}] instead "
+                "(override with --limits)"
+            )
+            warnings.warn(msg, stacklevel=2)
+            notes.append(msg)
+            lo, hi = EMPTY_RANGE_RULE
+        if not (math.isfinite(lo) and math.isfinite(hi)) or abs(lo) > 1e6 or abs(hi) > 1e6:
+            lo, hi = EMPTY_RANGE_RULE
+        joints.append(Joint(nm, REVOLUTE, lengths[i], lo, hi))
+    rot0 = ee.rotation
+    plane = PlaneMap(
+        origin=origin,
+        e1=e1,
+        e2=e2,
+        normal=normal,
+        signs=tuple(signs),
+        offsets=tuple(offsets),
+        tip_axis=rot0.T @ e1,
+        tip_angle=angles[-1],
+        description=(
+            f"plane through {np.round(origin, 6).tolist()} with normal {np.round(normal, 6).tolist()}; "
+            f"2-D x = {np.round(e1, 6).tolist()}, y = {np.round(e2, 6).tolist()} (world)"
+        ),
+    )
+    chain = Chain(
+        name=name or Path(path).stem,
+        joints=tuple(joints),
+        plane=plane,
+        source=str(path),
+        urdf=src,
+        notes=tuple(notes),
+    )
+    if limits is not None:
+        chain = chain.with_limits(limits)
+    return chain
