@@ -110,3 +110,7 @@ class UnknownSolverError(SolverError, KeyError):
 
 class CaseFileError(ChainFileError):
     """A joint-limit case file is malformed."""
+
+
+class IKCompareWarning(UserWarning):
+    """A rule was applied to questionable input (e.g. an empty URDF joint range)."""

@@ -92,9 +92,56 @@ class ChainModel:
         oMf = pin.updateFramePlacement(self.model, self.data, self.frame_id)
         return self._project(oMf.translation, oMf.rotation), self._proj @ jac6
 
+    def fk_jacobian_lists(self, q: FloatArray) -> tuple[list[float], list[list[float]]]:
+        """FK ``[x, y, φ]`` and the planar Jacobian rows as Python floats (the fast path).
+
+        Same values as :meth:`fk_jacobian`; lists avoid numpy's per-call
+        overhead on 2×2 and 3×3 arithmetic in the solvers' inner loops.
+        """
+        jac6 = pin.computeFrameJacobian(
+            self.model, self.data, q, self.frame_id, pin.LOCAL_WORLD_ALIGNED
+        )
+        h = pin.updateFramePlacement(self.model, self.data, self.frame_id).homogeneous.tolist()
+        j = jac6.tolist()
+        if self._xy:
+            fk = [h[0][3], h[1][3], math.atan2(h[1][0], h[0][0])]
+            return fk, [j[0], j[1], j[5]]
+        (a1, a2, a3), (b1, b2, b3), (n1, n2, n3) = self._e1, self._e2, self._n
+        o1, o2, o3 = self._o
+        d1, d2, d3 = h[0][3] - o1, h[1][3] - o2, h[2][3] - o3
+        u1, u2, u3 = self._u
+        v = [h[r][0] * u1 + h[r][1] * u2 + h[r][2] * u3 for r in range(3)]
+        phi = self.plane.tip_angle + math.atan2(
+            b1 * v[0] + b2 * v[1] + b3 * v[2], a1 * v[0] + a2 * v[1] + a3 * v[2]
+        )
+        fk = [a1 * d1 + a2 * d2 + a3 * d3, b1 * d1 + b2 * d2 + b3 * d3, phi]
+        cols = range(len(j[0]))
+        rows = [
+            [a1 * j[0][c] + a2 * j[1][c] + a3 * j[2][c] for c in cols],
+            [b1 * j[0][c] + b2 * j[1][c] + b3 * j[2][c] for c in cols],
+            [n1 * j[3][c] + n2 * j[4][c] + n3 * j[5][c] for c in cols],
+        ]
+        return fk, rows
+
     def __post_init__(self) -> None:
-        """Cache the Jacobian projector."""
-        self._proj = self.plane.projector()
+        """Cache the Jacobian projector, the plane as floats and the limits."""
+        pl = self.plane
+        self._proj = pl.projector()
+        self._xy = bool(
+            np.array_equal(pl.origin, [0.0, 0.0, 0.0])
+            and np.array_equal(pl.e1, [1.0, 0.0, 0.0])
+            and np.array_equal(pl.e2, [0.0, 1.0, 0.0])
+            and np.array_equal(pl.tip_axis, [1.0, 0.0, 0.0])
+            and pl.tip_angle == 0.0
+        )
+        self._e1 = [float(v) for v in pl.e1]
+        self._e2 = [float(v) for v in pl.e2]
+        self._n = [float(v) for v in pl.normal]
+        self._o = [float(v) for v in pl.origin]
+        self._u = [float(v) for v in pl.tip_axis]
+        self.lower = self.chain.lower
+        self.upper = self.chain.upper
+        self.full_circle = np.array(self.chain.full_circle, dtype=bool)
 
 
 def _build_programmatic(chain: Chain) -> pin.Model:

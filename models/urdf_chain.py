@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ikcompare.exceptions import ChainFileError, NotPlanarError
+from ikcompare.exceptions import ChainFileError, IKCompareWarning, NotPlanarError
 from ikcompare.models.chain import Chain
 from ikcompare.models.joint import REVOLUTE, Joint
 from ikcompare.models.plane_map import FloatArray, PlaneMap
@@ -220,7 +220,7 @@ def urdf_chain(
                 f"using [{EMPTY_RANGE_RULE[0]:.6g}, {EMPTY_RANGE_RULE[1]:.6g}] instead "
                 "(override with --limits)"
             )
-            warnings.warn(msg, stacklevel=2)
+            warnings.warn(msg, IKCompareWarning, stacklevel=2)
             notes.append(msg)
             lo, hi = EMPTY_RANGE_RULE
         if not (math.isfinite(lo) and math.isfinite(hi)) or abs(lo) > 1e6 or abs(hi) > 1e6:

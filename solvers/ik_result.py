@@ -1,0 +1,62 @@
+"""The one result type of every numerical IK solver."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+CONVERGED = "converged"
+MAX_ITERATIONS = "max_iterations"
+STALLED = "stalled"
+QP_FAILED = "qp_failed"
+BUDGET = "budget_exhausted"
+STATUSES = (CONVERGED, MAX_ITERATIONS, STALLED, QP_FAILED, BUDGET)
+
+
+@dataclass
+class IKResult:
+    """What a numerical IK solver returned, as the solver itself sees it.
+
+    Verification against Pinocchio FK and the closed form is done apart, by
+    :mod:`ikcompare.compare`; the fields here are the solver's own claims.
+
+    Attributes:
+        solver: Registered solver name.
+        q: Final joint configuration [rad] or [m].
+        status: One of :data:`STATUSES`.
+        claimed_success: The solver's claim: converged and within limits by its
+            own account; None when nothing ran.
+        error: The solver's final task error: max(position [m], angle [rad]).
+        iterations: Iterations used (summed over restarts).
+        time_s: Wall time of the solve [s].
+        max_limit_violation: Largest distance of ``q`` outside its limits [rad] or [m].
+        restarts: Random restarts used.
+        trace: Task error after each iteration (only when asked for).
+        extras: Backend-specific information (e.g. QP failures).
+    """
+
+    solver: str
+    q: FloatArray
+    status: str
+    claimed_success: bool | None
+    error: float
+    iterations: int
+    time_s: float
+    max_limit_violation: float
+    restarts: int = 0
+    trace: list[float] | None = None
+    extras: dict[str, object] = field(default_factory=dict)
+
+    @property
+    def converged(self) -> bool:
+        """Whether the solver reports convergence."""
+        return self.status == CONVERGED
+
+
+def limit_violation(q: FloatArray, lower: FloatArray, upper: FloatArray) -> float:
+    """Largest distance of ``q`` outside ``[lower, upper]`` (0 when inside)."""
+    return float(max(0.0, float(np.max(lower - q)), float(np.max(q - upper))))
