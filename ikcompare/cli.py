@@ -13,10 +13,15 @@ import os
 import sys
 import warnings
 from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 from ikcompare import __version__
 from ikcompare.cli_args import ArgumentError, parse_limits, parse_list, parse_number
 from ikcompare.exceptions import IKCompareError, IKCompareWarning
+
+if TYPE_CHECKING:
+    from ikcompare.models import Chain
+    from ikcompare.solvers.ik_options import IKOptions
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -26,16 +31,23 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> None:  # type: ignore[override]
         """Print ``ikcompare: error: ...`` and exit 2."""
-        self.exit(EXIT_BAD_INPUT, f"ikcompare: error: {message} (see 'ikcompare {self.prog.split()[-1]} --help')\n")
+        self.exit(
+            EXIT_BAD_INPUT,
+            f"ikcompare: error: {message} (see 'ikcompare {self.prog.split()[-1]} --help')\n",
+        )
 
 
 def _add_chain_args(p: argparse.ArgumentParser, many: bool = False) -> None:
     if many:
-        p.add_argument("chains", nargs="*", metavar="CHAIN", help="chains (default: the report set)")
+        p.add_argument(
+            "chains", nargs="*", metavar="CHAIN", help="chains (default: the report set)"
+        )
     else:
         p.add_argument("chain", metavar="CHAIN", help="preset, robot name, or .toml / .urdf path")
     p.add_argument("--lengths", help="link lengths [m], e.g. 1,0.7 (overrides the chain's)")
-    p.add_argument("--limits", help="joint limits, one lo:hi per joint: --limits=-3.1416:3.1416,0.1:2.6")
+    p.add_argument(
+        "--limits", help="joint limits, one lo:hi per joint: --limits=-3.1416:3.1416,0.1:2.6"
+    )
     p.add_argument("--tip", help="tip frame of a .urdf chain")
 
 
@@ -44,10 +56,16 @@ def _add_solver_args(p: argparse.ArgumentParser) -> None:
     g.add_argument("--tol", type=float, default=1e-6, help="convergence tolerance [m, rad] [1e-6]")
     g.add_argument("--max-iterations", type=int, default=100, help="iterations per start [100]")
     g.add_argument("--damping", default="error", help="fixed | error | sigma [error]")
-    g.add_argument("--damping-value", type=float, default=0.05, help="λ0 of fixed/sigma damping [0.05]")
+    g.add_argument(
+        "--damping-value", type=float, default=0.05, help="λ0 of fixed/sigma damping [0.05]"
+    )
     g.add_argument("--restarts", type=int, default=None, help="random restarts (dls_restarts: 50)")
-    g.add_argument("--step-max", type=float, default=math.inf, help="largest joint step [rad] [inf]")
-    g.add_argument("--box", action="store_true", help="treat full-circle joints as a box (no wrapping)")
+    g.add_argument(
+        "--step-max", type=float, default=math.inf, help="largest joint step [rad] [inf]"
+    )
+    g.add_argument(
+        "--box", action="store_true", help="treat full-circle joints as a box (no wrapping)"
+    )
     g.add_argument("--qp-solver", default="osqp", help="qpsolvers backend of qp_qpsolvers [osqp]")
     g.add_argument("--seed", type=int, default=0, help="seed of random restarts and targets [0]")
 
@@ -74,13 +92,13 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def options_from_args(args: argparse.Namespace) -> object:
+def options_from_args(args: argparse.Namespace) -> IKOptions:
     """IKOptions from the solver flags."""
     from ikcompare.solvers.ik_options import IKOptions
     from ikcompare.solvers.qp_backends import check_backend
 
     check_backend(args.qp_solver)
-    kw: dict[str, object] = {
+    kw: dict[str, Any] = {
         "tol": args.tol,
         "max_iterations": args.max_iterations,
         "damping": args.damping,
@@ -92,10 +110,10 @@ def options_from_args(args: argparse.Namespace) -> object:
     }
     if args.restarts is not None:
         kw["restarts"] = args.restarts
-    return IKOptions(**kw)  # type: ignore[arg-type]
+    return IKOptions(**kw)
 
 
-def chain_from_args(spec: str, args: argparse.Namespace) -> object:
+def chain_from_args(spec: str, args: argparse.Namespace) -> Chain:
     """The chain named ``spec`` with ``--lengths`` / ``--limits`` applied."""
     from ikcompare.models import load_chain
 
@@ -113,7 +131,7 @@ def cmd_chains(args: argparse.Namespace) -> int:
     from ikcompare.models.robots import ROBOTS
 
     print("presets:")
-    for name, make in PRESETS.items():
+    for make in PRESETS.values():
         print(f"  {make().describe()}")
     print("example-robot-data chains:")
     for name, robot in ROBOTS.items():
@@ -138,7 +156,8 @@ def cmd_solve(args: argparse.Namespace) -> int:
     if args.q0:
         q0 = np.array(parse_list(args.q0, "--q0"))
     options = options_from_args(args)
-    doc = solve_target(chain, target, [n for n in names if n != CLOSED_FORM], q0, options)  # type: ignore[arg-type]
+    numerical = [n for n in names if n != CLOSED_FORM]
+    doc = solve_target(chain, target, numerical, q0, options)
     if args.json:
         print(json.dumps(doc))
     else:

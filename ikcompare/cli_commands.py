@@ -9,5 +9,7 @@ from typing import Any
 MORE_HANDLERS: dict[str, Callable[[argparse.Namespace], int]] = {}
 
 
-def add_more_commands(sub: Any, add_chain_args: Callable[..., None], add_solver_args: Callable[..., None]) -> None:
+def add_more_commands(
+    sub: Any, add_chain_args: Callable[..., None], add_solver_args: Callable[..., None]
+) -> None:
     """Register the parsers of the further subcommands."""

@@ -33,7 +33,7 @@ def solve_target(
         "boundary": br.boundary,
     }
     if br.family is not None:
-        doc["family"] = [f.to_dict() for f in br.family]  # type: ignore[attr-defined]
+        doc["family"] = [f.to_dict() for f in br.family]
     else:
         doc["branches"] = [b.to_dict() for b in br.branches]
     if br.note:
@@ -90,8 +90,8 @@ def format_solve(doc: dict[str, object]) -> str:
         for r in results:  # type: ignore[attr-defined]
             err = r["error"]
             lines.append(
-                f"{r['solver']:<14} {r['status']:<15} {str(r['claimed_success']):<8} "
-                f"{str(r['success']):<8} {err:>9.2e} {r['max_limit_violation']:>8.1e} "
+                f"{r['solver']:<14} {r['status']:<15} {r['claimed_success']!s:<8} "
+                f"{r['success']!s:<8} {err:>9.2e} {r['max_limit_violation']:>8.1e} "
                 f"{r['iterations']:>5} {r['time_us']:>9.1f}  {r['branch'] or '-'}"
                 + (f"  q = {_fmt_q(r['q'])}" if not math.isnan(err) else "")
             )

@@ -146,7 +146,7 @@ def verify(
     if branches.family is not None:
         on_legal = False
         if converged and label is not None:
-            for fam in branches.family:  # type: ignore[attr-defined]
+            for fam in branches.family:
                 if fam.elbow == label and fam.contains(phi):
                     on_legal = True
     return Verified(

@@ -185,7 +185,10 @@ class Chain:
         parts = []
         for j in self.joints:
             unit = "rad" if j.is_revolute else "m"
-            parts.append(f"{j.name}({j.type[0].upper()}, l={j.length:g} m, [{j.lower:g}, {j.upper:g}] {unit})")
+            parts.append(
+                f"{j.name}({j.type[0].upper()}, l={j.length:g} m, "
+                f"[{j.lower:g}, {j.upper:g}] {unit})"
+            )
         return f"{self.name} [{self.topology}] " + " ".join(parts)
 
 
@@ -217,7 +220,5 @@ def make_chain(
     for i, (t, length, (lo, hi)) in enumerate(zip(types, lengths, limits, strict=True)):
         if t not in "RP":
             raise ChainError(f"chain {name!r}: joint type {t!r} is not R or P", value=t)
-        joints.append(
-            Joint(f"joint{i + 1}", REVOLUTE if t == "R" else PRISMATIC, length, lo, hi)
-        )
+        joints.append(Joint(f"joint{i + 1}", REVOLUTE if t == "R" else PRISMATIC, length, lo, hi))
     return Chain(name=name, joints=tuple(joints), plane=PlaneMap.xy(len(joints)))

@@ -36,7 +36,9 @@ def _limits(value: Any, where: str, path: str) -> tuple[float, float]:
         or len(value) != 2
         or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)
     ):
-        raise ChainFileError(f"{path}: {where} limits = {value!r}, expected [lower, upper]", path=path)
+        raise ChainFileError(
+            f"{path}: {where} limits = {value!r}, expected [lower, upper]", path=path
+        )
     return float(value[0]), float(value[1])
 
 
@@ -52,7 +54,7 @@ def load_chain_file(path: str) -> Chain:
     name = str(doc.get("name", file.stem))
     if "urdf" in doc:
         if "tip" not in doc:
-            raise ChainFileError(f"{path}: a URDF chain needs tip = \"FRAME\"", path=path)
+            raise ChainFileError(f'{path}: a URDF chain needs tip = "FRAME"', path=path)
         urdf = Path(str(doc["urdf"]))
         if not urdf.is_absolute():
             urdf = file.parent / urdf
@@ -64,7 +66,7 @@ def load_chain_file(path: str) -> Chain:
     joints_doc = doc.get("joint")
     if not isinstance(joints_doc, list) or not joints_doc:
         raise ChainFileError(
-            f"{path}: expected [[joint]] tables (type, length, limits) or urdf = \"...\"",
+            f'{path}: expected [[joint]] tables (type, length, limits) or urdf = "..."',
             path=path,
         )
     joints = []

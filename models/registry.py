@@ -37,6 +37,8 @@ def load_chain(spec: str, tip: str | None = None) -> Chain:
         return load_chain_file(spec)
     if suffix == ".urdf":
         if not tip:
-            raise ChainFileError(f"URDF chain {spec!r} needs a tip frame: pass --tip FRAME", path=spec)
+            raise ChainFileError(
+                f"URDF chain {spec!r} needs a tip frame: pass --tip FRAME", path=spec
+            )
         return urdf_chain(spec, tip)
     raise UnknownChainError(spec, chain_names())

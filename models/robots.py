@@ -34,20 +34,26 @@ class Robot:
 
 ROBOTS: dict[str, Robot] = {
     "asr_twodof": Robot(
-        "asr_twodof_description/urdf/TwoDofs.urdf", "Tip", None,
+        "asr_twodof_description/urdf/TwoDofs.urdf",
+        "Tip",
+        None,
         "ASR two-DoF planar arm (RR about Z)",
     ),
     "double_pendulum_simple": Robot(
-        "double_pendulum_description/urdf/double_pendulum_simple.urdf", "link3", None,
+        "double_pendulum_description/urdf/double_pendulum_simple.urdf",
+        "link3",
+        None,
         "double pendulum (RR about X, plane YZ; URDF limits 0..0 replaced by ±π)",
     ),
     "ur5": Robot(
-        "ur_description/urdf/ur5_robot.urdf", "wrist_3_link",
+        "ur_description/urdf/ur5_robot.urdf",
+        "wrist_3_link",
         ("shoulder_lift_joint", "elbow_joint", "wrist_1_joint"),
         "UR5 planar 3R sub-chain (shoulder_lift, elbow, wrist_1; others locked at 0)",
     ),
     "ur5_limited": Robot(
-        "ur_description/urdf/ur5_joint_limited_robot.urdf", "wrist_3_link",
+        "ur_description/urdf/ur5_joint_limited_robot.urdf",
+        "wrist_3_link",
         ("shoulder_lift_joint", "elbow_joint", "wrist_1_joint"),
         "UR5 (joint-limited URDF) planar 3R sub-chain",
     ),

@@ -85,7 +85,9 @@ def _reduce(src: UrdfSource) -> tuple[pin.Model, list[str]]:
     """The reduced model (active joints only) with an ``ee`` frame; and the active names."""
     full = _read_urdf(src.path)
     if not full.existFrame(src.tip):
-        frames = [f.name for f in full.frames if f.type in (pin.FrameType.BODY, pin.FrameType.OP_FRAME)]
+        frames = [
+            f.name for f in full.frames if f.type in (pin.FrameType.BODY, pin.FrameType.OP_FRAME)
+        ]
         raise ChainFileError(
             f"URDF {src.path!r} has no frame {src.tip!r}; expected one of {', '.join(frames)}",
             path=src.path,
@@ -124,8 +126,11 @@ def _reduce(src: UrdfSource) -> tuple[pin.Model, list[str]]:
             q_ref[jm.idx_q] = float(locked_values[name])
     model = pin.buildReducedModel(full, lock_ids, q_ref) if lock_ids else full
     tip = model.frames[model.getFrameId(src.tip)]
-    model.addFrame(pin.Frame("ee", tip.parentJoint, model.getFrameId(src.tip), tip.placement,
-                             pin.FrameType.OP_FRAME))
+    model.addFrame(
+        pin.Frame(
+            "ee", tip.parentJoint, model.getFrameId(src.tip), tip.placement, pin.FrameType.OP_FRAME
+        )
+    )
     names = [model.names[j] for j in range(1, model.njoints)]
     return model, names
 
@@ -189,7 +194,8 @@ def urdf_chain(
             raise NotPlanarError(
                 f"URDF {path!r}: joint {nm!r} axis {np.round(axis, 6).tolist()} is not parallel "
                 f"to joint {names[0]!r} axis {np.round(normal0, 6).tolist()} "
-                f"(angle {math.degrees(math.asin(min(1.0, sine))):.3g} deg); the chain is not planar"
+                f"(angle {math.degrees(math.asin(min(1.0, sine))):.3g} deg); "
+                "the chain is not planar"
             )
     e1, e2, normal = _plane_axes(normal0)
     origin = points[0]
@@ -237,7 +243,8 @@ def urdf_chain(
         tip_axis=rot0.T @ e1,
         tip_angle=angles[-1],
         description=(
-            f"plane through {np.round(origin, 6).tolist()} with normal {np.round(normal, 6).tolist()}; "
+            f"plane through {np.round(origin, 6).tolist()} "
+            f"with normal {np.round(normal, 6).tolist()}; "
             f"2-D x = {np.round(e1, 6).tolist()}, y = {np.round(e2, 6).tolist()} (world)"
         ),
     )

@@ -22,7 +22,7 @@ def angle_distance(a: float, b: float) -> float:
 def revolute_representatives(
     angle: float, lower: float, upper: float, tol: float = LIMIT_TOL
 ) -> list[float]:
-    r"""Every :math:`\theta + 2\pi k` in :math:`[l - \epsilon, u + \epsilon]`, clipped to :math:`[l, u]`.
+    r"""Every :math:`\theta + 2\pi k` within :math:`\epsilon` of :math:`[l, u]`, clipped to it.
 
     Ordered by increasing value; empty when no representative is legal. A range
     wider than :math:`2\pi` can hold several.

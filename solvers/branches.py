@@ -9,11 +9,15 @@ solutions). ``boundary`` flags coincident branches.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
 FloatArray = NDArray[np.float64]
+
+if TYPE_CHECKING:
+    from ikcompare.solvers.rrr_family import FamilyBranch
 
 FEASIBLE = "feasible"
 LIMIT_BLOCKED = "limit_blocked"
@@ -73,7 +77,7 @@ class Branches:
     boundary: bool
     branches: tuple[Branch, ...]
     note: str = ""
-    family: object | None = field(default=None)
+    family: tuple[FamilyBranch, ...] | None = field(default=None)
 
     @property
     def legal(self) -> list[Branch]:

@@ -22,7 +22,9 @@ import math
 ORIGIN_TOL = 1e-12
 
 
-def rp_standard(x: float, y: float, a: float, b: float) -> tuple[bool, list[tuple[str, float, float]]]:
+def rp_standard(
+    x: float, y: float, a: float, b: float
+) -> tuple[bool, list[tuple[str, float, float]]]:
     """Standard-coordinate solutions ``(singular, [(label, θ [rad], d [m]), ...])``."""
     r = math.hypot(x, y)
     if r <= ORIGIN_TOL:

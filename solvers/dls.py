@@ -45,7 +45,8 @@ def dls_step(
     j = np.array(jac)
     a = j @ j.T
     a[np.diag_indices_from(a)] += lam2
-    return (j.T @ np.linalg.solve(a, np.array(e))).tolist()  # type: ignore[no-any-return]
+    out: list[float] = (j.T @ np.linalg.solve(a, np.array(e))).tolist()
+    return out
 
 
 def solve(

@@ -217,7 +217,11 @@ def _single_start(
         if it == budget:
             return q_arr, MAX_ITERATIONS, err, it
         history.append(err)
-        if window and len(history) > window and err > (1.0 - opt.stall_ratio) * history[-1 - window]:
+        if (
+            window
+            and len(history) > window
+            and err > (1.0 - opt.stall_ratio) * history[-1 - window]
+        ):
             return q_arr, STALLED, err, it
         dq = step(problem, q, e, jac, problem.damping(e, jac))
         if dq is None:

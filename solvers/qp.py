@@ -31,7 +31,7 @@ if TYPE_CHECKING:
 
 
 def _finite_bounds(v: FloatArray, sign: float) -> FloatArray:
-    """qpsolvers backends disagree on infinite bounds: use a large finite number."""
+    """Qpsolvers backends disagree on infinite bounds: use a large finite number."""
     return np.where(np.isfinite(v), v, sign * 1e20)
 
 
@@ -41,7 +41,9 @@ def qpsolvers_step(
     """One QP IK step solved by qpsolvers' ``solve_problem``; None if the backend failed."""
     qp = build_qp(problem, q, e, jac, lam2)
     name = problem.options.qp_solver
-    prob = qpsolvers.Problem(qp.P, qp.c, lb=_finite_bounds(qp.lb, -1.0), ub=_finite_bounds(qp.ub, 1.0))
+    prob = qpsolvers.Problem(
+        qp.P, qp.c, lb=_finite_bounds(qp.lb, -1.0), ub=_finite_bounds(qp.ub, 1.0)
+    )
     with warnings.catch_warnings(), silenced("stdout"):
         warnings.simplefilter("ignore")
         try:

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import osqp
@@ -31,9 +31,8 @@ import scipy.sparse as sp
 
 from ikcompare.solvers.dls import dls_step
 from ikcompare.solvers.ik_options import IKOptions
-from ikcompare.solvers.ik_problem import IKProblem, run
+from ikcompare.solvers.ik_problem import IKProblem, StepFn, run
 from ikcompare.solvers.ik_result import FloatArray, IKResult
-from ikcompare.solvers.qp_problem import build_qp
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -77,7 +76,7 @@ class OsqpContext:
             self._solvers[n] = solver
         return self._solvers[n]
 
-    def ext(self, n: int) -> object | None:
+    def ext(self, n: int) -> Any:
         """The C solver object behind :meth:`solver` (None if this OSQP hides it)."""
         solver = self.solver(n)
         ext = getattr(solver, "_solver", None)
@@ -116,7 +115,7 @@ def _inside(problem: IKProblem, q: list[float], x: list[float]) -> bool:
     return True
 
 
-def _fast_step_factory(context: OsqpContext):  # type: ignore[no-untyped-def]
+def _fast_step_factory(context: OsqpContext) -> StepFn:
     def step(
         problem: IKProblem, q: list[float], e: list[float], jac: list[list[float]], lam2: float
     ) -> list[float] | None:

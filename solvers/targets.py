@@ -3,15 +3,15 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from typing import Any
 
 from ikcompare.exceptions import TargetError
 
 
-def check_target(target: Sequence[float] | object) -> tuple[float, ...]:
+def check_target(target: Any) -> tuple[float, ...]:
     """The target as a tuple of 2 or 3 finite floats; raise :class:`TargetError` otherwise."""
     try:
-        values = tuple(float(v) for v in target)  # type: ignore[attr-defined]
+        values = tuple(float(v) for v in target)
     except (TypeError, ValueError) as exc:
         raise TargetError(
             f"target {target!r} is not a sequence of numbers; expected x,y or x,y,phi",
