@@ -19,19 +19,20 @@ branches coincide: one solution, ``straight`` (:math:`\theta_2 = 0`) or
 ``folded`` (:math:`\theta_2 = \pi`). At the origin with :math:`l_1 = l_2`
 every :math:`\theta_1` works (singular).
 
-Numerical care: :math:`|c_2|` is clipped to 1 only when it exceeds 1 by at most
-:data:`COS_TOL` (a radial distance of about :math:`10^{-12} l_1 l_2 / r` m);
-beyond that the target is unreachable. Within :data:`COS_TOL` of
-:math:`|c_2| = 1` the two branches (at most :math:`\sqrt{2 \cdot 10^{-12}}`
-rad apart, tip error below :math:`10^{-12}` m) are reported as one.
+Numerical care: a target within :data:`RADIAL_TOL` (5e-13 m) of either circle
+is on the boundary: one solution with :math:`c_2 = \pm 1`, whose tip error is
+at most that distance. Farther outside the annulus the target is unreachable
+(a target 1e-9 m outside is not called reachable); farther inside, the two
+branches are distinct and :math:`c_2` is clipped to [-1, 1] only against
+rounding.
 """
 
 from __future__ import annotations
 
 import math
 
-#: Slack on |cos θ2| = 1 (dimensionless).
-COS_TOL = 1e-12
+#: Distance from a workspace circle within which a target is on it [m].
+RADIAL_TOL = 5e-13
 #: Distance from the origin under which the l1 = l2 arm is singular [m].
 ORIGIN_TOL = 1e-12
 
@@ -48,16 +49,19 @@ def rr_standard(x: float, y: float, l1: float, l2: float) -> tuple[str, list[Std
     r2 = x * x + y * y
     if abs(l1 - l2) <= ORIGIN_TOL * max(l1, l2) and r2 <= ORIGIN_TOL * ORIGIN_TOL:
         return "singular", [("folded", 0.0, math.pi)]
-    c2 = (r2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
-    if abs(c2) > 1.0 + COS_TOL:
+    r = math.sqrt(r2)
+    d_out = r - (l1 + l2)
+    d_in = abs(l1 - l2) - r
+    if d_out > RADIAL_TOL or d_in > RADIAL_TOL:
         return "unreachable", []
-    if abs(c2) >= 1.0 - COS_TOL:
-        c2 = 1.0 if c2 > 0.0 else -1.0
+    if abs(d_out) <= RADIAL_TOL or abs(d_in) <= RADIAL_TOL:
+        c2 = 1.0 if abs(d_out) <= RADIAL_TOL else -1.0
         k1 = l1 + l2 * c2
         theta1 = math.atan2(y * k1, x * k1)
         if c2 > 0.0:
             return "boundary", [("straight", theta1, 0.0)]
         return "boundary", [("folded", theta1, math.pi)]
+    c2 = min(1.0, max(-1.0, (r2 - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)))
     s2 = math.sqrt(1.0 - c2 * c2)
     sols: list[StdSolution] = []
     for label, s in (("elbow_down", s2), ("elbow_up", -s2)):

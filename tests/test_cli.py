@@ -1,0 +1,116 @@
+"""The command line: the solve JSON contract, tables, and bad input (exit 2, one line)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+from ikcompare.cli import main
+
+
+def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_solve_json_rr_with_limits(capsys) -> None:
+    code, out, _ = run_cli(
+        capsys, "solve", "rr", "--target", "1.2,0.4", "--limits=-3.1416:3.1416,0.1:2.6", "--json"
+    )
+    assert code == 0
+    doc = json.loads(out)
+    assert doc["target_class"] == "feasible" and doc["boundary"] is False
+    assert doc["chain"]["joints"][1]["lower"] == 0.1
+    labels = {b["label"]: b for b in doc["branches"]}
+    assert set(labels) == {"elbow_down", "elbow_up"}
+    assert labels["elbow_down"]["within_limits"] is True
+    assert labels["elbow_up"]["within_limits"] is False
+    assert all(b["fk_error"] <= 1e-12 for b in doc["branches"])
+    assert doc["results"] == []
+
+
+def test_solve_json_with_solvers(capsys) -> None:
+    code, out, _ = run_cli(
+        capsys,
+        "solve", "rr", "--target", "1.2,0.4", "--limits=-3.1416:3.1416,0.1:2.6",
+        "--q0", "0.8,-1.0", "--solvers", "closed_form,dls,dls_nolimits,qp,qp_qpsolvers", "--json",
+    )  # fmt: skip
+    assert code == 0
+    doc = json.loads(out)
+    res = {r["solver"]: r for r in doc["results"]}
+    assert res["qp"]["success"] and res["qp"]["branch"] == "elbow_down"
+    assert res["qp_qpsolvers"]["success"] and res["qp_qpsolvers"]["branch"] == "elbow_down"
+    assert res["dls"]["success"] and res["dls"]["branch"] == "elbow_down"
+    # the limit-unaware DLS converges onto the illegal branch, and claims success
+    nolim = res["dls_nolimits"]
+    assert nolim["status"] == "converged" and not nolim["within_limits"]
+    assert nolim["claimed_success"] and not nolim["success"]
+    assert nolim["branch"] == "elbow_up"
+    for r in doc["results"]:
+        for key in ("q0", "status", "claimed_success", "success", "q", "error", "within_limits",
+                    "max_limit_violation", "iterations", "time_us", "branch"):  # fmt: skip
+            assert key in r
+
+
+def test_solve_table(capsys) -> None:
+    code, out, _ = run_cli(capsys, "solve", "rrr", "--target", "1.2,0.6,0.5", "--solvers", "dls")
+    assert code == 0
+    assert "elbow_down" in out and "elbow_up" in out and "dls" in out
+
+
+def test_chains_lists_presets_and_robots(capsys) -> None:
+    code, out, _ = run_cli(capsys, "chains")
+    assert code == 0
+    for name in ("rp", "rr", "rrr", "asr_twodof", "double_pendulum_simple", "ur5"):
+        assert name in out
+
+
+@pytest.mark.parametrize(
+    ("argv", "fragment"),
+    [
+        (["solve", "rr", "--target", "nan,1"], "x = nan"),
+        (["solve", "rr", "--target", "1,inf"], "y = inf"),
+        (["solve", "rr", "--target", "1"], "has 1 values"),
+        (["solve", "rr", "--target", "a,b"], "'a' is not a number"),
+        (["solve", "nosuch", "--target", "1,1"], "unknown chain 'nosuch'"),
+        (["solve", "rr", "--target", "1,1", "--lengths", "1,-1"], "length = -1.0"),
+        (["solve", "rr", "--target", "1,1", "--lengths", "1,0"], "length = 0.0"),
+        (["solve", "rr", "--target", "1,1", "--limits=1:0,0:1"], "above upper limit"),
+        (["solve", "rr", "--target", "1,1", "--limits=1"], "is not lo:hi"),
+        (["solve", "rr", "--target", "1,1", "--solvers", "magic"], "unknown solver 'magic'"),
+        (["solve", "rr", "--target", "1,1", "--solvers", "qp_qpsolvers", "--qp-solver", "zz"],
+         "unknown QP backend"),
+        (["solve", "rr", "--target", "1,1", "--q0", "1,2,3", "--solvers", "dls"], "q0 has 3"),
+        (["solve", "/no/such.toml", "--target", "1,1"], "does not exist"),
+        (["solve", "/no/such.urdf", "--tip", "x", "--target", "1,1"], "does not exist"),
+        (["solve", "rr", "--target", "1,1", "--damping", "odd", "--solvers", "dls"], "damping"),
+        (["solve", "rr"], "required"),
+        (["frobnicate"], "invalid choice"),
+    ],
+)  # fmt: skip
+def test_bad_input_exits_2_with_one_line(capsys, argv, fragment: str) -> None:
+    with pytest.raises(SystemExit) as info:
+        code = main(argv)
+        raise SystemExit(code)
+    out, err = capsys.readouterr()
+    assert info.value.code == 2
+    assert out == ""
+    assert fragment in err
+    assert "Traceback" not in err
+    assert len(err.strip().splitlines()) == 1
+
+
+def test_module_entry_point_and_clean_stdout() -> None:
+    """``python -m ikcompare``: only JSON on stdout, even with the OSQP solvers."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "ikcompare", "solve", "rr", "--target", "0.9,0.9",
+         "--solvers", "qp,qp_osqp,qp_qpsolvers", "--json"],
+        capture_output=True, text=True, check=False,
+    )  # fmt: skip
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert len(doc["results"]) == 3
