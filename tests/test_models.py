@@ -39,7 +39,7 @@ def test_joint_validation_names_value(kwargs: dict, fragment: str) -> None:
 
 
 def test_zero_length_revolute_rejected() -> None:
-    with pytest.raises(ChainError, match="length = 0.0 m must be positive"):
+    with pytest.raises(ChainError, match=r"length = 0\.0 m must be positive"):
         make_chain("bad", "RR", [1.0, 0.0])
 
 
@@ -53,7 +53,7 @@ def test_presets() -> None:
     assert rp.topology == "RP" and rp.joints[1].lower == 0.0 and rp.joints[1].upper == 2.0
     assert rr.lengths.tolist() == [1.0, 0.7]
     assert rrr.lengths.tolist() == [1.0, 0.7, 0.4]
-    with pytest.raises(UnknownChainError, match="unknown chain 'nope'.*rr"):
+    with pytest.raises(UnknownChainError, match=r"unknown chain 'nope'.*rr"):
         load_chain("nope")
 
 
@@ -92,7 +92,7 @@ def test_fk_rp_matches_seed_equation_1(rp, theta: float, d: float) -> None:
 def test_rrr_fk(rrr, rng) -> None:
     m = rrr.build()
     for q in rng.uniform(-3, 3, (200, 3)):
-        x, y, phi = m.fk(q)
+        x, y, _ = m.fk(q)
         c = np.cumsum(q)
         assert x == pytest.approx(float(np.dot(rrr.lengths, np.cos(c))), abs=1e-12)
         assert y == pytest.approx(float(np.dot(rrr.lengths, np.sin(c))), abs=1e-12)
@@ -108,7 +108,7 @@ def test_jacobian_matches_finite_differences(name, rng) -> None:
     for q in rng.uniform(-2, 2, (20, chain.n)):
         if chain.topology == "RP":
             q[1] = abs(q[1])
-        f0, jac = m.fk_jacobian(q)
+        _, jac = m.fk_jacobian(q)
         _, jac_lists = m.fk_jacobian_lists(q)
         np.testing.assert_allclose(np.array(jac_lists), jac, atol=1e-14)
         for k in range(chain.n):

@@ -106,5 +106,5 @@ def test_bad_urdf_inputs(tmp_path) -> None:
 
 def test_continuous_joints_rejected_clearly() -> None:
     path = str(robots_dir() / "double_pendulum_description/urdf/double_pendulum_continuous.urdf")
-    with pytest.raises((NotPlanarError, ChainFileError), match="nq = 2|no frame"):
+    with pytest.raises((NotPlanarError, ChainFileError), match=r"nq = 2|no frame"):
         urdf_chain(path, "link2")
