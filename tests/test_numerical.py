@@ -1,0 +1,192 @@
+"""Numerical IK, one test body per solver, judged by Pinocchio FK and the closed form."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ikcompare.exceptions import SolverError, TargetError, UnknownSolverError
+from ikcompare.models import make_chain
+from ikcompare.solvers import closed_form
+from ikcompare.solvers.ik_options import IKOptions
+from ikcompare.solvers.qp_backends import installed_backends
+from ikcompare.solvers.qp_fast import OsqpContext
+from ikcompare.solvers.qp_problem import build_qp
+from ikcompare.solvers.ik_problem import IKProblem
+from ikcompare.solvers.registry import run_solver
+from ikcompare.verify import verify
+
+LIMITED = ["dls", "dls_fixed", "dls_restarts", "qp", "qp_osqp", "qp_qpsolvers"]
+#: (solver, qp backend) pairs: every limit-aware solver, and qp_qpsolvers on every backend.
+SOLVER_CASES = [(s, "osqp") for s in LIMITED] + [
+    ("qp_qpsolvers", b) for b in installed_backends() if b != "osqp"
+]
+#: Per-solver minimum success near a branch, with the reason (1.0 unless stated).
+NEAR_BRANCH_RATE = {
+    # fixed damping λ = 0.05 still converges (damping only slows it), but more slowly
+    "dls_fixed": 0.97,
+}
+
+
+def case_id(case: tuple[str, str]) -> str:
+    return f"{case[0]}[{case[1]}]"
+
+
+@pytest.fixture(scope="module")
+def rr_lim():
+    chain = make_chain("rr_lim", "RR", [1.0, 0.7], [(-3.1416, 3.1416), (0.1, 2.6)])
+    return chain, chain.build()
+
+
+@pytest.mark.parametrize("case", SOLVER_CASES, ids=case_id)
+def test_converges_near_a_branch_and_lands_on_it(case, rr_lim) -> None:
+    name, backend = case
+    chain, model = rr_lim
+    rng = np.random.default_rng(7)
+    opt = IKOptions(qp_solver=backend)
+    ctx = OsqpContext()
+    n, ok = 60, 0
+    for _ in range(n):
+        q_star = np.array([rng.uniform(-3.0, 3.0), rng.uniform(0.3, 2.4)])
+        target = model.fk(q_star)[:2]
+        br = closed_form.solve(chain, target, model=model)
+        q0 = q_star + rng.normal(0.0, 0.05, 2)
+        res = run_solver(name, model, target, q0, opt, context=ctx)
+        v = verify(model, br, res, target, q0)
+        assert v.within_limits, v
+        if v.success:
+            assert v.branch == "elbow_down"  # the branch of q_star (sin q2 > 0)
+            ok += 1
+    assert ok / n >= NEAR_BRANCH_RATE.get(name, 1.0)
+
+
+@pytest.mark.parametrize("case", SOLVER_CASES, ids=case_id)
+def test_limits_never_violated_and_no_false_claims(case, rr_lim) -> None:
+    name, backend = case
+    chain, model = rr_lim
+    rng = np.random.default_rng(11)
+    opt = IKOptions(qp_solver=backend, max_iterations=60)
+    ctx = OsqpContext()
+    classes = set()
+    for _ in range(60):
+        r, a = rng.uniform(0.0, 2.0), rng.uniform(-math.pi, math.pi)
+        target = (r * math.cos(a), r * math.sin(a))
+        br = closed_form.solve(chain, target, model=model)
+        classes.add(br.target_class)
+        q0 = chain.lower + rng.random(2) * (chain.upper - chain.lower)
+        res = run_solver(name, model, target, q0, opt, context=ctx)
+        v = verify(model, br, res, target, q0)
+        assert res.max_limit_violation <= 1e-9
+        assert not v.false_success, v
+        if br.target_class in ("unreachable", "limit_blocked"):
+            assert not res.claimed_success
+            assert not v.success
+    assert {"feasible", "unreachable", "limit_blocked"} <= classes
+
+
+def test_limit_unaware_dls_lands_outside_the_limits(rr_lim) -> None:
+    chain, model = rr_lim
+    target, q0 = (1.2, 0.4), np.array([0.8, -1.0])  # started near the illegal elbow_up
+    br = closed_form.solve(chain, target, model=model)
+    v = verify(model, br, run_solver("dls_nolimits", model, target, q0), target, q0)
+    assert v.converged and not v.within_limits and v.branch == "elbow_up"
+    assert v.false_success  # it claims a success that breaks the q2 limit
+    v2 = verify(model, br, run_solver("qp", model, target, q0), target, q0)
+    assert v2.success and v2.branch == "elbow_down"
+
+
+def test_fast_path_and_qpsolvers_path_agree(rr_lim) -> None:
+    chain, model = rr_lim
+    rng = np.random.default_rng(3)
+    ctx = OsqpContext()
+    for _ in range(80):
+        q_star = chain.lower + rng.random(2) * (chain.upper - chain.lower)
+        target = model.fk(q_star)[:2]
+        q0 = chain.lower + rng.random(2) * (chain.upper - chain.lower)
+        br = closed_form.solve(chain, target, model=model)
+        outs = []
+        for name in ("qp", "qp_osqp", "qp_qpsolvers"):
+            res = run_solver(name, model, target, q0, context=ctx)
+            v = verify(model, br, res, target, q0)
+            outs.append((v.success, v.branch))
+        assert outs[0] == outs[1] == outs[2], (target, q0, outs)
+
+
+def test_qp_rows_hold_the_joint_limits(rr_lim) -> None:
+    chain, model = rr_lim
+    q = np.array([0.5, 0.2])
+    prob = IKProblem(model, (1.2, 0.4), q, IKOptions())
+    e, jac, _ = prob.residual(q)
+    qp = build_qp(prob, q, e, jac, 1e-3)
+    np.testing.assert_allclose(qp.lb, [-np.inf, 0.1 - 0.2])  # q1 is a full circle: wrapped
+    np.testing.assert_allclose(qp.ub, [np.inf, 2.6 - 0.2])
+    jac_np = np.array(jac)
+    np.testing.assert_allclose(qp.P, jac_np.T @ jac_np + 1e-3 * np.eye(2))
+    boxed = IKProblem(model, (1.2, 0.4), q, IKOptions(wrap_full_circle=False, step_max=0.3))
+    qp_box = build_qp(boxed, q, e, jac, 1e-3)
+    np.testing.assert_allclose(qp_box.lb, [max(-3.1416 - 0.5, -0.3), -0.1])
+    np.testing.assert_allclose(qp_box.ub, [0.3, 0.3])
+
+
+@pytest.mark.parametrize("name", ["dls", "qp", "qp_qpsolvers"])
+def test_non_convergence_is_a_status(name, rr_lim) -> None:
+    _, model = rr_lim
+    res = run_solver(name, model, (5.0, 0.0), np.zeros(2), IKOptions(max_iterations=5))
+    assert res.status in ("max_iterations", "stalled")
+    assert res.claimed_success is False
+    res1 = run_solver(name, model, (1.2, 0.4), np.zeros(2), IKOptions(max_iterations=1))
+    assert res1.status == "max_iterations" and res1.iterations == 1
+
+
+def test_misuse_raises_project_exceptions(rr_lim) -> None:
+    _, model = rr_lim
+    with pytest.raises(UnknownSolverError, match="unknown solver 'zz'.*dls"):
+        run_solver("zz", model, (1.0, 0.0), np.zeros(2))
+    with pytest.raises(SolverError, match="q0 has 3 values"):
+        run_solver("dls", model, (1.0, 0.0), np.zeros(3))
+    with pytest.raises(SolverError, match="must be finite"):
+        run_solver("qp", model, (1.0, 0.0), np.array([np.nan, 0.0]))
+    with pytest.raises(TargetError, match="x = nan"):
+        run_solver("dls", model, (np.nan, 0.0), np.zeros(2))
+    with pytest.raises(SolverError, match="damping"):
+        IKOptions(damping="magic")
+    with pytest.raises(UnknownSolverError, match="QP backend"):
+        run_solver("qp_qpsolvers", model, (1.0, 0.0), np.zeros(2), IKOptions(qp_solver="zz"))
+
+
+def test_rrr_pose_and_position_targets(rrr) -> None:
+    model = rrr.build()
+    rng = np.random.default_rng(5)
+    for name in ("dls", "qp"):
+        for _ in range(20):
+            q_star = rng.uniform(-2.0, 2.0, 3)
+            pose = model.fk(q_star)
+            q0 = q_star + rng.normal(0, 0.05, 3)
+            res = run_solver(name, model, pose, q0)
+            br = closed_form.solve(rrr, pose, model=model)
+            v = verify(model, br, res, pose, q0)
+            assert v.success and v.branch in br.labels
+            fam = closed_form.solve(rrr, pose[:2], model=model)
+            res2 = run_solver(name, model, pose[:2], q0)
+            v2 = verify(model, fam, res2, pose[:2], q0)
+            assert v2.success and v2.on_legal_family
+
+
+def test_trace_and_determinism(rr_lim) -> None:
+    _, model = rr_lim
+    opt = IKOptions(trace=True, restarts=5, seed=42)
+    a = run_solver("dls", model, (1.2, 0.4), np.array([2.0, 2.5]), opt)
+    b = run_solver("dls", model, (1.2, 0.4), np.array([2.0, 2.5]), opt)
+    assert a.trace is not None and len(a.trace) == a.iterations + 1 + a.restarts
+    assert a.trace[-1] <= 1e-6
+    assert np.array_equal(a.q, b.q) and a.iterations == b.iterations
+
+
+def test_backends_print_nothing_to_stdout(rr_lim, capfd) -> None:
+    _, model = rr_lim
+    for name in ("qp", "qp_osqp", "qp_qpsolvers"):
+        run_solver(name, model, (1.2, 0.4), np.array([0.8, -1.0]))
+    out, _ = capfd.readouterr()
+    assert out == ""
