@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -26,6 +27,19 @@ if TYPE_CHECKING:
     from ikcompare.models.urdf_chain import UrdfSource
 
 TOPOLOGIES = ("RP", "RR", "RRR")
+
+
+@dataclass(frozen=True)
+class CompiledChain:
+    """A chain's numbers as plain Python lists (see :attr:`Chain.compiled`)."""
+
+    topology: str
+    lengths: list[float]
+    lower: list[float]
+    upper: list[float]
+    revolute: list[bool]
+    signs: list[float]
+    offsets: list[float]
 
 
 @dataclass(frozen=True)
@@ -123,6 +137,19 @@ class Chain:
     def dof_task(self) -> int:
         """Planar task dimension a pose target fixes: 3 for RRR, 2 otherwise."""
         return 3 if self.topology == "RRR" else 2
+
+    @cached_property
+    def compiled(self) -> CompiledChain:
+        """The chain's numbers as Python floats, for the scalar closed form's hot path."""
+        return CompiledChain(
+            topology=self.topology,
+            lengths=[j.length for j in self.joints],
+            lower=[j.lower for j in self.joints],
+            upper=[j.upper for j in self.joints],
+            revolute=[j.is_revolute for j in self.joints],
+            signs=list(self.plane.signs),
+            offsets=list(self.plane.offsets),
+        )
 
     # -- variants --------------------------------------------------------------
     def with_lengths(self, lengths: list[float] | tuple[float, ...]) -> Chain:

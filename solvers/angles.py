@@ -27,9 +27,13 @@ def revolute_representatives(
     Ordered by increasing value; empty when no representative is legal. A range
     wider than :math:`2\pi` can hold several.
     """
-    k_lo = math.ceil((lower - tol - angle) / TWO_PI)
-    k_hi = math.floor((upper + tol - angle) / TWO_PI)
-    return [min(max(angle + TWO_PI * k, lower), upper) for k in range(k_lo, k_hi + 1)]
+    hi = upper + tol
+    v = angle + TWO_PI * math.ceil((lower - tol - angle) / TWO_PI)
+    out = []
+    while v <= hi:
+        out.append(lower if v < lower else upper if v > upper else v)
+        v += TWO_PI
+    return out
 
 
 def prismatic_representatives(
@@ -43,4 +47,6 @@ def prismatic_representatives(
 
 def nearest_representative(angle: float, candidates: list[float]) -> float:
     """The candidate closest to ``angle`` (ties: the lower one)."""
+    if len(candidates) == 1:
+        return candidates[0]
     return min(candidates, key=lambda c: (abs(c - angle), c))

@@ -26,7 +26,7 @@ SINGULAR = "singular"
 TARGET_CLASSES = (FEASIBLE, LIMIT_BLOCKED, UNREACHABLE, SINGULAR)
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Branch:
     """One exact IK solution branch.
 
@@ -59,7 +59,7 @@ class Branch:
         }
 
 
-@dataclass(frozen=True)
+@dataclass(slots=True)
 class Branches:
     """Every exact solution of one target.
 

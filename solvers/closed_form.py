@@ -80,17 +80,35 @@ def fk_error(model: ChainModel, q: FloatArray, target: Sequence[float]) -> float
 def _standard_solutions(
     chain: Chain, target: tuple[float, ...]
 ) -> tuple[str, list[tuple[str, list[float]]]]:
-    lengths = chain.lengths
+    c = chain.compiled
     x, y = target[0], target[1]
-    topo = chain.topology
-    if topo == "RP":
-        singular, sols = rp_standard(x, y, float(lengths[0]), float(lengths[1]))
+    if c.topology == "RP":
+        singular, sols = rp_standard(x, y, c.lengths[0], c.lengths[1])
         return ("singular" if singular else "regular"), [(lab, [t, d]) for lab, t, d in sols]
-    if topo == "RR":
-        kind, rr = rr_standard(x, y, float(lengths[0]), float(lengths[1]))
+    if c.topology == "RR":
+        kind, rr = rr_standard(x, y, c.lengths[0], c.lengths[1])
         return kind, [(lab, [t1, t2]) for lab, t1, t2 in rr]
-    kind, rrr = rrr_pose_standard(x, y, target[2], *(float(v) for v in lengths))
+    kind, rrr = rrr_pose_standard(x, y, target[2], *c.lengths)
     return kind, [(lab, [t1, t2, t3]) for lab, t1, t2, t3 in rrr]
+
+
+def _branch(
+    chain: Chain, label: str, theta: list[float]
+) -> tuple[str, list[float], list[list[float]]]:
+    """Model q (principal values), and per joint its legal representatives."""
+    c = chain.compiled
+    q, per_joint = [], []
+    for t, rev, s, o, lo, hi in zip(
+        theta, c.revolute, c.signs, c.offsets, c.lower, c.upper, strict=True
+    ):
+        if rev:
+            v = wrap(s * (t - o))
+            q.append(v)
+            per_joint.append(revolute_representatives(v, lo, hi))
+        else:
+            q.append(t)
+            per_joint.append(prismatic_representatives(t, lo, hi))
+    return label, q, per_joint
 
 
 def solve(
@@ -111,7 +129,8 @@ def solve(
         TargetError: the target is malformed, or φ cannot be met by a 2-DoF chain.
     """
     tgt = check_target(target)
-    if chain.topology == "RRR" and len(tgt) == 2:
+    topo = chain.compiled.topology
+    if topo == "RRR" and len(tgt) == 2:
         from ikcompare.solvers.rrr_family import solve_family
 
         return solve_family(chain, tgt, model=model, verify=verify)
@@ -119,18 +138,19 @@ def solve(
         model = chain.build()
     kind, std = _standard_solutions(chain, tgt)
     branches: list[Branch] = []
-    rev = chain.revolute
     for label, theta in std:
-        q = chain.plane.from_standard(np.array(theta), rev)
-        for i, is_rev in enumerate(rev):
-            if is_rev:
-                q[i] = wrap(float(q[i]))
-        reps = legal_representatives(chain, q)
-        q_pref = preferred_q(chain, q, reps)
-        err = fk_error(model, q_pref, tgt) if model is not None else float("nan")
-        branches.append(Branch(label, q_pref, bool(reps), err, tuple(reps)))
+        _, q, per_joint = _branch(chain, label, theta)
+        legal = all(per_joint)
+        if legal:
+            q_pref = [nearest_representative(v, reps) for v, reps in zip(q, per_joint, strict=True)]
+            reps_arr = tuple(np.array(combo) for combo in itertools.product(*per_joint))
+        else:
+            q_pref, reps_arr = q, ()
+        q_arr = np.array(q_pref)
+        err = fk_error(model, q_arr, tgt) if model is not None else float("nan")
+        branches.append(Branch(label, q_arr, legal, err, reps_arr))
     note = ""
-    if chain.topology != "RRR" and len(tgt) == 3:
+    if topo != "RRR" and len(tgt) == 3:
         branches, note = _match_phi(chain, tgt, branches)
     if kind == "unreachable":
         cls = UNREACHABLE

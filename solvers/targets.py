@@ -11,7 +11,7 @@ from ikcompare.exceptions import TargetError
 def check_target(target: Any) -> tuple[float, ...]:
     """The target as a tuple of 2 or 3 finite floats; raise :class:`TargetError` otherwise."""
     try:
-        values = tuple(float(v) for v in target)
+        values = tuple(map(float, target))
     except (TypeError, ValueError) as exc:
         raise TargetError(
             f"target {target!r} is not a sequence of numbers; expected x,y or x,y,phi",
@@ -22,6 +22,8 @@ def check_target(target: Any) -> tuple[float, ...]:
             f"target {list(values)} has {len(values)} values; expected 2 (x, y) or 3 (x, y, phi)",
             value=values,
         )
+    if all(map(math.isfinite, values)):
+        return values
     for name, v in zip(("x", "y", "phi"), values, strict=False):
         if not math.isfinite(v):
             raise TargetError(

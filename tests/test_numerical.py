@@ -11,10 +11,10 @@ from ikcompare.exceptions import SolverError, TargetError, UnknownSolverError
 from ikcompare.models import make_chain
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.ik_options import IKOptions
+from ikcompare.solvers.ik_problem import IKProblem
 from ikcompare.solvers.qp_backends import installed_backends
 from ikcompare.solvers.qp_fast import OsqpContext
 from ikcompare.solvers.qp_problem import build_qp
-from ikcompare.solvers.ik_problem import IKProblem
 from ikcompare.solvers.registry import run_solver
 from ikcompare.verify import verify
 
@@ -115,7 +115,7 @@ def test_fast_path_and_qpsolvers_path_agree(rr_lim) -> None:
 
 
 def test_qp_rows_hold_the_joint_limits(rr_lim) -> None:
-    chain, model = rr_lim
+    _, model = rr_lim
     q = np.array([0.5, 0.2])
     prob = IKProblem(model, (1.2, 0.4), q, IKOptions())
     e, jac, _ = prob.residual(q)
@@ -142,7 +142,7 @@ def test_non_convergence_is_a_status(name, rr_lim) -> None:
 
 def test_misuse_raises_project_exceptions(rr_lim) -> None:
     _, model = rr_lim
-    with pytest.raises(UnknownSolverError, match="unknown solver 'zz'.*dls"):
+    with pytest.raises(UnknownSolverError, match=r"unknown solver 'zz'.*dls"):
         run_solver("zz", model, (1.0, 0.0), np.zeros(2))
     with pytest.raises(SolverError, match="q0 has 3 values"):
         run_solver("dls", model, (1.0, 0.0), np.zeros(3))
