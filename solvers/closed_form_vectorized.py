@@ -50,7 +50,7 @@ def _legal_column(q: FloatArray, lower: float, upper: float, revolute: bool) -> 
         # smallest representative >= lo: q + 2π·ceil((lo - q) / 2π)
         rep = q + TWO_PI * np.ceil((lo - q) * (1.0 / TWO_PI))
         return rep <= upper + LIMIT_TOL
-    return (q >= lo) & (q <= upper + LIMIT_TOL)  # type: ignore[no-any-return]
+    return (q >= lo) & (q <= upper + LIMIT_TOL)
 
 
 #: Targets per block: blocks that fit in cache make the elementwise passes ~2x faster.
