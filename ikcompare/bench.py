@@ -72,9 +72,14 @@ def bench_chain(chain: Chain, n: int, seed: int, options: IKOptions) -> list[dic
             per.append((time.perf_counter() - t_start) / m * 1e9)
         what = "closed_form pose, vectorised" if phi is not None else "closed_form, vectorised"
         rows.append(
-            {"solver": what, "unit": "ns/target", "median": float(np.median(per)),
-             "p95": float(np.max(per)), "n": m}
-        )  # fmt: skip
+            {
+                "solver": what,
+                "unit": "ns/target",
+                "median": float(np.median(per)),
+                "p95": float(np.max(per)),
+                "n": m,
+            }
+        )
         if phi is not None:
             times = []
             poses = [model.fk(q) for q in q0s]
@@ -83,8 +88,9 @@ def bench_chain(chain: Chain, n: int, seed: int, options: IKOptions) -> list[dic
                 closed_form.solve(chain, pose, verify=False)
                 times.append((time.perf_counter_ns() - t0) / 1e3)
             med, p95 = _stats(times)
-            rows.append({"solver": "closed_form pose", "unit": "us/call", "median": med,
-                         "p95": p95, "n": n})  # fmt: skip
+            rows.append(
+                {"solver": "closed_form pose", "unit": "us/call", "median": med, "p95": p95, "n": n}
+            )
     for name in BENCH_SOLVERS:
         k = max(20, int(n * SLOW.get(name, 1.0)))
         ctx = OsqpContext()
@@ -99,9 +105,17 @@ def bench_chain(chain: Chain, n: int, seed: int, options: IKOptions) -> list[dic
             viol += not v.within_limits
         med, p95 = _stats(times)
         rows.append(
-            {"solver": name, "unit": "us/solve", "median": med, "p95": p95, "n": k,
-             "iterations": float(np.median(iters)), "success": ok / k, "violations": viol}
-        )  # fmt: skip
+            {
+                "solver": name,
+                "unit": "us/solve",
+                "median": med,
+                "p95": p95,
+                "n": k,
+                "iterations": float(np.median(iters)),
+                "success": ok / k,
+                "violations": viol,
+            }
+        )
     return rows
 
 

@@ -10,6 +10,7 @@ import argparse
 import json
 import math
 import os
+import re
 import sys
 import warnings
 from collections.abc import Sequence
@@ -165,10 +166,31 @@ def cmd_solve(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+#: Options whose values may start with a minus sign (negative numbers).
+NUMERIC_OPTIONS = ("--target", "--q0", "--lengths", "--limits")
+_NEGATIVE = re.compile(r"^-(\d|\.\d|pi)")
+
+
+def join_negative_values(argv: Sequence[str]) -> list[str]:
+    """``--target -1,0.2`` → ``--target=-1,0.2`` (argparse would read -1,0.2 as an option)."""
+    out: list[str] = []
+    items = list(argv)
+    i = 0
+    while i < len(items):
+        a = items[i]
+        if a in NUMERIC_OPTIONS and i + 1 < len(items) and _NEGATIVE.match(items[i + 1]):
+            out.append(f"{a}={items[i + 1]}")
+            i += 2
+            continue
+        out.append(a)
+        i += 1
+    return out
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = build_parser()
-    args = parser.parse_args(argv)
+    args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
     handlers = {"chains": cmd_chains, "solve": cmd_solve}
     from ikcompare.cli_commands import MORE_HANDLERS
 

@@ -41,6 +41,9 @@ if TYPE_CHECKING:
     from ikcompare.models import Chain, ChainModel
 
 GRID = 4001
+#: Slack on the cosine bounds of the existence arcs, so that targets on the
+#: outer or inner workspace circle (a single φ) are not called unreachable.
+COS_TOL = 1e-12
 REFINE_TOL = 1e-10
 ELBOWS = ("elbow_down", "elbow_up")
 
@@ -93,10 +96,10 @@ def existence_arcs(r: float, beta: float, l1: float, l2: float, l3: float) -> li
         return [(-math.pi, math.pi)] if abs(l1 - l2) <= l3 <= l1 + l2 else []
     cmin = (r * r + l3 * l3 - (l1 + l2) ** 2) / (2.0 * r * l3)
     cmax = (r * r + l3 * l3 - (l1 - l2) ** 2) / (2.0 * r * l3)
-    if cmin > 1.0 or cmax < -1.0 or cmin > cmax:
+    if cmin > 1.0 + COS_TOL or cmax < -1.0 - COS_TOL or cmin > cmax + COS_TOL:
         return []
-    a_out = math.acos(max(cmin, -1.0))  # |ψ| <= a_out
-    a_in = math.acos(min(cmax, 1.0))  # |ψ| >= a_in
+    a_out = math.acos(min(1.0, max(cmin, -1.0)))  # |ψ| <= a_out
+    a_in = math.acos(min(1.0, max(cmax, -1.0)))  # |ψ| >= a_in
     if a_in <= 0.0 and a_out >= math.pi:
         return [(beta - math.pi, beta + math.pi)]
     if a_in <= 0.0:
@@ -220,7 +223,10 @@ def solve_family(
     else:
         cls = LIMIT_BLOCKED
     note = "position target on a 3-DoF chain: one-parameter family over phi per elbow sign"
-    return Branches(target, cls, False, (), note, family=tuple(fams))
+    boundary = any(hi - lo < 1e-9 for lo, hi in arcs)
+    if boundary:
+        note += "; on the workspace boundary the family shrinks to single phi values"
+    return Branches(target, cls, boundary, (), note, family=tuple(fams))
 
 
 def wrap_interval(iv: Interval) -> str:

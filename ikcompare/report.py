@@ -1,0 +1,330 @@
+"""Comparison reports: results files first, then the report rendered from them alone.
+
+A report folder holds ``results.csv`` (one row per target × initial guess ×
+solver, deterministic for a seed), ``timings.csv`` (wall time per row, which
+never repeats), ``branches.csv`` (every exact branch of every target),
+``basins.csv``, ``traces.csv``, ``intervals.csv`` and ``family.csv`` (RRR
+position targets), ``run.json`` (what was run, provenance); and, rendered from
+those files only: ``summary.json``, ``report.md``, ``report.html`` and the plots.
+
+Writing is atomic: everything goes to a temporary folder beside the target,
+which replaces the previous report only once complete; a failed run leaves the
+previous report intact.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from ikcompare import plots
+from ikcompare.compare import RunOutput, RunSpec, example_targets
+from ikcompare.exceptions import ChainFileError
+from ikcompare.provenance import provenance, provenance_lines
+from ikcompare.report_doc import Doc
+from ikcompare.results_io import Row, read_csv, to_csv
+from ikcompare.solvers.registry import SOLVERS
+from ikcompare.summary import summarise
+
+
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary file and a rename."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def run_description(spec: RunSpec, output: RunOutput, argv: list[str]) -> dict[str, Any]:
+    """The ``run.json`` document."""
+    chain = spec.chain
+    examples = example_targets(output.targets, 1)
+    return {
+        "name": spec.name,
+        "title": spec.title or f"{chain.name}: closed form vs numerical IK",
+        "chain": chain.to_dict(),
+        "plane": {
+            "signs": list(chain.plane.signs),
+            "offsets": list(chain.plane.offsets),
+            "description": chain.plane.description,
+        },
+        "chain_notes": list(chain.notes),
+        "reach": chain.reach,
+        "pose_targets": spec.pose,
+        "solvers": {s: SOLVERS[s].summary for s in spec.solvers},
+        "options": {k: (v if v != float("inf") else "inf") for k, v in vars(spec.options).items()},
+        "targets": {
+            "legal": spec.n_legal,
+            "disc": spec.n_disc,
+            "grid": spec.grid**2,
+            "random_guesses": spec.n_random,
+            "basin_grid": spec.basin_grid,
+        },
+        "seed": spec.seed,
+        "example_target": examples[0].id if examples else None,
+        "wall_s": round(output.wall_s, 2),
+        "provenance": provenance(argv),
+    }
+
+
+def write_report(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) -> Path:
+    """Write the results files of ``output`` and render the report, atomically."""
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    tmp = Path(tempfile.mkdtemp(dir=out_dir.parent, prefix=f".{out_dir.name}.tmp-"))
+    try:
+        rows = [{"row": i, **r} for i, r in enumerate(output.rows)]
+        (tmp / "results.csv").write_text(to_csv(rows))
+        timings = [{"row": i, "time_us": round(t, 3)} for i, t in enumerate(output.timings)]
+        (tmp / "timings.csv").write_text(to_csv(timings, ["row", "time_us"]))
+        for name, data in (
+            ("branches.csv", output.branches),
+            ("basins.csv", output.basins),
+            ("traces.csv", output.traces),
+            ("intervals.csv", output.intervals),
+            ("family.csv", output.family),
+        ):
+            if data:
+                (tmp / name).write_text(to_csv(data))
+        (tmp / "run.json").write_text(
+            json.dumps(run_description(spec, output, argv), indent=2) + "\n"
+        )
+        render(tmp)
+        backup = None
+        if out_dir.exists():
+            backup = out_dir.parent / f".{out_dir.name}.old-{os.getpid()}"
+            os.replace(out_dir, backup)
+        os.replace(tmp, out_dir)
+        if backup is not None:
+            shutil.rmtree(backup, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out_dir
+
+
+def _load(folder: Path, name: str) -> list[Row]:
+    path = folder / name
+    return read_csv(path) if path.exists() else []
+
+
+def _f(v: Any, fmt: str = ".3g") -> str:
+    if v is None:
+        return "–"
+    return format(float(v), fmt)
+
+
+def _pct(v: Any) -> str:
+    return "–" if v is None else f"{100 * float(v):.1f} %"
+
+
+def render(folder: Path) -> dict[str, Any]:
+    """Render ``summary.json``, ``report.md``, ``report.html`` and plots from the files."""
+    folder = Path(folder)
+    run_path = folder / "run.json"
+    if not run_path.is_file():
+        raise ChainFileError(f"{str(run_path)!r} does not exist: not a report folder")
+    run = json.loads(run_path.read_text())
+    rows = read_csv(folder / "results.csv")
+    timing_rows = read_csv(folder / "timings.csv")
+    if len(timing_rows) != len(rows):
+        raise ChainFileError(
+            f"{folder}: timings.csv has {len(timing_rows)} rows, results.csv {len(rows)}"
+        )
+    timings = [float(t["time_us"]) for t in timing_rows]
+    branches = _load(folder, "branches.csv")
+    basins = _load(folder, "basins.csv")
+    trace_rows = _load(folder, "traces.csv")
+    intervals = _load(folder, "intervals.csv")
+    family = _load(folder, "family.csv")
+    solvers = list(run["solvers"])
+    summary = summarise(rows, timings, solvers)
+    summary["name"] = run["name"]
+    summary["chain"] = run["chain"]["name"]
+    summary["seed"] = run["seed"]
+    summary["provenance"] = run["provenance"]
+    write_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+
+    doc = Doc()
+    doc.h(1, run["title"])
+    doc.bullets(
+        [
+            *provenance_lines(run["provenance"]),
+            f"seed {run['seed']}; wall time of the run {run['wall_s']} s",
+        ]
+    )
+    chain = run["chain"]
+    doc.h(2, "Chain")
+    doc.p(
+        f"`{chain['name']}` ({chain['topology']}), from {chain['source']}; plane: {chain['plane']}."
+    )
+    doc.table(
+        ["joint", "type", "length [m]", "lower", "upper"],
+        [
+            [j["name"], j["type"], f"{j['length']:g}", f"{j['lower']:.6g}", f"{j['upper']:.6g}"]
+            for j in chain["joints"]
+        ],
+    )
+    for note in run.get("chain_notes", []):
+        doc.p(f"Note: {note}")
+    doc.h(2, "Targets")
+    t = run["targets"]
+    kind = "pose targets (x, y, φ)" if run["pose_targets"] else "position targets (x, y)"
+    doc.p(
+        f"{kind}: {t['legal']} reachable within limits (FK of uniform legal q), {t['disc']} "
+        f"uniform over the disc of radius {run['reach']:.4g} m, the special targets (boundaries, "
+        f"origin, joints at a limit), and a {round(t['grid'] ** 0.5)}² grid for the maps. "
+        f"Initial guesses per target: fixed (0 clipped to the limits), {t['random_guesses']} "
+        "random legal, and one near each exact branch (grid targets: fixed only)."
+    )
+    doc.table(
+        ["class", "targets"],
+        [[k, str(v)] for k, v in summary["target_classes"].items()],
+    )
+    per = summary["solvers"]
+    doc.h(2, "Headline")
+    doc.p(
+        "Success = verified FK error ≤ 1e-6 (m, rad) **and** every joint within its limits "
+        "(≤ 1e-9). Correct rejection = no success claimed on a limit-blocked or unreachable "
+        "target. A false success is claimed by the solver and not confirmed by FK and limits. "
+        "Times are wall times per solve on this machine (noisy; compare rows, not machines); "
+        "sh.geo = shifted geometric mean (shift 10 µs) normalised to the fastest solver."
+    )
+    head = [
+        "solver",
+        "success (feasible)",
+        "correct rejection",
+        "outside limits",
+        "false successes",
+        "error p50 / p95 / max",
+        "iterations p50 / p95 / max",
+        "time µs p50 / p95 / max",
+        "sh.geo",
+    ]
+    table = []
+    for s in solvers:
+        v = per[s]
+        e, it, tm = v["error_feasible"], v["iterations"], v["time_us"]
+        table.append(
+            [
+                f"`{s}`",
+                f"{_pct(v['success_rate_feasible'])} of {v['feasible_runs']}",
+                f"{_pct(v['correct_rejection_rate'])} of {v['infeasible_runs']}",
+                _pct(v["limit_violation_rate"]),
+                str(v["false_successes"]),
+                f"{_f(e['p50'], '.1e')} / {_f(e['p95'], '.1e')} / {_f(e['max'], '.1e')}",
+                f"{_f(it['p50'], '.0f')} / {_f(it['p95'], '.0f')} / {_f(it['max'], '.0f')}",
+                f"{_f(tm['p50'], '.0f')} / {_f(tm['p95'], '.0f')} / {_f(tm['max'], '.0f')}",
+                _f(v["time_shgeom_normalised"], ".2f"),
+            ]
+        )
+    doc.table(head, table)
+    doc.h(2, "Branches")
+    doc.p(
+        "Where both branches are legal: the share of successes landing on the branch nearest the "
+        "initial guess. Where exactly one is legal: the shares that succeed (on the legal branch), "
+        "converge onto the illegal branch, or fail."
+    )
+    doc.table(
+        [
+            "solver",
+            "two legal: runs",
+            "lands on nearest",
+            "one legal: runs",
+            "success",
+            "illegal branch",
+            "no convergence",
+            "successes per branch",
+        ],
+        [
+            [
+                f"`{s}`",
+                str(per[s]["two_legal_runs"]),
+                _pct(per[s]["nearest_branch_rate"]),
+                str(per[s]["one_legal_runs"]),
+                _pct(per[s]["one_legal_success_rate"]),
+                _pct(per[s]["one_legal_illegal_branch_rate"]),
+                _pct(per[s]["one_legal_fail_rate"]),
+                ", ".join(f"{k}: {n}" for k, n in per[s]["successes_per_branch"].items()) or "–",
+            ]
+            for s in solvers
+        ],
+    )
+    doc.h(2, "Solvers")
+    doc.table(["solver", "what it is"], [[f"`{s}`", d] for s, d in run["solvers"].items()])
+    doc.h(2, "Plots")
+    figs: list[tuple[str | None, str]] = [
+        (
+            plots.workspace_map(rows, solvers, folder, float(run["reach"])),
+            "Workspace: target classes and the set of legal branches over a grid (closed form).",
+        ),
+        (
+            plots.success_map(rows, solvers, folder),
+            "Per solver: success on the grid targets from the fixed initial guess.",
+        ),
+        (
+            plots.arm_drawings(branches, rows, run, folder),
+            "Every exact branch of an example target, drawn as an arm; wedges: joint ranges.",
+        ),
+    ]
+    for name in plots.basin_maps(basins, solvers, folder, run):
+        figs.append((name, "Basin of attraction: initial guess (q1, q2) → branch reached."))
+    for name in plots.family_plot(family, intervals, rows, solvers, folder):
+        figs.append(
+            (
+                name,
+                "Self-motion family: joint angles against φ for both elbows; "
+                "bold and shaded: within limits; black: solver results.",
+            )
+        )
+    for name in plots.distributions(rows, timings, solvers, folder):
+        figs.append(
+            (
+                name,
+                "Distribution of "
+                + ("verified errors." if "error" in name else "times per solve."),
+            )
+        )
+    figs.append(
+        (plots.traces(trace_rows, solvers, folder), "Convergence traces on example targets.")
+    )
+    for fig_name, caption in figs:
+        if fig_name:
+            doc.image(fig_name, caption)
+    doc.h(2, "Files")
+    files = sorted(p.name for p in folder.iterdir() if p.suffix in (".csv", ".json"))
+    doc.bullets(
+        [f"[{f}]({f})" for f in files if f != "summary.json"] + ["[summary.json](summary.json)"]
+    )
+    write_atomic(folder / "report.md", doc.markdown())
+    write_atomic(folder / "report.html", doc.html(folder, run["title"]))
+    return summary
+
+
+def index(reports: Path, entries: Sequence[tuple[str, str, dict[str, Any]]]) -> str:
+    """``reports/README.md``: one line per report with its headline numbers."""
+    lines = [
+        "# Reports",
+        "",
+        "Generated by `./run report` (do not edit by hand). Each folder holds the results "
+        "files and the report rendered from them.",
+        "",
+        "| report | what | headline (success on feasible targets, per solver) |",
+        "|---|---|---|",
+    ]
+    for name, title, summary in entries:
+        per = summary.get("solvers", {})
+        head = ", ".join(f"{s} {_pct(v['success_rate_feasible'])}" for s, v in per.items())
+        lines.append(f"| [{name}]({name}/report.md) | {title} | {head} |")
+    return "\n".join(lines) + "\n"
