@@ -31,6 +31,11 @@ def add_more_commands(
     p.add_argument("--grid", type=int, default=None, help="side of the map grid [25]")
     add_solver_args(p)
 
+    p = sub.add_parser("cases", help="joint-limit case suite; exit 1 on a failed case")
+    p.add_argument("file", nargs="?", metavar="FILE.toml", help="case file")
+    p.add_argument("--builtin", action="store_true", help="run the built-in suite")
+    p.add_argument("--json", action="store_true", help="print the outcomes as JSON")
+
     p = sub.add_parser("bench", help="per-solver speed table (a benchmark, not a test)")
     add_chain_args(p, many=True)
     p.add_argument("--targets", type=int, default=1000, help="targets per chain [1000]")
@@ -127,5 +132,23 @@ def _read_summary(folder: object) -> dict[str, Any]:
     return data
 
 
+def cmd_cases(args: argparse.Namespace) -> int:
+    """``ikcompare cases``."""
+    import json
+
+    from ikcompare.cases import builtin_cases, format_results, load_cases, run_case
+
+    if not args.file and not args.builtin:
+        raise ArgumentError("cases: give a FILE.toml or --builtin")
+    cases = (builtin_cases() if args.builtin else []) + (load_cases(args.file) if args.file else [])
+    results = [run_case(c) for c in cases]
+    if args.json:
+        print(json.dumps([r.to_dict() for r in results]))
+    else:
+        print(format_results(results))
+    return 0 if all(r.passed for r in results) else 1
+
+
 MORE_HANDLERS["bench"] = cmd_bench
+MORE_HANDLERS["cases"] = cmd_cases
 MORE_HANDLERS["report"] = cmd_report

@@ -1,0 +1,196 @@
+"""Reports end to end, reproducibility, atomic writing; the case suite."""
+
+from __future__ import annotations
+
+import csv
+import json
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pytest
+
+from ikcompare import plots
+from ikcompare.cases import builtin_cases, run_case
+from ikcompare.cli import main
+from ikcompare.compare import RunSpec, run
+from ikcompare.models import load_chain
+from ikcompare.report import write_report
+from ikcompare.results_io import read_csv
+from ikcompare.solvers import closed_form
+
+SOLVERS = ("dls", "dls_nolimits", "qp")
+
+
+def small_spec(name: str = "rr_limited", **kw) -> RunSpec:
+    base = dict(n_legal=12, n_disc=12, grid=5, basin_grid=4, n_random=1, basin_targets=1)
+    base.update(kw)
+    return RunSpec(name, load_chain(name), SOLVERS, **base)
+
+
+@pytest.fixture(scope="module")
+def report_dir(tmp_path_factory) -> Path:
+    spec = small_spec()
+    out = run(spec, workers=1, progress=False)
+    return write_report(spec, out, tmp_path_factory.mktemp("reports") / "rr_limited", ["test"])
+
+
+def test_report_files_exist(report_dir: Path) -> None:
+    names = (
+        "results.csv timings.csv branches.csv basins.csv traces.csv run.json summary.json "
+        "report.md report.html workspace.png success_map.png branches.png errors.png "
+        "times.png traces.png"
+    ).split()
+    for name in names:
+        assert (report_dir / name).is_file(), name
+    md = (report_dir / "report.md").read_text()
+    assert "pin 4" in md or "pin " in md  # provenance
+    assert "## Headline" in md and "seed 0" in md
+
+
+def test_summary_agrees_with_results_csv(report_dir: Path) -> None:
+    rows = read_csv(report_dir / "results.csv")
+    summary = json.loads((report_dir / "summary.json").read_text())
+    main_rows = [r for r in rows if r["target_set"] in ("legal", "disc", "special")]
+    for solver in SOLVERS:
+        feas = [r for r in main_rows if r["solver"] == solver and r["target_class"] == "feasible"]
+        rate = sum(r["success"] for r in feas) / len(feas)
+        assert summary["solvers"][solver]["success_rate_feasible"] == pytest.approx(rate)
+        assert summary["solvers"][solver]["feasible_runs"] == len(feas)
+        fs = sum(r["false_success"] for r in main_rows if r["solver"] == solver)
+        assert summary["solvers"][solver]["false_successes"] == fs
+    assert summary["solvers"]["dls_nolimits"]["false_successes"] > 0  # it breaks the q2 limit
+    assert summary["solvers"]["qp"]["limit_violation_rate"] == 0.0
+
+
+def test_classes_agree_with_closed_form(report_dir: Path) -> None:
+    rows = read_csv(report_dir / "results.csv")
+    chain = load_chain("rr_limited")
+    summary = json.loads((report_dir / "summary.json").read_text())
+    seen: dict[int, str] = {}
+    for r in rows:
+        if r["target_set"] in ("legal", "disc", "special"):
+            seen[r["target_id"]] = r["target_class"]
+            if len(seen) % 7 == 0:
+                br = closed_form.solve(chain, (r["x"], r["y"]), verify=False)
+                assert br.target_class == r["target_class"]
+    counts: dict[str, int] = {}
+    for c in seen.values():
+        counts[c] = counts.get(c, 0) + 1
+    assert summary["target_classes"] == counts
+    assert all(seen[t] == "feasible" for t in range(12))  # the "legal" set is reachable
+
+
+def test_serial_and_parallel_results_are_byte_identical(tmp_path: Path) -> None:
+    spec = small_spec("rrr", n_legal=8, n_disc=8, grid=3, basin_grid=3)
+    a = write_report(spec, run(spec, workers=1, progress=False), tmp_path / "a", ["t"])
+    b = write_report(spec, run(spec, workers=2, progress=False), tmp_path / "b", ["t"])
+    assert sorted(p.name for p in a.iterdir()) == sorted(p.name for p in b.iterdir())
+    for name in ("results.csv", "basins.csv", "family.csv", "intervals.csv"):
+        assert (a / name).read_bytes() == (b / name).read_bytes(), name
+    other = RunSpec("rrr", spec.chain, spec.solvers, n_legal=8, n_disc=8, grid=3, basin_grid=3,
+                    seed=1, n_random=1, basin_targets=1)  # fmt: skip
+    c = write_report(other, run(other, workers=1, progress=False), tmp_path / "c", ["t"])
+    assert (a / "results.csv").read_bytes() != (c / "results.csv").read_bytes()
+
+
+class _Refs(HTMLParser):
+    def __init__(self) -> None:
+        super().__init__()
+        self.refs: list[str] = []
+        self.tags = 0
+
+    def handle_starttag(self, tag, attrs) -> None:
+        self.tags += 1
+        for k, v in attrs:
+            if k in ("href", "src") and v:
+                self.refs.append(v)
+
+
+def test_html_parses_and_references_existing_files(report_dir: Path) -> None:
+    parser = _Refs()
+    parser.feed((report_dir / "report.html").read_text())
+    parser.close()
+    assert parser.tags > 20
+    images = [r for r in parser.refs if r.startswith("data:image/png;base64,")]
+    assert len(images) >= 5  # self-contained
+    for ref in parser.refs:
+        if not ref.startswith("data:"):
+            assert (report_dir / ref).is_file(), ref
+
+
+def test_markdown_references_existing_files(report_dir: Path) -> None:
+    import re
+
+    md = (report_dir / "report.md").read_text()
+    for ref in re.findall(r"\]\(([^)]+)\)", md):
+        assert (report_dir / ref).is_file(), ref
+
+
+def test_failed_run_leaves_previous_report_intact(report_dir: Path, monkeypatch) -> None:
+    before = {p.name: p.read_bytes() for p in report_dir.iterdir()}
+    spec = small_spec(n_legal=3, n_disc=3, grid=3, basin_grid=0)
+    out = run(spec, workers=1, progress=False)
+
+    def boom(*a, **k):
+        raise RuntimeError("plotting failed")
+
+    monkeypatch.setattr(plots, "traces", boom)
+    with pytest.raises(RuntimeError, match="plotting failed"):
+        write_report(spec, out, report_dir, ["t"])
+    after = {p.name: p.read_bytes() for p in report_dir.iterdir()}
+    assert after == before
+    leftovers = [p for p in report_dir.parent.iterdir() if p.name.startswith(".")]
+    assert leftovers == []
+
+
+def test_results_csv_has_typed_columns(report_dir: Path) -> None:
+    with (report_dir / "results.csv").open() as f:
+        header = next(csv.reader(f))
+    for col in ("target_id", "target_class", "guess", "guess_branch", "solver", "status",
+                "claimed_success", "success", "false_success", "error", "max_limit_violation",
+                "iterations", "branch", "q0_1", "q_1"):  # fmt: skip
+        assert col in header
+    rows = read_csv(report_dir / "results.csv")
+    assert isinstance(rows[0]["success"], bool) and isinstance(rows[0]["iterations"], int)
+
+
+def test_cli_report_small(tmp_path: Path, capsys) -> None:
+    code = main(["report", "rp", "--targets", "4", "--grid", "3", "--out", str(tmp_path),
+                 "--solvers", "dls,qp", "--workers", "1"])  # fmt: skip
+    assert code == 0
+    assert (tmp_path / "rp" / "report.html").is_file()
+
+
+def test_builtin_cases_pass() -> None:
+    cases = builtin_cases()
+    assert len(cases) >= 12
+    results = [run_case(c) for c in cases]
+    assert [r.case.name for r in results if not r.passed] == []
+
+
+def test_wrong_expectation_fails_with_exit_1(tmp_path: Path, capsys) -> None:
+    f = tmp_path / "cases.toml"
+    f.write_text(
+        '[[case]]\nname = "wrong"\nchain = "rr"\nlimits = [[-3.1416, 3.1416], [0.1, 2.6]]\n'
+        'target = [1.2, 0.4]\nexpect_class = "feasible"\nexpect_branches = ["elbow_up"]\n'
+    )
+    assert main(["cases", str(f)]) == 1
+    out = capsys.readouterr().out
+    assert "FAIL" in out and "expected ['elbow_up']" in out
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ("[[case]]\nname = 'x'\n", "missing 'chain'"),
+        ("[[case]\n", "not valid TOML"),
+        ("[[case]]\nname='x'\nchain='rr'\ntarget=[1,1]\nexpect_class='maybe'\n", "expect_class"),
+        ("[[case]]\nname='x'\nchain='rr'\ntarget=[1,1]\nexpect_class='feasible'\ncolour=1\n",
+         "unknown keys"),
+    ],
+)  # fmt: skip
+def test_malformed_case_file_exits_2(tmp_path: Path, capsys, text: str, fragment: str) -> None:
+    f = tmp_path / "bad.toml"
+    f.write_text(text)
+    assert main(["cases", str(f)]) == 2
+    assert fragment in capsys.readouterr().err
