@@ -389,10 +389,12 @@ def family_plot(
                 )
         for iv in intervals:
             if iv["target_id"] == tid and iv["kind"] == "legal":
-                for ax in axes:
-                    ax.axvspan(
-                        _wrap(float(iv["lo"])), _wrap(float(iv["hi"])), color="#2ca02c", alpha=0.06
-                    )
+                colour = "#1f77b4" if iv["elbow"] == "elbow_down" else "#ff7f0e"
+                lo, hi = float(iv["lo"]), float(iv["hi"])
+                # an interval may extend past ±π: shade its wrapped pieces
+                for a, b in _wrapped_spans(lo, hi):
+                    for ax in axes:
+                        ax.axvspan(a, b, color=colour, alpha=0.07)
         res = [r for r in rows if r["target_id"] == tid and r["converged"]]
         for k, s in enumerate(solvers):
             sel = [r for r in res if r["solver"] == s]
@@ -416,6 +418,15 @@ def family_plot(
         )
         names.append(_save(fig, out, f"family_{tid}.png"))
     return names
+
+
+def _wrapped_spans(lo: float, hi: float) -> list[tuple[float, float]]:
+    """[lo, hi] cut into pieces inside [-π, π]."""
+    shift = 2 * math.pi * math.floor((lo + math.pi) / (2 * math.pi))
+    lo, hi = lo - shift, hi - shift
+    if hi <= math.pi:
+        return [(lo, hi)]
+    return [(lo, math.pi), (-math.pi, min(hi - 2 * math.pi, math.pi))]
 
 
 def _wrap(a: float) -> float:

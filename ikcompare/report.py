@@ -261,6 +261,12 @@ def render(folder: Path) -> dict[str, Any]:
             for s in solvers
         ],
     )
+    statuses = sorted({k for s in solvers for k in per[s]["statuses"]})
+    doc.p("How the runs ended (the solver's own status; `stalled` is a local minimum or a limit).")
+    doc.table(
+        ["solver", *statuses],
+        [[f"`{s}`", *(str(per[s]["statuses"].get(k, 0)) for k in statuses)] for s in solvers],
+    )
     doc.h(2, "Solvers")
     doc.table(["solver", "what it is"], [[f"`{s}`", d] for s, d in run["solvers"].items()])
     doc.h(2, "Plots")
