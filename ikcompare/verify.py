@@ -23,6 +23,9 @@ from ikcompare.solvers.ik_result import FloatArray, IKResult, limit_violation
 
 TOL = 1e-6
 LIMIT_TOL = 1e-9
+#: Slack [rad] when placing a numerical result's φ on a legal family interval: a
+#: result verified to 1e-6 m sits within about that of the exact interval ends.
+FAMILY_TOL = 1e-5
 
 
 @dataclass(frozen=True)
@@ -147,7 +150,7 @@ def verify(
         on_legal = False
         if converged and label is not None:
             for fam in branches.family:
-                if fam.elbow == label and fam.contains(phi):
+                if fam.elbow == label and fam.contains(phi, tol=FAMILY_TOL):
                     on_legal = True
     return Verified(
         solver=result.solver,
