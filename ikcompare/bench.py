@@ -25,7 +25,7 @@ from ikcompare.solvers.registry import run_solver
 from ikcompare.verify import verify
 
 DEFAULT_CHAINS = ("rr_limited", "rrr")
-BENCH_SOLVERS = ("dls", "dls_restarts", "qp", "qp_osqp", "qp_qpsolvers")
+BENCH_SOLVERS = ("dls", "dls_box", "dls_restarts", "qp", "qp_box", "qp_osqp", "qp_qpsolvers")
 #: qpsolvers rebuilds its matrices every call (~0.5 ms per QP): fewer targets for it.
 SLOW = {"qp_qpsolvers": 0.2}
 

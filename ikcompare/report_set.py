@@ -10,7 +10,17 @@ from ikcompare.models import Chain, load_chain
 from ikcompare.solvers.ik_options import IKOptions
 
 BASE_SOLVERS = ("dls", "dls_restarts", "dls_nolimits", "qp")
-ALL_SOLVERS = ("dls", "dls_fixed", "dls_restarts", "dls_nolimits", "qp", "qp_osqp", "qp_qpsolvers")
+ALL_SOLVERS = (
+    "dls",
+    "dls_fixed",
+    "dls_box",
+    "dls_restarts",
+    "dls_nolimits",
+    "qp",
+    "qp_box",
+    "qp_osqp",
+    "qp_qpsolvers",
+)
 
 
 def _chain(name: str) -> Chain:

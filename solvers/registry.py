@@ -60,6 +60,12 @@ SOLVERS: dict[str, SolverSpec] = {
             "DLS that ignores the joint limits (limit-unaware)",
         ),
         SolverSpec(
+            "dls_box",
+            dls.solve,
+            {"wrap_full_circle": False},
+            "DLS, projected, full-circle joints kept in their box (no wrapping across ±π)",
+        ),
+        SolverSpec(
             "qp",
             qp_fast.solve,
             {},
@@ -71,6 +77,13 @@ SOLVERS: dict[str, SolverSpec] = {
             qp_fast.solve,
             {"qp_shortcut": False},
             "QP IK, OSQP fast path, OSQP on every iteration",
+            uses_context=True,
+        ),
+        SolverSpec(
+            "qp_box",
+            qp_fast.solve,
+            {"wrap_full_circle": False},
+            "QP IK fast path, full-circle joints kept in their box (no wrapping across ±π)",
             uses_context=True,
         ),
         SolverSpec(
