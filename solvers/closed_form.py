@@ -141,12 +141,16 @@ def solve(
     for label, theta in std:
         _, q, per_joint = _branch(chain, label, theta)
         legal = all(per_joint)
-        if legal:
-            q_pref = [nearest_representative(v, reps) for v, reps in zip(q, per_joint, strict=True)]
-            reps_arr = tuple(np.array(combo) for combo in itertools.product(*per_joint))
+        reps_arr: tuple[FloatArray, ...]
+        if not legal:
+            q_arr, reps_arr = np.array(q), ()
+        elif all(len(r) == 1 for r in per_joint):  # the common case: one representative
+            q_arr = np.array([r[0] for r in per_joint])
+            reps_arr = (q_arr,)
         else:
-            q_pref, reps_arr = q, ()
-        q_arr = np.array(q_pref)
+            q_pref = [nearest_representative(v, reps) for v, reps in zip(q, per_joint, strict=True)]
+            q_arr = np.array(q_pref)
+            reps_arr = tuple(np.array(combo) for combo in itertools.product(*per_joint))
         err = fk_error(model, q_arr, tgt) if model is not None else float("nan")
         branches.append(Branch(label, q_arr, legal, err, reps_arr))
     note = ""
