@@ -17,7 +17,7 @@ from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
 from ikcompare import __version__
-from ikcompare.cli_args import ArgumentError, parse_limits, parse_list, parse_number
+from ikcompare.cli_args import ArgumentError, parse_limits, parse_list
 from ikcompare.exceptions import IKCompareError, IKCompareWarning
 
 if TYPE_CHECKING:
@@ -206,6 +206,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except (IKCompareError, ArgumentError) as exc:
         print(f"ikcompare: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OSError as exc:  # a folder that cannot be written, a file that cannot be read
+        where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
+        print(f"ikcompare: error: cannot use{where}: {exc.strerror or exc}", file=sys.stderr)
+        return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("ikcompare: interrupted", file=sys.stderr)
         return 130
@@ -222,4 +226,4 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 3
 
 
-__all__ = ["main", "parse_number"]
+__all__ = ["main"]

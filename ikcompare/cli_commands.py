@@ -82,6 +82,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     if args.workers is not None:
         _positive(args.workers, "--workers")
     out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)  # fail before any work if it cannot be made
     if args.chains:
         specs = []
         for name in args.chains:

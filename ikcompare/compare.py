@@ -14,7 +14,7 @@ import multiprocessing
 import os
 import sys
 import time
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
@@ -409,13 +409,3 @@ def family_samples(
                     }
                 )
     return rows
-
-
-def iter_solvers(spec: RunSpec) -> Iterator[str]:
-    """The run's solvers (validated)."""
-    for s in spec.solvers:
-        get_solver(s)
-        yield s
-
-
-ProgressFn = Callable[[int, int], None]

@@ -28,7 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ikcompare.solvers.angles import TWO_PI, wrap
+from ikcompare.solvers.angles import TWO_PI
 from ikcompare.solvers.branches import (
     FEASIBLE,
     LIMIT_BLOCKED,
@@ -227,8 +227,3 @@ def solve_family(
     if boundary:
         note += "; on the workspace boundary the family shrinks to single phi values"
     return Branches(target, cls, boundary, (), note, family=tuple(fams))
-
-
-def wrap_interval(iv: Interval) -> str:
-    """Human-readable interval with ends wrapped to [-π, π] [rad]."""
-    return f"[{wrap(iv[0]):.4f}, {wrap(iv[1]):.4f}]"

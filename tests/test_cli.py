@@ -90,6 +90,13 @@ def test_chains_lists_presets_and_robots(capsys) -> None:
         (["solve", "rr", "--target", "1,1", "--damping", "odd", "--solvers", "dls"], "damping"),
         (["solve", "rr"], "required"),
         (["frobnicate"], "invalid choice"),
+        (["report", "rr", "--targets", "2", "--grid", "2", "--out", "/dev/null/x"], "cannot use"),
+        (["report", "rr", "--targets", "0"], "--targets = 0"),
+        (["report", "nosuch"], "unknown chain 'nosuch'"),
+        (["report", "rr", "--solvers", "dls,nope"], "unknown solver 'nope'"),
+        (["bench", "rr", "--targets", "-1"], "--targets = -1"),
+        (["cases"], "give a FILE.toml or --builtin"),
+        (["cases", "/no/cases.toml"], "does not exist"),
     ],
 )  # fmt: skip
 def test_bad_input_exits_2_with_one_line(capsys, argv, fragment: str) -> None:
@@ -102,6 +109,17 @@ def test_bad_input_exits_2_with_one_line(capsys, argv, fragment: str) -> None:
     assert fragment in err
     assert "Traceback" not in err
     assert len(err.strip().splitlines()) == 1
+
+
+def test_negative_numbers_after_options(capsys) -> None:
+    code, out, _ = run_cli(capsys, "solve", "rr", "--target", "-1.2,0.4", "--json")
+    assert code == 0
+    assert json.loads(out)["target"] == [-1.2, 0.4]
+    code, out, _ = run_cli(
+        capsys, "solve", "rr", "--target", "-pi/4,0.5", "--limits", "-pi:pi,0:pi", "--json"
+    )
+    assert code == 0
+    assert json.loads(out)["chain"]["joints"][0]["lower"] == pytest.approx(-3.141592653589793)
 
 
 def test_module_entry_point_and_clean_stdout() -> None:
