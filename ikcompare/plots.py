@@ -144,7 +144,7 @@ def success_map(rows: Sequence[Row], solvers: Sequence[str], out: Path) -> str |
         ax.axis("off")
     fig.legend(
         handles=[Patch(color=c, label=k) for k, c in kinds.items()],
-        loc="lower center",
+        loc="outside lower center",
         ncol=4,
         fontsize=8,
     )
@@ -196,7 +196,7 @@ def basin_maps(basins: Sequence[Row], solvers: Sequence[str], out: Path, run: di
             ax.axis("off")
         fig.legend(
             handles=[Patch(color=c, label=k) for k, c in colours.items()],
-            loc="lower center",
+            loc="outside lower center",
             ncol=len(colours),
             fontsize=8,
         )

@@ -56,13 +56,25 @@ def default_specs(seed: int = 0, options: IKOptions | None = None) -> list[RunSp
         (
             "rrr_position",
             lambda: _chain("rrr"),
-            {"n_legal": 120, "n_disc": 120, "grid": 19, "basin_grid": 19},
+            {
+                "n_legal": 120,
+                "n_disc": 120,
+                "grid": 19,
+                "basin_grid": 19,
+                "solvers": (*BASE_SOLVERS, "dls_midrange"),
+            },
             "RRR arm (limits ±2.5), position targets: the self-motion family",
         ),
         (
             "ur5",
             lambda: _chain("ur5"),
-            {"n_legal": 120, "n_disc": 120, "grid": 19, "basin_grid": 19},
+            {
+                "n_legal": 120,
+                "n_disc": 120,
+                "grid": 19,
+                "basin_grid": 19,
+                "solvers": (*BASE_SOLVERS, "dls_midrange"),
+            },
             "UR5 planar 3R sub-chain (example-robot-data URDF), position targets",
         ),
     ]

@@ -10,8 +10,9 @@ damping scheme of :class:`IKOptions` (fixed, error-dependent after Sugihara
 ``respect_limits`` (default) the configuration is projected onto the joint
 limits after each step (full-circle joints wrapped); without it the limits are
 ignored, as a limit-unaware solver does. For a redundant target (RRR,
-position only) the step is the damped minimum-norm step: the solver stays on
-the self-motion family point nearest its start, without a secondary objective.
+position only) the step is the damped minimum-norm step, so the solver stays
+near its start on the self-motion family; the ``secondary`` option adds a
+null-space step towards the middle of the joint ranges or the initial guess.
 """
 
 from __future__ import annotations
@@ -49,6 +50,38 @@ def dls_step(
     return out
 
 
+def secondary_step(
+    problem: IKProblem, q: list[float], jac: list[list[float]], lam2: float
+) -> list[float]:
+    r"""Null-space step :math:`(I - J^+ J)\,k\,(q_{ref} - q)` with the damped pseudo-inverse.
+
+    :math:`J^+ = J^T (J J^T + \lambda^2 I)^{-1}`; :math:`q_{ref}` is the middle of
+    the joint ranges (``mid_range``) or the initial guess (``initial``). Zero on a
+    task that is not redundant.
+    """
+    j = np.array(jac)
+    rows, n = j.shape
+    if rows >= n:
+        return [0.0] * n
+    opt = problem.options
+    ref = problem.mid if opt.secondary == "mid_range" else problem.q0
+    z = opt.secondary_gain * (ref - np.array(q))
+    if opt.secondary == "mid_range":  # full-circle joints have no middle to return to
+        z = np.where(problem.circle, 0.0, z)
+    a = j @ j.T
+    a[np.diag_indices_from(a)] += lam2
+    out: list[float] = (z - j.T @ np.linalg.solve(a, j @ z)).tolist()
+    return out
+
+
+def _dls_with_secondary(
+    problem: IKProblem, q: list[float], e: list[float], jac: list[list[float]], lam2: float
+) -> list[float]:
+    primary = dls_step(problem, q, e, jac, lam2)
+    extra = secondary_step(problem, q, jac, lam2)
+    return [a + b for a, b in zip(primary, extra, strict=True)]
+
+
 def solve(
     model: ChainModel,
     target: Sequence[float],
@@ -70,4 +103,5 @@ def solve(
     """
     opt = options or IKOptions()
     problem = IKProblem(model, target, q0, opt)
-    return run(problem, dls_step, name, limited=opt.respect_limits)
+    step = dls_step if opt.secondary == "none" else _dls_with_secondary
+    return run(problem, step, name, limited=opt.respect_limits)

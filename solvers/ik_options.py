@@ -8,6 +8,7 @@ from dataclasses import dataclass, fields, replace
 from ikcompare.exceptions import SolverError
 
 DAMPING_SCHEMES = ("fixed", "error", "sigma")
+SECONDARY_OBJECTIVES = ("none", "mid_range", "initial")
 
 
 @dataclass(frozen=True)
@@ -38,6 +39,12 @@ class IKOptions:
         qp_solver: qpsolvers backend of ``qp_qpsolvers``.
         qp_shortcut: Fast-path QP: take the unconstrained minimiser when it
             satisfies every bound (it is then the exact QP solution).
+        secondary: DLS on a redundant task (more joints than task rows): a
+            secondary objective in the null space, ``none``, ``mid_range``
+            (pull towards the middle of the joint ranges, Liégeois 1977) or
+            ``initial`` (stay near the initial guess).
+        secondary_gain: Gain :math:`k` of the secondary step
+            :math:`(I - J^+ J)\,k\,(q_{ref} - q)`.
         trace: Record the task error after every iteration.
     """
 
@@ -57,6 +64,8 @@ class IKOptions:
     stall_ratio: float = 1e-3
     qp_solver: str = "osqp"
     qp_shortcut: bool = True
+    secondary: str = "none"
+    secondary_gain: float = 0.1
     trace: bool = False
 
     def __post_init__(self) -> None:
@@ -66,7 +75,20 @@ class IKOptions:
                 f"damping = {self.damping!r}: expected one of {', '.join(DAMPING_SCHEMES)}",
                 value=self.damping,
             )
-        for name in ("tol", "damping_value", "damping_bias", "sigma_threshold", "step_max"):
+        if self.secondary not in SECONDARY_OBJECTIVES:
+            raise SolverError(
+                f"secondary = {self.secondary!r}: expected one of "
+                f"{', '.join(SECONDARY_OBJECTIVES)}",
+                value=self.secondary,
+            )
+        for name in (
+            "tol",
+            "secondary_gain",
+            "damping_value",
+            "damping_bias",
+            "sigma_threshold",
+            "step_max",
+        ):
             v = getattr(self, name)
             if not (isinstance(v, (int, float)) and v >= 0.0 and not math.isnan(v)):
                 raise SolverError(f"{name} = {v!r}: expected a number >= 0", value=v)

@@ -82,6 +82,7 @@ class IKProblem:
         circle = model.full_circle
         self.circle = circle if options.wrap_full_circle else np.zeros_like(circle)
         self.box = ~self.circle
+        self.mid = 0.5 * (self.lower + self.upper)
         self._lo = self.lower.tolist()
         self._hi = self.upper.tolist()
         self._circle = self.circle.tolist()

@@ -60,6 +60,12 @@ SOLVERS: dict[str, SolverSpec] = {
             "DLS that ignores the joint limits (limit-unaware)",
         ),
         SolverSpec(
+            "dls_midrange",
+            dls.solve,
+            {"secondary": "mid_range", "secondary_gain": 0.3},
+            "DLS with a null-space pull to mid-range (redundant targets; Liégeois 1977)",
+        ),
+        SolverSpec(
             "dls_box",
             dls.solve,
             {"wrap_full_circle": False},

@@ -190,3 +190,21 @@ def test_backends_print_nothing_to_stdout(rr_lim, capfd) -> None:
         run_solver(name, model, (1.2, 0.4), np.array([0.8, -1.0]))
     out, _ = capfd.readouterr()
     assert out == ""
+
+
+def test_secondary_step_is_in_the_null_space(rrr) -> None:
+    from ikcompare.solvers.dls import secondary_step
+
+    model = rrr.build()
+    q = np.array([0.4, 1.1, -0.7])
+    opt = IKOptions(secondary="mid_range", secondary_gain=0.5)
+    prob = IKProblem(model, (1.0, 0.5), np.zeros(3), opt)
+    _, jac, _ = prob.residual(q)
+    dz = np.array(secondary_step(prob, q.tolist(), jac, 1e-12))
+    assert np.linalg.norm(np.array(jac) @ dz) < 1e-9  # no task motion
+    assert np.linalg.norm(dz) > 1e-3  # but it moves the joints
+    pose_prob = IKProblem(model, (1.0, 0.5, 0.2), np.zeros(3), opt)
+    _, jac3, _ = pose_prob.residual(q)
+    assert secondary_step(pose_prob, q.tolist(), jac3, 1e-6) == [0.0, 0.0, 0.0]
+    res = run_solver("dls_midrange", model, (1.0, 0.5), np.zeros(3))
+    assert res.converged and res.max_limit_violation <= 1e-9
