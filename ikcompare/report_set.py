@@ -38,7 +38,7 @@ def default_specs(seed: int = 0, options: IKOptions | None = None) -> list[RunSp
         (
             "rr_limited",
             lambda: _chain("rr_limited"),
-            {"solvers": ALL_SOLVERS, "grid": 21, "basin_grid": 21},
+            {"solvers": ALL_SOLVERS, "grid": 21, "basin_grid": 17},
             "RR arm with q2 in [0.1, 2.6]: the limit removes elbow_up",
         ),
         (
@@ -50,7 +50,7 @@ def default_specs(seed: int = 0, options: IKOptions | None = None) -> list[RunSp
         (
             "rrr_pose",
             lambda: _chain("rrr"),
-            {"pose": True},
+            {"pose": True, "n_disc": 120},
             "RRR arm (limits ±2.5), pose targets (x, y, φ)",
         ),
         (
