@@ -7,7 +7,7 @@ with :mod:`importlib.metadata` under ``cmeel.prefix/share/example-robot-data/rob
 from __future__ import annotations
 
 import importlib.metadata
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 from ikcompare.exceptions import ChainFileError
@@ -75,4 +75,6 @@ def robot_chain(name: str) -> Chain:
     """The planar chain of robot ``name`` (a key of :data:`ROBOTS`)."""
     robot = ROBOTS[name]
     path = robots_dir() / robot.urdf
-    return urdf_chain(str(path), robot.tip, name=name, active=robot.active)
+    chain = urdf_chain(str(path), robot.tip, name=name, active=robot.active)
+    # state the source without this machine's install path (reports diff cleanly)
+    return replace(chain, source=f"example-robot-data {robot.urdf} (tip {robot.tip})")
