@@ -32,6 +32,7 @@ from ikcompare.solvers.ik_result import (
     BUDGET,
     CONVERGED,
     MAX_ITERATIONS,
+    NON_FINITE,
     QP_FAILED,
     STALLED,
     FloatArray,
@@ -211,6 +212,8 @@ def _single_start(
     q = q_arr.tolist()
     for it in range(max(budget, 0) + 1):
         e, jac, err = problem.residual(q_arr)
+        if not math.isfinite(err):
+            return q_arr, NON_FINITE, err, it
         if trace is not None:
             trace.append(err)
         if err <= tol:
@@ -228,6 +231,8 @@ def _single_start(
         if dq is None:
             return q_arr, QP_FAILED, err, it
         norm = math.sqrt(sum(v * v for v in dq))
+        if not math.isfinite(norm):  # e.g. a target so far away that e² overflows
+            return q_arr, NON_FINITE, err, it
         if norm <= 1e-15:
             return q_arr, STALLED, err, it
         scale = step_max / norm if norm > step_max else 1.0

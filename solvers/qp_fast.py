@@ -132,6 +132,8 @@ def _fast_step_factory(context: OsqpContext) -> StepFn:
         s = math.sqrt(sum(v * v for v in cvec))
         if s == 0.0:
             return [0.0] * len(q)
+        if not math.isfinite(s):  # overflow: the caller ends the start as non-finite
+            return [math.nan] * len(q)
         inv = 1.0 / s
         ext = context.ext(len(q))
         lvec = np.maximum(np.array(lb) * inv, -_INFTY)

@@ -92,6 +92,8 @@ class FamilyBranch:
 
 def existence_arcs(r: float, beta: float, l1: float, l2: float, l3: float) -> list[Interval]:
     """φ intervals [rad] on which the wrist centre is RR-reachable."""
+    if r > l1 + l2 + l3 + 1e-9 * (l1 + l2 + l3):
+        return []  # outside the outer circle (and r² may overflow)
     if r < 1e-12:
         return [(-math.pi, math.pi)] if abs(l1 - l2) <= l3 <= l1 + l2 else []
     cmin = (r * r + l3 * l3 - (l1 + l2) ** 2) / (2.0 * r * l3)

@@ -208,3 +208,18 @@ def test_secondary_step_is_in_the_null_space(rrr) -> None:
     assert secondary_step(pose_prob, q.tolist(), jac3, 1e-6) == [0.0, 0.0, 0.0]
     res = run_solver("dls_midrange", model, (1.0, 0.5), np.zeros(3))
     assert res.converged and res.max_limit_violation <= 1e-9
+
+
+@pytest.mark.parametrize("name", ["dls", "dls_restarts", "qp", "qp_qpsolvers"])
+def test_absurd_target_gives_a_status_and_a_finite_q(name, rr_lim) -> None:
+    _, model = rr_lim
+    res = run_solver(name, model, (1e308, 1e308), np.zeros(2))
+    assert res.status in (
+        "non_finite",
+        "qp_failed",
+        "stalled",
+        "max_iterations",
+        "budget_exhausted",
+    )
+    assert not res.claimed_success
+    assert np.all(np.isfinite(res.q))
