@@ -13,6 +13,10 @@ JOINT_TYPES = (REVOLUTE, PRISMATIC)
 
 #: A revolute joint whose range spans at least this much is a full circle [rad].
 FULL_CIRCLE = 2.0 * math.pi - 1e-12
+#: Largest revolute range accepted: 10 turns [rad] (each turn is one more representative).
+MAX_REVOLUTE_RANGE = 20.0 * math.pi
+#: Largest magnitude of a length or a prismatic limit [m].
+MAX_METRES = 1e6
 
 
 @dataclass(frozen=True)
@@ -65,6 +69,30 @@ class Joint:
                 f"joint {self.name!r}: length = {self.length!r} m must be positive",
                 joint=self.name,
                 value=self.length,
+            )
+        if self.length > MAX_METRES:
+            raise ChainError(
+                f"joint {self.name!r}: length = {self.length!r} m is out of range; "
+                f"expected at most {MAX_METRES:g} m",
+                joint=self.name,
+                value=self.length,
+            )
+        if self.type == REVOLUTE and (
+            self.upper - self.lower > MAX_REVOLUTE_RANGE
+            or max(abs(self.lower), abs(self.upper)) > 2 * MAX_REVOLUTE_RANGE
+        ):
+            raise ChainError(
+                f"joint {self.name!r}: limits [{self.lower!r}, {self.upper!r}] rad span more than "
+                f"10 turns or lie beyond ±40π; expected a range of at most 20π rad",
+                joint=self.name,
+                value=(self.lower, self.upper),
+            )
+        if self.type == PRISMATIC and max(abs(self.lower), abs(self.upper)) > MAX_METRES:
+            raise ChainError(
+                f"joint {self.name!r}: limits [{self.lower!r}, {self.upper!r}] m are out of "
+                f"range; expected magnitudes of at most {MAX_METRES:g} m",
+                joint=self.name,
+                value=(self.lower, self.upper),
             )
         if self.lower > self.upper:
             raise ChainError(

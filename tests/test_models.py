@@ -27,6 +27,8 @@ angles = st.floats(-10.0, 10.0, allow_nan=False)
         ({"lower": float("nan")}, "lower = nan"),
         ({"type": "spherical"}, "unknown type 'spherical'"),
         ({"length": "long"}, "is not a number"),
+        ({"lower": -1e300, "upper": 1e300}, "more than 10 turns"),
+        ({"length": 1e200}, "expected at most 1e+06 m"),
     ],
 )
 def test_joint_validation_names_value(kwargs: dict, fragment: str) -> None:
