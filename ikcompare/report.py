@@ -268,7 +268,9 @@ def render(folder: Path) -> dict[str, Any]:
         [[f"`{s}`", *(str(per[s]["statuses"].get(k, 0)) for k in statuses)] for s in solvers],
     )
     doc.h(2, "Solvers")
-    doc.table(["solver", "what it is"], [[f"`{s}`", d] for s, d in run["solvers"].items()])
+    doc.table(
+        ["solver", "what it is"], [[f"`{s}`", d] for s, d in run["solvers"].items()], numeric=False
+    )
     doc.h(2, "Plots")
     figs: list[tuple[str | None, str]] = [
         (

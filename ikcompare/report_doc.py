@@ -32,9 +32,11 @@ class Doc:
         """A bulleted list."""
         self.blocks.append(("ul", list(items)))
 
-    def table(self, header: Sequence[str], rows: Sequence[Sequence[str]]) -> None:
-        """A table of strings."""
-        self.blocks.append(("table", list(header), [list(r) for r in rows]))
+    def table(
+        self, header: Sequence[str], rows: Sequence[Sequence[str]], numeric: bool = True
+    ) -> None:
+        """A table of strings (``numeric``: cells after the first are right-aligned)."""
+        self.blocks.append(("table", list(header), [list(r) for r in rows], numeric))
 
     def image(self, name: str, caption: str) -> None:
         """An image file in the report folder, with a caption."""
@@ -83,7 +85,10 @@ class Doc:
                 rows = "".join(
                     "<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in r) + "</tr>" for r in b[2]
                 )
-                body.append(f"<table><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>")
+                cls = "" if b[3] else ' class="text"'
+                body.append(
+                    f"<table{cls}><thead><tr>{head}</tr></thead><tbody>{rows}</tbody></table>"
+                )
             elif kind == "img":
                 data = base64.b64encode((folder / b[1]).read_bytes()).decode("ascii")
                 cap = html.escape(b[2])
@@ -98,6 +103,7 @@ class Doc:
             "color:#222}table{border-collapse:collapse;margin:1em 0;font-size:0.9em}"
             "th,td{border:1px solid #ccc;padding:0.25em 0.6em;text-align:right}"
             "th{background:#f3f3f3}td:first-child,th:first-child{text-align:left}"
+            "table.text td,table.text th{text-align:left}"
             "img{max-width:100%}figure{margin:1em 0}figcaption{font-style:italic;color:#555}"
             "code,pre{background:#f6f6f6}pre{padding:0.6em;overflow-x:auto}"
         )
