@@ -152,15 +152,14 @@ class _FamilyEval:
         return np.where(np.isnan(out), -np.inf, out)
 
 
-def _refine(ev: _FamilyEval, a: float, b: float) -> float:
-    """Bisection for the legal/illegal boundary between a (legal side unknown) and b."""
-    fa = ev.margin(np.array([a]))[0] >= 0.0
-    while b - a > REFINE_TOL:
+def _refine_all(ev: _FamilyEval, a: FloatArray, b: FloatArray, a_ok: np.ndarray) -> FloatArray:
+    """Bisect every bracket [a, b] (legal state ``a_ok`` at ``a``) to :data:`REFINE_TOL`, at once."""
+    a, b = a.copy(), b.copy()
+    while a.size and float(np.max(b - a)) > REFINE_TOL:
         m = 0.5 * (a + b)
-        if (ev.margin(np.array([m]))[0] >= 0.0) == fa:
-            a = m
-        else:
-            b = m
+        same = (ev.margin(m) >= 0.0) == a_ok
+        a = np.where(same, m, a)
+        b = np.where(same, b, m)
     return 0.5 * (a + b)
 
 
@@ -171,14 +170,15 @@ def legal_arcs(ev: _FamilyEval, arc: Interval) -> list[Interval]:
     eps = min(1e-12, (hi - lo) * 1e-6)
     grid = np.linspace(lo + eps, hi - eps, GRID)
     ok = ev.margin(grid) >= 0.0
+    idx = np.nonzero(ok[1:] != ok[:-1])[0]
+    crossings = _refine_all(ev, grid[idx], grid[idx + 1], ok[idx]).tolist()
     out: list[Interval] = []
     start = float(grid[0]) if ok[0] else None
-    for i in range(1, GRID):
-        if ok[i] and not ok[i - 1]:
-            start = _refine(ev, float(grid[i - 1]), float(grid[i]))
-        elif not ok[i] and ok[i - 1]:
-            end = _refine(ev, float(grid[i - 1]), float(grid[i]))
-            out.append((float(start), end))  # type: ignore[arg-type]
+    for i, x in zip(idx.tolist(), crossings, strict=True):
+        if ok[i + 1]:  # illegal → legal
+            start = x
+        else:  # legal → illegal
+            out.append((float(start), x))  # type: ignore[arg-type]
             start = None
     if start is not None:
         out.append((start, float(grid[-1])))
