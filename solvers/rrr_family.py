@@ -153,7 +153,7 @@ class _FamilyEval:
 
 
 def _refine_all(ev: _FamilyEval, a: FloatArray, b: FloatArray, a_ok: np.ndarray) -> FloatArray:
-    """Bisect every bracket [a, b] (legal state ``a_ok`` at ``a``) to :data:`REFINE_TOL`, at once."""
+    """Bisect every bracket [a, b] (legal state ``a_ok`` at a) to :data:`REFINE_TOL` at once."""
     a, b = a.copy(), b.copy()
     while a.size and float(np.max(b - a)) > REFINE_TOL:
         m = 0.5 * (a + b)
