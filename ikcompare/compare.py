@@ -86,12 +86,14 @@ class RunOutput:
 
 
 # -- one chunk ------------------------------------------------------------------
-_MODELS: dict[int, ChainModel] = {}
+_MODELS: dict[tuple[object, ...], ChainModel] = {}
 
 
 def _model(spec: RunSpec) -> ChainModel:
     """The chain's model in this process, built (and the solvers warmed up) once."""
-    key = id(spec.chain)
+    c = spec.chain
+    # by content: every chunk a worker receives carries its own unpickled copy of the chain
+    key = (c.name, c.source, c.topology, *c.lengths, *c.lower, *c.upper, spec.solvers, spec.pose)
     if key not in _MODELS:
         _MODELS.clear()
         model = spec.chain.build()
