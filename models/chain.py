@@ -133,11 +133,6 @@ class Chain:
             return max(abs(a + b + self.joints[1].lower), abs(a + b + self.joints[1].upper))
         return float(sum(j.length for j in self.joints))
 
-    @property
-    def dof_task(self) -> int:
-        """Planar task dimension a pose target fixes: 3 for RRR, 2 otherwise."""
-        return 3 if self.topology == "RRR" else 2
-
     @cached_property
     def compiled(self) -> CompiledChain:
         """The chain's numbers as Python floats, for the scalar closed form's hot path."""
@@ -185,10 +180,6 @@ class Chain:
             for j, (lo, hi) in zip(self.joints, limits, strict=True)
         )
         return replace(self, joints=joints)
-
-    def with_name(self, name: str) -> Chain:
-        """Copy with a new name."""
-        return replace(self, name=name)
 
     # -- models ----------------------------------------------------------------
     def build(self) -> ChainModel:

@@ -65,11 +65,6 @@ class ChainModel:
         """Number of configuration variables."""
         return int(self.model.nq)
 
-    def placement(self, q: FloatArray) -> pin.SE3:
-        """World placement of the ``ee`` frame at ``q`` (a copy)."""
-        pin.forwardKinematics(self.model, self.data, q)
-        return pin.SE3(pin.updateFramePlacement(self.model, self.data, self.frame_id))
-
     def fk(self, q: FloatArray) -> tuple[float, float, float]:
         """End-effector (x [m], y [m], φ [rad]) of ``q`` in the chain's 2-D frame."""
         pin.forwardKinematics(self.model, self.data, np.asarray(q, dtype=np.float64))

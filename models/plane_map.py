@@ -63,11 +63,6 @@ class PlaneMap:
         """The map of a programmatic chain: XY plane, every axis about +Z."""
         return PlaneMap(signs=(1.0,) * n_joints, offsets=(0.0,) * n_joints)
 
-    @property
-    def is_standard(self) -> bool:
-        """Whether model coordinates equal standard coordinates."""
-        return all(s == 1.0 for s in self.signs) and all(o == 0.0 for o in self.offsets)
-
     def to_standard(self, q: FloatArray, revolute: tuple[bool, ...]) -> FloatArray:
         r"""Standard coordinates :math:`\theta_i = s_i q_i + o_i` of model coordinates ``q``."""
         out = np.array(q, dtype=np.float64)

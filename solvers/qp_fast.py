@@ -158,9 +158,6 @@ def _fast_step_factory(context: OsqpContext) -> StepFn:
     return step
 
 
-_DEFAULT_CONTEXT: OsqpContext | None = None
-
-
 def solve(
     model: ChainModel,
     target: Sequence[float],
