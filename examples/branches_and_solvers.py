@@ -5,10 +5,9 @@ Run: ``python examples/branches_and_solvers.py`` (after ``./run test`` set up .v
 
 import numpy as np
 
+from ikcompare.compare.verify import verify
 from ikcompare.models import load_chain
-from ikcompare.solvers import closed_form
-from ikcompare.solvers.registry import run_solver
-from ikcompare.verify import verify
+from ikcompare.solvers import closed_form, run_solver
 
 chain = load_chain("rr").with_limits([(-np.pi, np.pi), (0.1, 2.6)])  # q2 >= 0.1: no elbow_up
 model = chain.build()  # a pin.Model with an "ee" frame

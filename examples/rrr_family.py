@@ -5,10 +5,9 @@ Run: ``python examples/rrr_family.py``.
 
 import numpy as np
 
+from ikcompare.compare.verify import verify
 from ikcompare.models import load_chain
-from ikcompare.solvers import closed_form
-from ikcompare.solvers.registry import run_solver
-from ikcompare.verify import verify
+from ikcompare.solvers import closed_form, run_solver
 
 chain = load_chain("rrr")  # l = (1.0, 0.7, 0.4) m, every joint in [-2.5, 2.5] rad
 model = chain.build()

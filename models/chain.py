@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ikcompare.exceptions import ChainError
+from ikcompare.models.exceptions import ChainError
 from ikcompare.models.joint import PRISMATIC, REVOLUTE, Joint
 from ikcompare.models.plane_map import FloatArray, PlaneMap
 

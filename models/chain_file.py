@@ -23,8 +23,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from ikcompare.exceptions import ChainError, ChainFileError
 from ikcompare.models.chain import Chain
+from ikcompare.models.exceptions import ChainError, ChainFileError
 from ikcompare.models.joint import Joint
 from ikcompare.models.plane_map import PlaneMap
 from ikcompare.models.urdf_chain import urdf_chain

@@ -137,6 +137,8 @@ class ChainModel:
         self.lower = self.chain.lower
         self.upper = self.chain.upper
         self.full_circle = np.array(self.chain.full_circle, dtype=bool)
+        #: Solvers prepared by :func:`ikcompare.solvers.solver.run_solver` on this model.
+        self.solver_cache: dict[object, object] = {}
 
 
 def _build_programmatic(chain: Chain) -> pin.Model:

@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from ikcompare.exceptions import ChainError
+from ikcompare.models.exceptions import ChainError
 
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"

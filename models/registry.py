@@ -4,9 +4,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from ikcompare.exceptions import ChainFileError, UnknownChainError
 from ikcompare.models.chain import Chain
 from ikcompare.models.chain_file import load_chain_file
+from ikcompare.models.exceptions import ChainFileError, UnknownChainError
 from ikcompare.models.presets import PRESETS
 from ikcompare.models.robots import ROBOTS, robot_chain
 from ikcompare.models.urdf_chain import urdf_chain

@@ -10,8 +10,8 @@ import importlib.metadata
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from ikcompare.exceptions import ChainFileError
 from ikcompare.models.chain import Chain
+from ikcompare.models.exceptions import ChainFileError
 from ikcompare.models.urdf_chain import urdf_chain
 
 

@@ -30,11 +30,11 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from ikcompare.exceptions import ChainFileError, IKCompareWarning, NotPlanarError
 from ikcompare.models.chain import Chain
+from ikcompare.models.exceptions import ChainFileError, IKCompareWarning, NotPlanarError
 from ikcompare.models.joint import REVOLUTE, Joint
 from ikcompare.models.plane_map import FloatArray, PlaneMap
-from ikcompare.quiet import silenced
+from ikcompare.models.quiet import silenced
 
 #: Largest sine of the angle between two joint axes still called parallel.
 PARALLEL_TOL = 1e-9

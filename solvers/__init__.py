@@ -1,6 +1,13 @@
-"""IK solvers: the closed form (ground truth) and the numerical solvers it judges."""
+"""IK solvers: the closed form (ground truth) and the numerical solvers it judges.
 
-from ikcompare.solvers.branches import (
+* :func:`closed_form.solve` → :data:`Solutions` (``Branches | Family``);
+* :func:`make_solver` (a spec string → a prepared :class:`Solver`) and
+  :func:`run_solver` (one call) → :class:`IKResult`.
+"""
+
+from ikcompare.solvers import closed_form
+from ikcompare.solvers.ik_result import STATUSES, IKResult
+from ikcompare.solvers.solution_set import (
     FEASIBLE,
     LIMIT_BLOCKED,
     SINGULAR,
@@ -8,14 +15,32 @@ from ikcompare.solvers.branches import (
     UNREACHABLE,
     Branch,
     Branches,
+    Family,
+    FamilyBranch,
+    Solutions,
 )
+from ikcompare.solvers.solver import Solver, make_solver, run_solver
+from ikcompare.solvers.solver_config import CLOSED_FORM, SolverConfig, resolve, solver_names
 
 __all__ = [
+    "CLOSED_FORM",
     "FEASIBLE",
     "LIMIT_BLOCKED",
     "SINGULAR",
+    "STATUSES",
     "TARGET_CLASSES",
     "UNREACHABLE",
     "Branch",
     "Branches",
+    "Family",
+    "FamilyBranch",
+    "IKResult",
+    "Solutions",
+    "Solver",
+    "SolverConfig",
+    "closed_form",
+    "make_solver",
+    "resolve",
+    "run_solver",
+    "solver_names",
 ]

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 
+from ikcompare.models.tolerances import LIMIT_TOL
+
 TWO_PI = 2.0 * math.pi
-#: Slack on joint limits [rad] or [m]: a value this far outside a limit is inside.
-LIMIT_TOL = 1e-9
 
 
 def wrap(angle: float) -> float:

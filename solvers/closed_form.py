@@ -1,6 +1,6 @@
 r"""Closed-form IK of every supported chain: all exact branches, labelled, checked.
 
-:func:`solve` returns :class:`~ikcompare.solvers.branches.Branches`: every
+:func:`solve` returns :class:`~ikcompare.solvers.solution_set.Branches`: every
 exact solution (in or out of limits) in model coordinates, each with its legal
 representatives (revolute angles modulo :math:`2\pi`), its Pinocchio FK error
 and the target class. Pose targets (x, y, φ) on a 2-DoF chain keep only the
@@ -13,12 +13,14 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ikcompare.exceptions import TargetError
+from ikcompare.models.exceptions import SolverError, TargetError
+from ikcompare.models.tolerances import PHI_TOL
 from ikcompare.solvers.angles import (
     angle_distance,
     nearest_representative,
@@ -26,7 +28,10 @@ from ikcompare.solvers.angles import (
     revolute_representatives,
     wrap,
 )
-from ikcompare.solvers.branches import (
+from ikcompare.solvers.closed_form_rp import rp_standard
+from ikcompare.solvers.closed_form_rr import rr_standard
+from ikcompare.solvers.closed_form_rrr import rrr_pose_standard
+from ikcompare.solvers.solution_set import (
     FEASIBLE,
     LIMIT_BLOCKED,
     SINGULAR,
@@ -34,17 +39,12 @@ from ikcompare.solvers.branches import (
     Branch,
     Branches,
     FloatArray,
+    Solutions,
 )
-from ikcompare.solvers.closed_form_rp import rp_standard
-from ikcompare.solvers.closed_form_rr import rr_standard
-from ikcompare.solvers.closed_form_rrr import rrr_pose_standard
 from ikcompare.solvers.targets import check_target
 
 if TYPE_CHECKING:
     from ikcompare.models import Chain, ChainModel
-
-#: Largest end-effector angle mismatch [rad] accepted for a 2-DoF pose target.
-PHI_TOL = 1e-9
 
 
 def legal_representatives(chain: Chain, q: FloatArray) -> list[FloatArray]:
@@ -77,19 +77,47 @@ def fk_error(model: ChainModel, q: FloatArray, target: Sequence[float]) -> float
     return err
 
 
-def _standard_solutions(
-    chain: Chain, target: tuple[float, ...]
-) -> tuple[str, list[tuple[str, list[float]]]]:
-    c = chain.compiled
-    x, y = target[0], target[1]
-    if c.topology == "RP":
-        singular, sols = rp_standard(x, y, c.lengths[0], c.lengths[1])
-        return ("singular" if singular else "regular"), [(lab, [t, d]) for lab, t, d in sols]
-    if c.topology == "RR":
-        kind, rr = rr_standard(x, y, c.lengths[0], c.lengths[1])
-        return kind, [(lab, [t1, t2]) for lab, t1, t2 in rr]
-    kind, rrr = rrr_pose_standard(x, y, target[2], *c.lengths)
+#: Standard-coordinate solutions: ``(kind, [(label, θ per joint), ...])`` with kind
+#: ``regular``, ``boundary``, ``singular`` or ``unreachable``.
+StdSolutions = tuple[str, list[tuple[str, list[float]]]]
+StdFn = Callable[[list[float], tuple[float, ...]], StdSolutions]
+
+
+def _rp(lengths: list[float], t: tuple[float, ...]) -> StdSolutions:
+    singular, sols = rp_standard(t[0], t[1], lengths[0], lengths[1])
+    return ("singular" if singular else "regular"), [(lab, [a, d]) for lab, a, d in sols]
+
+
+def _rr(lengths: list[float], t: tuple[float, ...]) -> StdSolutions:
+    kind, rr = rr_standard(t[0], t[1], lengths[0], lengths[1])
+    return kind, [(lab, [t1, t2]) for lab, t1, t2 in rr]
+
+
+def _rrr_pose(lengths: list[float], t: tuple[float, ...]) -> StdSolutions:
+    kind, rrr = rrr_pose_standard(t[0], t[1], t[2], *lengths)
     return kind, [(lab, [t1, t2, t3]) for lab, t1, t2, t3 in rrr]
+
+
+@dataclass(frozen=True)
+class ClosedForm:
+    """The closed form of one topology.
+
+    Attributes:
+        position: Solutions of a position target (x, y); None: the chain is
+            redundant for it and the solution set is a family (RRR).
+        pose: Solutions of a pose target (x, y, φ); None: a 2-DoF chain, whose
+            position solutions are kept where their φ matches.
+    """
+
+    position: StdFn | None
+    pose: StdFn | None
+
+
+CLOSED_FORMS: dict[str, ClosedForm] = {
+    "RP": ClosedForm(position=_rp, pose=None),
+    "RR": ClosedForm(position=_rr, pose=None),
+    "RRR": ClosedForm(position=None, pose=_rrr_pose),
+}
 
 
 def _branch(
@@ -112,31 +140,47 @@ def _branch(
 
 
 def solve(
-    chain: Chain,
+    chain: Chain | ChainModel,
     target: Sequence[float],
     model: ChainModel | None = None,
     verify: bool = True,
-) -> Branches:
-    """Every exact IK branch of ``target`` for ``chain``.
+) -> Solutions:
+    """Every exact IK solution of ``target`` for a chain.
 
     Args:
-        chain: The chain.
+        chain: The chain, or (the fast way) its built model: a
+            :class:`~ikcompare.models.ChainModel` is used for the FK check as is.
         target: (x, y) [m] or (x, y, φ) [m, m, rad] in the chain's 2-D frame.
-        model: The chain's built model (built here if None and ``verify``).
+        model: The chain's built model, when ``chain`` is a chain (built here
+            if None and ``verify``: pass it, or pass the model as ``chain``).
         verify: Whether to compute each branch's FK error with Pinocchio.
 
     Raises:
         TargetError: the target is malformed, or φ cannot be met by a 2-DoF chain.
+        SolverError: ``model`` is not the model of ``chain``.
     """
+    from ikcompare.models import ChainModel
+
+    if isinstance(chain, ChainModel):
+        model, chain = chain, chain.chain
+    elif model is not None and model.chain is not chain and model.chain.joints != chain.joints:
+        raise SolverError(
+            f"model of chain {model.chain.name!r} given for chain {chain.name!r}: "
+            "pass the model built from this chain (chain.build())"
+        )
     tgt = check_target(target)
-    topo = chain.compiled.topology
-    if topo == "RRR" and len(tgt) == 2:
+    entry = CLOSED_FORMS[chain.compiled.topology]
+    if len(tgt) == 2 and entry.position is None:
         from ikcompare.solvers.rrr_family import solve_family
 
         return solve_family(chain, tgt, model=model, verify=verify)
     if verify and model is None:
         model = chain.build()
-    kind, std = _standard_solutions(chain, tgt)
+    lengths = chain.compiled.lengths
+    pose_fn = entry.pose if len(tgt) == 3 else None
+    fn = pose_fn or entry.position
+    assert fn is not None
+    kind, std = fn(lengths, tgt)
     branches: list[Branch] = []
     for label, theta in std:
         _, q, per_joint = _branch(chain, label, theta)
@@ -154,7 +198,7 @@ def solve(
         err = fk_error(model, q_arr, tgt) if model is not None else float("nan")
         branches.append(Branch(label, q_arr, legal, err, reps_arr))
     note = ""
-    if topo != "RRR" and len(tgt) == 3:
+    if len(tgt) == 3 and entry.pose is None:
         branches, note = _match_phi(chain, tgt, branches)
     if kind == "unreachable":
         cls = UNREACHABLE

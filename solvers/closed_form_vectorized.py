@@ -15,13 +15,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ikcompare.solvers.branches import FloatArray
+from ikcompare.models.tolerances import LIMIT_TOL
+from ikcompare.solvers.solution_set import FloatArray
 
 if TYPE_CHECKING:
     from ikcompare.models import Chain
 
 TWO_PI = 2.0 * math.pi
-LIMIT_TOL = 1e-9
 
 
 @dataclass(frozen=True)

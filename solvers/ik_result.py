@@ -15,7 +15,8 @@ STALLED = "stalled"
 QP_FAILED = "qp_failed"
 BUDGET = "budget_exhausted"
 NON_FINITE = "non_finite"
-STATUSES = (CONVERGED, MAX_ITERATIONS, STALLED, QP_FAILED, BUDGET, NON_FINITE)
+TIME_LIMIT = "time_limit"
+STATUSES = (CONVERGED, MAX_ITERATIONS, STALLED, QP_FAILED, BUDGET, NON_FINITE, TIME_LIMIT)
 
 
 @dataclass
@@ -23,10 +24,10 @@ class IKResult:
     """What a numerical IK solver returned, as the solver itself sees it.
 
     Verification against Pinocchio FK and the closed form is done apart, by
-    :mod:`ikcompare.compare`; the fields here are the solver's own claims.
+    :mod:`ikcompare.compare.verify`; the fields here are the solver's own claims.
 
     Attributes:
-        solver: Registered solver name.
+        solver: The solver spec as given (e.g. ``qp[backend=daqp]``).
         q: Final joint configuration [rad] or [m].
         status: One of :data:`STATUSES`.
         claimed_success: The solver's claim: converged and within limits by its

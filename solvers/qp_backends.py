@@ -1,8 +1,17 @@
-"""Per-backend settings of the QP IK solver, kept as data with a reason.
+"""The QP backends: which exist, how each is reached, and its settings with a reason.
+
+Two interfaces:
+
+* ``direct``: our own call of the backend's C solver, set up once (OSQP, warm
+  started and updated) or called on the dense QP (DAQP);
+* ``qpsolvers``: ``qpsolvers.solve_problem`` on any backend it reaches.
+
+``auto`` picks ``direct`` where it exists, else ``qpsolvers``.
 
 OSQP's defaults (eps_abs = eps_rel = 1e-3) are far too loose for IK to 1e-6 m
-(FACTS.md: a single QP with an active bound was off by 0.2, and pink issue
-#163 broke a joint limit by 1.3e-4 rad), so every backend gets tight settings.
+(a single QP with an active bound was off by 0.2, and pink issue #163 broke a
+joint limit by 1.3e-4 rad), so every backend gets tight settings unless its
+own defaults are asked for (``defaults = true``, to show the difference).
 """
 
 from __future__ import annotations
@@ -11,7 +20,12 @@ from typing import Any
 
 import qpsolvers
 
-from ikcompare.exceptions import UnknownSolverError
+from ikcompare.models.exceptions import UnknownSolverError
+from ikcompare.solvers.qp_backend import QPBackend
+
+INTERFACES = ("auto", "direct", "qpsolvers")
+#: Backends with a direct interface.
+DIRECT = ("osqp", "daqp")
 
 #: Settings passed to ``qpsolvers.solve_problem`` per backend, and why.
 BACKEND_SETTINGS: dict[str, dict[str, Any]] = {
@@ -39,12 +53,41 @@ def installed_backends() -> list[str]:
 
 
 def check_backend(name: str) -> str:
-    """``name`` if it is an installed qpsolvers backend; else :class:`UnknownSolverError`."""
+    """``name`` if it is an installed backend; else :class:`UnknownSolverError`."""
     if name not in qpsolvers.available_solvers:
         raise UnknownSolverError(name, installed_backends(), kind="QP backend (installed)")
     return name
 
 
+def resolve_interface(backend: str, interface: str) -> str:
+    """The concrete interface (``direct`` or ``qpsolvers``) of ``backend``."""
+    if interface == "auto":
+        return "direct" if backend in DIRECT else "qpsolvers"
+    if interface == "direct" and backend not in DIRECT:
+        raise UnknownSolverError(
+            backend, list(DIRECT), kind="QP backend with interface=direct (others: qpsolvers)"
+        )
+    return interface
+
+
 def backend_settings(name: str) -> dict[str, Any]:
-    """The settings used for backend ``name`` (empty if none are declared)."""
+    """The settings used for backend ``name`` through qpsolvers (empty if none are declared)."""
     return dict(BACKEND_SETTINGS.get(name, {}))
+
+
+def make_backend(backend: str, interface: str, defaults: bool = False) -> QPBackend:
+    """A new backend object (its own warm state) for one solver."""
+    check_backend(backend)
+    interface = resolve_interface(backend, interface)
+    if interface == "direct" and not defaults:
+        if backend == "osqp":
+            from ikcompare.solvers.qp_backend_osqp import OsqpBackend
+
+            return OsqpBackend()
+        from ikcompare.solvers.qp_backend_daqp import DaqpBackend
+
+        return DaqpBackend()
+    from ikcompare.solvers.qp_backend_qpsolvers import QpsolversBackend
+
+    settings = {} if defaults else backend_settings(backend)
+    return QpsolversBackend(backend, settings)

@@ -8,50 +8,67 @@ r"""The differential-IK QP of one iteration, built apart from solving it.
 i.e. :math:`P = J^T J + \lambda^2 I`, :math:`c = -J^T e`, bounds
 :math:`\max(l - q, -\delta) \le \Delta q \le \min(u - q, \delta)` on box joints
 and :math:`\pm\delta` on full-circle joints (wrapped after the step), with
-:math:`\delta` the ``step_max`` option (infinite by default).
+:math:`\delta` the ``step_max`` loop option (infinite by default). This is the
+only construction: every QP backend solves exactly this problem.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ikcompare.solvers.ik_problem import JointBox
 from ikcompare.solvers.ik_result import FloatArray
-
-if TYPE_CHECKING:
-    from ikcompare.solvers.ik_problem import IKProblem
 
 
 @dataclass(frozen=True)
 class QPStep:
-    """The QP of one iteration: minimise ½ xᵀPx + cᵀx subject to lb ≤ x ≤ ub."""
+    """The QP of one iteration: minimise ½ xᵀPx + cᵀx subject to lb ≤ x ≤ ub.
 
-    P: FloatArray
-    c: FloatArray
-    lb: FloatArray
-    ub: FloatArray
+    Plain Python lists (the solvers' hot path); :meth:`arrays` gives numpy arrays.
+    """
+
+    P: list[list[float]]
+    c: list[float]
+    lb: list[float]
+    ub: list[float]
+
+    def arrays(self) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """``(P, c, lb, ub)`` as numpy arrays."""
+        return np.array(self.P), np.array(self.c), np.array(self.lb), np.array(self.ub)
+
+    def contains(self, x: list[float]) -> bool:
+        """Whether ``x`` satisfies every bound."""
+        return all(lo <= v <= hi for v, lo, hi in zip(x, self.lb, self.ub, strict=True))
 
 
 def build_qp(
-    problem: IKProblem,
-    q: FloatArray | list[float],
-    e: FloatArray | list[float],
-    jac: FloatArray | list[list[float]],
+    limits: JointBox,
+    q: list[float],
+    e: list[float],
+    jac: list[list[float]],
     lam2: float,
+    step_max: float,
 ) -> QPStep:
     """The QP of one IK iteration at ``q`` (see the module docstring)."""
-    q = np.asarray(q, dtype=np.float64)
-    e = np.asarray(e, dtype=np.float64)
-    jac = np.asarray(jac, dtype=np.float64)
-    n = q.size
-    P = jac.T @ jac
-    P[np.diag_indices(n)] += lam2
-    c = -(jac.T @ e)
-    delta = problem.options.step_max
-    lb = np.where(problem.box, problem.lower - q, -np.inf)
-    ub = np.where(problem.box, problem.upper - q, np.inf)
-    lb = np.maximum(lb, -delta)
-    ub = np.minimum(ub, delta)
-    return QPStep(P, c, lb, ub)
+    n = len(q)
+    cols = [[row[c] for row in jac] for c in range(n)]
+    P = [[0.0] * n for _ in range(n)]
+    for c in range(n):
+        for r in range(c + 1):
+            v = sum(a * b for a, b in zip(cols[r], cols[c], strict=True))
+            if r == c:
+                P[r][c] = v + lam2
+            else:
+                P[r][c] = P[c][r] = v
+    cvec = [-sum(a * b for a, b in zip(col, e, strict=True)) for col in cols]
+    lb, ub = [], []
+    for v, lo, hi, circ in zip(q, limits.lo, limits.hi, limits.circ, strict=True):
+        if circ:
+            lb.append(-step_max)
+            ub.append(step_max)
+        else:
+            lb.append(max(lo - v, -step_max))
+            ub.append(min(hi - v, step_max))
+    return QPStep(P, cvec, lb, ub)

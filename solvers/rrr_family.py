@@ -23,18 +23,19 @@ a grid of :data:`GRID` points per arc, then refined by bisection to
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ikcompare.solvers.angles import TWO_PI
-from ikcompare.solvers.branches import (
+from ikcompare.solvers.solution_set import (
     FEASIBLE,
     LIMIT_BLOCKED,
     UNREACHABLE,
-    Branches,
+    Family,
+    FamilyBranch,
     FloatArray,
+    Interval,
 )
 
 if TYPE_CHECKING:
@@ -46,48 +47,6 @@ GRID = 4001
 COS_TOL = 1e-12
 REFINE_TOL = 1e-10
 ELBOWS = ("elbow_down", "elbow_up")
-
-Interval = tuple[float, float]
-
-
-@dataclass(frozen=True)
-class FamilyBranch:
-    """The self-motion family of one elbow sign.
-
-    Attributes:
-        elbow: ``elbow_down`` (sin θ2 > 0) or ``elbow_up`` (sin θ2 < 0).
-        exists: φ intervals [rad] on which the family exists (ascending, may
-            extend beyond [-π, π] to stay contiguous).
-        legal: φ sub-intervals [rad] on which it respects every joint limit.
-        representatives: One legal q per legal interval (at its middle).
-        fk_errors: Pinocchio FK position error of each representative [m].
-    """
-
-    elbow: str
-    exists: tuple[Interval, ...]
-    legal: tuple[Interval, ...]
-    representatives: tuple[FloatArray, ...]
-    fk_errors: tuple[float, ...] = ()
-
-    def to_dict(self) -> dict[str, object]:
-        """JSON-ready entry of ``family`` in ``solve --json``."""
-        return {
-            "elbow": self.elbow,
-            "phi_exists": [list(iv) for iv in self.exists],
-            "phi_legal": [list(iv) for iv in self.legal],
-            "representatives": [
-                {"phi": 0.5 * (iv[0] + iv[1]), "q": [float(v) for v in q], "fk_error": e}
-                for iv, q, e in zip(self.legal, self.representatives, self.fk_errors, strict=True)
-            ],
-        }
-
-    def contains(self, phi: float, tol: float = 1e-7, legal: bool = True) -> bool:
-        """Whether angle ``phi`` [rad] lies (mod 2π) on a legal (or existing) interval."""
-        for lo, hi in self.legal if legal else self.exists:
-            shifted = lo + (phi - lo) % TWO_PI  # phi moved into [lo, lo + 2π)
-            if shifted <= hi + tol or (lo - phi) % TWO_PI <= tol:
-                return True
-        return False
 
 
 def existence_arcs(r: float, beta: float, l1: float, l2: float, l3: float) -> list[Interval]:
@@ -111,7 +70,7 @@ def existence_arcs(r: float, beta: float, l1: float, l2: float, l3: float) -> li
     return [(beta - a_out, beta - a_in), (beta + a_in, beta + a_out)]
 
 
-class _FamilyEval:
+class FamilyEval:
     """q(φ) and the limit margin of one elbow sign, vectorised over φ."""
 
     def __init__(self, chain: Chain, x: float, y: float, elbow: str) -> None:
@@ -152,7 +111,7 @@ class _FamilyEval:
         return np.where(np.isnan(out), -np.inf, out)
 
 
-def _refine_all(ev: _FamilyEval, a: FloatArray, b: FloatArray, a_ok: np.ndarray) -> FloatArray:
+def _refine_all(ev: FamilyEval, a: FloatArray, b: FloatArray, a_ok: np.ndarray) -> FloatArray:
     """Bisect every bracket [a, b] (legal state ``a_ok`` at a) to :data:`REFINE_TOL` at once."""
     a, b = a.copy(), b.copy()
     while a.size and float(np.max(b - a)) > REFINE_TOL:
@@ -163,7 +122,7 @@ def _refine_all(ev: _FamilyEval, a: FloatArray, b: FloatArray, a_ok: np.ndarray)
     return 0.5 * (a + b)
 
 
-def legal_arcs(ev: _FamilyEval, arc: Interval) -> list[Interval]:
+def legal_arcs(ev: FamilyEval, arc: Interval) -> list[Interval]:
     """Legal sub-intervals of an existence arc, crossings refined to :data:`REFINE_TOL`."""
     lo, hi = arc
     # stay a hair inside the arc ends, where the elbow meets its twin
@@ -190,7 +149,7 @@ def solve_family(
     target: tuple[float, ...],
     model: ChainModel | None = None,
     verify: bool = True,
-) -> Branches:
+) -> Family:
     """The self-motion family of an RRR position target (x, y) [m]."""
     from ikcompare.solvers.closed_form import legal_representatives, preferred_q
 
@@ -203,7 +162,7 @@ def solve_family(
         model = chain.build()
     fams = []
     for elbow in ELBOWS:
-        ev = _FamilyEval(chain, x, y, elbow)
+        ev = FamilyEval(chain, x, y, elbow)
         legal: list[Interval] = []
         for arc in arcs:
             legal.extend(legal_arcs(ev, arc))
@@ -228,4 +187,4 @@ def solve_family(
     boundary = any(hi - lo < 1e-9 for lo, hi in arcs)
     if boundary:
         note += "; on the workspace boundary the family shrinks to single phi values"
-    return Branches(target, cls, boundary, (), note, family=tuple(fams))
+    return Family(target, cls, boundary, tuple(fams), note)

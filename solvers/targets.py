@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from ikcompare.exceptions import TargetError
+from ikcompare.models.exceptions import TargetError
 
 
 def check_target(target: Any) -> tuple[float, ...]:

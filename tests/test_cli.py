@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-from ikcompare.cli import main
+from ikcompare.cli.main import main
 
 
 def run_cli(capsys, *argv: str) -> tuple[int, str, str]:
@@ -30,7 +30,13 @@ def test_solve_json_rr_with_limits(capsys) -> None:
     assert labels["elbow_down"]["within_limits"] is True
     assert labels["elbow_up"]["within_limits"] is False
     assert all(b["fk_error"] <= 1e-12 for b in doc["branches"])
-    assert doc["results"] == []
+    # the default solvers: closed_form, dls, qp; each result carries its resolved config
+    assert [r["solver"] for r in doc["results"]] == ["dls", "qp"]
+    assert [r["config"]["method"] for r in doc["results"]] == ["dls", "qp"]
+    assert all(r["success"] and r["branch"] == "elbow_down" for r in doc["results"])
+    code, out, _ = run_cli(capsys, "solve", "rr", "--target", "1.2,0.4", "--solvers",
+                           "closed_form", "--json")  # fmt: skip
+    assert code == 0 and json.loads(out)["results"] == []
 
 
 def test_solve_json_with_solvers(capsys) -> None:

@@ -9,8 +9,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ikcompare.exceptions import TargetError
 from ikcompare.models import make_chain
+from ikcompare.models.exceptions import TargetError
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.angles import revolute_representatives
 

@@ -8,14 +8,13 @@ import math
 import numpy as np
 import pytest
 
-from ikcompare.cli import main
+from ikcompare.cli.main import main
+from ikcompare.compare.verify import verify
 from ikcompare.models import make_chain
-from ikcompare.solvers import closed_form
+from ikcompare.solvers import closed_form, run_solver
 from ikcompare.solvers.closed_form import legal_representatives
-from ikcompare.solvers.ik_options import IKOptions
-from ikcompare.solvers.registry import run_solver
-from ikcompare.solvers.rrr_family import _FamilyEval
-from ikcompare.verify import elbow_label, joint_distance, verify
+from ikcompare.solvers.rrr_family import FamilyEval
+from ikcompare.solvers.solution_set import elbow_label, joint_distance
 from tests.helpers import quiet_robot
 
 
@@ -65,7 +64,7 @@ def test_legal_intervals_match_dense_brute_force(chain_name, target) -> None:
 def test_interval_ends_are_refined_crossings(rrr) -> None:
     br = closed_form.solve(rrr, (1.2, 0.6))
     for fam in br.family:
-        ev = _FamilyEval(rrr, 1.2, 0.6, fam.elbow)
+        ev = FamilyEval(rrr, 1.2, 0.6, fam.elbow)
         exist_ends = [e for iv in fam.exists for e in iv]
         for lo, hi in fam.legal:
             for end in (lo, hi):
@@ -84,7 +83,7 @@ def test_family_points_satisfy_fk(rrr, rng) -> None:
         assert br.target_class == "feasible"
         for fam in br.family:
             assert all(e <= 1e-12 for e in fam.fk_errors)
-            ev = _FamilyEval(rrr, x, y, fam.elbow)
+            ev = FamilyEval(rrr, x, y, fam.elbow)
             for lo, hi in fam.exists:
                 for phi in np.linspace(lo, hi, 25)[1:-1]:
                     qq = ev.q(np.array([phi]))[0]
@@ -113,13 +112,13 @@ def test_numerical_solutions_lie_on_the_family(rrr, solver) -> None:
         target = model.fk(q_star)[:2]
         br = closed_form.solve(rrr, target, model=model)
         q0 = rng.uniform(-2.5, 2.5, 3)
-        res = run_solver(solver, model, target, q0, IKOptions())
+        res = run_solver(solver, model, target, q0, None)
         v = verify(model, br, res, target, q0)
         if not v.success:
             continue
         assert v.on_legal_family
         # the family point with the result's elbow and φ is the result itself
-        ev = _FamilyEval(rrr, *target, v.branch)
+        ev = FamilyEval(rrr, *target, v.branch)
         q_family = ev.q(np.array([v.phi]))[0]
         # a 1e-6 m task tolerance allows more joint error near the straight arm
         well_conditioned = abs(math.sin(v.q[1])) > 0.2

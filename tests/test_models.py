@@ -10,9 +10,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from ikcompare.exceptions import ChainError, ChainFileError, UnknownChainError
 from ikcompare.models import Joint, load_chain, make_chain
 from ikcompare.models.chain_file import load_chain_file
+from ikcompare.models.exceptions import ChainError, ChainFileError, UnknownChainError
 
 angles = st.floats(-10.0, 10.0, allow_nan=False)
 

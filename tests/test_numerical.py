@@ -7,16 +7,13 @@ import math
 import numpy as np
 import pytest
 
-from ikcompare.exceptions import SolverError, TargetError, UnknownSolverError
+from ikcompare.compare.verify import verify
 from ikcompare.models import make_chain
-from ikcompare.solvers import closed_form
-from ikcompare.solvers.ik_options import IKOptions
-from ikcompare.solvers.ik_problem import IKProblem
+from ikcompare.models.exceptions import SolverError, TargetError, UnknownSolverError
+from ikcompare.solvers import closed_form, run_solver
+from ikcompare.solvers.ik_problem import IKProblem, JointBox
 from ikcompare.solvers.qp_backends import installed_backends
-from ikcompare.solvers.qp_fast import OsqpContext
 from ikcompare.solvers.qp_problem import build_qp
-from ikcompare.solvers.registry import run_solver
-from ikcompare.verify import verify
 
 LIMITED = ["dls", "dls_fixed", "dls_restarts", "qp", "qp_osqp", "qp_qpsolvers"]
 #: (solver, qp backend) pairs: every limit-aware solver, and qp_qpsolvers on every backend.
@@ -45,15 +42,14 @@ def test_converges_near_a_branch_and_lands_on_it(case, rr_lim) -> None:
     name, backend = case
     chain, model = rr_lim
     rng = np.random.default_rng(7)
-    opt = IKOptions(qp_solver=backend)
-    ctx = OsqpContext()
+    opt = dict(backend=backend)
     n, ok = 60, 0
     for _ in range(n):
         q_star = np.array([rng.uniform(-3.0, 3.0), rng.uniform(0.3, 2.4)])
         target = model.fk(q_star)[:2]
         br = closed_form.solve(chain, target, model=model)
         q0 = q_star + rng.normal(0.0, 0.05, 2)
-        res = run_solver(name, model, target, q0, opt, context=ctx)
+        res = run_solver(name, model, target, q0, opt)
         v = verify(model, br, res, target, q0)
         assert v.within_limits, v
         if v.success:
@@ -67,8 +63,7 @@ def test_limits_never_violated_and_no_false_claims(case, rr_lim) -> None:
     name, backend = case
     chain, model = rr_lim
     rng = np.random.default_rng(11)
-    opt = IKOptions(qp_solver=backend, max_iterations=60)
-    ctx = OsqpContext()
+    opt = dict(backend=backend, max_iterations=60)
     classes = set()
     for _ in range(60):
         r, a = rng.uniform(0.0, 2.0), rng.uniform(-math.pi, math.pi)
@@ -76,7 +71,7 @@ def test_limits_never_violated_and_no_false_claims(case, rr_lim) -> None:
         br = closed_form.solve(chain, target, model=model)
         classes.add(br.target_class)
         q0 = chain.lower + rng.random(2) * (chain.upper - chain.lower)
-        res = run_solver(name, model, target, q0, opt, context=ctx)
+        res = run_solver(name, model, target, q0, opt)
         v = verify(model, br, res, target, q0)
         assert res.max_limit_violation <= 1e-9
         assert not v.false_success, v
@@ -100,7 +95,6 @@ def test_limit_unaware_dls_lands_outside_the_limits(rr_lim) -> None:
 def test_fast_path_and_qpsolvers_path_agree(rr_lim) -> None:
     chain, model = rr_lim
     rng = np.random.default_rng(3)
-    ctx = OsqpContext()
     for _ in range(80):
         q_star = chain.lower + rng.random(2) * (chain.upper - chain.lower)
         target = model.fk(q_star)[:2]
@@ -108,7 +102,7 @@ def test_fast_path_and_qpsolvers_path_agree(rr_lim) -> None:
         br = closed_form.solve(chain, target, model=model)
         outs = []
         for name in ("qp", "qp_osqp", "qp_qpsolvers"):
-            res = run_solver(name, model, target, q0, context=ctx)
+            res = run_solver(name, model, target, q0)
             v = verify(model, br, res, target, q0)
             outs.append((v.success, v.branch))
         assert outs[0] == outs[1] == outs[2], (target, q0, outs)
@@ -117,15 +111,15 @@ def test_fast_path_and_qpsolvers_path_agree(rr_lim) -> None:
 def test_qp_rows_hold_the_joint_limits(rr_lim) -> None:
     _, model = rr_lim
     q = np.array([0.5, 0.2])
-    prob = IKProblem(model, (1.2, 0.4), q, IKOptions())
+    prob = IKProblem(model, JointBox(model, True), (1.2, 0.4), q)
     e, jac, _ = prob.residual(q)
-    qp = build_qp(prob, q, e, jac, 1e-3)
+    qp = build_qp(prob.limits, q.tolist(), e, jac, 1e-3, np.inf)
     np.testing.assert_allclose(qp.lb, [-np.inf, 0.1 - 0.2])  # q1 is a full circle: wrapped
     np.testing.assert_allclose(qp.ub, [np.inf, 2.6 - 0.2])
     jac_np = np.array(jac)
     np.testing.assert_allclose(qp.P, jac_np.T @ jac_np + 1e-3 * np.eye(2))
-    boxed = IKProblem(model, (1.2, 0.4), q, IKOptions(wrap_full_circle=False, step_max=0.3))
-    qp_box = build_qp(boxed, q, e, jac, 1e-3)
+    np.testing.assert_allclose(qp.c, -(jac_np.T @ np.array(e)))
+    qp_box = build_qp(JointBox(model, False), q.tolist(), e, jac, 1e-3, 0.3)
     np.testing.assert_allclose(qp_box.lb, [max(-3.1416 - 0.5, -0.3), -0.1])
     np.testing.assert_allclose(qp_box.ub, [0.3, 0.3])
 
@@ -133,10 +127,10 @@ def test_qp_rows_hold_the_joint_limits(rr_lim) -> None:
 @pytest.mark.parametrize("name", ["dls", "qp", "qp_qpsolvers"])
 def test_non_convergence_is_a_status(name, rr_lim) -> None:
     _, model = rr_lim
-    res = run_solver(name, model, (5.0, 0.0), np.zeros(2), IKOptions(max_iterations=5))
+    res = run_solver(name, model, (5.0, 0.0), np.zeros(2), dict(max_iterations=5))
     assert res.status in ("max_iterations", "stalled")
     assert res.claimed_success is False
-    res1 = run_solver(name, model, (1.2, 0.4), np.zeros(2), IKOptions(max_iterations=1))
+    res1 = run_solver(name, model, (1.2, 0.4), np.zeros(2), dict(max_iterations=1))
     assert res1.status == "max_iterations" and res1.iterations == 1
 
 
@@ -150,10 +144,10 @@ def test_misuse_raises_project_exceptions(rr_lim) -> None:
         run_solver("qp", model, (1.0, 0.0), np.array([np.nan, 0.0]))
     with pytest.raises(TargetError, match="x = nan"):
         run_solver("dls", model, (np.nan, 0.0), np.zeros(2))
-    with pytest.raises(SolverError, match="damping"):
-        IKOptions(damping="magic")
+    with pytest.raises(SolverError, match="damping = 'magic'"):
+        run_solver("dls", model, (1.0, 0.0), np.zeros(2), dict(damping="magic"))
     with pytest.raises(UnknownSolverError, match="QP backend"):
-        run_solver("qp_qpsolvers", model, (1.0, 0.0), np.zeros(2), IKOptions(qp_solver="zz"))
+        run_solver("qp_qpsolvers", model, (1.0, 0.0), np.zeros(2), dict(backend="zz"))
 
 
 def test_rrr_pose_and_position_targets(rrr) -> None:
@@ -176,7 +170,7 @@ def test_rrr_pose_and_position_targets(rrr) -> None:
 
 def test_trace_and_determinism(rr_lim) -> None:
     _, model = rr_lim
-    opt = IKOptions(trace=True, restarts=5, seed=42)
+    opt = dict(trace=True, restarts=5, seed=42)
     a = run_solver("dls", model, (1.2, 0.4), np.array([2.0, 2.5]), opt)
     b = run_solver("dls", model, (1.2, 0.4), np.array([2.0, 2.5]), opt)
     assert a.trace is not None and len(a.trace) == a.iterations + 1 + a.restarts
@@ -193,19 +187,20 @@ def test_backends_print_nothing_to_stdout(rr_lim, capfd) -> None:
 
 
 def test_secondary_step_is_in_the_null_space(rrr) -> None:
-    from ikcompare.solvers.dls import secondary_step
+    from ikcompare.solvers.dls_method import DLSOptions, secondary_step
 
     model = rrr.build()
     q = np.array([0.4, 1.1, -0.7])
-    opt = IKOptions(secondary="mid_range", secondary_gain=0.5)
-    prob = IKProblem(model, (1.0, 0.5), np.zeros(3), opt)
+    opt = DLSOptions(secondary="mid_range", secondary_gain=0.5)
+    box = JointBox(model, True)
+    prob = IKProblem(model, box, (1.0, 0.5), np.zeros(3))
     _, jac, _ = prob.residual(q)
-    dz = np.array(secondary_step(prob, q.tolist(), jac, 1e-12))
+    dz = np.array(secondary_step(prob, opt, q.tolist(), jac, 1e-12))
     assert np.linalg.norm(np.array(jac) @ dz) < 1e-9  # no task motion
     assert np.linalg.norm(dz) > 1e-3  # but it moves the joints
-    pose_prob = IKProblem(model, (1.0, 0.5, 0.2), np.zeros(3), opt)
+    pose_prob = IKProblem(model, box, (1.0, 0.5, 0.2), np.zeros(3))
     _, jac3, _ = pose_prob.residual(q)
-    assert secondary_step(pose_prob, q.tolist(), jac3, 1e-6) == [0.0, 0.0, 0.0]
+    assert secondary_step(pose_prob, opt, q.tolist(), jac3, 1e-6) == [0.0, 0.0, 0.0]
     res = run_solver("dls_midrange", model, (1.0, 0.5), np.zeros(3))
     assert res.converged and res.max_limit_violation <= 1e-9
 

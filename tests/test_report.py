@@ -9,13 +9,15 @@ from pathlib import Path
 
 import pytest
 
-from ikcompare import plots
 from ikcompare.cases import builtin_cases, run_case
-from ikcompare.cli import main
-from ikcompare.compare import RunSpec, run
+from ikcompare.cli.main import main
+from ikcompare.compare.plan import RunSpec
+from ikcompare.compare.run import run
 from ikcompare.models import load_chain
-from ikcompare.report import write_report
-from ikcompare.results_io import read_csv
+from ikcompare.publish import publish as write_report
+from ikcompare.report import plots
+from ikcompare.results.csv_io import read_csv
+from ikcompare.results.rows import ResultRow
 from ikcompare.solvers import closed_form
 
 SOLVERS = ("dls", "dls_nolimits", "qp")
@@ -48,31 +50,31 @@ def test_report_files_exist(report_dir: Path) -> None:
 
 
 def test_summary_agrees_with_results_csv(report_dir: Path) -> None:
-    rows = read_csv(report_dir / "results.csv")
+    rows = read_csv(report_dir / "results.csv", ResultRow, index="row")[0]
     summary = json.loads((report_dir / "summary.json").read_text())
-    main_rows = [r for r in rows if r["target_set"] in ("legal", "disc", "special")]
+    main_rows = [r for r in rows if r.target_set in ("legal", "disc", "special")]
     for solver in SOLVERS:
-        feas = [r for r in main_rows if r["solver"] == solver and r["target_class"] == "feasible"]
-        rate = sum(r["success"] for r in feas) / len(feas)
+        feas = [r for r in main_rows if r.solver == solver and r.target_class == "feasible"]
+        rate = sum(r.success for r in feas) / len(feas)
         assert summary["solvers"][solver]["success_rate_feasible"] == pytest.approx(rate)
         assert summary["solvers"][solver]["feasible_runs"] == len(feas)
-        fs = sum(r["false_success"] for r in main_rows if r["solver"] == solver)
+        fs = sum(r.false_success for r in main_rows if r.solver == solver)
         assert summary["solvers"][solver]["false_successes"] == fs
     assert summary["solvers"]["dls_nolimits"]["false_successes"] > 0  # it breaks the q2 limit
     assert summary["solvers"]["qp"]["limit_violation_rate"] == 0.0
 
 
 def test_classes_agree_with_closed_form(report_dir: Path) -> None:
-    rows = read_csv(report_dir / "results.csv")
+    rows = read_csv(report_dir / "results.csv", ResultRow, index="row")[0]
     chain = load_chain("rr_limited")
     summary = json.loads((report_dir / "summary.json").read_text())
     seen: dict[int, str] = {}
     for r in rows:
-        if r["target_set"] in ("legal", "disc", "special"):
-            seen[r["target_id"]] = r["target_class"]
+        if r.target_set in ("legal", "disc", "special"):
+            seen[r.target_id] = r.target_class
             if len(seen) % 7 == 0:
-                br = closed_form.solve(chain, (r["x"], r["y"]), verify=False)
-                assert br.target_class == r["target_class"]
+                br = closed_form.solve(chain, (r.x, r.y), verify=False)
+                assert br.target_class == r.target_class
     counts: dict[str, int] = {}
     for c in seen.values():
         counts[c] = counts.get(c, 0) + 1
@@ -150,8 +152,9 @@ def test_results_csv_has_typed_columns(report_dir: Path) -> None:
                 "claimed_success", "success", "false_success", "error", "max_limit_violation",
                 "iterations", "branch", "q0_1", "q_1"):  # fmt: skip
         assert col in header
-    rows = read_csv(report_dir / "results.csv")
-    assert isinstance(rows[0]["success"], bool) and isinstance(rows[0]["iterations"], int)
+    rows = read_csv(report_dir / "results.csv", ResultRow, index="row")[0]
+    assert isinstance(rows[0].success, bool) and isinstance(rows[0].iterations, int)
+    assert len(rows[0].q) == 2 and isinstance(rows[0].q[0], float)
 
 
 def test_cli_report_small(tmp_path: Path, capsys) -> None:

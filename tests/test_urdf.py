@@ -8,8 +8,8 @@ import warnings
 import numpy as np
 import pytest
 
-from ikcompare.exceptions import ChainFileError, IKCompareWarning, NotPlanarError
 from ikcompare.models import load_chain, make_chain
+from ikcompare.models.exceptions import ChainFileError, IKCompareWarning, NotPlanarError
 from ikcompare.models.robots import ROBOTS, robot_chain, robots_dir
 from ikcompare.models.urdf_chain import urdf_chain
 from ikcompare.solvers import closed_form

@@ -10,7 +10,7 @@ import pytest
 from ikcompare.models import make_chain
 from ikcompare.solvers import closed_form
 from ikcompare.solvers import closed_form_vectorized as cv
-from ikcompare.verify import joint_distance
+from ikcompare.solvers.solution_set import joint_distance
 
 
 @pytest.mark.parametrize(

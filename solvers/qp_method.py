@@ -1,0 +1,97 @@
+r"""QP IK under joint limits: one box-constrained QP per iteration.
+
+Each iteration solves the QP of :mod:`qp_problem` (damped least squares with
+the joint limits as bounds on :math:`\Delta q`) with the configured backend and
+the loop takes :math:`q \leftarrow \Pi(q + \Delta q)`, where :math:`\Pi` clips
+box joints to their limits (removing a backend's primal residual, at most its
+tolerance) and wraps full-circle joints. A failed QP ends the start with status
+``qp_failed``.
+
+With ``shortcut`` (default) the unconstrained minimiser
+:math:`(J^TJ + \lambda^2 I)^{-1}J^Te` — the DLS step — is tried first: the QP is
+strictly convex (:math:`\lambda^2 > 0`), so when that step keeps every joint
+within its limits it *is* the QP's solution, exactly, and the backend is not
+called. For a redundant target the damping keeps the step short: the solver
+stays near its start on the self-motion family.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+from ikcompare.solvers.damping import DampingOptions, damping_lam2
+from ikcompare.solvers.dls_method import dls_step
+from ikcompare.solvers.ik_method import IKMethod
+from ikcompare.solvers.option_fields import validate
+from ikcompare.solvers.qp_backends import INTERFACES, check_backend, make_backend
+from ikcompare.solvers.qp_problem import build_qp
+
+if TYPE_CHECKING:
+    from ikcompare.models import ChainModel
+    from ikcompare.solvers.ik_problem import IKProblem
+
+
+@dataclass(frozen=True)
+class QPOptions(DampingOptions):
+    """Options of the QP method (with those of :class:`DampingOptions`).
+
+    Attributes:
+        backend: The QP solver: ``osqp``, ``daqp``, or any installed qpsolvers backend.
+        interface: ``direct`` (our own call: OSQP set up once and warm started,
+            DAQP on the dense QP), ``qpsolvers`` (``qpsolvers.solve_problem``) or
+            ``auto`` (direct where it exists).
+        shortcut: Take the unconstrained minimiser when it satisfies every bound.
+        defaults: Use the backend's own default settings instead of the tight ones
+            (through qpsolvers), to show what they do.
+    """
+
+    backend: str = "osqp"
+    interface: str = field(default="auto", metadata={"choices": INTERFACES})
+    shortcut: bool = True
+    defaults: bool = False
+
+    def __post_init__(self) -> None:
+        """Validate every field (and that the backend is installed)."""
+        validate(self, "qp options")
+        check_backend(self.backend)
+
+
+class QPMethod(IKMethod):
+    """The QP step under :class:`QPOptions`; owns its backend's warm state."""
+
+    def __init__(self, options: QPOptions, model: ChainModel, step_max: float) -> None:
+        """A QP method with a fresh backend object."""
+        self.options = options
+        self.step_max = step_max
+        self.backend = make_backend(options.backend, options.interface, options.defaults)
+        self.backend_name = self.backend.name
+
+    def step(
+        self, problem: IKProblem, q: list[float], e: list[float], jac: list[list[float]], err: float
+    ) -> list[float] | None:
+        """The QP's minimiser (the shortcut's when it holds)."""
+        lam2 = damping_lam2(self.options, e, jac)
+        limits = problem.limits
+        if self.options.shortcut:
+            x = dls_step(e, jac, lam2)
+            if _inside(limits.lo, limits.hi, limits.circ, self.step_max, q, x):
+                return x
+        return self.backend.solve(build_qp(limits, q, e, jac, lam2, self.step_max))
+
+
+def _inside(
+    lower: list[float],
+    upper: list[float],
+    circle: list[bool],
+    step_max: float,
+    q: list[float],
+    dq: list[float],
+) -> bool:
+    """Whether ``q + dq`` respects every box limit and ``|dq| <= step_max``."""
+    for v, dv, lo, hi, circ in zip(q, dq, lower, upper, circle, strict=True):
+        if abs(dv) > step_max:
+            return False
+        if not circ and not (lo <= v + dv <= hi):
+            return False
+    return True

@@ -1,0 +1,36 @@
+"""``ikcompare cases``: the joint-limit case suite; exit 1 on a failed case."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from ikcompare.cli.common import add_solver_args, common_from_args, tolerances_from_args
+from ikcompare.cli.values import ArgumentError
+
+
+def add_parser(sub: Any) -> None:
+    """Register ``cases``."""
+    p = sub.add_parser("cases", help="joint-limit case suite; exit 1 on a failed case")
+    p.add_argument("file", nargs="?", metavar="FILE.toml", help="case file (docs/CASES.md)")
+    p.add_argument("--builtin", action="store_true", help="run the built-in suite")
+    p.add_argument("--json", action="store_true", help="print the outcomes as JSON")
+    add_solver_args(p)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Check every case; 0 if all pass, 1 otherwise."""
+    from ikcompare.cases import builtin_cases, format_results, load_cases, run_case
+
+    if not args.file and not args.builtin:
+        raise ArgumentError("cases: give a FILE.toml or --builtin")
+    cases = (builtin_cases() if args.builtin else []) + (load_cases(args.file) if args.file else [])
+    common = common_from_args(args)
+    tolerances = tolerances_from_args(args)
+    results = [run_case(c, common, tolerances) for c in cases]
+    if args.json:
+        print(json.dumps([r.to_dict() for r in results]))
+    else:
+        print(format_results(results))
+    return 0 if all(r.passed for r in results) else 1

@@ -1,0 +1,52 @@
+"""``ikcompare solve``: one target, every exact branch, and what each solver does."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from ikcompare.cli.common import (
+    add_chain_args,
+    add_solver_args,
+    chain_from_args,
+    common_from_args,
+    solver_specs,
+    tolerances_from_args,
+)
+from ikcompare.cli.values import parse_list
+
+DEFAULT_SOLVERS = "closed_form,dls,qp"
+
+
+def add_parser(sub: Any) -> None:
+    """Register ``solve``."""
+    p = sub.add_parser("solve", help="every exact branch, and what each solver does")
+    add_chain_args(p)
+    p.add_argument("--target", required=True, help="x,y or x,y,phi [m, m, rad]")
+    p.add_argument("--q0", help="initial guess, one value per joint (default: 0 clipped to limits)")
+    p.add_argument(
+        "--solvers",
+        default=DEFAULT_SOLVERS,
+        help=f"comma list of solver specs NAME[key=value,...] [{DEFAULT_SOLVERS}]",
+    )
+    p.add_argument("--json", action="store_true", help="print one JSON object (docs/JSON.md)")
+    add_solver_args(p)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Solve and print the table or the JSON object."""
+    import numpy as np
+
+    from ikcompare.solve_report import format_solve, solve_target
+
+    chain = chain_from_args(args.chain, args)
+    target = parse_list(args.target, "--target")
+    common = common_from_args(args)
+    _, numerical = solver_specs(args.solvers, common)
+    q0 = None
+    if args.q0 is not None:
+        q0 = np.array(parse_list(args.q0, "--q0"))
+    doc = solve_target(chain, target, numerical, q0, common, tolerances_from_args(args))
+    print(json.dumps(doc) if args.json else format_solve(doc))
+    return 0

@@ -1,0 +1,179 @@
+"""A whole comparison run: plan, run the chunks (serially or in processes), gather.
+
+Wall times are measured but kept apart from the rows (they never repeat); the
+rows of a run are byte-identical for a seed, whatever the number of workers.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import os
+import sys
+import time
+from collections.abc import Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from ikcompare.compare.plan import RunSpec, basin_targets, make_chunks
+from ikcompare.compare.targets import Target, initial_guesses, make_targets
+from ikcompare.compare.worker import ChunkOutput, run_chunk, target_rng, work
+from ikcompare.models import ChainModel
+from ikcompare.results.rows import BranchRow, FamilyRow, IntervalRow, ResultRow, TraceRow
+from ikcompare.solvers import closed_form
+from ikcompare.solvers.option_fields import to_json_value
+from ikcompare.solvers.solver import make_solver
+
+
+@dataclass
+class RunOutput:
+    """Everything a run produced, in a fixed order."""
+
+    rows: list[ResultRow]
+    timings: list[float]
+    branches: list[BranchRow]
+    intervals: list[IntervalRow]
+    family: list[FamilyRow]
+    traces: list[TraceRow]
+    basins: list[ResultRow]
+    targets: list[Target]
+    solvers: list[dict[str, Any]] = field(default_factory=list)
+    wall_s: float = 0.0
+
+
+def _progress(done: int, total: int, started: float, stream: Any = sys.stderr) -> None:
+    frac = done / total if total else 1.0
+    elapsed = time.perf_counter() - started
+    eta = elapsed / frac - elapsed if frac > 0 else 0.0
+    bar = "#" * int(30 * frac)
+    stream.write(
+        f"\r  [{bar:<30}] {100 * frac:5.1f}%  {done}/{total} chunks  "
+        f"{elapsed:5.1f}s  eta {eta:4.0f}s"
+    )
+    if done == total:
+        stream.write("\n")
+    stream.flush()
+
+
+def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None) -> RunOutput:
+    """Run a comparison; ``workers`` processes (default: the machine's cores)."""
+    configs = spec.configs()  # every spec resolved before any work
+    started = time.perf_counter()
+    model = spec.chain.build()
+    targets = make_targets(
+        spec.chain, model, spec.n_legal, spec.n_disc, spec.grid, spec.pose, spec.seed
+    )
+    basins = basin_targets(spec, targets, model) if spec.basin_grid else []
+    chunks = make_chunks(spec, targets, basins)
+    n_workers = workers if workers is not None else (os.cpu_count() or 1)
+    n_workers = max(1, min(n_workers, len(chunks)))
+    show = sys.stderr.isatty() if progress is None else progress
+    results: dict[int, ChunkOutput] = {}
+    if n_workers <= 1:
+        for i, chunk in enumerate(chunks):
+            results[chunk.index] = run_chunk(spec, chunk)
+            if show:
+                _progress(i + 1, len(chunks), started)
+    else:
+        ctx = multiprocessing.get_context("fork" if sys.platform.startswith("linux") else "spawn")
+        with ProcessPoolExecutor(max_workers=n_workers, mp_context=ctx) as pool:
+            for i, (index, out) in enumerate(pool.map(work, ((spec, c) for c in chunks))):
+                results[index] = out
+                if show:
+                    _progress(i + 1, len(chunks), started)
+    output = RunOutput([], [], [], [], [], [], [], targets)
+    for index in sorted(results):
+        rows, times, brows, ivs = results[index]
+        if chunks[index].basin:
+            output.basins.extend(rows)
+        else:
+            output.rows.extend(rows)
+            output.timings.extend(times)
+        output.branches.extend(brows)
+        output.intervals.extend(ivs)
+    output.traces = example_traces(spec, targets, model)
+    output.family = family_samples(spec, targets, model)
+    output.solvers = [
+        {"solver": s, "summary": c.summary, "config": c.to_dict()} for s, c in configs.items()
+    ]
+    output.wall_s = time.perf_counter() - started
+    return output
+
+
+def example_targets(targets: Sequence[Target], k: int = 3) -> list[Target]:
+    """The first ``k`` targets reachable within limits (examples for plots)."""
+    return [t for t in targets if t.set == "legal"][:k]
+
+
+def example_traces(spec: RunSpec, targets: Sequence[Target], model: ChainModel) -> list[TraceRow]:
+    """Convergence traces of every solver on the example targets, from the fixed guess."""
+    rows: list[TraceRow] = []
+    common = {**spec.common, "trace": True}
+    solvers = [make_solver(model, s, common) for s in spec.solvers]
+    for t in example_targets(targets):
+        sol = closed_form.solve(model, t.values)
+        q0 = initial_guesses(spec.chain, sol, 0, target_rng(spec.seed, t.id))[0][1]
+        for solver in solvers:
+            res = solver.solve(t.values, q0)
+            for k, err in enumerate(res.trace or []):
+                rows.append(TraceRow(t.id, solver.spec, k, err))
+    return rows
+
+
+def family_samples(
+    spec: RunSpec, targets: Sequence[Target], model: ChainModel, n: int = 721
+) -> list[FamilyRow]:
+    """For family targets (RRR, position): q(φ) of both elbows on example targets, sampled."""
+    if closed_form.CLOSED_FORMS[spec.chain.topology].position is not None or spec.pose:
+        return []
+    from ikcompare.solvers.rrr_family import ELBOWS, FamilyEval
+
+    rows: list[FamilyRow] = []
+    for t in example_targets(targets, 2):
+        phis = np.linspace(-math.pi, math.pi, n)
+        for elbow in ELBOWS:
+            ev = FamilyEval(spec.chain, t.values[0], t.values[1], elbow)
+            qs = ev.q(phis)
+            margin = ev.margin(phis)
+            for phi, q, m in zip(phis, qs, margin, strict=True):
+                if np.isnan(q).any():
+                    continue
+                rows.append(
+                    FamilyRow(t.id, elbow, float(phi), tuple(float(v) for v in q), bool(m >= 0.0))
+                )
+    return rows
+
+
+def run_description(spec: RunSpec, output: RunOutput) -> dict[str, Any]:
+    """The ``run.json`` document, but for provenance (added by the writer)."""
+    chain = spec.chain
+    examples = example_targets(output.targets, 1)
+    return {
+        "name": spec.name,
+        "title": spec.title or f"{chain.name}: closed form vs numerical IK",
+        "chain": chain.to_dict(),
+        "plane": {
+            "signs": list(chain.plane.signs),
+            "offsets": list(chain.plane.offsets),
+            "description": chain.plane.description,
+        },
+        "chain_notes": list(chain.notes),
+        "reach": chain.reach,
+        "pose_targets": spec.pose,
+        "solvers": output.solvers,
+        "common_options": {k: to_json_value(v) for k, v in sorted(spec.common.items())},
+        "tolerances": spec.tolerances.to_dict(),
+        "targets": {
+            "legal": spec.n_legal,
+            "disc": spec.n_disc,
+            "grid": spec.grid**2,
+            "random_guesses": spec.n_random,
+            "basin_grid": spec.basin_grid,
+        },
+        "seed": spec.seed,
+        "example_target": examples[0].id if examples else None,
+        "wall_s": round(output.wall_s, 2),
+    }

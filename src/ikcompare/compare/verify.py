@@ -1,0 +1,144 @@
+"""Independent verification of numerical results against Pinocchio FK and the closed form.
+
+Definitions (``docs/DEFINITIONS.md``): ``converged`` = verified task error ≤ the
+success tolerance (default 1e-6 m, 1e-6 rad); ``within_limits`` = every joint
+inside its limits by ≤ the limit tolerance (1e-9); ``success`` = both.
+``branch`` = the closed-form branch nearest the result, revolute joints compared
+modulo 2π (converged results only). A claimed success that FK does not confirm
+is a *false success*. The solver's stop tolerance plays no part here.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from ikcompare.models import Chain, ChainModel
+from ikcompare.models.tolerances import FAMILY_TOL, Tolerances
+from ikcompare.solvers.closed_form import fk_error
+from ikcompare.solvers.ik_result import FloatArray, IKResult, limit_violation
+from ikcompare.solvers.solution_set import Family, Solutions
+
+
+@dataclass(frozen=True)
+class Verified:
+    """One numerical result, verified.
+
+    Attributes:
+        solver: The solver spec as given.
+        q0: Initial guess.
+        q: Result configuration.
+        status: The solver's status.
+        claimed_success: The solver's own claim.
+        converged: Verified task error ≤ the success tolerance.
+        within_limits: Every joint within its limits (limit tolerance).
+        success: ``converged and within_limits``.
+        error: Verified task error, max(position [m], angle [rad]).
+        max_limit_violation: Largest limit violation [rad] or [m].
+        iterations: Iterations used.
+        time_us: Wall time [µs].
+        restarts: Random restarts used.
+        branch: Nearest closed-form branch label (converged results only).
+        branch_distance: Joint-space distance to that branch [rad].
+        phi: End-effector angle of the result [rad] (from FK).
+        on_legal_family: Family targets: whether (elbow, φ) lies on a legal interval.
+    """
+
+    solver: str
+    q0: FloatArray
+    q: FloatArray
+    status: str
+    claimed_success: bool
+    converged: bool
+    within_limits: bool
+    success: bool
+    error: float
+    max_limit_violation: float
+    iterations: int
+    time_us: float
+    restarts: int
+    branch: str | None
+    branch_distance: float
+    phi: float
+    on_legal_family: bool | None = None
+
+    @property
+    def false_success(self) -> bool:
+        """The solver claimed success that verification does not confirm."""
+        return bool(self.claimed_success) and not self.success
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready entry of ``results`` in ``solve --json``."""
+        out: dict[str, Any] = {
+            "solver": self.solver,
+            "q0": [float(v) for v in self.q0],
+            "status": self.status,
+            "claimed_success": bool(self.claimed_success),
+            "success": self.success,
+            "q": [float(v) for v in self.q],
+            "error": self.error,
+            "within_limits": self.within_limits,
+            "max_limit_violation": self.max_limit_violation,
+            "iterations": self.iterations,
+            "time_us": round(self.time_us, 1),
+            "restarts": self.restarts,
+            "branch": self.branch,
+        }
+        if self.on_legal_family is not None:
+            out["phi"] = self.phi
+            out["on_legal_family"] = self.on_legal_family
+        return out
+
+
+def verify(
+    model: ChainModel,
+    solutions: Solutions,
+    result: IKResult,
+    target: Sequence[float],
+    q0: FloatArray,
+    tolerances: Tolerances | None = None,
+) -> Verified:
+    """Verify ``result`` with Pinocchio FK and the limits, and match it to the closed form.
+
+    ``tolerances``: the verdict's (default :class:`Tolerances`: 1e-6 m / rad, 1e-9).
+    """
+    tolerances = tolerances or Tolerances()
+    chain = model.chain
+    q = np.asarray(result.q, dtype=np.float64)
+    err = fk_error(model, q, target)
+    viol = limit_violation(q, chain.lower, chain.upper)
+    converged = bool(err <= tolerances.success)
+    within = bool(viol <= tolerances.limit)
+    label, dist = solutions.nearest(chain, q) if converged else (None, math.nan)
+    phi = model.fk(q)[2]
+    on_legal = None
+    if isinstance(solutions, Family):
+        on_legal = converged and solutions.lands_legally(label, phi, FAMILY_TOL)
+    return Verified(
+        solver=result.solver,
+        q0=np.asarray(q0, dtype=np.float64),
+        q=q,
+        status=result.status,
+        claimed_success=bool(result.claimed_success),
+        converged=converged,
+        within_limits=within,
+        success=converged and within,
+        error=float(err),
+        max_limit_violation=viol,
+        iterations=result.iterations,
+        time_us=result.time_s * 1e6,
+        restarts=result.restarts,
+        branch=label,
+        branch_distance=float(dist),
+        phi=float(phi),
+        on_legal_family=on_legal,
+    )
+
+
+def default_q0(chain: Chain) -> FloatArray:
+    """The fixed initial guess: zero, clipped into the limits."""
+    return np.minimum(np.maximum(np.zeros(chain.n), chain.lower), chain.upper)

@@ -1,0 +1,62 @@
+"""Publish a run: write its results files, render the report from them, swap it in atomically.
+
+Everything goes to a temporary folder beside the target, which replaces the
+previous report only once complete: a failed run leaves the previous report intact.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+from ikcompare.compare.plan import RunSpec
+from ikcompare.compare.run import RunOutput, run_description
+from ikcompare.provenance import provenance
+from ikcompare.report.render import render
+from ikcompare.results.csv_io import to_csv
+from ikcompare.results.rows import (
+    BranchRow,
+    FamilyRow,
+    IntervalRow,
+    ResultRow,
+    TimingRow,
+    TraceRow,
+)
+
+
+def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) -> Path:
+    """Write the results files of ``output`` and render the report into ``out_dir``."""
+    out_dir = Path(out_dir)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    n = spec.chain.n
+    tmp = Path(tempfile.mkdtemp(dir=out_dir.parent, prefix=f".{out_dir.name}.tmp-"))
+    try:
+        (tmp / "results.csv").write_text(to_csv(output.rows, ResultRow, n, index="row"))
+        timings = [TimingRow(i, round(t, 3)) for i, t in enumerate(output.timings)]
+        (tmp / "timings.csv").write_text(to_csv(timings, TimingRow, n))
+        for name, data, cls in (
+            ("branches.csv", output.branches, BranchRow),
+            ("basins.csv", output.basins, ResultRow),
+            ("traces.csv", output.traces, TraceRow),
+            ("intervals.csv", output.intervals, IntervalRow),
+            ("family.csv", output.family, FamilyRow),
+        ):
+            if data:
+                (tmp / name).write_text(to_csv(data, cls, n))
+        doc = {**run_description(spec, output), "provenance": provenance(argv)}
+        (tmp / "run.json").write_text(json.dumps(doc, indent=2) + "\n")
+        render(tmp)
+        backup = None
+        if out_dir.exists():
+            backup = out_dir.parent / f".{out_dir.name}.old-{os.getpid()}"
+            os.replace(out_dir, backup)
+        os.replace(tmp, out_dir)
+        if backup is not None:
+            shutil.rmtree(backup, ignore_errors=True)
+    except BaseException:
+        shutil.rmtree(tmp, ignore_errors=True)
+        raise
+    return out_dir

@@ -1,0 +1,263 @@
+"""Render a report folder from its results files alone (no solver is imported here).
+
+A report folder holds ``results.csv`` (one row per target × initial guess ×
+solver, deterministic for a seed), ``timings.csv`` (wall time per row, which
+never repeats), ``branches.csv`` (every exact branch of every target),
+``basins.csv``, ``traces.csv``, ``intervals.csv`` and ``family.csv`` (RRR
+position targets), ``run.json`` (what was run, provenance); and, rendered from
+those files only: ``summary.json``, ``report.md``, ``report.html`` and the plots.
+
+The verdict's tolerances and the solvers' configs are read from ``run.json``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from ikcompare.models.exceptions import ChainFileError
+from ikcompare.models.tolerances import Tolerances
+from ikcompare.provenance import provenance_lines
+from ikcompare.report import plots
+from ikcompare.report.atomic import write_atomic
+from ikcompare.report.document import Doc
+from ikcompare.report.summary import summarise
+from ikcompare.results.csv_io import read_csv
+from ikcompare.results.rows import (
+    BranchRow,
+    FamilyRow,
+    IntervalRow,
+    ResultRow,
+    TimingRow,
+    TraceRow,
+)
+
+
+def _load(folder: Path, name: str, cls: type[Any]) -> list[Any]:
+    path = folder / name
+    return read_csv(path, cls)[0] if path.exists() else []
+
+
+def _f(v: Any, fmt: str = ".3g") -> str:
+    if v is None:
+        return "–"
+    return format(float(v), fmt)
+
+
+def _pct(v: Any) -> str:
+    return "–" if v is None else f"{100 * float(v):.1f} %"
+
+
+def render(folder: Path) -> dict[str, Any]:
+    """Render ``summary.json``, ``report.md``, ``report.html`` and plots from the files."""
+    folder = Path(folder)
+    run_path = folder / "run.json"
+    if not run_path.is_file():
+        raise ChainFileError(f"{str(run_path)!r} does not exist: not a report folder")
+    run = json.loads(run_path.read_text())
+    rows: list[ResultRow] = read_csv(folder / "results.csv", ResultRow, index="row")[0]
+    timing_rows: list[TimingRow] = read_csv(folder / "timings.csv", TimingRow)[0]
+    if len(timing_rows) != len(rows):
+        raise ChainFileError(
+            f"{folder}: timings.csv has {len(timing_rows)} rows, results.csv {len(rows)}"
+        )
+    timings = [t.time_us for t in timing_rows]
+    branches = _load(folder, "branches.csv", BranchRow)
+    basins = _load(folder, "basins.csv", ResultRow)
+    trace_rows = _load(folder, "traces.csv", TraceRow)
+    intervals = _load(folder, "intervals.csv", IntervalRow)
+    family = _load(folder, "family.csv", FamilyRow)
+    solvers = [entry["solver"] for entry in run["solvers"]]
+    summaries = {entry["solver"]: entry["summary"] for entry in run["solvers"]}
+    tol = Tolerances.from_dict(run.get("tolerances"))
+    summary = summarise(rows, timings, solvers)
+    summary["tolerances"] = tol.to_dict()
+    summary["name"] = run["name"]
+    summary["chain"] = run["chain"]["name"]
+    summary["seed"] = run["seed"]
+    summary["provenance"] = run["provenance"]
+    write_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+
+    doc = Doc()
+    doc.h(1, run["title"])
+    doc.bullets(
+        [
+            *provenance_lines(run["provenance"]),
+            f"seed {run['seed']}; wall time of the run {run['wall_s']} s",
+        ]
+    )
+    chain = run["chain"]
+    doc.h(2, "Chain")
+    doc.p(
+        f"`{chain['name']}` ({chain['topology']}), from {chain['source']}; plane: {chain['plane']}."
+    )
+    doc.table(
+        ["joint", "type", "length [m]", "lower", "upper"],
+        [
+            [j["name"], j["type"], f"{j['length']:g}", f"{j['lower']:.6g}", f"{j['upper']:.6g}"]
+            for j in chain["joints"]
+        ],
+    )
+    for note in run.get("chain_notes", []):
+        doc.p(f"Note: {note}")
+    doc.h(2, "Targets")
+    t = run["targets"]
+    kind = "pose targets (x, y, φ)" if run["pose_targets"] else "position targets (x, y)"
+    doc.p(
+        f"{kind}: {t['legal']} reachable within limits (FK of uniform legal q), {t['disc']} "
+        f"uniform over the disc of radius {run['reach']:.4g} m, the special targets (boundaries, "
+        f"origin, joints at a limit), and a {round(t['grid'] ** 0.5)}² grid for the maps. "
+        f"Initial guesses per target: fixed (0 clipped to the limits), {t['random_guesses']} "
+        "random legal, and one near each exact branch (grid targets: fixed only)."
+    )
+    doc.table(
+        ["class", "targets"],
+        [[k, str(v)] for k, v in summary["target_classes"].items()],
+    )
+    per = summary["solvers"]
+    doc.h(2, "Headline")
+    doc.p(
+        f"Success = verified FK error ≤ {tol.success:g} (m, rad) **and** every joint within its "
+        f"limits (≤ {tol.limit:g}). The solvers' own stop tolerances (see Solvers) do not "
+        "change this verdict. Correct rejection = no success claimed on a limit-blocked or "
+        "unreachable target. A false success is claimed by the solver and not confirmed by "
+        "FK and limits. "
+        "Times are wall times per solve on this machine (noisy; compare rows, not machines); "
+        "sh.geo = shifted geometric mean (shift 10 µs) normalised to the fastest solver."
+    )
+    head = [
+        "solver",
+        "success (feasible)",
+        "correct rejection",
+        "outside limits",
+        "false successes",
+        "error p50 / p95 / max",
+        "iterations p50 / p95 / max",
+        "time µs p50 / p95 / max",
+        "sh.geo",
+    ]
+    table = []
+    for s in solvers:
+        v = per[s]
+        e, it, tm = v["error_feasible"], v["iterations"], v["time_us"]
+        table.append(
+            [
+                f"`{s}`",
+                f"{_pct(v['success_rate_feasible'])} of {v['feasible_runs']}",
+                f"{_pct(v['correct_rejection_rate'])} of {v['infeasible_runs']}",
+                _pct(v["limit_violation_rate"]),
+                str(v["false_successes"]),
+                f"{_f(e['p50'], '.1e')} / {_f(e['p95'], '.1e')} / {_f(e['max'], '.1e')}",
+                f"{_f(it['p50'], '.0f')} / {_f(it['p95'], '.0f')} / {_f(it['max'], '.0f')}",
+                f"{_f(tm['p50'], '.0f')} / {_f(tm['p95'], '.0f')} / {_f(tm['max'], '.0f')}",
+                _f(v["time_shgeom_normalised"], ".2f"),
+            ]
+        )
+    doc.table(head, table)
+    doc.h(2, "Branches")
+    doc.p(
+        "Where both branches are legal: the share of successes landing on the branch nearest the "
+        "initial guess. Where exactly one is legal: the shares that succeed (on the legal branch), "
+        "converge onto the illegal branch, or fail."
+    )
+    doc.table(
+        [
+            "solver",
+            "two legal: runs",
+            "lands on nearest",
+            "one legal: runs",
+            "success",
+            "illegal branch",
+            "no convergence",
+            "successes per branch",
+        ],
+        [
+            [
+                f"`{s}`",
+                str(per[s]["two_legal_runs"]),
+                _pct(per[s]["nearest_branch_rate"]),
+                str(per[s]["one_legal_runs"]),
+                _pct(per[s]["one_legal_success_rate"]),
+                _pct(per[s]["one_legal_illegal_branch_rate"]),
+                _pct(per[s]["one_legal_fail_rate"]),
+                ", ".join(f"{k}: {n}" for k, n in per[s]["successes_per_branch"].items()) or "–",
+            ]
+            for s in solvers
+        ],
+    )
+    statuses = sorted({k for s in solvers for k in per[s]["statuses"]})
+    doc.p("How the runs ended (the solver's own status; `stalled` is a local minimum or a limit).")
+    doc.table(
+        ["solver", *statuses],
+        [[f"`{s}`", *(str(per[s]["statuses"].get(k, 0)) for k in statuses)] for s in solvers],
+    )
+    doc.h(2, "Solvers")
+    doc.p(
+        "Each solver is a preset of a method and its options; the full resolved config of "
+        "each (every option) is in `run.json`."
+    )
+    doc.table(
+        ["solver", "what it is", "stop tol", "iterations per start", "restarts"],
+        [
+            [
+                f"`{e['solver']}`",
+                summaries[e["solver"]],
+                str(e["config"]["loop"]["tol"]),
+                str(e["config"]["loop"]["max_iterations"]),
+                str(e["config"]["loop"]["restarts"]),
+            ]
+            for e in run["solvers"]
+        ],
+        numeric=False,
+    )
+    doc.h(2, "Plots")
+    figs: list[tuple[str | None, str]] = [
+        (
+            plots.workspace_map(rows, solvers, folder, float(run["reach"])),
+            "Workspace: target classes and the set of legal branches over a grid (closed form).",
+        ),
+        (
+            plots.success_map(rows, solvers, folder),
+            "Per solver: success on the grid targets from the fixed initial guess.",
+        ),
+        (
+            plots.arm_drawings(branches, rows, run, folder),
+            "Every exact branch of an example target, drawn as an arm; wedges: joint ranges.",
+        ),
+    ]
+    for name in plots.basin_maps(basins, solvers, folder, run):
+        figs.append((name, "Basin of attraction: initial guess (q1, q2) → branch reached."))
+    for name in plots.family_plot(family, intervals, rows, solvers, folder):
+        figs.append(
+            (
+                name,
+                "Self-motion family: joint angles against φ for both elbows; "
+                "bold and shaded: within limits; black: solver results.",
+            )
+        )
+    for name in plots.distributions(rows, timings, solvers, folder):
+        figs.append(
+            (
+                name,
+                "Distribution of "
+                + ("verified errors." if "error" in name else "times per solve."),
+            )
+        )
+    figs.append(
+        (
+            plots.traces(trace_rows, solvers, folder, tol.success),
+            f"Convergence traces on example targets; dashed: success tolerance {tol.success:g}.",
+        )
+    )
+    for fig_name, caption in figs:
+        if fig_name:
+            doc.image(fig_name, caption)
+    doc.h(2, "Files")
+    files = sorted(p.name for p in folder.iterdir() if p.suffix in (".csv", ".json"))
+    doc.bullets(
+        [f"[{f}]({f})" for f in files if f != "summary.json"] + ["[summary.json](summary.json)"]
+    )
+    write_atomic(folder / "report.md", doc.markdown())
+    write_atomic(folder / "report.html", doc.html(folder, run["title"]))
+    return summary

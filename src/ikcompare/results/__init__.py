@@ -1,0 +1,1 @@
+"""The results files of a comparison: typed rows, and their CSV form."""

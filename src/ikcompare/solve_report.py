@@ -1,0 +1,100 @@
+"""``ikcompare solve``: one target, every exact branch and every solver's result."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ikcompare.compare.verify import default_q0, verify
+from ikcompare.models import Chain
+from ikcompare.models.tolerances import Tolerances
+from ikcompare.solvers import closed_form
+from ikcompare.solvers.ik_result import FloatArray
+from ikcompare.solvers.solver import make_solver
+
+
+def solve_target(
+    chain: Chain,
+    target: Sequence[float],
+    solvers: Sequence[str],
+    q0: FloatArray | None,
+    common: dict[str, Any] | None = None,
+    tolerances: Tolerances | None = None,
+) -> dict[str, object]:
+    """The ``solve --json`` object (``docs/JSON.md``) for one target."""
+    tol = tolerances or Tolerances()
+    model = chain.build()
+    br = closed_form.solve(model, target)
+    doc: dict[str, object] = {
+        "chain": chain.to_dict(),
+        "target": list(br.target),
+        "target_class": br.target_class,
+        "boundary": br.boundary,
+    }
+    doc.update(br.to_json())
+    if br.note:
+        doc["note"] = br.note
+    start = default_q0(chain) if q0 is None else np.asarray(q0, dtype=np.float64)
+    doc["tolerances"] = tol.to_dict()
+    results = []
+    for spec in solvers:
+        solver = make_solver(model, spec, common)
+        res = solver.solve(br.target, start)
+        entry = verify(model, br, res, br.target, start, tol).to_dict()
+        entry["config"] = solver.config.to_dict()
+        results.append(entry)
+    doc["results"] = results
+    return doc
+
+
+def _fmt_q(q: Sequence[float]) -> str:
+    return "[" + ", ".join(f"{v: .6f}" for v in q) + "]"
+
+
+def format_solve(doc: dict[str, object]) -> str:
+    """Human-readable tables of a ``solve`` object."""
+    chain = doc["chain"]
+    lines = [
+        f"chain  {chain['name']} ({chain['topology']}); plane: {chain['plane']}",  # type: ignore[index]
+        f"target {doc['target']}  class: {doc['target_class']}"
+        + ("  (boundary: branches coincide)" if doc["boundary"] else ""),
+    ]
+    if doc.get("note"):
+        lines.append(f"note   {doc['note']}")
+    if "branches" in doc:
+        lines.append("")
+        lines.append(f"{'branch':<12} {'within limits':<14} {'fk error':>10}  q")
+        for b in doc["branches"]:  # type: ignore[attr-defined]
+            lines.append(
+                f"{b['label']:<12} {'yes' if b['within_limits'] else 'no':<14} "
+                f"{b['fk_error']:>10.2e}  {_fmt_q(b['q'])}"
+            )
+        if not doc["branches"]:
+            lines.append("(no exact solution)")
+    else:
+        lines.append("")
+        for f in doc["family"]:  # type: ignore[attr-defined]
+            ex = ", ".join(f"[{a:.4f}, {b:.4f}]" for a, b in f["phi_exists"]) or "none"
+            lg = ", ".join(f"[{a:.4f}, {b:.4f}]" for a, b in f["phi_legal"]) or "none"
+            lines.append(f"{f['elbow']:<11} phi exists on {ex}; within limits on {lg}")
+            for rep in f["representatives"]:
+                lines.append(f"{'':<11} phi = {rep['phi']: .4f}: q = {_fmt_q(rep['q'])}")
+    results = doc.get("results") or []
+    if results:
+        lines.append("")
+        lines.append(
+            f"{'solver':<20} {'status':<15} {'claimed':<8} {'success':<8} {'error':>9} "
+            f"{'viol':>8} {'iters':>5} {'time us':>9}  branch"
+        )
+        for r in results:  # type: ignore[attr-defined]
+            err = r["error"]
+            lines.append(
+                f"{r['solver']:<20} {r['status']:<15} {r['claimed_success']!s:<8} "
+                f"{r['success']!s:<8} {err:>9.2e} {r['max_limit_violation']:>8.1e} "
+                f"{r['iterations']:>5} {r['time_us']:>9.1f}  {r['branch'] or '-'}"
+                + (f"  q = {_fmt_q(r['q'])}" if not math.isnan(err) else "")
+            )
+    return "\n".join(lines)
