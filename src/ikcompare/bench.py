@@ -63,8 +63,9 @@ def bench_chain(
     solvers: Sequence[str],
     common: dict[str, Any] | None = None,
     tolerances: Tolerances | None = None,
+    vector_targets: int = VECTOR_TARGETS,
 ) -> list[dict[str, Any]]:
-    """Rows of the speed table for one chain."""
+    """Rows of the speed table for one chain (``vector_targets`` for the vectorised row)."""
     tol = tolerances or Tolerances()
     model = chain.build()
     targets, q0s = bench_targets(chain, n, seed)
@@ -80,7 +81,7 @@ def bench_chain(
     rows.append({"solver": label, "unit": "us/call", "median": med, "p95": p95, "n": n})
     if chain.topology in ("RR", "RRR"):
         rng = np.random.default_rng(seed)
-        m = VECTOR_TARGETS
+        m = vector_targets
         reach = chain.reach
         x, y = rng.uniform(-reach, reach, m), rng.uniform(-reach, reach, m)
         phi = rng.uniform(-np.pi, np.pi, m) if chain.topology == "RRR" else None
@@ -164,12 +165,14 @@ def run_bench(
     solvers: Sequence[str] = BENCH_SOLVERS,
     common: dict[str, Any] | None = None,
     tolerances: Tolerances | None = None,
+    vector_targets: int = VECTOR_TARGETS,
 ) -> list[tuple[Chain, list[dict[str, Any]]]]:
     """The benchmark rows of every chain (one process, one run)."""
     out = []
     for item in chains or DEFAULT_CHAINS:
         chain = load_chain(item) if isinstance(item, str) else item
-        out.append((chain, bench_chain(chain, n, seed, solvers, common, tolerances)))
+        rows = bench_chain(chain, n, seed, solvers, common, tolerances, vector_targets)
+        out.append((chain, rows))
     return out
 
 

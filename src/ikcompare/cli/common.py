@@ -47,7 +47,13 @@ def add_chain_args(p: argparse.ArgumentParser, many: bool = False) -> None:
 
 
 def _float(what: str) -> Any:
-    return lambda text: parse_number(text, what)
+    def parse(text: str) -> float:
+        try:
+            return parse_number(text, what)
+        except ArgumentError as exc:
+            raise argparse.ArgumentTypeError(str(exc).removeprefix(f"{what}: ")) from None
+
+    return parse
 
 
 def add_solver_args(p: argparse.ArgumentParser) -> None:
