@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ikcompare.models.chain_model import ChainModel as _ChainModel
 from ikcompare.models.exceptions import SolverError, TargetError
 from ikcompare.models.tolerances import PHI_TOL
 from ikcompare.solvers.angles import (
@@ -159,9 +160,7 @@ def solve(
         TargetError: the target is malformed, or φ cannot be met by a 2-DoF chain.
         SolverError: ``model`` is not the model of ``chain``.
     """
-    from ikcompare.models import ChainModel
-
-    if isinstance(chain, ChainModel):
+    if isinstance(chain, _ChainModel):
         model, chain = chain, chain.chain
     elif model is not None and model.chain is not chain and model.chain.joints != chain.joints:
         raise SolverError(
@@ -195,7 +194,7 @@ def solve(
             q_pref = [nearest_representative(v, reps) for v, reps in zip(q, per_joint, strict=True)]
             q_arr = np.array(q_pref)
             reps_arr = tuple(np.array(combo) for combo in itertools.product(*per_joint))
-        err = fk_error(model, q_arr, tgt) if model is not None else float("nan")
+        err = fk_error(model, q_arr, tgt) if verify and model is not None else float("nan")
         branches.append(Branch(label, q_arr, legal, err, reps_arr))
     note = ""
     if len(tgt) == 3 and entry.pose is None:

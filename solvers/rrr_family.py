@@ -171,7 +171,7 @@ def solve_family(
             q = ev.q(np.array([0.5 * (lo + hi)]))[0]
             q = preferred_q(chain, q, legal_representatives(chain, q))
             reps.append(q)
-            if model is not None:
+            if verify and model is not None:
                 fx, fy, _ = model.fk(q)
                 errs.append(math.hypot(fx - x, fy - y))
             else:
