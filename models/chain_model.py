@@ -139,6 +139,8 @@ class ChainModel:
         self.full_circle = np.array(self.chain.full_circle, dtype=bool)
         #: Solvers prepared by :func:`ikcompare.solvers.solver.run_solver` on this model.
         self.solver_cache: dict[object, object] = {}
+        #: Objects derived once from the model by the solvers (e.g. its planar kinematics).
+        self.derived: dict[str, object] = {}
 
 
 def _build_programmatic(chain: Chain) -> pin.Model:

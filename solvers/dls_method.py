@@ -22,13 +22,14 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ikcompare.solvers.damping import DampingOptions, damping_lam2
+from ikcompare.solvers.damping import DampingOptions, damping_lam2, damping_lam2_batch
 from ikcompare.solvers.ik_method import IKMethod
 from ikcompare.solvers.option_fields import validate
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
-    from ikcompare.solvers.ik_problem import IKProblem
+    from ikcompare.solvers.ik_problem import IKProblem, JointBox
+    from ikcompare.solvers.ik_result import FloatArray
 
 LIMIT_MODES = ("project", "ignore")
 SECONDARY_OBJECTIVES = ("none", "mid_range", "initial")
@@ -70,6 +71,48 @@ def dls_step(e: list[float], jac: list[list[float]], lam2: float) -> list[float]
     a = j @ j.T
     a[np.diag_indices_from(a)] += lam2
     out: list[float] = (j.T @ np.linalg.solve(a, np.array(e))).tolist()
+    return out
+
+
+def dls_step_batch(e: FloatArray, jac: FloatArray, lam2: FloatArray) -> FloatArray:
+    """:func:`dls_step` for ``e`` (M, r), ``jac`` (M, r, n) and ``lam2`` (M,)."""
+    if jac.shape[1] == 2:
+        j0, j1 = jac[:, 0], jac[:, 1]
+        a00 = np.einsum("ij,ij->i", j0, j0) + lam2
+        a11 = np.einsum("ij,ij->i", j1, j1) + lam2
+        a01 = np.einsum("ij,ij->i", j0, j1)
+        det = a00 * a11 - a01 * a01
+        w0 = (a11 * e[:, 0] - a01 * e[:, 1]) / det
+        w1 = (a00 * e[:, 1] - a01 * e[:, 0]) / det
+        out: FloatArray = j0 * w0[:, None] + j1 * w1[:, None]
+        return out
+    a = np.einsum("mik,mjk->mij", jac, jac)
+    a += lam2[:, None, None] * np.eye(jac.shape[1])
+    w = np.linalg.solve(a, e[..., None])
+    out = np.einsum("mrk,mr->mk", jac, w[..., 0])
+    return out
+
+
+def secondary_step_batch(
+    limits: JointBox,
+    opt: DLSOptions,
+    q: FloatArray,
+    q0: FloatArray,
+    jac: FloatArray,
+    lam2: FloatArray,
+) -> FloatArray:
+    """:func:`secondary_step` for M iterates (``q0``: each problem's initial guess)."""
+    rows, n = jac.shape[1], jac.shape[2]
+    if rows >= n:
+        return np.zeros_like(q)
+    ref = limits.mid if opt.secondary == "mid_range" else q0
+    z = opt.secondary_gain * (ref - q)
+    if opt.secondary == "mid_range":
+        z = np.where(limits.circle, 0.0, z)
+    a = np.einsum("mik,mjk->mij", jac, jac)
+    a += lam2[:, None, None] * np.eye(rows)
+    jz = np.einsum("mrk,mk->mr", jac, z)
+    out: FloatArray = z - np.einsum("mrk,mr->mk", jac, np.linalg.solve(a, jz[..., None])[..., 0])
     return out
 
 
@@ -116,3 +159,20 @@ class DLSMethod(IKMethod):
             return primary
         extra = secondary_step(problem, opt, q, jac, lam2)
         return [a + b for a, b in zip(primary, extra, strict=True)]
+
+    def batch_step(
+        self,
+        limits: JointBox,
+        q: FloatArray,
+        e: FloatArray,
+        jac: FloatArray,
+        err: FloatArray,
+        q0: FloatArray,
+    ) -> tuple[FloatArray, np.ndarray]:
+        """:meth:`step` for M iterates (never fails)."""
+        opt = self.options
+        lam2 = damping_lam2_batch(opt, e, jac)
+        dq = dls_step_batch(e, jac, lam2)
+        if opt.secondary != "none":
+            dq = dq + secondary_step_batch(limits, opt, q, q0, jac, lam2)
+        return dq, np.zeros(q.shape[0], dtype=bool)

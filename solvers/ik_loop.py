@@ -119,35 +119,38 @@ def _single_start(
     project = problem.limits.project_list
     history: list[float] = []
     q = q_arr.tolist()
-    e, jac, err = problem.residual(q_arr)
+    e, jac, err = problem.residual(q)
+    timed = deadline < math.inf
     for it in range(max(cap, 0) + 1):
         if not math.isfinite(err):
-            return q_arr, NON_FINITE, err, it
+            return np.array(q), NON_FINITE, err, it
         if trace is not None:
             trace.append(err)
         if err <= tol:
-            return q_arr, CONVERGED, err, it
+            return np.array(q), CONVERGED, err, it
         if it == cap:
-            return q_arr, MAX_ITERATIONS, err, it
+            return np.array(q), MAX_ITERATIONS, err, it
         history.append(err)
-        if window and len(history) > window and err > (1.0 - ratio) * history[-1 - window]:
-            return q_arr, STALLED, err, it
-        if deadline < math.inf and time.perf_counter() > deadline:
-            return q_arr, TIME_LIMIT, err, it
+        if window and it >= window and err > (1.0 - ratio) * history[it - window]:
+            return np.array(q), STALLED, err, it
+        if timed and time.perf_counter() > deadline:
+            return np.array(q), TIME_LIMIT, err, it
         dq = method.step(problem, q, e, jac, err)
         if dq is None:
-            return q_arr, QP_FAILED, err, it
-        norm = math.sqrt(sum(v * v for v in dq))
+            return np.array(q), QP_FAILED, err, it
+        norm = math.sqrt(sum([v * v for v in dq]))
         if not math.isfinite(norm):  # e.g. a target so far away that e² overflows
-            return q_arr, NON_FINITE, err, it
+            return np.array(q), NON_FINITE, err, it
         if norm <= 1e-15:
-            return q_arr, STALLED, err, it
-        scale = step_max / norm if norm > step_max else 1.0
-        q_new = [a + scale * b for a, b in zip(q, dq, strict=True)]
+            return np.array(q), STALLED, err, it
+        if norm > step_max:
+            scale = step_max / norm
+            q_new = [a + scale * b for a, b in zip(q, dq, strict=True)]
+        else:
+            q_new = [a + b for a, b in zip(q, dq, strict=True)]
         if limited:
             q_new = project(q_new)
-        q_new_arr = np.array(q_new)
-        e_new, jac_new, err_new = problem.residual(q_new_arr)
+        e_new, jac_new, err_new = problem.residual(q_new)
         if method.accept(err, err_new):
-            q, q_arr, e, jac, err = q_new, q_new_arr, e_new, jac_new, err_new
+            q, e, jac, err = q_new, e_new, jac_new, err_new
     raise AssertionError("unreachable")  # pragma: no cover

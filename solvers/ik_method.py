@@ -6,6 +6,11 @@ when the method is limit-aware), evaluates the task error at :math:`q'` and asks
 the method whether to accept it. DLS and QP always accept; a method with step
 control (Levenberg–Marquardt) may reject a step that does not reduce the error
 and adapt its own state (its damping) before the next proposal.
+
+A method that also implements :meth:`IKMethod.batch_step` runs in the batched
+engine (:mod:`batch_loop`): the same step for M problems at once, as arrays.
+A method with per-problem state keeps it in arrays aligned with the working
+set, reset by :meth:`batch_begin` and narrowed by :meth:`batch_select`.
 """
 
 from __future__ import annotations
@@ -13,8 +18,11 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 if TYPE_CHECKING:
-    from ikcompare.solvers.ik_problem import IKProblem
+    from ikcompare.solvers.ik_problem import IKProblem, JointBox
+    from ikcompare.solvers.ik_result import FloatArray
 
 
 class IKMethod(ABC):
@@ -44,3 +52,34 @@ class IKMethod(ABC):
     def accept(self, err: float, err_new: float) -> bool:
         """Whether to keep a step that takes the error from ``err`` to ``err_new``."""
         return True
+
+    @property
+    def batched(self) -> bool:
+        """Whether this method implements :meth:`batch_step`."""
+        return type(self).batch_step is not IKMethod.batch_step
+
+    def batch_step(
+        self,
+        limits: JointBox,
+        q: FloatArray,
+        e: FloatArray,
+        jac: FloatArray,
+        err: FloatArray,
+        q0: FloatArray,
+    ) -> tuple[FloatArray, np.ndarray]:
+        """Steps (M, n) at M iterates, and (M,) whether each one's subproblem failed.
+
+        ``q`` (M, n), ``e`` (M, r), ``jac`` (M, r, n), ``err`` (M,), ``q0`` the
+        problems' initial guesses (M, n). Same step as :meth:`step`, row by row.
+        """
+        raise NotImplementedError(f"{type(self).__name__} has no batched step")
+
+    def batch_begin(self, m: int) -> None:  # noqa: B027 - optional hook
+        """Called before each batched start of ``m`` problems."""
+
+    def batch_select(self, keep: np.ndarray) -> None:  # noqa: B027 - optional hook
+        """The working set keeps the rows where ``keep`` is true."""
+
+    def batch_accept(self, err: FloatArray, err_new: FloatArray) -> np.ndarray:
+        """(M,) whether to keep each step (batched :meth:`accept`)."""
+        return np.ones(err.shape, dtype=bool)

@@ -8,7 +8,8 @@ Task error of a configuration :math:`q` for a target :math:`t`:
     \end{bmatrix}, \qquad \|e\|_{task} = \max(\|e_{xy}\|_2 [m],\ |e_\varphi| [rad])
 
 (the angle row only for pose targets) with :math:`x, y, \varphi` and the
-Jacobian from Pinocchio (:meth:`ChainModel.fk_jacobian_lists`).
+Jacobian from the chain's planar form (:class:`PlanarKinematics`) or from
+Pinocchio (:meth:`ChainModel.fk_jacobian_lists`).
 
 Limits: a box joint is clipped to :math:`[l, u]`; a full-circle joint (range
 :math:`\ge 2\pi`, with ``wrap_full_circle``) is wrapped into :math:`[l, l + 2\pi)`.
@@ -17,7 +18,7 @@ Limits: a box joint is clipped to :math:`[l, u]`; a full-circle joint (range
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -74,6 +75,18 @@ class JointBox:
         return self.lower + rng.random(self.lower.size) * (hi - self.lower)
 
 
+Kinematics = Callable[[list[float]], tuple[list[float], list[list[float]]]]
+
+
+def pinocchio_kinematics(model: ChainModel) -> Kinematics:
+    """FK and Jacobian rows of a list ``q`` through Pinocchio."""
+
+    def kin(q: list[float]) -> tuple[list[float], list[list[float]]]:
+        return model.fk_jacobian_lists(np.array(q))
+
+    return kin
+
+
 class IKProblem:
     """One IK problem: model, limits, validated target and initial guess."""
 
@@ -83,9 +96,14 @@ class IKProblem:
         limits: JointBox,
         target: Sequence[float],
         q0: Sequence[float] | FloatArray,
+        kinematics: Kinematics | None = None,
     ) -> None:
-        """Validate the target and ``q0``; raise a project exception on misuse."""
+        """Validate the target and ``q0``; raise a project exception on misuse.
+
+        ``kinematics``: FK and Jacobian rows of a list ``q`` (default: Pinocchio's).
+        """
         self.model = model
+        self.kinematics = kinematics or pinocchio_kinematics(model)
         self.limits = limits
         self.target = check_target(target)
         q0_arr = np.asarray(q0, dtype=np.float64).ravel()
@@ -100,9 +118,9 @@ class IKProblem:
         self.q0 = q0_arr
         self.rows = 3 if len(self.target) == 3 else 2
 
-    def residual(self, q: FloatArray) -> tuple[list[float], list[list[float]], float]:
+    def residual(self, q: list[float]) -> tuple[list[float], list[list[float]], float]:
         """Task error ``e`` (rows), Jacobian ``J`` (rows × n, lists) and ``‖e‖_task`` at ``q``."""
-        fk, jac = self.model.fk_jacobian_lists(q)
+        fk, jac = self.kinematics(q)
         ex = self.target[0] - fk[0]
         ey = self.target[1] - fk[1]
         err = math.hypot(ex, ey)

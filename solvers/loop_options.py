@@ -15,6 +15,8 @@ from dataclasses import dataclass, field
 
 from ikcompare.solvers.option_fields import validate
 
+#: Sources of the solvers' kinematics.
+KINEMATICS = ("planar", "pinocchio")
 #: Largest number of random restarts accepted.
 MAX_RESTARTS = 10_000
 #: Largest iteration cap of one start, and of a budget.
@@ -41,6 +43,11 @@ class LoopOptions:
             circle (wrapped into :math:`[l, l + 2\pi)`) instead of a box.
         time_limit_ms: Wall-time limit of one solve, all starts [ms] (0: none).
         trace: Record the task error after every iteration.
+        kinematics: Where the solver's FK and Jacobian come from: ``planar``
+            (the chain's planar form, derived from its Pinocchio model and
+            checked against it; the batched engine's) or ``pinocchio``
+            (Pinocchio's FK and frame Jacobian on every iteration, per target
+            only). The verdict always uses Pinocchio.
     """
 
     tol: float = field(default=1e-6, metadata={"positive": True, "inf": False})
@@ -54,6 +61,7 @@ class LoopOptions:
     wrap_full_circle: bool = True
     time_limit_ms: float = field(default=0.0, metadata={"min": 0.0, "inf": False})
     trace: bool = False
+    kinematics: str = field(default="planar", metadata={"choices": KINEMATICS})
 
     def __post_init__(self) -> None:
         """Validate every field; :class:`SolverError` names the bad one."""

@@ -1,9 +1,13 @@
 """The QP backends: which exist, how each is reached, and its settings with a reason.
 
+Backend ``exact`` (the default) solves the box QP of up to 6 joints exactly
+by enumerating the faces of the box (:mod:`box_qp`): no external solver, and the
+one the batched engine runs. The others are per-target backends to compare.
+
 Two interfaces:
 
-* ``direct``: our own call of the backend's C solver, set up once (OSQP, warm
-  started and updated) or called on the dense QP (DAQP);
+* ``direct``: our own call (``exact``), or of the backend's C solver, set up
+  once (OSQP, warm started and updated) or called on the dense QP (DAQP);
 * ``qpsolvers``: ``qpsolvers.solve_problem`` on any backend it reaches.
 
 ``auto`` picks ``direct`` where it exists, else ``qpsolvers``.
@@ -25,7 +29,9 @@ from ikcompare.solvers.qp_backend import QPBackend
 
 INTERFACES = ("auto", "direct", "qpsolvers")
 #: Backends with a direct interface.
-DIRECT = ("osqp", "daqp")
+DIRECT = ("exact", "osqp", "daqp")
+#: The backend that is ours, not qpsolvers'.
+EXACT = "exact"
 
 #: Settings passed to ``qpsolvers.solve_problem`` per backend, and why.
 BACKEND_SETTINGS: dict[str, dict[str, Any]] = {
@@ -48,13 +54,13 @@ BACKEND_SETTINGS: dict[str, dict[str, Any]] = {
 
 
 def installed_backends() -> list[str]:
-    """The qpsolvers backends installed here (qpsolvers' own list)."""
-    return sorted(qpsolvers.available_solvers)
+    """``exact`` and the qpsolvers backends installed here (qpsolvers' own list)."""
+    return [EXACT, *sorted(qpsolvers.available_solvers)]
 
 
 def check_backend(name: str) -> str:
     """``name`` if it is an installed backend; else :class:`UnknownSolverError`."""
-    if name not in qpsolvers.available_solvers:
+    if name != EXACT and name not in qpsolvers.available_solvers:
         raise UnknownSolverError(name, installed_backends(), kind="QP backend (installed)")
     return name
 
@@ -63,6 +69,10 @@ def resolve_interface(backend: str, interface: str) -> str:
     """The concrete interface (``direct`` or ``qpsolvers``) of ``backend``."""
     if interface == "auto":
         return "direct" if backend in DIRECT else "qpsolvers"
+    if backend == EXACT and interface == "qpsolvers":
+        raise UnknownSolverError(
+            "exact with interface=qpsolvers", list(DIRECT), kind="QP backend (exact is direct only)"
+        )
     if interface == "direct" and backend not in DIRECT:
         raise UnknownSolverError(
             backend, list(DIRECT), kind="QP backend with interface=direct (others: qpsolvers)"
@@ -79,6 +89,10 @@ def make_backend(backend: str, interface: str, defaults: bool = False) -> QPBack
     """A new backend object (its own warm state) for one solver."""
     check_backend(backend)
     interface = resolve_interface(backend, interface)
+    if backend == EXACT:
+        from ikcompare.solvers.qp_backend_exact import ExactBackend
+
+        return ExactBackend()
     if interface == "direct" and not defaults:
         if backend == "osqp":
             from ikcompare.solvers.qp_backend_osqp import OsqpBackend

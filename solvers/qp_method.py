@@ -20,16 +20,20 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from ikcompare.solvers.damping import DampingOptions, damping_lam2
-from ikcompare.solvers.dls_method import dls_step
+import numpy as np
+
+from ikcompare.solvers.box_qp import solve_box_qp
+from ikcompare.solvers.damping import DampingOptions, damping_lam2, damping_lam2_batch
+from ikcompare.solvers.dls_method import dls_step, dls_step_batch
 from ikcompare.solvers.ik_method import IKMethod
 from ikcompare.solvers.option_fields import validate
-from ikcompare.solvers.qp_backends import INTERFACES, check_backend, make_backend
+from ikcompare.solvers.qp_backends import EXACT, INTERFACES, check_backend, make_backend
 from ikcompare.solvers.qp_problem import build_qp
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
-    from ikcompare.solvers.ik_problem import IKProblem
+    from ikcompare.solvers.ik_problem import IKProblem, JointBox
+    from ikcompare.solvers.ik_result import FloatArray
 
 
 @dataclass(frozen=True)
@@ -37,7 +41,10 @@ class QPOptions(DampingOptions):
     """Options of the QP method (with those of :class:`DampingOptions`).
 
     Attributes:
-        backend: The QP solver: ``osqp``, ``daqp``, or any installed qpsolvers backend.
+        backend: The QP solver: ``exact`` (default; the box QP solved exactly by
+            enumerating its faces, :mod:`box_qp`), ``osqp``, ``daqp``, or any
+            installed qpsolvers backend (``osqp`` by default with
+            ``interface = qpsolvers``).
         interface: ``direct`` (our own call: OSQP set up once and warm started,
             DAQP on the dense QP), ``qpsolvers`` (``qpsolvers.solve_problem``) or
             ``auto`` (direct where it exists).
@@ -46,7 +53,7 @@ class QPOptions(DampingOptions):
             (through qpsolvers), to show what they do.
     """
 
-    backend: str = "osqp"
+    backend: str = "exact"
     interface: str = field(default="auto", metadata={"choices": INTERFACES})
     shortcut: bool = True
     defaults: bool = False
@@ -78,6 +85,48 @@ class QPMethod(IKMethod):
             if _inside(limits.lo, limits.hi, limits.circ, self.step_max, q, x):
                 return x
         return self.backend.solve(build_qp(limits, q, e, jac, lam2, self.step_max))
+
+    @property
+    def batched(self) -> bool:
+        """Batched with the ``exact`` backend only (the others are per-target)."""
+        return self.options.backend == EXACT
+
+    def batch_step(
+        self,
+        limits: JointBox,
+        q: FloatArray,
+        e: FloatArray,
+        jac: FloatArray,
+        err: FloatArray,
+        q0: FloatArray,
+    ) -> tuple[FloatArray, np.ndarray]:
+        """:meth:`step` for M iterates, the QPs solved exactly (:mod:`box_qp`)."""
+        lam2 = damping_lam2_batch(self.options, e, jac)
+        m = q.shape[0]
+        step_max = self.step_max
+        if self.options.shortcut:
+            dq = dls_step_batch(e, jac, lam2)
+            new = q + dq
+            ok = np.all(
+                (np.abs(dq) <= step_max)
+                & (limits.circle | ((new >= limits.lower) & (new <= limits.upper))),
+                axis=1,
+            )
+        else:
+            dq = np.empty_like(q)
+            ok = np.zeros(m, dtype=bool)
+        rest = np.nonzero(~ok)[0]
+        if rest.size:
+            jr = jac[rest]
+            P = np.einsum("mri,mrj->mij", jr, jr)
+            P += lam2[rest, None, None] * np.eye(q.shape[1])
+            c = -np.einsum("mri,mr->mi", jr, e[rest])
+            qr = q[rest]
+            lb = np.where(limits.circle, -step_max, np.maximum(limits.lower - qr, -step_max))
+            ub = np.where(limits.circle, step_max, np.minimum(limits.upper - qr, step_max))
+            dq[rest] = solve_box_qp(P, c, lb, ub)
+        failed = ~np.all(np.isfinite(dq), axis=1)
+        return dq, failed
 
 
 def _inside(

@@ -6,23 +6,36 @@
     solver = make_solver(model, "qp[backend=daqp]")
     for target, q0 in work:
         result = solver.solve(target, q0)
+    batch = solver.solve_batch(targets, q0s)  # arrays: (N, 2) and (N, n)
 
 A :class:`Solver` resolves its config once and owns its method's warm state
 (an OSQP problem kept set up, for instance); one solver is one sequence of
-solves. :func:`run_solver` is the one-call form: it keeps one solver per
+solves. :meth:`Solver.solve_batch` solves N targets in one call: in the
+batched engine (:mod:`batch_loop`) where the method has a batched step and
+the loop options allow it, else one target after another.
+:func:`run_solver` is the one-call form: it keeps one solver per
 (spec, options) on the model, so a loop of calls takes the same fast path.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
+from ikcompare.models.exceptions import SolverError
+from ikcompare.models.tolerances import LIMIT_TOL
+from ikcompare.solvers.batch_loop import run_batch
+from ikcompare.solvers.batch_result import MODES, BatchResult, limit_violations
 from ikcompare.solvers.ik_loop import run
-from ikcompare.solvers.ik_problem import IKProblem, JointBox
-from ikcompare.solvers.ik_result import FloatArray, IKResult
+from ikcompare.solvers.ik_problem import IKProblem, JointBox, Kinematics, pinocchio_kinematics
+from ikcompare.solvers.ik_result import CONVERGED, FloatArray, IKResult
 from ikcompare.solvers.methods import METHODS
+from ikcompare.solvers.planar_kinematics import planar_kinematics
 from ikcompare.solvers.solver_config import SolverConfig, resolve
+from ikcompare.solvers.targets import check_targets
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -44,8 +57,6 @@ class Solver:
         from ikcompare.models import ChainModel
 
         if not isinstance(model, ChainModel):
-            from ikcompare.models.exceptions import SolverError
-
             raise SolverError(
                 f"model = {type(model).__name__}: expected a ChainModel (chain.build())"
             )
@@ -53,6 +64,11 @@ class Solver:
         self.config = config
         self.method = METHODS[config.method].make(config.options, model, config.loop)
         self._limits = JointBox(model, config.loop.wrap_full_circle)
+        self._kin: Kinematics = (
+            planar_kinematics(model).fk_jacobian_lists
+            if config.loop.kinematics == "planar"
+            else pinocchio_kinematics(model)
+        )
 
     @property
     def spec(self) -> str:
@@ -72,8 +88,100 @@ class Solver:
         Raises:
             TargetError, SolverError: the target or ``q0`` is malformed.
         """
-        problem = IKProblem(self.model, self._limits, target, q0)
+        problem = IKProblem(self.model, self._limits, target, q0, self._kin)
         return run(problem, self.method, self.config.loop, self.config.spec)
+
+    @property
+    def batch_reason(self) -> str:
+        """Why this solver cannot run batched, or "" when it can."""
+        loop = self.config.loop
+        if not self.method.batched:
+            return f"method {self.config.method!r} with these options has no batched step"
+        if loop.time_limit_ms > 0.0:
+            return "a time limit is per solve"
+        if loop.trace:
+            return "a trace is per solve"
+        if loop.kinematics != "planar":
+            return f"kinematics={loop.kinematics} runs per target"
+        return ""
+
+    def solve_batch(
+        self,
+        targets: Sequence[Sequence[float]] | FloatArray,
+        q0: Sequence[Sequence[float]] | FloatArray,
+        mode: str = "auto",
+    ) -> BatchResult:
+        """Solve IK for N targets, each from its own initial guess.
+
+        Args:
+            targets: (N, 2) positions (x, y) [m] or (N, 3) poses (x, y, φ) [m, m, rad].
+            q0: (N, n) initial guesses, or one (n,) guess for every target.
+            mode: ``batch`` (the batched engine; an error if this solver has
+                none), ``scalar`` (one :meth:`solve` per target) or ``auto``
+                (batched where possible).
+
+        Returns:
+            Arrays, row i the result of target i; ``mode`` says which path ran.
+
+        Raises:
+            TargetError, SolverError: malformed targets, guesses or mode.
+        """
+        t = check_targets(targets)
+        q = np.asarray(q0, dtype=np.float64)
+        n = self.model.nq
+        if q.ndim == 1 and q.shape == (n,):
+            q = np.broadcast_to(q, (t.shape[0], n))
+        if q.shape != (t.shape[0], n):
+            raise SolverError(
+                f"q0 has shape {q.shape}; expected ({t.shape[0]}, {n}) or ({n},) "
+                f"(one value per joint of {self.model.chain.name!r})",
+                value=q.shape,
+            )
+        if not np.all(np.isfinite(q)):
+            raise SolverError("q0 must be finite", value=None)
+        if mode not in (*MODES, "auto"):
+            raise SolverError(f"mode = {mode!r}; expected auto, batch or scalar", value=mode)
+        reason = self.batch_reason
+        if mode == "batch" and reason:
+            raise SolverError(f"solver {self.spec!r} cannot run batched: {reason}", value=mode)
+        if mode == "scalar" or reason:
+            return self._solve_each(t, q)
+        start = time.perf_counter()
+        kin = planar_kinematics(self.model)
+        out = run_batch(kin, self._limits, self.method, self.config.loop, t, q)
+        viol = limit_violations(out.q, self.model.lower, self.model.upper)
+        status = out.status()
+        limited = self.method.limited
+        claimed = (status == CONVERGED) & ((viol <= LIMIT_TOL) | (not limited))
+        return BatchResult(
+            self.spec,
+            "batch",
+            out.q,
+            status,
+            claimed,
+            out.error,
+            out.iterations,
+            out.restarts,
+            viol,
+            time.perf_counter() - start,
+        )
+
+    def _solve_each(self, targets: FloatArray, q0: FloatArray) -> BatchResult:
+        start = time.perf_counter()
+        results = [self.solve(t, q) for t, q in zip(targets, q0, strict=True)]
+        m, n = len(results), self.model.nq
+        return BatchResult(
+            self.spec,
+            "scalar",
+            np.array([r.q for r in results]).reshape(m, n),
+            np.array([r.status for r in results], dtype=np.str_),
+            np.array([bool(r.claimed_success) for r in results], dtype=bool),
+            np.array([r.error for r in results], dtype=np.float64),
+            np.array([r.iterations for r in results], dtype=np.int64),
+            np.array([r.restarts for r in results], dtype=np.int64),
+            np.array([r.max_limit_violation for r in results], dtype=np.float64),
+            time.perf_counter() - start,
+        )
 
 
 def make_solver(model: ChainModel, spec: str, common: Mapping[str, Any] | None = None) -> Solver:

@@ -124,11 +124,12 @@ def resolve(spec: str, common: Mapping[str, Any] | None = None) -> SolverConfig:
     method_keys = field_types(method_cls)
     method_values = {k: v for k, v in values.items() if k in method_keys}
     if "interface" in method_keys:  # resolve ``auto`` so the config states what runs
-        backend = method_values.get("backend", "osqp")
+        interface = method_values.get("interface", "auto")
+        # unset backend: our exact box QP, or OSQP when qpsolvers is asked for
+        backend = method_values.get("backend", "osqp" if interface == "qpsolvers" else "exact")
         check_value(method_cls, "backend", backend, where)
-        method_values["interface"] = resolve_interface(
-            backend, method_values.get("interface", "auto")
-        )
+        method_values["backend"] = backend
+        method_values["interface"] = resolve_interface(backend, interface)
     options = method_cls(**method_values)
     loop = LoopOptions(**{k: v for k, v in values.items() if k not in method_keys})
     return SolverConfig(parsed.text, parsed.name, preset.method, options, loop)

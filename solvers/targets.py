@@ -5,7 +5,12 @@ from __future__ import annotations
 import math
 from typing import Any
 
+import numpy as np
+
 from ikcompare.models.exceptions import TargetError
+
+#: Largest number of targets of one batched call (memory is bounded by blocks).
+MAX_BATCH = 10_000_000
 
 
 def check_target(target: Any) -> tuple[float, ...]:
@@ -31,3 +36,29 @@ def check_target(target: Any) -> tuple[float, ...]:
                 value=values,
             )
     return values
+
+
+def check_targets(targets: Any) -> np.ndarray:
+    """Targets as an (N, 2) or (N, 3) float array of finite values; :class:`TargetError` else."""
+    try:
+        arr = np.asarray(targets, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise TargetError(
+            "targets are not an array of numbers; expected N rows of x,y or x,y,phi",
+            value=None,
+        ) from exc
+    if arr.ndim != 2 or arr.shape[1] not in (2, 3):
+        raise TargetError(
+            f"targets have shape {arr.shape}; expected (N, 2) for x,y or (N, 3) for x,y,phi",
+            value=arr.shape,
+        )
+    if arr.shape[0] > MAX_BATCH:
+        raise TargetError(f"{arr.shape[0]} targets; expected at most {MAX_BATCH}", value=arr.shape)
+    bad = ~np.isfinite(arr)
+    if bad.any():
+        i, j = (int(v[0]) for v in np.nonzero(bad))
+        raise TargetError(
+            f"target {i} {('x', 'y', 'phi')[j]} = {arr[i, j]!r} must be a finite number",
+            value=arr[i].tolist(),
+        )
+    return arr

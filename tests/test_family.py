@@ -147,3 +147,63 @@ def test_cli_family_and_pose(capsys) -> None:
     doc = json.loads(capsys.readouterr().out)
     assert [b["label"] for b in doc["branches"]] == ["elbow_down", "elbow_up"]
     assert all(b["fk_error"] <= 1e-12 for b in doc["branches"])
+
+
+FAMILY_LIMITS = [
+    [(-2.5, 2.5)] * 3,
+    [(-0.5, 2.9), (0.2, 2.4), (-1.0, 1.0)],
+    [(2.0, 4.5), (-2.0, -0.1), (-math.pi, math.pi)],  # joint 1 crosses π, joint 3 a full circle
+    [(-0.3, 0.3), (0.5, 0.5008), (0.0, 2 * math.pi)],  # a range under 1e-3 rad
+]
+
+
+@pytest.mark.parametrize("limits", FAMILY_LIMITS, ids=["symmetric", "mixed", "across_pi", "narrow"])
+def test_exact_family_matches_dense_brute_force(limits) -> None:
+    """1e5 φ samples per target, legality from the vectorised pose closed form (other code)."""
+    from ikcompare.solvers.closed_form_vectorized import rr_vectorized
+    from ikcompare.solvers.rrr_family import family_intervals
+
+    chain = make_chain("f", "RRR", [1.0, 0.7, 0.4], limits)
+    rng = np.random.default_rng(17)
+    n = 60
+    radius = rng.uniform(0.0, chain.reach, n) ** 0.5 * chain.reach**0.5
+    ang = rng.uniform(-math.pi, math.pi, n)
+    xs, ys = radius * np.cos(ang), radius * np.sin(ang)
+    fi = family_intervals(chain, xs, ys)
+    phi = np.linspace(-math.pi, math.pi, 100_001)
+    legal_found = 0
+    for i in range(n):
+        vb = rr_vectorized(chain, np.full(phi.size, xs[i]), np.full(phi.size, ys[i]), phi)
+        for e, brute in enumerate((vb.legal_down, vb.legal_up)):
+            ivs = fi.intervals(i, e)
+            inside = np.zeros(phi.size, dtype=bool)
+            near = np.zeros(phi.size, dtype=bool)
+            for lo, hi in ivs:
+                inside |= lo + np.remainder(phi - lo, 2 * math.pi) <= hi
+            for end in [v for iv in ivs for v in iv] + [v for a in fi.exists(i) for v in a]:
+                near |= np.abs(np.remainder(phi - end + math.pi, 2 * math.pi) - math.pi) < 1e-6
+            assert not np.any((brute != inside) & ~near), (i, e, ivs)
+            legal_found += bool(ivs)
+    assert legal_found >= 3  # the test sees legal families, not only empty ones
+
+
+def test_exact_family_finds_a_legal_interval_the_grid_misses() -> None:
+    """A joint range of 4e-4 rad: the legal φ interval is narrower than the grid's step."""
+    from ikcompare.solvers.rrr_family import family_intervals
+    from ikcompare.solvers.rrr_family_grid import grid_intervals
+
+    chain = make_chain("f", "RRR", [1.0, 0.7, 0.4], [(-3.0, 3.0), (1.0, 1.0004), (-3.0, 3.0)])
+    model = chain.build()
+    missed = 0
+    rng = np.random.default_rng(4)
+    for _ in range(40):
+        q = np.array([rng.uniform(-3, 3), 1.0002, rng.uniform(-3, 3)])
+        x, y, _ = model.fk(q)
+        fi = family_intervals(chain, np.array([x]), np.array([y]))
+        exact = fi.intervals(0, 0)
+        assert exact, "the target is legal by construction"
+        assert any(
+            lo <= model.fk(q)[2] + 2 * math.pi * k <= hi for lo, hi in exact for k in (-1, 0, 1)
+        )
+        missed += not grid_intervals(chain, x, y)["elbow_down"]
+    assert missed > 0  # the grid oracle does miss some (which is why the exact method exists)

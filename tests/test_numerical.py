@@ -16,10 +16,13 @@ from ikcompare.solvers.qp_backends import installed_backends
 from ikcompare.solvers.qp_problem import build_qp
 
 LIMITED = ["dls", "dls_fixed", "dls_restarts", "qp", "qp_osqp", "qp_qpsolvers"]
-#: (solver, qp backend) pairs: every limit-aware solver, and qp_qpsolvers on every backend.
-SOLVER_CASES = [(s, "osqp") for s in LIMITED] + [
-    ("qp_qpsolvers", b) for b in installed_backends() if b != "osqp"
-]
+#: (solver, qp backend) pairs: every limit-aware solver at its own backend ("" for
+#: DLS), qp on each direct backend, and qp_qpsolvers on every qpsolvers backend.
+SOLVER_CASES = (
+    [(s, "") for s in LIMITED if s != "qp"]
+    + [("qp", b) for b in ("exact", "osqp", "daqp")]
+    + [("qp_qpsolvers", b) for b in installed_backends() if b not in ("osqp", "exact")]
+)
 #: Per-solver minimum success near a branch, with the reason (1.0 unless stated).
 NEAR_BRANCH_RATE = {
     # fixed damping λ = 0.05 still converges (damping only slows it), but more slowly
@@ -42,7 +45,7 @@ def test_converges_near_a_branch_and_lands_on_it(case, rr_lim) -> None:
     name, backend = case
     chain, model = rr_lim
     rng = np.random.default_rng(7)
-    opt = dict(backend=backend)
+    opt = dict(backend=backend) if backend else {}
     n, ok = 60, 0
     for _ in range(n):
         q_star = np.array([rng.uniform(-3.0, 3.0), rng.uniform(0.3, 2.4)])
@@ -63,7 +66,7 @@ def test_limits_never_violated_and_no_false_claims(case, rr_lim) -> None:
     name, backend = case
     chain, model = rr_lim
     rng = np.random.default_rng(11)
-    opt = dict(backend=backend, max_iterations=60)
+    opt = {"max_iterations": 60, **({"backend": backend} if backend else {})}
     classes = set()
     for _ in range(60):
         r, a = rng.uniform(0.0, 2.0), rng.uniform(-math.pi, math.pi)

@@ -72,7 +72,7 @@ def add_solver_args(p: argparse.ArgumentParser) -> None:
     g.add_argument(
         "--box", action="store_true", help="treat full-circle joints as a box (no wrapping)"
     )
-    g.add_argument("--qp-solver", help="QP backend of every QP solver (backend=NAME) [osqp]")
+    g.add_argument("--qp-solver", help="QP backend of every QP solver (backend=NAME) [exact]")
     g.add_argument("--seed", type=int, default=None, help="seed of targets and restarts [0]")
     g.add_argument(
         "--success-tol",

@@ -1,0 +1,175 @@
+r"""The exact solution of small box-constrained QPs, for many QPs at once.
+
+.. math:: \min_x\ \tfrac12 x^T P x + c^T x \quad \text{s.t.} \quad l \le x \le u
+
+with :math:`P` symmetric positive definite (the damped IK step, :mod:`qp_problem`)
+and :math:`n \le` :data:`MAX_JOINTS` variables. Every *face* of the box is
+enumerated: each variable free, at its lower or at its upper bound
+(:math:`3^n` faces; faces with an infinite bound are skipped). On a face the
+minimiser of the objective over its affine hull solves the free rows
+:math:`P_{FF} x_F = -(c_F + P_{FA} x_A)`.
+
+Proof of optimality: the QP's unique minimiser :math:`x^*` lies in the relative
+interior of some face, so that face's minimiser *is* :math:`x^*` and is
+feasible; every other feasible face minimiser is a feasible point, with an
+objective :math:`\ge f(x^*)`. The feasible face minimiser of least objective is
+therefore :math:`x^*`: no external solver, no iteration, no tolerance beyond
+the feasibility test of :data:`FEASIBLE_TOL` (relative), after which the
+result is clipped into the box.
+
+:func:`solve_box_qp` evaluates every face for M QPs with numpy;
+:func:`solve_box_qp_small` solves one QP in plain Python, visiting faces by
+the number of active bounds and stopping at the first whose minimiser
+satisfies the KKT conditions (feasible, multipliers of the right sign), which
+for a convex QP proves it optimal.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from ikcompare.solvers.ik_result import FloatArray
+
+#: Largest number of variables (3^n faces are enumerated).
+MAX_JOINTS = 6
+#: Relative slack of the feasibility test of a face minimiser.
+FEASIBLE_TOL = 1e-12
+
+_FACES: dict[int, list[tuple[int, ...]]] = {}
+
+
+def faces(n: int) -> list[tuple[int, ...]]:
+    """Every face of an n-box: per variable 0 (free), -1 (at lower) or +1 (at upper)."""
+    if n not in _FACES:
+        _FACES[n] = sorted(itertools.product((0, -1, 1), repeat=n), key=lambda f: sum(map(abs, f)))
+    return _FACES[n]
+
+
+def solve_box_qp(P: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> FloatArray:
+    """Minimisers (M, n) of M box QPs: ``P`` (M, n, n) SPD, ``c``, ``lb``, ``ub`` (M, n).
+
+    Rows whose QP has no feasible face minimiser (a non-finite input) are NaN.
+    """
+    m, n = c.shape
+    best_x = np.full((m, n), np.nan)
+    best_f = np.full(m, np.inf)
+    scale = 1.0 + np.maximum(np.abs(lb), np.abs(ub))
+    scale = np.where(np.isfinite(scale), scale, 1.0 + np.abs(c))
+    slack = FEASIBLE_TOL * scale
+    for face in faces(n):
+        act = np.array(face) != 0
+        if not act.any():
+            x = np.linalg.solve(P, -c[..., None])[..., 0]
+        else:
+            fixed = np.where(np.array(face) < 0, lb, ub)  # bound values, used where active
+            usable = np.all(np.isfinite(fixed[:, act]), axis=1)
+            if not usable.any():
+                continue
+            fixed = np.where(act, fixed, 0.0)
+            fixed = np.where(usable[:, None], fixed, 0.0)
+            free = ~act
+            # free rows of P with active columns moved to the right-hand side;
+            # active rows are the identity with the bound on the right
+            K = np.where(free[:, None] & free[None, :], P, 0.0) + np.diag(act.astype(float))
+            rhs = np.where(free, -(c + np.einsum("mij,mj->mi", P, fixed)), fixed)
+            x = np.linalg.solve(K, rhs[..., None])[..., 0]
+            x = np.where(usable[:, None], x, np.nan)
+        feasible = np.all((x >= lb - slack) & (x <= ub + slack), axis=1)
+        f = 0.5 * np.einsum("mi,mij,mj->m", x, P, x) + np.einsum("mi,mi->m", c, x)
+        take = feasible & (f < best_f)
+        best_f = np.where(take, f, best_f)
+        best_x = np.where(take[:, None], x, best_x)
+    out: FloatArray = np.clip(best_x, lb, ub)
+    return out
+
+
+def _solve_small(a: list[list[float]], b: list[float]) -> list[float] | None:
+    """Solution of the small SPD system ``a x = b`` (Cholesky), None if not positive definite."""
+    n = len(b)
+    low = [[0.0] * n for _ in range(n)]
+    for i in range(n):
+        for j in range(i + 1):
+            v = a[i][j] - sum(low[i][k] * low[j][k] for k in range(j))
+            if i == j:
+                if not v > 0.0:
+                    return None
+                low[i][i] = math.sqrt(v)
+            else:
+                low[i][j] = v / low[j][j]
+    y = [0.0] * n
+    for i in range(n):
+        y[i] = (b[i] - sum(low[i][k] * y[k] for k in range(i))) / low[i][i]
+    x = [0.0] * n
+    for i in reversed(range(n)):
+        x[i] = (y[i] - sum(low[k][i] * x[k] for k in range(i + 1, n))) / low[i][i]
+    return x
+
+
+def solve_box_qp_small(
+    P: list[list[float]], c: list[float], lb: list[float], ub: list[float]
+) -> list[float] | None:
+    r"""The minimiser of one box QP (lists) by a primal active-set method; None if not finite.
+
+    From the feasible point :math:`\operatorname{clip}(0, l, u)`: minimise on the
+    free variables; if that point is outside the box, step to the first bound
+    met and fix that variable; else free the fixed variable whose multiplier has
+    the wrong sign, or stop: the KKT conditions hold, so the point is optimal
+    (Nocedal & Wright, Algorithm 16.3).
+    """
+    n = len(c)
+    if not all(map(math.isfinite, c)) or not all(math.isfinite(v) for row in P for v in row):
+        return None
+    x = [min(max(0.0, lo), hi) for lo, hi in zip(lb, ub, strict=True)]
+    # 0: free, -1: at lower, +1: at upper
+    state = [-1 if x[i] == lb[i] else 1 if x[i] == ub[i] else 0 for i in range(n)]
+    gscale = 1e-12 * (1.0 + max(abs(v) for v in c))
+    for _ in range(8 * n + 8):
+        free = [i for i in range(n) if state[i] == 0]
+        if free:
+            a = [[P[i][j] for j in free] for i in free]
+            b = [-(c[i] + sum(P[i][j] * x[j] for j in range(n) if state[j])) for i in free]
+            sol = _solve_small(a, b)
+            if sol is None:
+                return None
+        else:
+            sol = []
+        p = [0.0] * n
+        for i, v in zip(free, sol, strict=True):
+            p[i] = v - x[i]
+        if max((abs(v) for v in p), default=0.0) <= 1e-15 * (1.0 + max(map(abs, x))):
+            g = [sum(P[i][j] * x[j] for j in range(n)) + c[i] for i in range(n)]
+            worst, drop = 0.0, -1
+            for i in range(n):
+                if state[i] and state[i] * g[i] > gscale and state[i] * g[i] > worst:
+                    worst, drop = state[i] * g[i], i
+            if drop < 0:
+                return x
+            state[drop] = 0
+            continue
+        alpha, block, side = 1.0, -1, 0
+        for i in free:
+            if p[i] < 0.0 and lb[i] - x[i] > alpha * p[i]:
+                alpha, block, side = (lb[i] - x[i]) / p[i], i, -1
+            elif p[i] > 0.0 and ub[i] - x[i] < alpha * p[i]:
+                alpha, block, side = (ub[i] - x[i]) / p[i], i, 1
+        x = [v + alpha * d for v, d in zip(x, p, strict=True)]
+        if block >= 0:
+            x[block] = lb[block] if side < 0 else ub[block]
+            state[block] = side
+        else:
+            for i, v in zip(free, sol, strict=True):
+                x[i] = v
+    return _enumerate_small(P, c, lb, ub)
+
+
+def _enumerate_small(
+    P: list[list[float]], c: list[float], lb: list[float], ub: list[float]
+) -> list[float] | None:
+    """Fallback of :func:`solve_box_qp_small`: every face, as :func:`solve_box_qp` does."""
+    import numpy as np
+
+    x = solve_box_qp(np.array([P]), np.array([c]), np.array([lb]), np.array([ub]))[0]
+    return None if not np.all(np.isfinite(x)) else [float(v) for v in x]

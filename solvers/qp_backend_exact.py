@@ -1,0 +1,22 @@
+"""The exact box-QP backend: the box QP solved exactly (:mod:`box_qp`), no external solver."""
+
+from __future__ import annotations
+
+import math
+
+from ikcompare.solvers.box_qp import solve_box_qp_small
+from ikcompare.solvers.qp_backend import QPBackend
+from ikcompare.solvers.qp_problem import QPStep
+
+
+class ExactBackend(QPBackend):
+    """Solves the step's box QP exactly by face enumeration (n ≤ 6 joints)."""
+
+    name = "exact (box faces enumerated)"
+
+    def solve(self, qp: QPStep) -> list[float] | None:
+        """The minimiser of ``qp``, or None if its data is not finite."""
+        x = solve_box_qp_small(qp.P, qp.c, qp.lb, qp.ub)
+        if x is None or not all(map(math.isfinite, x)):
+            return None
+        return x

@@ -1,0 +1,195 @@
+"""The batched engine against the per-target path, and its parts against independent references."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import qpsolvers
+
+from ikcompare.models import load_chain, make_chain
+from ikcompare.models.exceptions import SolverError, TargetError
+from ikcompare.solvers import closed_form
+from ikcompare.solvers.box_qp import solve_box_qp, solve_box_qp_small
+from ikcompare.solvers.planar_kinematics import PlanarKinematics
+from ikcompare.solvers.solver import make_solver
+from tests.helpers import quiet_robot
+
+#: Every preset with a batched step, and option variants of the loop and methods.
+BATCHED = [
+    "dls",
+    "dls_fixed",
+    "dls_sigma",
+    "dls_restarts",
+    "dls_nolimits",
+    "dls_box",
+    "dls_midrange",
+    "dls[secondary=initial]",
+    "dls[step_max=0.2,stall_window=0]",
+    "dls_restarts[restarts=3,budget=40]",
+    "qp",
+    "qp_box",
+    "qp[shortcut=false]",
+    "qp[damping=sigma,step_max=0.3]",
+]
+
+
+def work(chain, n, seed, pose=False):
+    """Seeded targets (reachable within limits, scaled ones that may be blocked or out of
+    reach) and starts (random legal, and q = 0)."""
+    model = chain.build()
+    rng = np.random.default_rng(seed)
+    lo, hi = np.maximum(chain.lower, -4.0), np.minimum(chain.upper, 4.0)
+    qs = lo + rng.random((n, chain.n)) * (hi - lo)
+    targets = np.array([model.fk(q) for q in qs])
+    targets[: n // 4, :2] *= rng.uniform(0.0, 1.4, (n // 4, 1))
+    if not pose:
+        targets = targets[:, :2]
+    q0 = lo + rng.random((n, chain.n)) * (hi - lo)
+    q0[n // 2 : n // 2 + n // 8] = 0.0
+    return model, targets, q0
+
+
+CHAINS = [
+    ("rr_limited", False),
+    ("rr", False),
+    ("rp", False),
+    ("rrr", False),
+    ("rrr", True),
+    ("ur5", False),
+]
+
+
+#: Null-space objectives exist on redundant chains only (RRR position targets).
+NULL_SPACE = ("dls_midrange", "dls[secondary=initial]")
+CASES = [
+    (c, p, s) for c, p in CHAINS for s in BATCHED if s not in NULL_SPACE or c in ("rrr", "ur5")
+]
+
+
+@pytest.mark.parametrize(("chain_name", "pose", "spec"), CASES)
+def test_batched_and_per_target_paths_agree(chain_name, pose, spec) -> None:
+    """Same status, same branch and q within 1e-9 where it matters; row by row.
+
+    The batched engine's FK is the planar form, the per-target one Pinocchio's:
+    they differ by rounding (1e-16), which a start that converges or stops on
+    a limit does not amplify. A start that stalls far from an unreachable
+    target creeps along a flat error, so there q is compared to 1e-7.
+    """
+    chain = quiet_robot(chain_name) if chain_name == "ur5" else load_chain(chain_name)
+    model, targets, q0 = work(chain, 120, seed=5)
+    if pose:
+        model, targets, q0 = work(chain, 120, seed=5, pose=True)
+    solver = make_solver(model, spec)
+    batch = solver.solve_batch(targets, q0, mode="batch")
+    scalar = solver.solve_batch(targets, q0, mode="scalar")
+    assert batch.mode == "batch" and scalar.mode == "scalar"
+    assert batch.status.tolist() == scalar.status.tolist()
+    assert batch.claimed_success.tolist() == scalar.claimed_success.tolist()
+    assert batch.restarts.tolist() == scalar.restarts.tolist()
+    # iterations may differ where a start stops on a rounding-level criterion
+    # (a step norm of 1e-15 at a limit); they agree almost everywhere
+    assert np.mean(batch.iterations == scalar.iterations) >= 0.95
+    dq = np.abs(batch.q - scalar.q).max(axis=1)
+    tight = (batch.status != "stalled") | (batch.error < 1e-6)
+    assert dq[tight].max(initial=0.0) <= 1e-9
+    assert dq.max(initial=0.0) <= 1e-7
+    for i in np.nonzero(batch.converged)[0][:40]:
+        sol = closed_form.solve(model, targets[i])
+        assert sol.nearest(chain, batch.q[i])[0] == sol.nearest(chain, scalar.q[i])[0]
+
+
+def test_batched_results_verify_with_pinocchio_and_respect_limits() -> None:
+    chain = load_chain("rr_limited")
+    model, targets, q0 = work(chain, 300, seed=9)
+    res = make_solver(model, "qp").solve_batch(targets, q0)
+    assert res.mode == "batch"
+    assert res.max_limit_violation.max() <= 1e-12
+    for i in np.nonzero(res.claimed_success)[0]:
+        x, y, _ = model.fk(res.q[i])
+        assert math.hypot(x - targets[i, 0], y - targets[i, 1]) <= 1e-6
+
+
+def test_batch_row_equals_a_single_solve() -> None:
+    chain = load_chain("rrr")
+    model, targets, q0 = work(chain, 30, seed=2)
+    solver = make_solver(model, "dls_restarts")
+    batch = solver.solve_batch(targets, q0)
+    for i in (0, 7, 29):
+        one = solver.solve(targets[i], q0[i])
+        row = batch.result(i)
+        assert row.status == one.status and row.iterations == one.iterations
+        assert np.allclose(row.q, one.q, atol=1e-7)
+
+
+def test_unbatchable_configs_fall_back_or_refuse() -> None:
+    model = load_chain("rr_limited").build()
+    targets, q0 = np.array([[1.0, 0.5]]), np.zeros(2)
+    for spec in ("qp[backend=osqp]", "dls[time_limit_ms=50]", "dls[trace=true]"):
+        solver = make_solver(model, spec)
+        assert solver.solve_batch(targets, q0).mode == "scalar"
+        with pytest.raises(SolverError, match="cannot run batched"):
+            solver.solve_batch(targets, q0, mode="batch")
+
+
+@pytest.mark.parametrize(
+    ("targets", "q0", "match"),
+    [
+        ([[1.0, float("nan")]], [0.0, 0.0], "target 0 y"),
+        ([[1.0, 0.0, 0.0, 1.0]], [0.0, 0.0], "shape"),
+        ([[1.0, 0.0]], [0.0, 0.0, 0.0], "q0 has shape"),
+        ([[1.0, 0.0]], [[0.0, float("inf")]], "q0 must be finite"),
+        ("abc", [0.0, 0.0], "targets"),
+    ],
+)
+def test_bad_batch_input_is_a_project_error(targets, q0, match) -> None:
+    solver = make_solver(load_chain("rr").build(), "dls")
+    with pytest.raises((TargetError, SolverError), match=match):
+        solver.solve_batch(targets, q0)
+
+
+def test_planar_kinematics_match_pinocchio_on_every_robot() -> None:
+    for chain in (
+        load_chain("rp"),
+        load_chain("rrr"),
+        quiet_robot("ur5"),
+        quiet_robot("double_pendulum_simple"),
+    ):
+        model = chain.build()
+        kin = PlanarKinematics(model)
+        rng = np.random.default_rng(0)
+        qs = rng.uniform(-3.0, 3.0, (50, chain.n))
+        fk, jac = kin.fk_jacobian(qs)
+        for i, q in enumerate(qs):
+            ref, ref_jac = model.fk_jacobian(q)
+            assert np.allclose(fk[i, :2], ref[:2], atol=1e-12)
+            assert abs(math.remainder(fk[i, 2] - ref[2], 2 * math.pi)) < 1e-12
+            assert np.allclose(jac[i], ref_jac, atol=1e-12)
+
+
+def test_planar_kinematics_refuse_a_model_they_do_not_describe() -> None:
+    model = make_chain("a", "RR", [1.0, 0.5], [(-3.0, 3.0)] * 2).build()
+    model.chain = make_chain("b", "RR", [1.0, 0.6], [(-3.0, 3.0)] * 2)  # lengths disagree
+    with pytest.raises(SolverError, match="disagree with Pinocchio"):
+        PlanarKinematics(model)
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_exact_box_qp_matches_daqp(n) -> None:
+    """Random SPD box QPs, some bounds infinite or at zero: both exact solvers against DAQP."""
+    rng = np.random.default_rng(n)
+    m = 400
+    a = rng.normal(size=(m, n, n))
+    P = a @ a.transpose(0, 2, 1) + 1e-3 * np.eye(n)
+    c = rng.normal(size=(m, n)) * 3.0
+    lb, ub = -rng.random((m, n)), rng.random((m, n))
+    lb[:40, 0], ub[:40, 0] = -np.inf, np.inf
+    lb[40:80, -1] = 0.0
+    x = solve_box_qp(P, c, lb, ub)
+    for i in range(m):
+        ref = qpsolvers.solve_qp(P[i], c[i], lb=lb[i], ub=ub[i], solver="daqp")
+        small = solve_box_qp_small(P[i].tolist(), c[i].tolist(), lb[i].tolist(), ub[i].tolist())
+        assert np.allclose(x[i], ref, atol=1e-9), i
+        assert np.allclose(small, ref, atol=1e-9), i
+        assert np.all(x[i] >= lb[i]) and np.all(x[i] <= ub[i])
