@@ -51,39 +51,53 @@ def faces(n: int) -> list[tuple[int, ...]]:
 def solve_box_qp(P: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> FloatArray:
     """Minimisers (M, n) of M box QPs: ``P`` (M, n, n) SPD, ``c``, ``lb``, ``ub`` (M, n).
 
-    Rows whose QP has no feasible face minimiser (a non-finite input) are NaN.
+    Faces are visited by their number of active bounds; a QP leaves the working
+    set at the first face whose minimiser satisfies the KKT conditions
+    (feasible, multipliers of the right sign). A QP that none satisfies within
+    rounding takes the feasible face minimiser of least objective (the proof
+    above). Rows whose QP has no feasible face minimiser (a non-finite input) are NaN.
     """
     m, n = c.shape
+    out = np.full((m, n), np.nan)
     best_x = np.full((m, n), np.nan)
     best_f = np.full(m, np.inf)
     scale = 1.0 + np.maximum(np.abs(lb), np.abs(ub))
     scale = np.where(np.isfinite(scale), scale, 1.0 + np.abs(c))
-    slack = FEASIBLE_TOL * scale
+    slack_all = FEASIBLE_TOL * scale
+    gtol_all = 1e-12 * (1.0 + np.abs(c).max(axis=1))
+    todo = np.arange(m)
     for face in faces(n):
-        act = np.array(face) != 0
+        if todo.size == 0:
+            break
+        f_arr = np.array(face)
+        act = f_arr != 0
+        Ps, cs, lbs, ubs = P[todo], c[todo], lb[todo], ub[todo]
         if not act.any():
-            x = np.linalg.solve(P, -c[..., None])[..., 0]
+            x = np.linalg.solve(Ps, -cs[..., None])[..., 0]
         else:
-            fixed = np.where(np.array(face) < 0, lb, ub)  # bound values, used where active
+            fixed = np.where(f_arr < 0, lbs, ubs)
             usable = np.all(np.isfinite(fixed[:, act]), axis=1)
             if not usable.any():
                 continue
-            fixed = np.where(act, fixed, 0.0)
-            fixed = np.where(usable[:, None], fixed, 0.0)
+            fixed = np.where(act & usable[:, None], fixed, 0.0)
             free = ~act
-            # free rows of P with active columns moved to the right-hand side;
-            # active rows are the identity with the bound on the right
-            K = np.where(free[:, None] & free[None, :], P, 0.0) + np.diag(act.astype(float))
-            rhs = np.where(free, -(c + np.einsum("mij,mj->mi", P, fixed)), fixed)
+            K = np.where(free[:, None] & free[None, :], Ps, 0.0) + np.diag(act.astype(float))
+            rhs = np.where(free, -(cs + np.einsum("mij,mj->mi", Ps, fixed)), fixed)
             x = np.linalg.solve(K, rhs[..., None])[..., 0]
             x = np.where(usable[:, None], x, np.nan)
-        feasible = np.all((x >= lb - slack) & (x <= ub + slack), axis=1)
-        f = 0.5 * np.einsum("mi,mij,mj->m", x, P, x) + np.einsum("mi,mi->m", c, x)
-        take = feasible & (f < best_f)
-        best_f = np.where(take, f, best_f)
-        best_x = np.where(take[:, None], x, best_x)
-    out: FloatArray = np.clip(best_x, lb, ub)
-    return out
+        slack = slack_all[todo]
+        feasible = np.all((x >= lbs - slack) & (x <= ubs + slack), axis=1)
+        g = np.einsum("mij,mj->mi", Ps, x) + cs
+        kkt = feasible & np.all(~act | (f_arr * g <= gtol_all[todo, None]), axis=1)
+        f = 0.5 * np.einsum("mi,mi->m", x, g + cs)
+        take = feasible & (f < best_f[todo])
+        best_f[todo[take]] = f[take]
+        best_x[todo[take]] = x[take]
+        out[todo[kkt]] = x[kkt]
+        todo = todo[~kkt]
+    out[todo] = best_x[todo]
+    res: FloatArray = np.clip(out, lb, ub)
+    return res
 
 
 def _solve_small(a: list[list[float]], b: list[float]) -> list[float] | None:

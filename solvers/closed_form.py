@@ -232,3 +232,26 @@ def _match_phi(
             value=tgt,
         )
     return kept, ""
+
+
+def classify(model: ChainModel, targets: FloatArray) -> tuple[list[str], list[str]]:
+    """Target class and legal labels (``;``-joined) of (N, 2 | 3) targets.
+
+    The same answers as :func:`solve` target by target; the RRR family is
+    classified for all targets at once (:func:`~rrr_family.family_intervals`).
+    """
+    chain = model.chain
+    if targets.shape[1] == 2 and CLOSED_FORMS[chain.compiled.topology].position is None:
+        from ikcompare.solvers.rrr_family import ELBOWS, family_intervals
+
+        fi = family_intervals(chain, targets[:, 0], targets[:, 1])
+        exists = ~np.isnan(fi.arcs_lo).all(axis=1)
+        legal = fi.legal.any(axis=(2, 3))  # (N, elbows)
+        classes, labels = [], []
+        for ex, row in zip(exists.tolist(), legal.tolist(), strict=True):
+            names = [e for e, ok in zip(ELBOWS, row, strict=True) if ok]
+            classes.append(FEASIBLE if names else LIMIT_BLOCKED if ex else UNREACHABLE)
+            labels.append(";".join(names))
+        return classes, labels
+    sols = [solve(model, t, verify=False) for t in targets.tolist()]
+    return [s.target_class for s in sols], [";".join(s.legal_labels) for s in sols]

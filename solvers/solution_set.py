@@ -60,6 +60,17 @@ def elbow_label(chain: Chain, q: FloatArray) -> str:
     return "elbow_down" if s > 0 else "elbow_up"
 
 
+def elbow_labels(chain: Chain, q: FloatArray) -> np.ndarray:
+    """(M,) :func:`elbow_label` of (M, n) configurations."""
+    t2 = chain.plane.signs[1] * q[:, 1] + chain.plane.offsets[1]
+    s, c = np.sin(t2), np.cos(t2)
+    flat = np.where(c > 0, "straight", "folded")
+    out: np.ndarray = np.where(
+        np.abs(s) < 1e-9, flat, np.where(s > 0, "elbow_down", "elbow_up")
+    ).astype(object)
+    return out
+
+
 @dataclass(slots=True)
 class Branch:
     """One exact IK solution branch.
@@ -187,6 +198,20 @@ class Branches:
                 best = (b.label, d)
         return best
 
+    def nearest_labels(self, chain: Chain, q: FloatArray) -> np.ndarray:
+        """(M,) :meth:`nearest` labels of (M, n) configurations, vectorised ("" if none)."""
+        if not self.branches:
+            return np.full(q.shape[0], "", dtype=object)
+        rev = np.array(chain.revolute)
+        dists = []
+        for b in self.branches:
+            d = q - b.q
+            d = np.where(rev, np.abs(np.remainder(d + math.pi, TWO_PI) - math.pi), np.abs(d))
+            dists.append(np.sqrt(np.einsum("ij,ij->i", d, d)))
+        labels = np.array([b.label for b in self.branches], dtype=object)
+        out: np.ndarray = labels[np.argmin(np.stack(dists, axis=1), axis=1)]
+        return out
+
     def lands_legally(self, label: str | None, phi: float, tol: float) -> bool:
         """Whether a result labelled ``label`` is on a legal branch (``phi`` unused)."""
         return label in self.legal_labels
@@ -231,6 +256,10 @@ class Family:
     def nearest(self, chain: Chain, q: FloatArray) -> tuple[str | None, float]:
         """The elbow label of ``q`` (every q of the family lies on it: distance 0)."""
         return elbow_label(chain, q), 0.0
+
+    def nearest_labels(self, chain: Chain, q: FloatArray) -> np.ndarray:
+        """(M,) elbow labels of (M, n) configurations, vectorised (:func:`elbow_label`)."""
+        return elbow_labels(chain, q)
 
     def lands_legally(self, label: str | None, phi: float, tol: float) -> bool:
         """Whether (elbow ``label``, end-effector angle ``phi``) lies on a legal interval."""

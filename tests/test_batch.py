@@ -26,7 +26,7 @@ BATCHED = [
     "dls_box",
     "dls_midrange",
     "dls[secondary=initial]",
-    "dls[step_max=0.2,stall_window=0]",
+    "dls[step_max=0.2,stall_window=5]",
     "dls_restarts[restarts=3,budget=40]",
     "qp",
     "qp_box",

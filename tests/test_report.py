@@ -38,9 +38,9 @@ def report_dir(tmp_path_factory) -> Path:
 
 def test_report_files_exist(report_dir: Path) -> None:
     names = (
-        "results.csv timings.csv branches.csv basins.csv traces.csv run.json summary.json "
-        "report.md report.html workspace.png success_map.png branches.png errors.png "
-        "times.png traces.png"
+        "results.csv timings.csv branches.csv success_map.csv.gz traces.csv run.json "
+        "summary.json report.md report.html workspace.png success_map.png branches.png "
+        "errors.png times.png traces.png"
     ).split()
     for name in names:
         assert (report_dir / name).is_file(), name
@@ -87,7 +87,9 @@ def test_serial_and_parallel_results_are_byte_identical(tmp_path: Path) -> None:
     a = write_report(spec, run(spec, workers=1, progress=False), tmp_path / "a", ["t"])
     b = write_report(spec, run(spec, workers=2, progress=False), tmp_path / "b", ["t"])
     assert sorted(p.name for p in a.iterdir()) == sorted(p.name for p in b.iterdir())
-    for name in ("results.csv", "basins.csv", "family.csv", "intervals.csv"):
+    maps = sorted(p.name for p in a.glob("*.csv.gz"))
+    assert "success_map.csv.gz" in maps and any(m.startswith("basin_") for m in maps)
+    for name in ("results.csv", "family.csv", "intervals.csv", *maps):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
     other = RunSpec("rrr", spec.chain, spec.solvers, n_legal=8, n_disc=8, grid=3, basin_grid=3,
                     seed=1, n_random=1, basin_targets=1)  # fmt: skip
@@ -197,3 +199,41 @@ def test_malformed_case_file_exits_2(tmp_path: Path, capsys, text: str, fragment
     f.write_text(text)
     assert main(["cases", str(f)]) == 2
     assert fragment in capsys.readouterr().err
+
+
+def test_dense_maps_are_read_by_pandas_and_agree_with_the_closed_form(report_dir: Path) -> None:
+    import pandas as pd
+
+    doc = json.loads((report_dir / "run.json").read_text())
+    entries = {e["kind"]: e for e in doc["maps"]}
+    df = pd.read_csv(report_dir / "success_map.csv.gz")
+    assert len(df) == 25 and list(df.columns[:6]) == [
+        "ix", "iy", "x", "y", "target_class", "legal_branches",
+    ]  # fmt: skip
+    assert entries["success"]["side"] == 5
+    chain = load_chain("rr_limited")
+    for _, r in df.iterrows():
+        sol = closed_form.solve(chain, (r.x, r.y), verify=False)
+        assert sol.target_class == r.target_class
+        for s in SOLVERS:
+            assert r[s] in ("success", "failed (feasible)", "outside limits", "infeasible")
+            if r[s] == "success":
+                assert r.target_class == "feasible"
+    assert (df["qp"] != "outside limits").all()  # the QP never leaves the limits
+    basin = entries["basin"]
+    bf = pd.read_csv(report_dir / basin["file"])
+    assert len(bf) == 16 and list(bf.columns[:4]) == ["ix", "iy", "q1_0", "q2_0"]
+    legal = set(basin["legal_branches"].split(";"))
+    for s in SOLVERS:
+        reached = set(bf[s]) - {"failed", "outside limits"}
+        assert reached <= {"elbow_down", "elbow_up", "straight", "folded"}
+        if s != "dls_nolimits":
+            assert reached <= legal
+
+
+def test_map_files_are_deterministic_gzip(report_dir: Path) -> None:
+    import gzip
+
+    data = (report_dir / "success_map.csv.gz").read_bytes()
+    assert data[4:8] == b"\0\0\0\0"  # no time stamp in the gzip header
+    assert gzip.decompress(data).startswith(b"ix,iy,x,y,target_class,legal_branches,dls,")

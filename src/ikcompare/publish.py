@@ -13,10 +13,11 @@ import tempfile
 from pathlib import Path
 
 from ikcompare.compare.plan import RunSpec
-from ikcompare.compare.run import RunOutput, run_description
+from ikcompare.compare.run import RunOutput, map_file, run_description
 from ikcompare.provenance import provenance
 from ikcompare.report.render import render
 from ikcompare.results.csv_io import to_csv
+from ikcompare.results.map_io import map_bytes
 from ikcompare.results.rows import (
     BranchRow,
     FamilyRow,
@@ -39,13 +40,14 @@ def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) ->
         (tmp / "timings.csv").write_text(to_csv(timings, TimingRow, n))
         for name, data, cls in (
             ("branches.csv", output.branches, BranchRow),
-            ("basins.csv", output.basins, ResultRow),
             ("traces.csv", output.traces, TraceRow),
             ("intervals.csv", output.intervals, IntervalRow),
             ("family.csv", output.family, FamilyRow),
         ):
             if data:
                 (tmp / name).write_text(to_csv(data, cls, n))
+        for dense in output.maps:
+            (tmp / map_file(dense)).write_bytes(map_bytes(dense))
         doc = {**run_description(spec, output), "provenance": provenance(argv)}
         (tmp / "run.json").write_text(json.dumps(doc, indent=2) + "\n")
         render(tmp)

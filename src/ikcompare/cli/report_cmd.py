@@ -36,7 +36,10 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--solvers", help="comma list of solver specs NAME[key=value,...]")
     p.add_argument("--pose", action="store_true", help="pose targets (x, y, phi) for RRR chains")
     p.add_argument("--workers", type=int, help="processes [all cores]")
-    p.add_argument("--grid", type=int, help="side of the map grid [25]")
+    p.add_argument("--grid", type=int, help="side of the map grids (targets; basin starts) [200]")
+    p.add_argument(
+        "--scalar", action="store_true", help="solve per target even where batching applies"
+    )
     add_solver_args(p)
 
 
@@ -81,6 +84,8 @@ def run(args: argparse.Namespace) -> int:
         specs = default_specs(seed, common, tolerances)
         if solvers:
             specs = [dataclasses.replace(s, solvers=solvers) for s in specs]
+    if args.scalar:
+        changes["scalar"] = True
     specs = [dataclasses.replace(s, **changes) for s in specs]
     for s in specs:
         s.configs()  # every solver of every report resolved before any work

@@ -20,7 +20,6 @@ ALL_SOLVERS = (
     "qp",
     "qp_box",
     "qp_osqp",
-    "qp_qpsolvers",
 )
 
 
@@ -42,7 +41,7 @@ def default_specs(
         (
             "rr_limited",
             lambda: _chain("rr_limited"),
-            {"solvers": ALL_SOLVERS, "grid": 21, "basin_grid": 17},
+            {"solvers": ALL_SOLVERS},
             "RR arm with q2 in [0.1, 2.6]: the limit removes elbow_up",
         ),
         (
@@ -63,8 +62,6 @@ def default_specs(
             {
                 "n_legal": 120,
                 "n_disc": 120,
-                "grid": 19,
-                "basin_grid": 19,
                 "solvers": (*BASE_SOLVERS, "dls_midrange"),
             },
             "RRR arm (limits ±2.5), position targets: the self-motion family",
@@ -75,8 +72,6 @@ def default_specs(
             {
                 "n_legal": 120,
                 "n_disc": 120,
-                "grid": 19,
-                "basin_grid": 19,
                 "solvers": (*BASE_SOLVERS, "dls_midrange"),
             },
             "UR5 planar 3R sub-chain (example-robot-data URDF), position targets",

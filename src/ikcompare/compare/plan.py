@@ -2,19 +2,16 @@
 
 A :class:`RunSpec` names the chain, the solver specs, the options common to
 every solver, the verdict's tolerances, the target sets and the seed. The work
-is cut into fixed chunks (:data:`CHUNK` targets with all their guesses, or a
-slice of a basin grid), in output order: each chunk's results depend on nothing
+is cut into fixed chunks (:data:`CHUNK` targets with all their guesses), in
+output order: each chunk's results depend on nothing
 but the chunk, so any number of workers gives the same rows.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
-
-import numpy as np
 
 from ikcompare.compare.targets import Target
 from ikcompare.models import Chain, ChainModel
@@ -22,7 +19,8 @@ from ikcompare.models.tolerances import Tolerances
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.solver_config import SolverConfig, resolve
 
-CHUNK = 10
+#: Targets per chunk (each with all its guesses; a batched call per solver).
+CHUNK = 40
 
 
 @dataclass(frozen=True)
@@ -38,12 +36,13 @@ class RunSpec:
         pose: Pose targets (x, y, φ) instead of position targets (RRR only).
         n_legal: Targets reachable within limits.
         n_disc: Targets uniform over the disc of radius reach.
-        grid: Grid side for the maps (0: none), fixed initial guess only.
+        grid: Side of the success map's target grid (0: none), fixed initial guess only.
         n_random: Random initial guesses per target.
         basin_targets: Targets of basin-of-attraction maps.
         basin_grid: Side of the initial-guess grid of a basin map.
         seed: Seed of everything random.
         title: One line describing the run.
+        scalar: Solve one target at a time even where the batched engine applies.
     """
 
     name: str
@@ -54,12 +53,13 @@ class RunSpec:
     pose: bool = False
     n_legal: int = 200
     n_disc: int = 200
-    grid: int = 25
+    grid: int = 200
     n_random: int = 2
     basin_targets: int = 2
-    basin_grid: int = 25
+    basin_grid: int = 200
     seed: int = 0
     title: str = ""
+    scalar: bool = False
 
     def configs(self) -> dict[str, SolverConfig]:
         """Each solver spec's resolved config (raises on a bad spec or a conflict)."""
@@ -68,11 +68,10 @@ class RunSpec:
 
 @dataclass(frozen=True)
 class Chunk:
-    """A unit of work: some targets with all their guesses, or a slice of a basin grid."""
+    """A unit of work: some targets with all their guesses."""
 
     index: int
     targets: tuple[Target, ...]
-    basin: tuple[tuple[int, int, float, float], ...] = ()  # (ix, iy, q1, q2) for targets[0]
 
 
 def basin_targets(spec: RunSpec, targets: Sequence[Target], model: ChainModel) -> list[Target]:
@@ -95,19 +94,8 @@ def basin_targets(spec: RunSpec, targets: Sequence[Target], model: ChainModel) -
     return picks[: spec.basin_targets]
 
 
-def make_chunks(spec: RunSpec, targets: Sequence[Target], basins: Sequence[Target]) -> list[Chunk]:
-    """The run's work units, in output order."""
-    chunks: list[Chunk] = []
-    for s in range(0, len(targets), CHUNK):
-        chunks.append(Chunk(len(chunks), tuple(targets[s : s + CHUNK])))
-    lo, hi = spec.chain.lower, spec.chain.upper
-    for t in basins:
-        g = spec.basin_grid
-        hi0 = lo[0] + 2 * math.pi if spec.chain.full_circle[0] else hi[0]
-        ax0 = np.linspace(lo[0], hi0, g, endpoint=not spec.chain.full_circle[0])
-        ax1 = np.linspace(lo[1], hi[1], g)
-        cells = [(ix, iy, float(ax0[ix]), float(ax1[iy])) for iy in range(g) for ix in range(g)]
-        step = max(1, (CHUNK * 40) // max(1, len(spec.solvers)))
-        for s in range(0, len(cells), step):
-            chunks.append(Chunk(len(chunks), (t,), tuple(cells[s : s + step])))
-    return chunks
+def make_chunks(spec: RunSpec, targets: Sequence[Target]) -> list[Chunk]:
+    """The run's chunks of targets, in output order."""
+    return [
+        Chunk(k, tuple(targets[s : s + CHUNK])) for k, s in enumerate(range(0, len(targets), CHUNK))
+    ]

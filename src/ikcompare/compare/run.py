@@ -18,10 +18,12 @@ from typing import Any
 
 import numpy as np
 
+from ikcompare.compare.maps import MapPlan, MapSolve, assemble, map_blocks, merge
 from ikcompare.compare.plan import RunSpec, basin_targets, make_chunks
 from ikcompare.compare.targets import Target, initial_guesses, make_targets
-from ikcompare.compare.worker import ChunkOutput, run_chunk, target_rng, work
+from ikcompare.compare.worker import Task, target_rng, work
 from ikcompare.models import ChainModel
+from ikcompare.results.map_data import MapData
 from ikcompare.results.rows import BranchRow, FamilyRow, IntervalRow, ResultRow, TraceRow
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.option_fields import to_json_value
@@ -38,7 +40,7 @@ class RunOutput:
     intervals: list[IntervalRow]
     family: list[FamilyRow]
     traces: list[TraceRow]
-    basins: list[ResultRow]
+    maps: list[MapData]
     targets: list[Target]
     solvers: list[dict[str, Any]] = field(default_factory=list)
     wall_s: float = 0.0
@@ -63,44 +65,68 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
     configs = spec.configs()  # every spec resolved before any work
     started = time.perf_counter()
     model = spec.chain.build()
-    targets = make_targets(
-        spec.chain, model, spec.n_legal, spec.n_disc, spec.grid, spec.pose, spec.seed
-    )
-    basins = basin_targets(spec, targets, model) if spec.basin_grid else []
-    chunks = make_chunks(spec, targets, basins)
+    targets = make_targets(spec.chain, model, spec.n_legal, spec.n_disc, 0, spec.pose, spec.seed)
+    plans = map_plans(spec, targets, model)
+    chunks = make_chunks(spec, targets)
+    # the long map tasks first, so that workers finish together
+    blocks = {
+        (i, s): map_blocks(spec, plan, s, model)
+        for i, plan in enumerate(plans)
+        for s in spec.solvers
+    }
+    tasks: list[Task] = [("map", i, s, b) for (i, s), nb in blocks.items() for b in range(nb)]
+    tasks += [("chunk", c.index, "", 0) for c in chunks]
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
-    n_workers = max(1, min(n_workers, len(chunks)))
+    n_workers = max(1, min(n_workers, len(tasks)))
     show = sys.stderr.isatty() if progress is None else progress
-    results: dict[int, ChunkOutput] = {}
+    results: dict[Task, Any] = {}
+    args = [(spec, t, plans, chunks) for t in tasks]
     if n_workers <= 1:
-        for i, chunk in enumerate(chunks):
-            results[chunk.index] = run_chunk(spec, chunk)
+        for i, a in enumerate(args):
+            key, out = work(a)
+            results[key] = out
             if show:
-                _progress(i + 1, len(chunks), started)
+                _progress(i + 1, len(tasks), started)
     else:
         ctx = multiprocessing.get_context("fork" if sys.platform.startswith("linux") else "spawn")
         with ProcessPoolExecutor(max_workers=n_workers, mp_context=ctx) as pool:
-            for i, (index, out) in enumerate(pool.map(work, ((spec, c) for c in chunks))):
-                results[index] = out
+            for i, (key, out) in enumerate(pool.map(work, args)):
+                results[key] = out
                 if show:
-                    _progress(i + 1, len(chunks), started)
+                    _progress(i + 1, len(tasks), started)
     output = RunOutput([], [], [], [], [], [], [], targets)
-    for index in sorted(results):
-        rows, times, brows, ivs = results[index]
-        if chunks[index].basin:
-            output.basins.extend(rows)
-        else:
-            output.rows.extend(rows)
-            output.timings.extend(times)
+    for c in chunks:
+        rows, times, brows, ivs = results[("chunk", c.index, "", 0)]
+        output.rows.extend(rows)
+        output.timings.extend(times)
         output.branches.extend(brows)
         output.intervals.extend(ivs)
+    for i, plan in enumerate(plans):
+        solves: list[MapSolve] = [
+            merge([results[("map", i, s, b)] for b in range(blocks[(i, s)])]) for s in spec.solvers
+        ]
+        output.maps.append(assemble(spec, model, plan, solves))
     output.traces = example_traces(spec, targets, model)
     output.family = family_samples(spec, targets, model)
+    modes = {
+        s: ("scalar" if spec.scalar or make_solver(model, s, spec.common).batch_reason else "batch")
+        for s in spec.solvers
+    }
     output.solvers = [
-        {"solver": s, "summary": c.summary, "config": c.to_dict()} for s, c in configs.items()
+        {"solver": s, "summary": c.summary, "mode": modes[s], "config": c.to_dict()}
+        for s, c in configs.items()
     ]
     output.wall_s = time.perf_counter() - started
     return output
+
+
+def map_plans(spec: RunSpec, targets: Sequence[Target], model: ChainModel) -> list[MapPlan]:
+    """The run's dense maps: the success map (``grid`` side), then the basin maps."""
+    plans = [MapPlan("success", spec.grid)] if spec.grid else []
+    if spec.basin_grid:
+        for t in basin_targets(spec, targets, model):
+            plans.append(MapPlan("basin", spec.basin_grid, t.id, t.values))
+    return plans
 
 
 def example_targets(targets: Sequence[Target], k: int = 3) -> list[Target]:
@@ -147,6 +173,23 @@ def family_samples(
     return rows
 
 
+def map_file(data: MapData) -> str:
+    """The file name of a map."""
+    return "success_map.csv.gz" if data.kind == "success" else f"basin_{data.target[0]}.csv.gz"  # type: ignore[index]
+
+
+def map_entry(data: MapData) -> dict[str, Any]:
+    """The ``maps`` entry of ``run.json`` for one map."""
+    side = int(data.ix.max()) + 1 if data.ix.size else 0
+    entry: dict[str, Any] = {"file": map_file(data), "kind": data.kind, "side": side}
+    if data.target is not None:
+        entry["target_id"] = data.target[0]
+        entry["target"] = list(data.target[1])
+        entry["legal_branches"] = data.legal
+    entry["cells_per_solver"] = {s: sum(1 for o in v if o) for s, v in data.outcomes.items()}
+    return entry
+
+
 def run_description(spec: RunSpec, output: RunOutput) -> dict[str, Any]:
     """The ``run.json`` document, but for provenance (added by the writer)."""
     chain = spec.chain
@@ -173,6 +216,8 @@ def run_description(spec: RunSpec, output: RunOutput) -> dict[str, Any]:
             "random_guesses": spec.n_random,
             "basin_grid": spec.basin_grid,
         },
+        "maps": [map_entry(m) for m in output.maps],
+        "scalar": spec.scalar,
         "seed": spec.seed,
         "example_target": examples[0].id if examples else None,
         "wall_s": round(output.wall_s, 2),

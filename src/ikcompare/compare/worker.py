@@ -9,12 +9,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ikcompare.compare.maps import MapPlan, MapSolve, solve_map
 from ikcompare.compare.plan import Chunk, RunSpec
 from ikcompare.compare.targets import Target, initial_guesses
 from ikcompare.compare.verify import default_q0, verify
 from ikcompare.models import ChainModel
 from ikcompare.results.rows import BranchRow, IntervalRow, ResultRow
 from ikcompare.solvers import closed_form
+from ikcompare.solvers.ik_result import IKResult
 from ikcompare.solvers.solution_set import Branches, FloatArray, Solutions
 from ikcompare.solvers.solver import Solver, make_solver
 
@@ -46,20 +48,19 @@ def target_rng(seed: int, target_id: int) -> np.random.Generator:
     return np.random.default_rng([seed, target_id])
 
 
-def result_row(
+def make_row(
     spec: RunSpec,
     target: Target,
     sol: Solutions,
     guess: str,
     q0: FloatArray,
-    solver: Solver,
+    res: IKResult,
     model: ChainModel,
-) -> tuple[ResultRow, float]:
-    """Solve, verify and classify one (target, guess, solver); the row and its time [µs]."""
+) -> ResultRow:
+    """Verify and classify one (target, guess) result of one solver."""
     chain = spec.chain
-    res = solver.solve(target.values, q0)
     v = verify(model, sol, res, target.values, q0, spec.tolerances)
-    row = ResultRow(
+    return ResultRow(
         target_id=target.id,
         target_set=target.set,
         x=target.values[0],
@@ -72,7 +73,7 @@ def result_row(
         guess=guess,
         guess_branch=sol.nearest(chain, q0)[0] or "",
         q0=tuple(float(v) for v in q0),
-        solver=solver.spec,
+        solver=res.solver,
         status=v.status,
         claimed_success=v.claimed_success,
         converged=v.converged,
@@ -88,7 +89,6 @@ def result_row(
         on_legal_family=v.on_legal_family,
         q=tuple(float(x) for x in v.q),
     )
-    return row, v.time_us
 
 
 def solution_rows(target: Target, sol: Solutions) -> tuple[list[BranchRow], list[IntervalRow]]:
@@ -123,20 +123,7 @@ def run_chunk(spec: RunSpec, chunk: Chunk) -> ChunkOutput:
     times: list[float] = []
     brows: list[BranchRow] = []
     ivs: list[IntervalRow] = []
-    if chunk.basin:
-        target = chunk.targets[0]
-        sol = closed_form.solve(model, target.values)
-        base = np.array(model.chain.lower + model.chain.upper) * 0.5
-        for ix, iy, q1, q2 in chunk.basin:
-            q0 = base.copy()
-            q0[0], q0[1] = q1, q2
-            if spec.chain.n == 3:
-                q0[2] = 0.0 if spec.chain.lower[2] <= 0.0 <= spec.chain.upper[2] else base[2]
-            for solver in solvers:
-                row, t = result_row(spec, target, sol, f"basin_{ix}_{iy}", q0, solver, model)
-                rows.append(row)
-                times.append(t)
-        return rows, times, brows, ivs
+    items: list[tuple[Target, Solutions, str, FloatArray]] = []
     for target in chunk.targets:
         sol = closed_form.solve(model, target.values)
         b_rows, i_rows = solution_rows(target, sol)
@@ -147,15 +134,50 @@ def run_chunk(spec: RunSpec, chunk: Chunk) -> ChunkOutput:
             guesses = [("fixed", initial_guesses(spec.chain, sol, 0, rng)[0][1])]
         else:
             guesses = initial_guesses(spec.chain, sol, spec.n_random, rng)
-        for guess, q0 in guesses:
-            for solver in solvers:
-                row, t = result_row(spec, target, sol, guess, q0, solver, model)
-                rows.append(row)
-                times.append(t)
+        items.extend((target, sol, guess, q0) for guess, q0 in guesses)
+    per_solver = [solve_items(spec, solver, items) for solver in solvers]
+    for k, (target, sol, guess, q0) in enumerate(items):
+        for results, times_us in per_solver:
+            row = make_row(spec, target, sol, guess, q0, results[k], model)
+            rows.append(row)
+            times.append(times_us[k])
     return rows, times, brows, ivs
 
 
-def work(args: tuple[RunSpec, Chunk]) -> tuple[int, ChunkOutput]:
-    """A pool worker's entry point: ``(chunk index, its output)``."""
-    spec, chunk = args
-    return chunk.index, run_chunk(spec, chunk)
+def solve_items(
+    spec: RunSpec, solver: Solver, items: list[tuple[Target, Solutions, str, FloatArray]]
+) -> tuple[list[IKResult], list[float]]:
+    """Every item's result and time [µs]: one batched call, or one solve per item.
+
+    A batched call's time is shared equally: the time per target.
+    """
+    if not items:
+        return [], []
+    if spec.scalar or solver.batch_reason:
+        results = [solver.solve(t.values, q0) for t, _, _, q0 in items]
+        return results, [r.time_s * 1e6 for r in results]
+    targets = np.array([t.values for t, _, _, _ in items])
+    q0s = np.array([q0 for _, _, _, q0 in items])
+    batch = solver.solve_batch(targets, q0s, mode="batch")
+    per = batch.time_s * 1e6 / len(items)
+    return [batch.result(i) for i in range(len(items))], [per] * len(items)
+
+
+#: A unit of work: ``("chunk", chunk index, "", 0)`` or ``("map", map index, solver spec, block)``.
+Task = tuple[str, int, str, int]
+
+
+def run_task(
+    spec: RunSpec, task: Task, plans: list[MapPlan], chunks: list[Chunk]
+) -> ChunkOutput | MapSolve:
+    """The output of one task."""
+    kind, index, solver, block = task
+    if kind == "map":
+        return solve_map(spec, plans[index], solver, chunk_model(spec), block)
+    return run_chunk(spec, chunks[index])
+
+
+def work(args: tuple[RunSpec, Task, list[MapPlan], list[Chunk]]) -> tuple[Task, object]:
+    """A pool worker's entry point: ``(task, its output)``."""
+    spec, task, plans, chunks = args
+    return task, run_task(spec, task, plans, chunks)

@@ -9,6 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
@@ -18,6 +19,7 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
+from ikcompare.results.map_data import MapData
 from ikcompare.results.rows import BranchRow, FamilyRow, IntervalRow, ResultRow, TraceRow
 
 Row = ResultRow
@@ -47,58 +49,51 @@ def _categorical(
     colours: dict[str, str],
 ) -> None:
     """Draw values on a regular grid (given by its points) as an image of categories."""
-    ux, uy = sorted(set(xs)), sorted(set(ys))
-    ix = {v: i for i, v in enumerate(ux)}
-    iy = {v: i for i, v in enumerate(uy)}
+    xa, ya = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
+    ux, uy = np.unique(xa), np.unique(ya)
     names = list(colours)
-    img = np.full((len(uy), len(ux)), -1, dtype=int)
-    for x, y, k in zip(xs, ys, keys, strict=True):
-        img[iy[y], ix[x]] = names.index(k)
-    rgba = np.ones((len(uy), len(ux), 4))
+    code = {k: i for i, k in enumerate(names)}
+    img = np.full((uy.size, ux.size), -1, dtype=int)
+    img[np.searchsorted(uy, ya), np.searchsorted(ux, xa)] = [code[k] for k in keys]
+    rgba = np.ones((uy.size, ux.size, 4))
     for n, name in enumerate(names):
         rgba[img == n] = matplotlib.colors.to_rgba(colours[name])
-    dx = (ux[-1] - ux[0]) / max(1, len(ux) - 1) if len(ux) > 1 else 1.0
-    dy = (uy[-1] - uy[0]) / max(1, len(uy) - 1) if len(uy) > 1 else 1.0
-    extent = (ux[0] - dx / 2, ux[-1] + dx / 2, uy[0] - dy / 2, uy[-1] + dy / 2)
+    dx = float(ux[-1] - ux[0]) / max(1, ux.size - 1) if ux.size > 1 else 1.0
+    dy = float(uy[-1] - uy[0]) / max(1, uy.size - 1) if uy.size > 1 else 1.0
+    x0, x1, y0, y1 = float(ux[0]), float(ux[-1]), float(uy[0]), float(uy[-1])
+    extent = (x0 - dx / 2, x1 + dx / 2, y0 - dy / 2, y1 + dy / 2)
     ax.imshow(rgba, origin="lower", extent=extent, aspect="auto", interpolation="nearest")
 
 
-def _save(fig: plt.Figure, out: Path, name: str) -> str:
-    fig.savefig(out / name, dpi=DPI, bbox_inches="tight", metadata=METADATA)
+def _save(fig: plt.Figure, out: Path, name: str, tight: bool = True) -> str:
+    # a figure with its own layout is not fitted again (a tight bbox draws it twice)
+    box = "tight" if tight and fig.get_layout_engine() is None else None
+    fig.savefig(out / name, dpi=DPI, bbox_inches=box, metadata=METADATA)
     plt.close(fig)
     return name
 
 
-def _grid_rows(rows: Sequence[Row], solver: str) -> list[Row]:
-    return [r for r in rows if r.target_set == "grid" and r.solver == solver]
+def _legal_key(cls: str, legal: str) -> str:
+    if cls != "feasible":
+        return cls
+    return legal.replace(";", " + ")
 
 
-def _legal_key(r: Row) -> str:
-    if r.target_class != "feasible":
-        return str(r.target_class)
-    return str(r.legal_branches).replace(";", " + ")
-
-
-def workspace_map(
-    rows: Sequence[Row], solvers: Sequence[str], out: Path, reach: float
-) -> str | None:
-    """Grid targets coloured by class and by the set of legal branches."""
-    grid = _grid_rows(rows, solvers[0])
-    if not grid:
+def workspace_map(data: MapData | None, out: Path, reach: float) -> str | None:
+    """The success map's grid targets coloured by class and by the set of legal branches."""
+    if data is None:
         return None
-    keys = sorted({_legal_key(r) for r in grid})
+    keys_all = [
+        _legal_key(c, lb)
+        for c, lb in zip(data.fixed["target_class"], data.fixed["legal_branches"], strict=True)
+    ]
+    keys = sorted(set(keys_all))
     colours = {}
     extra = iter(SET_COLOURS)
     for k in keys:
         colours[k] = CLASS_COLOURS.get(k) or next(extra, "#cccccc")
     fig, ax = plt.subplots(figsize=(5.5, 5))
-    _categorical(
-        ax,
-        [float(r.x) for r in grid],
-        [float(r.y) for r in grid],
-        [_legal_key(r) for r in grid],
-        colours,
-    )
+    _categorical(ax, data.u.tolist(), data.v.tolist(), keys_all, colours)
     ax.add_patch(plt.Circle((0, 0), reach, fill=False, ls="--", lw=0.8, color="k"))
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
@@ -113,111 +108,82 @@ def workspace_map(
     return _save(fig, out, "workspace.png")
 
 
-def success_map(rows: Sequence[Row], solvers: Sequence[str], out: Path) -> str | None:
-    """Per solver: success on grid targets from the fixed initial guess."""
-    if not _grid_rows(rows, solvers[0]):
-        return None
+def _panels(
+    data: MapData,
+    solvers: Sequence[str],
+    colours: dict[str, str],
+    labels: tuple[str, str],
+) -> tuple[plt.Figure, Any]:
     n = len(solvers)
     cols = min(3, n)
     nrows = math.ceil(n / cols)
-    fig, axes = plt.subplots(
-        nrows, cols, figsize=(3.6 * cols, 3.4 * nrows), squeeze=False, layout="constrained"
+    height = 3.4 * nrows + 0.8
+    fig, axes = plt.subplots(nrows, cols, figsize=(3.6 * cols, height), squeeze=False)
+    # a fixed layout: laying out 9 panels automatically costs seconds per figure
+    fig.subplots_adjust(
+        left=0.08, right=0.98, bottom=0.75 / height, top=1 - 0.5 / height, wspace=0.35, hspace=0.5
     )
+    u, v = data.u.tolist(), data.v.tolist()
+    for ax, s in zip(axes.flat, solvers, strict=False):
+        outs = data.outcomes.get(s, [])
+        keep = [k for k, o in enumerate(outs) if o]
+        if keep:
+            _categorical(
+                ax, [u[k] for k in keep], [v[k] for k in keep], [outs[k] for k in keep], colours
+            )
+        ax.set_title(s, fontsize=9)
+        ax.set_xlabel(labels[0], fontsize=7)
+        ax.set_ylabel(labels[1], fontsize=7)
+        ax.tick_params(labelsize=7)
+    for ax in list(axes.flat)[n:]:
+        ax.axis("off")
+    fig.legend(
+        handles=[Patch(color=c, label=k) for k, c in colours.items()],
+        loc="lower center",
+        ncol=min(len(colours), 5),
+        fontsize=8,
+        frameon=False,
+    )
+    return fig, axes
+
+
+def success_map(data: MapData | None, solvers: Sequence[str], out: Path) -> str | None:
+    """Per solver: the outcome on each grid target from the fixed initial guess."""
+    if data is None:
+        return None
     kinds = {
         "success": "#2ca02c",
         "failed (feasible)": "#d62728",
         "outside limits": "#9467bd",
         "infeasible": "#e0e0e0",
     }
-    for ax, s in zip(axes.flat, solvers, strict=False):
-        grid = _grid_rows(rows, s)
-        _categorical(
-            ax,
-            [float(r.x) for r in grid],
-            [float(r.y) for r in grid],
-            [_grid_kind(r) for r in grid],
-            kinds,
-        )
+    fig, axes = _panels(data, solvers, kinds, ("x [m]", "y [m]"))
+    for ax in axes.flat:
         ax.set_aspect("equal")
-        ax.set_title(s, fontsize=9)
-        ax.tick_params(labelsize=7)
-    for ax in list(axes.flat)[n:]:
-        ax.axis("off")
-    fig.legend(
-        handles=[Patch(color=c, label=k) for k, c in kinds.items()],
-        loc="outside lower center",
-        ncol=4,
-        fontsize=8,
+    fig.suptitle("outcome per grid target, fixed initial guess", fontsize=10)
+    return _save(fig, out, "success_map.png", tight=False)
+
+
+def basin_map(data: MapData, entry: dict[str, Any], solvers: Sequence[str], out: Path) -> str:
+    """One basin target: initial guess grid (q1, q2) → branch reached, per solver."""
+    labels = sorted(
+        {
+            o
+            for outs in data.outcomes.values()
+            for o in outs
+            if o and o not in ("failed", "outside limits")
+        }
     )
-    fig.suptitle("success per grid target, fixed initial guess", fontsize=10)
-    return _save(fig, out, "success_map.png")
-
-
-def _grid_kind(r: Row) -> str:
-    if r.target_class != "feasible":
-        return "outside limits" if not r.within_limits else "infeasible"
-    if r.success:
-        return "success"
-    if not r.within_limits:
-        return "outside limits"
-    return "failed (feasible)"
-
-
-def basin_maps(basins: Sequence[Row], solvers: Sequence[str], out: Path, run: dict) -> list[str]:
-    """Per basin target: initial guess grid (q1, q2) → branch reached, per solver."""
-    names = []
-    for tid in sorted({int(r.target_id) for r in basins}):
-        sel = [r for r in basins if r.target_id == tid]
-        n = len(solvers)
-        cols = min(3, n)
-        nrows = math.ceil(n / cols)
-        fig, axes = plt.subplots(
-            nrows, cols, figsize=(3.6 * cols, 3.4 * nrows), squeeze=False, layout="constrained"
-        )
-        labels = sorted({str(r.branch) for r in sel if r.success and r.branch})
-        colours = {lab: BRANCH_COLOURS.get(lab, "#17becf") for lab in labels}
-        colours["failed"] = "#d62728"
-        colours["outside limits"] = "#9467bd"
-        first = sel[0]
-        for ax, s in zip(axes.flat, solvers, strict=False):
-            rs = [r for r in sel if r.solver == s]
-            if rs:
-                _categorical(
-                    ax,
-                    [float(r.q0[0]) for r in rs],
-                    [float(r.q0[1]) for r in rs],
-                    [_basin_key(r) for r in rs],
-                    colours,
-                )
-            ax.set_title(s, fontsize=9)
-            ax.set_xlabel("q1 initial [rad]", fontsize=7)
-            ax.set_ylabel("q2 initial", fontsize=7)
-            ax.tick_params(labelsize=7)
-        for ax in list(axes.flat)[n:]:
-            ax.axis("off")
-        fig.legend(
-            handles=[Patch(color=c, label=k) for k, c in colours.items()],
-            loc="outside lower center",
-            ncol=len(colours),
-            fontsize=8,
-        )
-        tgt = f"{first.x:.3f}, {first.y:.3f}"
-        if first.phi_target is not None:
-            tgt += f", {first.phi_target:.3f}"
-        fig.suptitle(
-            f"basin of attraction, target ({tgt}); legal: {first.legal_branches or 'none'}",
-            fontsize=10,
-        )
-        names.append(_save(fig, out, f"basin_{tid}.png"))
-    return names
-
-
-def _basin_key(r: Row) -> str:
-    if r.success:
-        return str(r.branch)
-    if r.converged and not r.within_limits:
-        return "outside limits"
-    return "failed"
+    colours = {lab: BRANCH_COLOURS.get(lab, "#17becf") for lab in labels}
+    colours["failed"] = "#d62728"
+    colours["outside limits"] = "#9467bd"
+    fig, _ = _panels(data, solvers, colours, ("q1 initial [rad]", "q2 initial"))
+    tgt = ", ".join(f"{v:.3f}" for v in entry["target"])
+    fig.suptitle(
+        f"basin of attraction, target ({tgt}); legal: {entry['legal_branches'] or 'none'}",
+        fontsize=10,
+    )
+    return _save(fig, out, f"basin_{entry['target_id']}.png", tight=False)
 
 
 def _arm_points(run: dict, q: Sequence[float]) -> tuple[list[float], list[float]]:

@@ -2,10 +2,11 @@
 
 A report folder holds ``results.csv`` (one row per target × initial guess ×
 solver, deterministic for a seed), ``timings.csv`` (wall time per row, which
-never repeats), ``branches.csv`` (every exact branch of every target),
-``basins.csv``, ``traces.csv``, ``intervals.csv`` and ``family.csv`` (RRR
-position targets), ``run.json`` (what was run, provenance); and, rendered from
-those files only: ``summary.json``, ``report.md``, ``report.html`` and the plots.
+never repeats), ``branches.csv`` (every exact branch of every target), the
+dense maps ``success_map.csv.gz`` and ``basin_<id>.csv.gz``, ``traces.csv``,
+``intervals.csv`` and ``family.csv`` (RRR position targets), ``run.json``
+(what was run, provenance); and, rendered from those files only:
+``summary.json``, ``report.md``, ``report.html`` and the plots.
 
 The verdict's tolerances and the solvers' configs are read from ``run.json``.
 """
@@ -24,6 +25,7 @@ from ikcompare.report.atomic import write_atomic
 from ikcompare.report.document import Doc
 from ikcompare.report.summary import summarise
 from ikcompare.results.csv_io import read_csv
+from ikcompare.results.map_io import read_map
 from ikcompare.results.rows import (
     BranchRow,
     FamilyRow,
@@ -49,6 +51,14 @@ def _pct(v: Any) -> str:
     return "–" if v is None else f"{100 * float(v):.1f} %"
 
 
+def e_mode(run: dict[str, Any], solver: str) -> str:
+    """How ``solver`` ran in this run: ``batch`` or ``scalar``."""
+    for e in run["solvers"]:
+        if e["solver"] == solver:
+            return str(e.get("mode", "scalar"))
+    return "scalar"
+
+
 def render(folder: Path) -> dict[str, Any]:
     """Render ``summary.json``, ``report.md``, ``report.html`` and plots from the files."""
     folder = Path(folder)
@@ -64,7 +74,7 @@ def render(folder: Path) -> dict[str, Any]:
         )
     timings = [t.time_us for t in timing_rows]
     branches = _load(folder, "branches.csv", BranchRow)
-    basins = _load(folder, "basins.csv", ResultRow)
+    maps = {e["file"]: (e, read_map(folder / e["file"], e["kind"])) for e in run.get("maps", [])}
     trace_rows = _load(folder, "traces.csv", TraceRow)
     intervals = _load(folder, "intervals.csv", IntervalRow)
     family = _load(folder, "family.csv", FamilyRow)
@@ -107,9 +117,12 @@ def render(folder: Path) -> dict[str, Any]:
     doc.p(
         f"{kind}: {t['legal']} reachable within limits (FK of uniform legal q), {t['disc']} "
         f"uniform over the disc of radius {run['reach']:.4g} m, the special targets (boundaries, "
-        f"origin, joints at a limit), and a {round(t['grid'] ** 0.5)}² grid for the maps. "
+        f"origin, joints at a limit). "
         f"Initial guesses per target: fixed (0 clipped to the limits), {t['random_guesses']} "
-        "random legal, and one near each exact branch (grid targets: fixed only)."
+        "random legal, and one near each exact branch. "
+        f"Maps: a {round(t['grid'] ** 0.5)}² grid of targets from the fixed guess, and "
+        f"{t['basin_grid']}² grids of initial guesses for the basins; their cells are in "
+        "the `.csv.gz` files, not in `results.csv`."
     )
     doc.table(
         ["class", "targets"],
@@ -123,7 +136,10 @@ def render(folder: Path) -> dict[str, Any]:
         "change this verdict. Correct rejection = no success claimed on a limit-blocked or "
         "unreachable target. A false success is claimed by the solver and not confirmed by "
         "FK and limits. "
-        "Times are wall times per solve on this machine (noisy; compare rows, not machines); "
+        "Times are wall times per target on this machine (noisy; compare rows, not machines): "
+        "a solver run by the batched engine solves a chunk of targets in one call, and its "
+        "time per target is that call's time divided by its targets; a solver run per target "
+        "(see Solvers) is timed solve by solve. "
         "sh.geo = shifted geometric mean (shift 10 µs) normalised to the fastest solver."
     )
     head = [
@@ -198,11 +214,12 @@ def render(folder: Path) -> dict[str, Any]:
         "each (every option) is in `run.json`."
     )
     doc.table(
-        ["solver", "what it is", "stop tol", "iterations per start", "restarts"],
+        ["solver", "what it is", "runs", "stop tol", "iterations per start", "restarts"],
         [
             [
                 f"`{e['solver']}`",
                 summaries[e["solver"]],
+                e.get("mode", "scalar"),
                 str(e["config"]["loop"]["tol"]),
                 str(e["config"]["loop"]["max_iterations"]),
                 str(e["config"]["loop"]["restarts"]),
@@ -212,22 +229,37 @@ def render(folder: Path) -> dict[str, Any]:
         numeric=False,
     )
     doc.h(2, "Plots")
+    success = next((m for e, m in maps.values() if e["kind"] == "success"), None)
+    coarse = [s for s in solvers if e_mode(run, s) == "scalar"]
+    coarse_note = (
+        f" Solvers run per target ({', '.join(f'`{s}`' for s in coarse)}) are mapped on a "
+        "coarser sub-grid, drawn at that resolution."
+        if coarse
+        else ""
+    )
     figs: list[tuple[str | None, str]] = [
         (
-            plots.workspace_map(rows, solvers, folder, float(run["reach"])),
-            "Workspace: target classes and the set of legal branches over a grid (closed form).",
+            plots.workspace_map(success, folder, float(run["reach"])),
+            "Workspace: target classes and the set of legal branches over the map's target "
+            "grid (closed form).",
         ),
         (
-            plots.success_map(rows, solvers, folder),
-            "Per solver: success on the grid targets from the fixed initial guess.",
+            plots.success_map(success, solvers, folder),
+            "Per solver: outcome on each grid target from the fixed initial guess." + coarse_note,
         ),
         (
             plots.arm_drawings(branches, rows, run, folder),
             "Every exact branch of an example target, drawn as an arm; wedges: joint ranges.",
         ),
     ]
-    for name in plots.basin_maps(basins, solvers, folder, run):
-        figs.append((name, "Basin of attraction: initial guess (q1, q2) → branch reached."))
+    for entry, data in maps.values():
+        if entry["kind"] == "basin":
+            figs.append(
+                (
+                    plots.basin_map(data, entry, solvers, folder),
+                    "Basin of attraction: initial guess (q1, q2) → branch reached." + coarse_note,
+                )
+            )
     for name in plots.family_plot(family, intervals, rows, solvers, folder):
         figs.append(
             (
@@ -254,7 +286,9 @@ def render(folder: Path) -> dict[str, Any]:
         if fig_name:
             doc.image(fig_name, caption)
     doc.h(2, "Files")
-    files = sorted(p.name for p in folder.iterdir() if p.suffix in (".csv", ".json"))
+    files = sorted(
+        p.name for p in folder.iterdir() if p.suffix in (".csv", ".json") or p.name.endswith(".gz")
+    )
     doc.bullets(
         [f"[{f}]({f})" for f in files if f != "summary.json"] + ["[summary.json](summary.json)"]
     )

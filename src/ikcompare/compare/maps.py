@@ -1,0 +1,196 @@
+r"""Dense maps: success over a grid of targets, and basins of attraction over a grid of starts.
+
+* **Success map**: a :math:`G \times G` grid of targets over :math:`[-R, R]^2`
+  (pose targets at φ = 0), each solved from the fixed initial guess. Per cell:
+  the target's class and legal branches (closed form), and per solver one of
+  ``success``, ``failed (feasible)``, ``outside limits`` or ``infeasible``.
+* **Basin map**: one target, a :math:`G \times G` grid of initial guesses over
+  the ranges of joints 1 and 2 (joint 3 at 0 when legal, else mid-range). Per
+  cell and solver: the branch reached on success, else ``outside limits`` or
+  ``failed``.
+
+Every result is verified by Pinocchio's FK and the limits, like every other
+row (:mod:`verify`). Solvers with a batched step run on every cell; a solver
+that runs only per target is mapped on a sub-grid of at most
+:data:`SCALAR_CELLS` cells (every k-th row and column), drawn at that
+resolution, and its other cells are left empty.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ikcompare.compare.plan import RunSpec
+from ikcompare.compare.verify import default_q0
+from ikcompare.models import ChainModel
+from ikcompare.results.map_data import MapData
+from ikcompare.solvers import closed_form
+from ikcompare.solvers.batch_result import BatchResult
+from ikcompare.solvers.solution_set import FEASIBLE, FloatArray
+from ikcompare.solvers.solver import Solver, make_solver
+
+#: Largest number of cells a per-target-only solver is mapped on.
+SCALAR_CELLS = 121
+#: Cells per task (tasks of one map run in parallel).
+MAP_BLOCK = 10_000
+
+
+@dataclass(frozen=True)
+class MapPlan:
+    """One dense map to compute: its kind, side and (basin) target."""
+
+    kind: str
+    side: int
+    target_id: int = -1
+    target: tuple[float, ...] = ()
+
+    def cells(self, spec: RunSpec) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """``(targets (N, r), initial guesses (N, n), u (N,), v (N,))`` of the cells."""
+        chain, side = spec.chain, self.side
+        n = side * side
+        ix, iy = np.meshgrid(np.arange(side), np.arange(side), indexing="xy")
+        if self.kind == "success":
+            axis = np.linspace(-chain.reach, chain.reach, side)
+            cols = [axis[ix.ravel()], axis[iy.ravel()]] + ([np.zeros(n)] if spec.pose else [])
+            targets = np.stack(cols, axis=1)
+            q0 = np.tile(default_q0(chain), (n, 1))
+            return targets, q0, targets[:, 0], targets[:, 1]
+        lo, hi = chain.lower, chain.upper
+        hi0 = lo[0] + 2 * math.pi if chain.full_circle[0] else hi[0]
+        ax0 = np.linspace(lo[0], hi0, side, endpoint=not chain.full_circle[0])
+        ax1 = np.linspace(lo[1], hi[1], side)
+        base = 0.5 * (lo + hi)
+        q0 = np.tile(base, (n, 1))
+        q0[:, 0] = ax0[ix.ravel()]
+        q0[:, 1] = ax1[iy.ravel()]
+        if chain.n == 3:
+            q0[:, 2] = 0.0 if lo[2] <= 0.0 <= hi[2] else base[2]
+        targets = np.tile(np.array(self.target), (n, 1))
+        return targets, q0, q0[:, 0], q0[:, 1]
+
+
+@dataclass
+class MapSolve:
+    """One solver on one map: the cells it ran on, verified."""
+
+    solver: str
+    cells: np.ndarray
+    converged: np.ndarray
+    within: np.ndarray
+    labels: np.ndarray
+
+
+def _stride(cells_side: int) -> int:
+    return max(1, math.ceil(cells_side / math.isqrt(SCALAR_CELLS)))
+
+
+def map_cells(spec: RunSpec, plan: MapPlan, solver: Solver) -> np.ndarray:
+    """The cells a solver runs on: all, or a sub-grid if it runs per target only."""
+    side = plan.side
+    if not spec.scalar and not solver.batch_reason:
+        return np.arange(side * side)
+    k = _stride(side)
+    return np.array([iy * side + ix for iy in range(0, side, k) for ix in range(0, side, k)])
+
+
+def map_blocks(spec: RunSpec, plan: MapPlan, solver_spec: str, model: ChainModel) -> int:
+    """Number of blocks of :data:`MAP_BLOCK` cells a solver's map task is cut into."""
+    n = map_cells(spec, plan, make_solver(model, solver_spec, spec.common)).size
+    return max(1, math.ceil(n / MAP_BLOCK))
+
+
+def solve_map(
+    spec: RunSpec, plan: MapPlan, solver_spec: str, model: ChainModel, block: int = 0
+) -> MapSolve:
+    """Run one solver on block ``block`` of its cells of ``plan`` (see :func:`map_cells`)."""
+    targets, q0, _, _ = plan.cells(spec)
+    solver = make_solver(model, solver_spec, spec.common)
+    idx = map_cells(spec, plan, solver)[block * MAP_BLOCK : (block + 1) * MAP_BLOCK]
+    mode = "scalar" if spec.scalar or solver.batch_reason else "batch"
+    res = solver.solve_batch(targets[idx], q0[idx], mode=mode)
+    conv, within = _verified(model, spec, res, targets[idx])
+    labels = np.full(idx.size, "", dtype=object)
+    if plan.kind == "basin":
+        sol = closed_form.solve(model, plan.target, verify=False)
+        labels = sol.nearest_labels(spec.chain, res.q)
+    return MapSolve(solver_spec, idx, conv, within, labels)
+
+
+def _verified(
+    model: ChainModel, spec: RunSpec, res: BatchResult, targets: FloatArray
+) -> tuple[np.ndarray, np.ndarray]:
+    """(converged, within limits) of each result, by Pinocchio FK and the limits."""
+    tol = spec.tolerances
+    conv = np.empty(len(res), dtype=bool)
+    for i, (q, t) in enumerate(zip(res.q, targets, strict=True)):
+        conv[i] = closed_form.fk_error(model, q, t) <= tol.success
+    lo, hi = model.lower, model.upper
+    viol = np.maximum(0.0, np.maximum(lo - res.q, res.q - hi).max(axis=1))
+    return conv, viol <= tol.limit
+
+
+def merge(parts: list[MapSolve]) -> MapSolve:
+    """One solver's blocks of one map, as one."""
+    return MapSolve(
+        parts[0].solver,
+        np.concatenate([p.cells for p in parts]),
+        np.concatenate([p.converged for p in parts]),
+        np.concatenate([p.within for p in parts]),
+        np.concatenate([p.labels for p in parts]),
+    )
+
+
+def assemble(spec: RunSpec, model: ChainModel, plan: MapPlan, solves: list[MapSolve]) -> MapData:
+    """The map's data from its solvers' runs (and the closed form of its cells)."""
+    targets, _, u, v = plan.cells(spec)
+    n = targets.shape[0]
+    side = plan.side
+    ix = np.tile(np.arange(side), side)
+    iy = np.repeat(np.arange(side), side)
+    outcomes: dict[str, list[str]] = {}
+    if plan.kind == "success":
+        classes, legal = closed_form.classify(model, targets)
+        feasible = [c == FEASIBLE for c in classes]
+        for ms in solves:
+            out = [""] * n
+            for cell, conv, within in zip(
+                ms.cells.tolist(), ms.converged.tolist(), ms.within.tolist(), strict=True
+            ):
+                if not feasible[cell]:
+                    out[cell] = "infeasible" if within else "outside limits"
+                elif conv and within:
+                    out[cell] = "success"
+                else:
+                    out[cell] = "failed (feasible)" if within else "outside limits"
+            outcomes[ms.solver] = out
+        fixed = {"target_class": classes, "legal_branches": legal}
+        return MapData("success", ix, iy, u, v, fixed, outcomes)
+    sol = closed_form.solve(model, plan.target, verify=False)
+    for ms in solves:
+        out = [""] * n
+        for cell, conv, within, label in zip(
+            ms.cells.tolist(),
+            ms.converged.tolist(),
+            ms.within.tolist(),
+            ms.labels.tolist(),
+            strict=True,
+        ):
+            if conv and within:
+                out[cell] = str(label)
+            else:
+                out[cell] = "outside limits" if conv else "failed"
+        outcomes[ms.solver] = out
+    return MapData(
+        "basin",
+        ix,
+        iy,
+        u,
+        v,
+        {},
+        outcomes,
+        (plan.target_id, plan.target),
+        ";".join(sol.legal_labels),
+    )

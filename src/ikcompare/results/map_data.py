@@ -1,0 +1,35 @@
+"""One dense map's data in columns (written by :mod:`map_io`, drawn by the report)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+FloatArray = NDArray[np.float64]
+
+
+@dataclass
+class MapData:
+    """One dense map, in columns (a row per cell, in ``iy``-major order).
+
+    Attributes:
+        kind: ``success`` or ``basin``.
+        ix, iy: Cell indices.
+        u, v: Cell coordinates: target (x, y) [m], or initial (q1, q2).
+        fixed: Other per-cell columns (target class and legal branches of a success map).
+        outcomes: Per solver spec, one outcome per cell ("" where not computed).
+        target: The basin map's target id and values, or None.
+        legal: The basin target's legal branches.
+    """
+
+    kind: str
+    ix: np.ndarray
+    iy: np.ndarray
+    u: FloatArray
+    v: FloatArray
+    fixed: dict[str, list[str]]
+    outcomes: dict[str, list[str]]
+    target: tuple[int, tuple[float, ...]] | None = None
+    legal: str = ""

@@ -1,0 +1,80 @@
+"""Dense map data ↔ gzip-compressed CSV (``success_map.csv.gz``, ``basin_<id>.csv.gz``).
+
+One row per cell, ``iy``-major: ``ix, iy``, the cell's coordinates (``x, y``
+[m] of a success map's target; ``q1_0, q2_0`` of a basin map's initial
+guess), the success map's ``target_class`` and ``legal_branches``, then one
+column per solver spec with the cell's outcome (empty where that solver was
+not run on the cell). Floats are written with ``repr``; the gzip header has
+no time stamp and no file name, so the same map gives the same bytes.
+``pandas.read_csv(path)`` reads it directly.
+"""
+
+from __future__ import annotations
+
+import csv
+import gzip
+import io
+from pathlib import Path
+
+import numpy as np
+
+from ikcompare.results.csv_io import ResultsFileError
+from ikcompare.results.map_data import MapData
+
+#: Coordinate columns per map kind.
+COORDS = {"success": ("x", "y"), "basin": ("q1_0", "q2_0")}
+FIXED = {"success": ("target_class", "legal_branches"), "basin": ()}
+
+
+def map_bytes(data: MapData) -> bytes:
+    """The compressed CSV of ``data`` (deterministic)."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    solvers = list(data.outcomes)
+    fixed = FIXED[data.kind]
+    w.writerow(["ix", "iy", *COORDS[data.kind], *fixed, *solvers])
+    cols = [data.fixed[k] for k in fixed] + [data.outcomes[s] for s in solvers]
+    for k in range(data.ix.size):
+        w.writerow(
+            [
+                int(data.ix[k]),
+                int(data.iy[k]),
+                repr(float(data.u[k])),
+                repr(float(data.v[k])),
+                *(c[k] for c in cols),
+            ]
+        )
+    out = io.BytesIO()
+    with gzip.GzipFile(filename="", mode="wb", fileobj=out, mtime=0, compresslevel=9) as gz:
+        gz.write(buf.getvalue().encode())
+    return out.getvalue()
+
+
+def read_map(path: Path, kind: str) -> MapData:
+    """A map file back as :class:`MapData`; :class:`ResultsFileError` if malformed."""
+    try:
+        text = gzip.decompress(Path(path).read_bytes()).decode()
+    except (OSError, EOFError, UnicodeDecodeError) as exc:
+        raise ResultsFileError(f"{path}: not a gzip-compressed CSV map ({exc})") from exc
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows:
+        raise ResultsFileError(f"{path}: empty map file")
+    head = rows[0]
+    lead = ["ix", "iy", *COORDS[kind], *FIXED[kind]]
+    if head[: len(lead)] != lead:
+        raise ResultsFileError(f"{path}: header {head[: len(lead)]}; expected {lead}")
+    solvers = head[len(lead) :]
+    body = rows[1:]
+    try:
+        ix = np.array([int(r[0]) for r in body], dtype=np.int64)
+        iy = np.array([int(r[1]) for r in body], dtype=np.int64)
+        u = np.array([float(r[2]) for r in body])
+        v = np.array([float(r[3]) for r in body])
+    except (ValueError, IndexError) as exc:
+        raise ResultsFileError(f"{path}: a malformed cell ({exc})") from exc
+    if any(len(r) != len(head) for r in body):
+        raise ResultsFileError(f"{path}: a row does not have {len(head)} columns")
+    fixed = {k: [r[4 + j] for r in body] for j, k in enumerate(FIXED[kind])}
+    off = len(lead)
+    outcomes = {s: [r[off + j] for r in body] for j, s in enumerate(solvers)}
+    return MapData(kind, ix, iy, u, v, fixed, outcomes)
