@@ -71,6 +71,27 @@ class ChainModel:
         oMf = pin.updateFramePlacement(self.model, self.data, self.frame_id)
         return self._project(oMf.translation, oMf.rotation)
 
+    def fk_many(self, q: FloatArray) -> FloatArray:
+        """(N, 3) :meth:`fk` of (N, nq) configurations: Pinocchio per row, projection vectorised."""
+        q = np.asarray(q, dtype=np.float64)
+        m = q.shape[0]
+        pos = np.empty((m, 3))
+        rot = np.empty((m, 3, 3))
+        model, data, fid = self.model, self.data, self.frame_id
+        for i in range(m):
+            pin.forwardKinematics(model, data, q[i])
+            oMf = pin.updateFramePlacement(model, data, fid)
+            pos[i] = oMf.translation
+            rot[i] = oMf.rotation
+        pl = self.plane
+        d = pos - pl.origin
+        v = rot @ pl.tip_axis
+        out = np.empty((m, 3))
+        out[:, 0] = d @ pl.e1
+        out[:, 1] = d @ pl.e2
+        out[:, 2] = pl.tip_angle + np.arctan2(v @ pl.e2, v @ pl.e1)
+        return out
+
     def _project(self, p: FloatArray, rot: FloatArray) -> tuple[float, float, float]:
         pl = self.plane
         d = p - pl.origin

@@ -19,7 +19,6 @@ import math
 import numpy as np
 
 from ikcompare.models.tolerances import LIMIT_TOL
-from ikcompare.solvers.batch_result import limit_violations
 from ikcompare.solvers.ik_method import IKMethod
 from ikcompare.solvers.ik_problem import TWO_PI, JointBox
 from ikcompare.solvers.ik_result import (
@@ -62,24 +61,31 @@ class BatchOutput:
 def residual(
     kin: PlanarKinematics, targets: FloatArray, q: FloatArray
 ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    r"""Task errors ``e`` (M, r), Jacobians (M, r, n) and :math:`\|e\|_{task}` (M,) at ``q``."""
-    fk, jac = kin.fk_jacobian(q)
-    rows = targets.shape[1]
-    e = targets - fk[:, :rows]
-    err = np.hypot(e[:, 0], e[:, 1])
+    r"""Task errors (r, M), Jacobians (r, n, M) and :math:`\|e\|_{task}` (M,) at ``q`` (n, M).
+
+    ``targets`` (r, M); the batch axis is last throughout the engine.
+    """
+    fk, jac = kin.fk_jacobian_t(q)
+    rows = targets.shape[0]
+    e = targets - fk[:rows]
+    err = np.hypot(e[0], e[1])
     if rows == 3:
-        d = e[:, 2]
-        e[:, 2] = d - TWO_PI * np.round(d / TWO_PI)
-        err = np.maximum(err, np.abs(e[:, 2]))
-    return e, jac[:, :rows], err
+        d = e[2]
+        e[2] = d - TWO_PI * np.round(d / TWO_PI)
+        err = np.maximum(err, np.abs(e[2]))
+        return e, jac, err
+    return e, jac[:2], err
 
 
 def project(limits: JointBox, q: FloatArray) -> FloatArray:
-    """Clip box joints to their limits; wrap full-circle joints into [l, l + 2π)."""
-    lo, hi = limits.lower, limits.upper
-    out: FloatArray = np.where(
-        limits.circle, lo + np.remainder(q - lo, TWO_PI), np.minimum(np.maximum(q, lo), hi)
-    )
+    """Clip box joints to their limits; wrap full-circle joints into [l, l + 2π); ``q`` (n, M)."""
+    out = np.empty_like(q)
+    for k in range(q.shape[0]):
+        lo, hi = float(limits.lower[k]), float(limits.upper[k])
+        if limits.circle[k]:
+            out[k] = lo + np.remainder(q[k] - lo, TWO_PI)
+        else:
+            np.clip(q[k], lo, hi, out=out[k])
     return out
 
 
@@ -95,7 +101,9 @@ def run_batch(
     out = BatchOutput(targets.shape[0], q0.shape[1])
     for s in range(0, targets.shape[0], BLOCK):
         e = min(targets.shape[0], s + BLOCK)
-        _run_block(kin, limits, method, loop, targets[s:e], q0[s:e], out, s)
+        t = np.ascontiguousarray(targets[s:e].T)
+        q = np.ascontiguousarray(q0[s:e].T)
+        _run_block(kin, limits, method, loop, t, q, out, s)
     return out
 
 
@@ -109,7 +117,7 @@ def _run_block(
     out: BatchOutput,
     offset: int,
 ) -> None:
-    m = targets.shape[0]
+    m = targets.shape[1]
     limited = method.limited
     start = project(limits, q0) if limited else q0.copy()
     best_q = start.copy()
@@ -119,6 +127,7 @@ def _run_block(
     restarts = np.zeros(m, dtype=np.int64)
     done = np.zeros(m, dtype=bool)
     rng: np.random.Generator | None = None
+    lo, hi = limits.lower[:, None], limits.upper[:, None]
     for attempt in range(loop.restarts + 1):
         idx = np.nonzero(~done)[0]
         if idx.size == 0:
@@ -128,14 +137,14 @@ def _run_block(
             cap = np.minimum(cap, loop.budget - total[idx])
         method.batch_begin(idx.size)
         q, code, err, its = _batch_start(
-            kin, limits, method, loop, targets[idx], start[idx], q0[idx], cap
+            kin, limits, method, loop, targets[:, idx], start[:, idx], q0[:, idx], cap
         )
         total[idx] += its
-        inside = limit_violations(q, limits.lower, limits.upper) <= LIMIT_TOL
-        ok = (code == _CONV) & (inside if limited else True)
+        viol = np.maximum(0.0, np.maximum(lo - q, q - hi).max(axis=0))
+        ok = (code == _CONV) & ((viol <= LIMIT_TOL) if limited else True)
         better = ok | (err < best_err[idx]) | (attempt == 0)
         sel = idx[better]
-        best_q[sel] = q[better]
+        best_q[:, sel] = q[:, better]
         best_err[sel] = err[better]
         best_code[sel] = code[better]
         done[idx[ok]] = True
@@ -151,13 +160,17 @@ def _run_block(
             if rng is None:
                 rng = np.random.default_rng(loop.seed)
             start = start.copy()
-            start[left] = limits.random_legal(rng)
+            start[:, left] = limits.random_legal(rng)[:, None]
     sl = slice(offset, offset + m)
-    out.q[sl] = best_q
+    out.q[sl] = best_q.T
     out.code[sl] = best_code
     out.error[sl] = best_err
     out.iterations[sl] = total
     out.restarts[sl] = restarts
+
+
+#: The working set is compacted when fewer than this share of its columns still iterate.
+COMPACT = 0.8
 
 
 def _batch_start(
@@ -170,72 +183,73 @@ def _batch_start(
     q0: FloatArray,
     cap: np.ndarray,
 ) -> tuple[FloatArray, np.ndarray, FloatArray, np.ndarray]:
-    """One start of every problem; ``(q, status code, error, iterations)`` per problem.
+    """One start of every problem; ``(q (n, M), status code, error, iterations)``.
 
     ``q0`` is each problem's initial guess (the method's reference, e.g. of a
-    null-space objective); ``q`` where this start begins.
+    null-space objective); ``q`` where this start begins. A problem that stops
+    is recorded at once and no longer counts; its column leaves the arrays at
+    the next compaction (when fewer than :data:`COMPACT` of them still iterate).
     """
-    m = targets.shape[0]
+    m = targets.shape[1]
     q_out = np.empty_like(q)
     code_out = np.empty(m, dtype=np.int64)
     err_out = np.empty(m)
     its_out = np.empty(m, dtype=np.int64)
     window, ratio, tol, step_max = loop.stall_window, loop.stall_ratio, loop.tol, loop.step_max
     slots = window + 1
-    hist = np.empty((m, slots))
     e, jac, err = residual(kin, targets, q)
-    work = _Working(np.arange(m), q, e, jac, err, targets, q0, cap, hist)
+    w = _Working(np.arange(m), q, e, jac, err, targets, q0, cap, np.empty((slots, m)))
+    alive = np.ones(m, dtype=bool)
     it = 0
-    while True:
-        w = work
-        stop = np.full(w.ids.size, -1, dtype=np.int64)
-        if window:  # priorities as in the per-target loop: later assignments win
-            w.hist[:, it % slots] = w.err
-            if it >= window:
-                stop[w.err > (1.0 - ratio) * w.hist[:, (it - window) % slots]] = _STALL
-        stop[w.cap == it] = _MAXIT
-        stop[w.err <= tol] = _CONV
-        stop[~np.isfinite(w.err)] = _NONF
-        work = w.finish(stop, it, method, q_out, code_out, err_out, its_out)
-        if work.ids.size == 0:
-            break
-        w = work
-        dq, failed = method.batch_step(limits, w.q, w.e, w.jac, w.err, w.q0)
-        norm = np.sqrt(np.einsum("ij,ij->i", dq, dq))
-        stop = np.full(w.ids.size, -1, dtype=np.int64)
-        stop[norm <= 1e-15] = _STALL
-        stop[~np.isfinite(norm)] = _NONF
-        stop[failed] = _QPF
-        keep = stop < 0
-        work = w.finish(stop, it, method, q_out, code_out, err_out, its_out)
-        if work.ids.size == 0:
-            break
-        w = work
-        if not keep.all():
-            dq, norm = dq[keep], norm[keep]
-        if math.isfinite(step_max):
-            with np.errstate(divide="ignore", invalid="ignore"):
+    with np.errstate(all="ignore"):  # columns that stopped may overflow; they are ignored
+        while True:
+            stop = np.full(w.ids.size, -1, dtype=np.int64)
+            if window:  # priorities as in the per-target loop: later assignments win
+                w.hist[it % slots] = w.err
+                if it >= window:
+                    stop[w.err > (1.0 - ratio) * w.hist[(it - window) % slots]] = _STALL
+            stop[w.cap == it] = _MAXIT
+            stop[w.err <= tol] = _CONV
+            stop[~np.isfinite(w.err)] = _NONF
+            stop[~alive] = -1
+            alive = w.record(stop, it, alive, q_out, code_out, err_out, its_out)
+            if not alive.any():
+                break
+            dq, failed = method.batch_step(limits, w.q, w.e, w.jac, w.err, w.q0)
+            norm = np.sqrt(np.einsum("nm,nm->m", dq, dq))
+            stop = np.full(w.ids.size, -1, dtype=np.int64)
+            stop[norm <= 1e-15] = _STALL
+            stop[~np.isfinite(norm)] = _NONF
+            stop[failed] = _QPF
+            stop[~alive] = -1
+            alive = w.record(stop, it, alive, q_out, code_out, err_out, its_out)
+            if not alive.any():
+                break
+            if alive.sum() < COMPACT * alive.size:
+                w, dq, norm = w.select(alive, method), dq[:, alive], norm[alive]
+                alive = np.ones(w.ids.size, dtype=bool)
+            if math.isfinite(step_max):
                 scale = np.where(norm > step_max, step_max / norm, 1.0)
-            q_new = w.q + scale[:, None] * dq
-        else:
-            q_new = w.q + dq
-        if method.limited:
-            q_new = project(limits, q_new)
-        e_new, jac_new, err_new = residual(kin, w.targets, q_new)
-        acc = method.batch_accept(w.err, err_new)
-        if acc.all():
-            w.q, w.e, w.jac, w.err = q_new, e_new, jac_new, err_new
-        else:
-            w.q = np.where(acc[:, None], q_new, w.q)
-            w.e = np.where(acc[:, None], e_new, w.e)
-            w.jac = np.where(acc[:, None, None], jac_new, w.jac)
-            w.err = np.where(acc, err_new, w.err)
-        it += 1
+                q_new = w.q + scale * dq
+            else:
+                q_new = w.q + dq
+            if method.limited:
+                q_new = project(limits, q_new)
+            e_new, jac_new, err_new = residual(kin, w.targets, q_new)
+            acc = method.batch_accept(w.err, err_new)
+            if acc.all():
+                w.q, w.e, w.jac, w.err = q_new, e_new, jac_new, err_new
+            else:
+                w.q = np.where(acc, q_new, w.q)
+                w.e = np.where(acc, e_new, w.e)
+                w.jac = np.where(acc, jac_new, w.jac)
+                w.err = np.where(acc, err_new, w.err)
+            it += 1
     return q_out, code_out, err_out, its_out
 
 
 class _Working:
-    """The problems of one start still iterating (rows aligned with ``ids``)."""
+    """The columns of one start still in the arrays (aligned with ``ids``)."""
 
     def __init__(
         self,
@@ -252,35 +266,38 @@ class _Working:
         self.ids, self.q, self.e, self.jac, self.err = ids, q, e, jac, err
         self.targets, self.q0, self.cap, self.hist = targets, q0, cap, hist
 
-    def finish(
+    def record(
         self,
         stop: np.ndarray,
         it: int,
-        method: IKMethod,
+        alive: np.ndarray,
         q_out: FloatArray,
         code_out: np.ndarray,
         err_out: FloatArray,
         its_out: np.ndarray,
-    ) -> _Working:
-        """Record the problems with a stop code (``>= 0``); the working set without them."""
+    ) -> np.ndarray:
+        """Record the columns with a stop code (``>= 0``); the new ``alive`` mask."""
         ended = stop >= 0
         if not ended.any():
-            return self
+            return alive
         gone = self.ids[ended]
-        q_out[gone] = self.q[ended]
+        q_out[:, gone] = self.q[:, ended]
         code_out[gone] = stop[ended]
         err_out[gone] = self.err[ended]
         its_out[gone] = it
-        k = ~ended
-        method.batch_select(k)
+        return alive & ~ended
+
+    def select(self, keep: np.ndarray, method: IKMethod) -> _Working:
+        """The working set without the columns where ``keep`` is false."""
+        method.batch_select(keep)
         return _Working(
-            self.ids[k],
-            self.q[k],
-            self.e[k],
-            self.jac[k],
-            self.err[k],
-            self.targets[k],
-            self.q0[k],
-            self.cap[k],
-            self.hist[k],
+            self.ids[keep],
+            self.q[:, keep],
+            self.e[:, keep],
+            self.jac[..., keep],
+            self.err[keep],
+            self.targets[:, keep],
+            self.q0[:, keep],
+            self.cap[keep],
+            self.hist[:, keep],
         )

@@ -32,6 +32,7 @@ import math
 import numpy as np
 
 from ikcompare.solvers.ik_result import FloatArray
+from ikcompare.solvers.small_linalg import solve_spd
 
 #: Largest number of variables (3^n faces are enumerated).
 MAX_JOINTS = 6
@@ -49,53 +50,58 @@ def faces(n: int) -> list[tuple[int, ...]]:
 
 
 def solve_box_qp(P: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> FloatArray:
-    """Minimisers (M, n) of M box QPs: ``P`` (M, n, n) SPD, ``c``, ``lb``, ``ub`` (M, n).
+    """Minimisers (n, M) of M box QPs, the batch axis last: ``P`` (n, n, M), ``c``, ``lb``, ``ub`` (n, M).
 
     Faces are visited by their number of active bounds; a QP leaves the working
     set at the first face whose minimiser satisfies the KKT conditions
     (feasible, multipliers of the right sign). A QP that none satisfies within
     rounding takes the feasible face minimiser of least objective (the proof
-    above). Rows whose QP has no feasible face minimiser (a non-finite input) are NaN.
+    above). Columns whose QP has no feasible face minimiser (a non-finite input) are NaN.
     """
-    m, n = c.shape
-    out = np.full((m, n), np.nan)
-    best_x = np.full((m, n), np.nan)
+    n, m = c.shape
+    out = np.full((n, m), np.nan)
+    best_x = np.full((n, m), np.nan)
     best_f = np.full(m, np.inf)
     scale = 1.0 + np.maximum(np.abs(lb), np.abs(ub))
     scale = np.where(np.isfinite(scale), scale, 1.0 + np.abs(c))
     slack_all = FEASIBLE_TOL * scale
-    gtol_all = 1e-12 * (1.0 + np.abs(c).max(axis=1))
+    gtol_all = 1e-12 * (1.0 + np.abs(c).max(axis=0))
     todo = np.arange(m)
     for face in faces(n):
         if todo.size == 0:
             break
-        f_arr = np.array(face)
-        act = f_arr != 0
-        Ps, cs, lbs, ubs = P[todo], c[todo], lb[todo], ub[todo]
-        if not act.any():
-            x = np.linalg.solve(Ps, -cs[..., None])[..., 0]
-        else:
-            fixed = np.where(f_arr < 0, lbs, ubs)
-            usable = np.all(np.isfinite(fixed[:, act]), axis=1)
-            if not usable.any():
-                continue
-            fixed = np.where(act & usable[:, None], fixed, 0.0)
-            free = ~act
-            K = np.where(free[:, None] & free[None, :], Ps, 0.0) + np.diag(act.astype(float))
-            rhs = np.where(free, -(cs + np.einsum("mij,mj->mi", Ps, fixed)), fixed)
-            x = np.linalg.solve(K, rhs[..., None])[..., 0]
-            x = np.where(usable[:, None], x, np.nan)
-        slack = slack_all[todo]
-        feasible = np.all((x >= lbs - slack) & (x <= ubs + slack), axis=1)
-        g = np.einsum("mij,mj->mi", Ps, x) + cs
-        kkt = feasible & np.all(~act | (f_arr * g <= gtol_all[todo, None]), axis=1)
-        f = 0.5 * np.einsum("mi,mi->m", x, g + cs)
+        Ps, cs, lbs, ubs = P[:, :, todo], c[:, todo], lb[:, todo], ub[:, todo]
+        free = [i for i in range(n) if face[i] == 0]
+        act = [i for i in range(n) if face[i] != 0]
+        x = np.empty_like(cs)
+        usable = np.ones(todo.size, dtype=bool)
+        for i in act:
+            x[i] = lbs[i] if face[i] < 0 else ubs[i]
+            usable &= np.isfinite(x[i])
+        if not usable.any():
+            continue
+        if free:
+            rhs = np.empty((len(free), todo.size))
+            for a, i in enumerate(free):
+                rhs[a] = -cs[i]
+                for j in act:
+                    rhs[a] -= Ps[i, j] * np.where(usable, x[j], 0.0)
+            sub = Ps[np.ix_(free, free)] if len(free) < n else Ps
+            x[free] = solve_spd(sub, rhs)
+        x[:, ~usable] = np.nan
+        slack = slack_all[:, todo]
+        feasible = np.all((x >= lbs - slack) & (x <= ubs + slack), axis=0)
+        g = np.einsum("ijm,jm->im", Ps, x) + cs
+        kkt = feasible.copy()
+        for i in act:
+            kkt &= face[i] * g[i] <= gtol_all[todo]
+        f = 0.5 * np.einsum("im,im->m", x, g + cs)
         take = feasible & (f < best_f[todo])
         best_f[todo[take]] = f[take]
-        best_x[todo[take]] = x[take]
-        out[todo[kkt]] = x[kkt]
+        best_x[:, todo[take]] = x[:, take]
+        out[:, todo[kkt]] = x[:, kkt]
         todo = todo[~kkt]
-    out[todo] = best_x[todo]
+    out[:, todo] = best_x[:, todo]
     res: FloatArray = np.clip(out, lb, ub)
     return res
 
@@ -185,5 +191,6 @@ def _enumerate_small(
     """Fallback of :func:`solve_box_qp_small`: every face, as :func:`solve_box_qp` does."""
     import numpy as np
 
-    x = solve_box_qp(np.array([P]), np.array([c]), np.array([lb]), np.array([ub]))[0]
+    col = solve_box_qp(np.array(P)[..., None], np.array([c]).T, np.array([lb]).T, np.array([ub]).T)
+    x = col[:, 0]
     return None if not np.all(np.isfinite(x)) else [float(v) for v in x]

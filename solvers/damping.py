@@ -52,13 +52,13 @@ def damping_lam2(opt: DampingOptions, e: list[float], jac: list[list[float]]) ->
 
 
 def damping_lam2_batch(opt: DampingOptions, e: np.ndarray, jac: np.ndarray) -> np.ndarray:
-    r"""(M,) :math:`\lambda^2` of :func:`damping_lam2` for ``e`` (M, r) and ``jac`` (M, r, n)."""
+    r"""(M,) :math:`\lambda^2` of :func:`damping_lam2` for ``e`` (r, M) and ``jac`` (r, n, M)."""
     if opt.damping == "error":
-        out: np.ndarray = 0.5 * np.einsum("ij,ij->i", e, e) + opt.damping_bias
+        out: np.ndarray = 0.5 * np.einsum("rm,rm->m", e, e) + opt.damping_bias
         return out
     if opt.damping == "fixed":
-        return np.full(e.shape[0], opt.damping_value**2)
-    gram = np.einsum("mik,mjk->mij", jac, jac)
+        return np.full(e.shape[1], opt.damping_value**2)
+    gram = np.einsum("ikm,jkm->mij", jac, jac)
     sigma_min = np.sqrt(np.maximum(0.0, np.linalg.eigvalsh(gram)[:, 0]))
     eps = opt.sigma_threshold
     ramp = opt.damping_value**2 * (1.0 - (sigma_min / eps) ** 2) + opt.damping_bias

@@ -25,6 +25,7 @@ import numpy as np
 from ikcompare.solvers.damping import DampingOptions, damping_lam2, damping_lam2_batch
 from ikcompare.solvers.ik_method import IKMethod
 from ikcompare.solvers.option_fields import validate
+from ikcompare.solvers.small_linalg import gram, j_times, jt_times, solve_spd
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -75,69 +76,8 @@ def dls_step(e: list[float], jac: list[list[float]], lam2: float) -> list[float]
 
 
 def dls_step_batch(e: FloatArray, jac: FloatArray, lam2: FloatArray) -> FloatArray:
-    """:func:`dls_step` for ``e`` (M, r), ``jac`` (M, r, n) and ``lam2`` (M,)."""
-    if jac.shape[1] == 2:
-        j0, j1 = jac[:, 0], jac[:, 1]
-        a00 = np.einsum("ij,ij->i", j0, j0) + lam2
-        a11 = np.einsum("ij,ij->i", j1, j1) + lam2
-        a01 = np.einsum("ij,ij->i", j0, j1)
-        det = a00 * a11 - a01 * a01
-        w0 = (a11 * e[:, 0] - a01 * e[:, 1]) / det
-        w1 = (a00 * e[:, 1] - a01 * e[:, 0]) / det
-        out: FloatArray = j0 * w0[:, None] + j1 * w1[:, None]
-        return out
-    if jac.shape[1] == 3:
-        return jac_t_times(jac, solve_sym3(gram_rows(jac, lam2), e))
-    a = np.einsum("mik,mjk->mij", jac, jac)
-    a += lam2[:, None, None] * np.eye(jac.shape[1])
-    w = np.linalg.solve(a, e[..., None])
-    out = np.einsum("mrk,mr->mk", jac, w[..., 0])
-    return out
-
-
-def gram_rows(jac: FloatArray, lam2: FloatArray) -> list[FloatArray]:
-    r"""The entries of :math:`J J^T + \lambda^2 I` for (M, 3, n) Jacobians.
-
-    Returns :math:`a_{00}, a_{01}, a_{02}, a_{11}, a_{12}, a_{22}`, each (M,).
-    """
-    r0, r1, r2 = jac[:, 0], jac[:, 1], jac[:, 2]
-
-    def dot(a: FloatArray, b: FloatArray) -> FloatArray:
-        out: FloatArray = np.einsum("ij,ij->i", a, b)
-        return out
-
-    return [
-        dot(r0, r0) + lam2,
-        dot(r0, r1),
-        dot(r0, r2),
-        dot(r1, r1) + lam2,
-        dot(r1, r2),
-        dot(r2, r2) + lam2,
-    ]
-
-
-def solve_sym3(a: list[FloatArray], b: FloatArray) -> FloatArray:
-    """Solutions (M, 3) of M symmetric 3 × 3 systems (:func:`gram_rows`), by the adjugate."""
-    a00, a01, a02, a11, a12, a22 = a
-    c00 = a11 * a22 - a12 * a12
-    c01 = a02 * a12 - a01 * a22
-    c02 = a01 * a12 - a02 * a11
-    c11 = a00 * a22 - a02 * a02
-    c12 = a01 * a02 - a00 * a12
-    c22 = a00 * a11 - a01 * a01
-    det = a00 * c00 + a01 * c01 + a02 * c02
-    b0, b1, b2 = b[:, 0], b[:, 1], b[:, 2]
-    out = np.empty_like(b)
-    out[:, 0] = (c00 * b0 + c01 * b1 + c02 * b2) / det
-    out[:, 1] = (c01 * b0 + c11 * b1 + c12 * b2) / det
-    out[:, 2] = (c02 * b0 + c12 * b1 + c22 * b2) / det
-    return out
-
-
-def jac_t_times(jac: FloatArray, w: FloatArray) -> FloatArray:
-    """:math:`J^T w` for (M, r, n) Jacobians and (M, r) vectors."""
-    out: FloatArray = np.einsum("mrk,mr->mk", jac, w)
-    return out
+    """:func:`dls_step` for ``e`` (r, M), ``jac`` (r, n, M) and ``lam2`` (M,): (n, M)."""
+    return jt_times(jac, solve_spd(gram(jac, lam2), e))
 
 
 def secondary_step_batch(
@@ -148,18 +88,15 @@ def secondary_step_batch(
     jac: FloatArray,
     lam2: FloatArray,
 ) -> FloatArray:
-    """:func:`secondary_step` for M iterates (``q0``: each problem's initial guess)."""
-    rows, n = jac.shape[1], jac.shape[2]
+    """:func:`secondary_step` for iterates ``q`` (n, M) (``q0``: the initial guesses)."""
+    rows, n = jac.shape[0], jac.shape[1]
     if rows >= n:
         return np.zeros_like(q)
-    ref = limits.mid if opt.secondary == "mid_range" else q0
+    ref = limits.mid[:, None] if opt.secondary == "mid_range" else q0
     z = opt.secondary_gain * (ref - q)
     if opt.secondary == "mid_range":
-        z = np.where(limits.circle, 0.0, z)
-    a = np.einsum("mik,mjk->mij", jac, jac)
-    a += lam2[:, None, None] * np.eye(rows)
-    jz = np.einsum("mrk,mk->mr", jac, z)
-    out: FloatArray = z - np.einsum("mrk,mr->mk", jac, np.linalg.solve(a, jz[..., None])[..., 0])
+        z = np.where(limits.circle[:, None], 0.0, z)
+    out: FloatArray = z - jt_times(jac, solve_spd(gram(jac, lam2), j_times(jac, z)))
     return out
 
 
@@ -222,4 +159,4 @@ class DLSMethod(IKMethod):
         dq = dls_step_batch(e, jac, lam2)
         if opt.secondary != "none":
             dq = dq + secondary_step_batch(limits, opt, q, q0, jac, lam2)
-        return dq, np.zeros(q.shape[0], dtype=bool)
+        return dq, np.zeros(q.shape[1], dtype=bool)

@@ -67,10 +67,11 @@ class IKMethod(ABC):
         err: FloatArray,
         q0: FloatArray,
     ) -> tuple[FloatArray, np.ndarray]:
-        """Steps (M, n) at M iterates, and (M,) whether each one's subproblem failed.
+        """Steps (n, M) at M iterates, and (M,) whether each one's subproblem failed.
 
-        ``q`` (M, n), ``e`` (M, r), ``jac`` (M, r, n), ``err`` (M,), ``q0`` the
-        problems' initial guesses (M, n). Same step as :meth:`step`, row by row.
+        The batch axis is last: ``q`` (n, M), ``e`` (r, M), ``jac`` (r, n, M),
+        ``err`` (M,), ``q0`` the problems' initial guesses (n, M). Same step as
+        :meth:`step`, column by column.
         """
         raise NotImplementedError(f"{type(self).__name__} has no batched step")
 
@@ -78,7 +79,7 @@ class IKMethod(ABC):
         """Called before each batched start of ``m`` problems."""
 
     def batch_select(self, keep: np.ndarray) -> None:  # noqa: B027 - optional hook
-        """The working set keeps the rows where ``keep`` is true."""
+        """The working set keeps the columns where ``keep`` is true."""
 
     def batch_accept(self, err: FloatArray, err_new: FloatArray) -> np.ndarray:
         """(M,) whether to keep each step (batched :meth:`accept`)."""

@@ -113,48 +113,56 @@ class PlanarKinematics:
 
     def fk(self, q: FloatArray) -> FloatArray:
         """(N, 3) end-effector (x [m], y [m], φ [rad]) of (N, n) configurations ``q``."""
-        return self.fk_jacobian(q, jacobian=False)[0]
+        return self.fk_jacobian(q)[0]
 
-    def fk_jacobian(self, q: FloatArray, jacobian: bool = True) -> tuple[FloatArray, FloatArray]:
+    def fk_jacobian(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
         """(N, 3) FK and (N, 3, n) Jacobian d(x, y, φ)/dq of (N, n) configurations ``q``."""
-        m = q.shape[0]
+        fk, jac = self.fk_jacobian_t(np.ascontiguousarray(np.asarray(q, dtype=np.float64).T))
+        return fk.T, np.moveaxis(jac, -1, 0)
+
+    def fk_jacobian_t(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """FK (3, M) and Jacobian (3, n, M) of configurations ``q`` (n, M): the batch axis last.
+
+        The batched engine's layout: every row is a contiguous (M,) array.
+        """
+        m = q.shape[1]
+        n = self.n
         cum = np.zeros(m)
         px = np.zeros(m)
         py = np.zeros(m)
-        axes: list[tuple[FloatArray, FloatArray]] = []
+        jac = np.empty((3, n, m))
         dirs: list[tuple[FloatArray, FloatArray]] = []
-        for k in range(self.n):
+        for k in range(n):
+            sign, off, length = self._joints[k][2], self._joints[k][3], self._joints[k][4]
             if self.revolute[k]:
-                sk, ok = self.signs[k], self.offsets[k]
-                theta = q[:, k] if (sk == 1.0 and ok == 0.0) else sk * q[:, k] + ok
-                cum = cum + theta
-                reach = self.lengths[k]
+                cum = cum + (q[k] if self._plain[k] else sign * q[k] + off)
+                reach: FloatArray | float = length
             else:
-                reach = self.lengths[k] + q[:, k]
-            axes.append((px, py))
+                reach = length + q[k]
+            # the joint's axis: minus the tip position (completed below)
+            jac[0, k] = py
+            jac[1, k] = px
             c, s = np.cos(cum), np.sin(cum)
             dirs.append((c, s))
             px = px + reach * c
             py = py + reach * s
-        out = np.empty((m, 3))
-        out[:, 0] = px
-        out[:, 1] = py
-        out[:, 2] = np.remainder(cum + math.pi, 2.0 * math.pi) - math.pi
-        if not jacobian:
-            return out, np.empty((m, 3, 0))
-        jac = np.zeros((m, 3, self.n))
-        for k in range(self.n):
+        for k in range(n):
+            sign = self._joints[k][2]
             if self.revolute[k]:
-                ax, ay = axes[k]
-                sk = self.signs[k]
-                jac[:, 0, k] = -sk * (py - ay)
-                jac[:, 1, k] = sk * (px - ax)
-                jac[:, 2, k] = sk
+                jac[0, k] -= py  # -(p_y - a_y)
+                jac[1, k] = px - jac[1, k]  # p_x - a_x
+                if sign != 1.0:
+                    jac[0, k] *= sign
+                    jac[1, k] *= sign
+                jac[2, k] = sign
             else:
-                c, s = dirs[k]
-                jac[:, 0, k] = c
-                jac[:, 1, k] = s
-        return out, jac
+                jac[0, k], jac[1, k] = dirs[k]
+                jac[2, k] = 0.0
+        fk = np.empty((3, m))
+        fk[0] = px
+        fk[1] = py
+        fk[2] = np.remainder(cum + math.pi, TWO_PI) - math.pi
+        return fk, jac
 
     def _check(self, model: ChainModel) -> None:
         chain = model.chain

@@ -29,6 +29,7 @@ from ikcompare.solvers.ik_method import IKMethod
 from ikcompare.solvers.option_fields import validate
 from ikcompare.solvers.qp_backends import EXACT, INTERFACES, check_backend, make_backend
 from ikcompare.solvers.qp_problem import build_qp
+from ikcompare.solvers.small_linalg import jt_times, normal
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -102,30 +103,24 @@ class QPMethod(IKMethod):
     ) -> tuple[FloatArray, np.ndarray]:
         """:meth:`step` for M iterates, the QPs solved exactly (:mod:`box_qp`)."""
         lam2 = damping_lam2_batch(self.options, e, jac)
-        m = q.shape[0]
+        m = q.shape[1]
         step_max = self.step_max
+        lo, hi, circle = limits.lower[:, None], limits.upper[:, None], limits.circle[:, None]
         if self.options.shortcut:
             dq = dls_step_batch(e, jac, lam2)
             new = q + dq
-            ok = np.all(
-                (np.abs(dq) <= step_max)
-                & (limits.circle | ((new >= limits.lower) & (new <= limits.upper))),
-                axis=1,
-            )
+            ok = np.all((np.abs(dq) <= step_max) & (circle | ((new >= lo) & (new <= hi))), axis=0)
         else:
             dq = np.empty_like(q)
             ok = np.zeros(m, dtype=bool)
         rest = np.nonzero(~ok)[0]
         if rest.size:
-            jr = jac[rest]
-            P = np.einsum("mri,mrj->mij", jr, jr)
-            P += lam2[rest, None, None] * np.eye(q.shape[1])
-            c = -np.einsum("mri,mr->mi", jr, e[rest])
-            qr = q[rest]
-            lb = np.where(limits.circle, -step_max, np.maximum(limits.lower - qr, -step_max))
-            ub = np.where(limits.circle, step_max, np.minimum(limits.upper - qr, step_max))
-            dq[rest] = solve_box_qp(P, c, lb, ub)
-        failed = ~np.all(np.isfinite(dq), axis=1)
+            jr = jac[:, :, rest]
+            qr = q[:, rest]
+            lb = np.where(circle, -step_max, np.maximum(lo - qr, -step_max))
+            ub = np.where(circle, step_max, np.minimum(hi - qr, step_max))
+            dq[:, rest] = solve_box_qp(normal(jr, lam2[rest]), -jt_times(jr, e[:, rest]), lb, ub)
+        failed = ~np.all(np.isfinite(dq), axis=0)
         return dq, failed
 
 

@@ -186,7 +186,7 @@ def test_exact_box_qp_matches_daqp(n) -> None:
     lb, ub = -rng.random((m, n)), rng.random((m, n))
     lb[:40, 0], ub[:40, 0] = -np.inf, np.inf
     lb[40:80, -1] = 0.0
-    x = solve_box_qp(P, c, lb, ub)
+    x = solve_box_qp(np.moveaxis(P, 0, -1), c.T, lb.T, ub.T).T
     for i in range(m):
         ref = qpsolvers.solve_qp(P[i], c[i], lb=lb[i], ub=ub[i], solver="daqp")
         small = solve_box_qp_small(P[i].tolist(), c[i].tolist(), lb[i].tolist(), ub[i].tolist())

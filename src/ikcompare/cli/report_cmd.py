@@ -5,8 +5,10 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import multiprocessing
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -93,13 +95,25 @@ def run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)  # fail before any work if it cannot be made
     started = time.perf_counter()
     entries = []
-    for spec in specs:
-        print(f"report {spec.name}: {spec.title or spec.chain.describe()}", file=sys.stderr)
-        output = run_comparison(spec, workers=args.workers)
-        folder = publish(spec, output, out / spec.name, sys.argv[1:])
-        summary = json.loads((folder / "summary.json").read_text())
-        entries.append((spec.name, spec.title or spec.chain.describe(), summary))
-        print(f"  wrote {folder} in {output.wall_s:.1f} s", file=sys.stderr)
+    # each report is written and rendered in a second process while the next one runs
+    ctx = multiprocessing.get_context("fork" if sys.platform.startswith("linux") else "spawn")
+    with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as publisher:
+        pending = []
+        for spec in specs:
+            print(f"report {spec.name}: {spec.title or spec.chain.describe()}", file=sys.stderr)
+            output = run_comparison(spec, workers=args.workers)
+            pending.append(
+                (
+                    spec,
+                    output.wall_s,
+                    publisher.submit(publish, spec, output, out / spec.name, sys.argv[1:]),
+                )
+            )
+        for spec, wall_s, future in pending:
+            folder = future.result()
+            summary = json.loads((folder / "summary.json").read_text())
+            entries.append((spec.name, spec.title or spec.chain.describe(), summary))
+            print(f"  wrote {folder} (run {wall_s:.1f} s)", file=sys.stderr)
     if not args.chains:
         write_atomic(out / "README.md", index(entries))
     print(f"{len(specs)} report(s) in {time.perf_counter() - started:.1f} s", file=sys.stderr)

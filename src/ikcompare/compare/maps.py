@@ -124,9 +124,12 @@ def _verified(
 ) -> tuple[np.ndarray, np.ndarray]:
     """(converged, within limits) of each result, by Pinocchio FK and the limits."""
     tol = spec.tolerances
-    conv = np.empty(len(res), dtype=bool)
-    for i, (q, t) in enumerate(zip(res.q, targets, strict=True)):
-        conv[i] = closed_form.fk_error(model, q, t) <= tol.success
+    fk = model.fk_many(res.q)
+    err = np.hypot(fk[:, 0] - targets[:, 0], fk[:, 1] - targets[:, 1])
+    if targets.shape[1] == 3:  # the verdict's task error: max(position, wrapped angle)
+        dphi = np.abs(np.remainder(targets[:, 2] - fk[:, 2] + math.pi, 2 * math.pi) - math.pi)
+        err = np.maximum(err, dphi)
+    conv = err <= tol.success
     lo, hi = model.lower, model.upper
     viol = np.maximum(0.0, np.maximum(lo - res.q, res.q - hi).max(axis=1))
     return conv, viol <= tol.limit
