@@ -50,7 +50,7 @@ def faces(n: int) -> list[tuple[int, ...]]:
 
 
 def solve_box_qp(P: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> FloatArray:
-    """Minimisers (n, M) of M box QPs, batch axis last: ``P`` (n, n, M); ``c``, ``lb``, ``ub`` (n, M).
+    """Minimisers (n, M) of M box QPs (batch axis last): P (n, n, M); c, lb, ub (n, M).
 
     Faces are visited by their number of active bounds; a QP leaves the working
     set at the first face whose minimiser satisfies the KKT conditions
