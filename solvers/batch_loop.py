@@ -65,16 +65,15 @@ def residual(
 
     ``targets`` (r, M); the batch axis is last throughout the engine.
     """
-    fk, jac = kin.fk_jacobian_t(q)
     rows = targets.shape[0]
-    e = targets - fk[:rows]
+    fk, jac = kin.fk_jacobian_t(q, rows)
+    e = targets - fk
     err = np.hypot(e[0], e[1])
     if rows == 3:
         d = e[2]
         e[2] = d - TWO_PI * np.round(d / TWO_PI)
         err = np.maximum(err, np.abs(e[2]))
-        return e, jac, err
-    return e, jac[:2], err
+    return e, jac, err
 
 
 def project(limits: JointBox, q: FloatArray) -> FloatArray:
@@ -170,7 +169,7 @@ def _run_block(
 
 
 #: The working set is compacted when fewer than this share of its columns still iterate.
-COMPACT = 0.8
+COMPACT = 0.6
 
 
 def _batch_start(

@@ -120,48 +120,65 @@ class PlanarKinematics:
         fk, jac = self.fk_jacobian_t(np.ascontiguousarray(np.asarray(q, dtype=np.float64).T))
         return fk.T, np.moveaxis(jac, -1, 0)
 
-    def fk_jacobian_t(self, q: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """FK (3, M) and Jacobian (3, n, M) of configurations ``q`` (n, M): the batch axis last.
+    def fk_jacobian_t(self, q: FloatArray, rows: int = 3) -> tuple[FloatArray, FloatArray]:
+        """FK (rows, M) and Jacobian (rows, n, M) of ``q`` (n, M): the batch axis last.
 
         The batched engine's layout: every row is a contiguous (M,) array.
+        ``rows = 2`` leaves out φ and its Jacobian row (position targets).
         """
         m = q.shape[1]
         n = self.n
+        jac = np.empty((rows, n, m))
         cum = np.zeros(m)
         px = np.zeros(m)
         py = np.zeros(m)
-        jac = np.empty((3, n, m))
+        c = np.empty(m)
+        s = np.empty(m)
+        tmp = np.empty(m)
         dirs: list[tuple[FloatArray, FloatArray]] = []
         for k in range(n):
-            sign, off, length = self._joints[k][2], self._joints[k][3], self._joints[k][4]
-            if self.revolute[k]:
-                cum = cum + (q[k] if self._plain[k] else sign * q[k] + off)
-                reach: FloatArray | float = length
-            else:
-                reach = length + q[k]
-            # the joint's axis: minus the tip position (completed below)
+            rev, plain, sign, off, length = self._joints[k]
+            if rev:
+                if plain:
+                    np.add(cum, q[k], out=cum)
+                else:
+                    np.multiply(q[k], sign, out=tmp)
+                    tmp += off
+                    cum += tmp
+            # the joint's axis (completed below)
             jac[0, k] = py
             jac[1, k] = px
-            c, s = np.cos(cum), np.sin(cum)
-            dirs.append((c, s))
-            px = px + reach * c
-            py = py + reach * s
+            np.cos(cum, out=c)
+            np.sin(cum, out=s)
+            if rev:
+                px += length * c
+                py += length * s
+            else:
+                dirs.append((c.copy(), s.copy()))
+                reach = q[k] + length
+                px += reach * c
+                py += reach * s
+        d = 0
         for k in range(n):
-            sign = self._joints[k][2]
-            if self.revolute[k]:
-                jac[0, k] -= py  # -(p_y - a_y)
-                jac[1, k] = px - jac[1, k]  # p_x - a_x
+            rev, _plain, sign, _off, _length = self._joints[k]
+            if rev:
+                np.subtract(jac[0, k], py, out=jac[0, k])  # -(p_y - a_y)
+                np.subtract(px, jac[1, k], out=jac[1, k])  # p_x - a_x
                 if sign != 1.0:
                     jac[0, k] *= sign
                     jac[1, k] *= sign
-                jac[2, k] = sign
+                if rows == 3:
+                    jac[2, k] = sign
             else:
-                jac[0, k], jac[1, k] = dirs[k]
-                jac[2, k] = 0.0
-        fk = np.empty((3, m))
+                jac[0, k], jac[1, k] = dirs[d]
+                d += 1
+                if rows == 3:
+                    jac[2, k] = 0.0
+        fk = np.empty((rows, m))
         fk[0] = px
         fk[1] = py
-        fk[2] = np.remainder(cum + math.pi, TWO_PI) - math.pi
+        if rows == 3:
+            fk[2] = np.remainder(cum + math.pi, TWO_PI) - math.pi
         return fk, jac
 
     def _check(self, model: ChainModel) -> None:

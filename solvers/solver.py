@@ -19,6 +19,7 @@ the loop options allow it, else one target after another.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any
@@ -29,6 +30,7 @@ from ikcompare.models.exceptions import SolverError
 from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.solvers.batch_loop import run_batch
 from ikcompare.solvers.batch_result import MODES, BatchResult, limit_violations
+from ikcompare.solvers.dls_rr_kernel import applies, make_kernel
 from ikcompare.solvers.ik_loop import run
 from ikcompare.solvers.ik_problem import IKProblem, JointBox, Kinematics, pinocchio_kinematics
 from ikcompare.solvers.ik_result import CONVERGED, FloatArray, IKResult
@@ -69,6 +71,13 @@ class Solver:
             if config.loop.kinematics == "planar"
             else pinocchio_kinematics(model)
         )
+        self._kernel = None
+        if config.loop.kinematics == "planar" and applies(
+            planar_kinematics(model), config.options, config.loop
+        ):
+            self._kernel = make_kernel(
+                planar_kinematics(model), self._limits, config.options, config.loop, config.spec
+            )
 
     @property
     def spec(self) -> str:
@@ -88,6 +97,12 @@ class Solver:
         Raises:
             TargetError, SolverError: the target or ``q0`` is malformed.
         """
+        kernel = self._kernel
+        if kernel is not None and not isinstance(target, str) and len(target) == 2 and len(q0) == 2:
+            x, y = float(target[0]), float(target[1])
+            a, b = float(q0[0]), float(q0[1])
+            if math.isfinite(x + y) and math.isfinite(a + b):
+                return kernel(x, y, a, b)
         problem = IKProblem(self.model, self._limits, target, q0, self._kin)
         return run(problem, self.method, self.config.loop, self.config.spec)
 

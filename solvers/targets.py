@@ -15,6 +15,11 @@ MAX_BATCH = 10_000_000
 
 def check_target(target: Any) -> tuple[float, ...]:
     """The target as a tuple of 2 or 3 finite floats; raise :class:`TargetError` otherwise."""
+    if isinstance(target, str | bytes):  # "12" is not the target (1, 2)
+        raise TargetError(
+            f"target {target!r} is a string; expected a sequence of numbers x,y or x,y,phi",
+            value=target,
+        )
     try:
         values = tuple(map(float, target))
     except (TypeError, ValueError) as exc:

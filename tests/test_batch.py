@@ -193,3 +193,44 @@ def test_exact_box_qp_matches_daqp(n) -> None:
         assert np.allclose(x[i], ref, atol=1e-9), i
         assert np.allclose(small, ref, atol=1e-9), i
         assert np.all(x[i] >= lb[i]) and np.all(x[i] <= ub[i])
+
+
+KERNEL_SPECS = [
+    "dls",
+    "dls_fixed",
+    "dls_restarts",
+    "dls_nolimits",
+    "dls_box",
+    "dls[step_max=0.2]",
+    "dls_restarts[restarts=4,budget=30]",
+    "dls[stall_window=0,max_iterations=40]",
+]
+
+
+@pytest.mark.parametrize("chain_name", ["rr_limited", "rr", "double_pendulum_simple", "asr_twodof"])
+@pytest.mark.parametrize("spec", KERNEL_SPECS)
+def test_two_joint_dls_kernel_equals_the_general_loop(chain_name, spec) -> None:
+    """The written-out RR kernel against the general loop with the same kinematics."""
+    from ikcompare.solvers.ik_loop import run
+    from ikcompare.solvers.ik_problem import IKProblem
+
+    chain = load_chain(chain_name) if chain_name.startswith("rr") else quiet_robot(chain_name)
+    model, targets, q0 = work(chain, 80, seed=3)
+    solver = make_solver(model, spec)
+    assert solver._kernel is not None  # the fast path is the one under test
+    for t, q in zip(targets, q0, strict=True):
+        fast = solver.solve(t, q)
+        problem = IKProblem(model, solver._limits, t, q, solver._kin)
+        ref = run(problem, solver.method, solver.config.loop, spec)
+        assert (fast.status, fast.iterations, fast.restarts) == (
+            ref.status, ref.iterations, ref.restarts,
+        )  # fmt: skip
+        assert fast.claimed_success == ref.claimed_success
+        assert np.abs(fast.q - ref.q).max() <= 1e-12
+        assert fast.error == pytest.approx(ref.error, rel=1e-9, abs=1e-15)
+
+
+def test_a_string_target_is_refused() -> None:
+    solver = make_solver(load_chain("rr").build(), "dls")
+    with pytest.raises(TargetError, match="is a string"):
+        solver.solve("12", [0.0, 0.0])

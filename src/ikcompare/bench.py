@@ -1,23 +1,31 @@
-"""``ikcompare bench``: the per-solver speed table (a benchmark, never a test).
+"""``ikcompare bench``: time per target of every solver, batched and per target (a benchmark).
 
-Per chain, on a seeded set of targets reachable within the limits
-(:math:`t = FK(q^*)`, :math:`q^*` uniform in the limits) solved from uniform
-random legal starts: closed form per scalar call and vectorised per target,
-then each numerical solver's median and p95 wall time per solve [µs], median
-iterations and verified success rate. Timings are noisy on a shared machine:
-compare rows of one run, not runs of different machines.
+Per chain, on seeded targets reachable within the limits (:math:`t = FK(q^*)`,
+:math:`q^*` uniform in the limits) from uniform random legal starts:
+
+* ``batch`` rows: one call of the batched engine (or of a vectorised closed
+  form) on all N targets; the time per target is the call's wall time over N,
+  the median of :data:`REPEATS` calls when N ≤ :data:`REPEAT_MAX`;
+* ``scalar`` rows: one call per target on the first K targets (``--scalar-targets``),
+  each timed; the median and p95 over the calls.
+
+Success = verified by Pinocchio FK (error ≤ the success tolerance) and the
+limits, for every row; a batch row also gives its success on the K targets of
+the scalar rows, to compare the two paths on the same work. Every figure of one
+invocation comes from one process and one run: compare rows of one run, never
+runs of different machines (shared machines are noisy).
 """
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
 
-from ikcompare.compare.verify import verify
-from ikcompare.models import Chain, load_chain
+from ikcompare.models import Chain, ChainModel, load_chain
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.provenance import provenance, provenance_lines
 from ikcompare.solvers import closed_form
@@ -27,33 +35,174 @@ from ikcompare.solvers.solver import make_solver
 DEFAULT_CHAINS = ("rr_limited", "rrr")
 BENCH_SOLVERS = (
     "dls",
-    "dls_box",
     "dls_restarts",
     "qp",
+    "qp[backend=osqp]",
     "qp[backend=daqp]",
-    "qp_box",
-    "qp_osqp",
     "qp_qpsolvers",
 )
-#: qpsolvers rebuilds its matrices every call (~0.5 ms per QP): fewer targets for it.
+#: qpsolvers rebuilds its matrices every call (~5 ms per solve): fewer targets for it.
 SLOW_FRACTION = 0.2
-#: Targets of the vectorised closed-form row.
-VECTOR_TARGETS = 1_000_000
+#: Batched calls repeated (median taken) up to this many targets.
+REPEAT_MAX = 20_000
+REPEATS = 3
+#: Targets of the grid family row (about 3 ms each).
+GRID_TARGETS = 100
+#: Largest N, and K.
+MAX_TARGETS = 1_000_000
+MAX_SCALAR_TARGETS = 100_000
+
+Row = dict[str, Any]
 
 
-def bench_targets(chain: Chain, n: int, seed: int) -> tuple[list[tuple[float, ...]], np.ndarray]:
-    """``n`` targets reachable within limits and ``n`` random legal starts."""
+def bench_targets(chain: Chain, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` targets (x, y) reachable within limits and ``n`` random legal starts, (n, ·)."""
     model = chain.build()
     rng = np.random.default_rng(seed)
     lo, hi = chain.lower, chain.upper
     q_star = lo + rng.random((n, chain.n)) * (hi - lo)
-    targets = [model.fk(q)[:2] for q in q_star]
+    targets = model.fk_many(q_star)[:, :2]
     q0 = lo + rng.random((n, chain.n)) * (hi - lo)
     return targets, q0
 
 
-def _stats(us: list[float]) -> tuple[float, float]:
-    return float(np.median(us)), float(np.percentile(us, 95))
+def _verified(
+    model: ChainModel, q: np.ndarray, targets: np.ndarray, tol: Tolerances
+) -> tuple[np.ndarray, np.ndarray]:
+    """(success, within limits) per result, by Pinocchio FK and the limits."""
+    fk = model.fk_many(q)
+    err = np.hypot(fk[:, 0] - targets[:, 0], fk[:, 1] - targets[:, 1])
+    viol = np.maximum(0.0, np.maximum(model.lower - q, q - model.upper).max(axis=1))
+    within = viol <= tol.limit
+    return (err <= tol.success) & within, within
+
+
+def _timed_batch(fn: Any, n: int) -> float:
+    """Median wall time per target [µs] of ``fn()`` over n targets."""
+    times = []
+    for _ in range(REPEATS if n <= REPEAT_MAX else 1):
+        start = time.perf_counter()
+        fn()
+        times.append((time.perf_counter() - start) / max(1, n) * 1e6)
+    return float(np.median(times))
+
+
+def _scalar_us(fn: Any, items: Sequence[Any]) -> list[float]:
+    out = []
+    for item in items:
+        start = time.perf_counter_ns()
+        fn(item)
+        out.append((time.perf_counter_ns() - start) / 1e3)
+    return out
+
+
+def _row(solver: str, mode: str, n: int, us: float, success: float | None, **extra: Any) -> Row:
+    return {
+        "solver": solver,
+        "mode": mode,
+        "targets": n,
+        "us_per_target_p50": us,
+        "success": success,
+        **extra,
+    }
+
+
+def closed_form_rows(
+    chain: Chain, model: ChainModel, targets: np.ndarray, k: int, grid_targets: int
+) -> list[Row]:
+    """The closed form's rows: per call, and vectorised where it exists (RR, RRR)."""
+    rows: list[Row] = []
+    n = targets.shape[0]
+    family = chain.topology == "RRR"
+    name = "closed_form (family)" if family else "closed_form"
+    small = [tuple(t) for t in targets[:k].tolist()]
+    us = _scalar_us(lambda t: closed_form.solve(model, t, verify=False), small)
+    rows.append(_row(name, "scalar", k, float(np.median(us)), None, p95=_p95(us)))
+    if chain.topology == "RR":
+        us_b = _timed_batch(lambda: rr_vectorized(chain, targets[:, 0], targets[:, 1]), n)
+        rows.append(_row(name, "batch", n, us_b, None))
+    if family:
+        from ikcompare.solvers.rrr_family import family_intervals
+        from ikcompare.solvers.rrr_family_grid import grid_intervals
+
+        us_b = _timed_batch(lambda: family_intervals(chain, targets[:, 0], targets[:, 1]), n)
+        rows.append(_row(name, "batch", n, us_b, None))
+        g = min(n, grid_targets)
+        us = _scalar_us(lambda t: grid_intervals(chain, t[0], t[1]), small[:g] or [])
+        if us:
+            rows.append(
+                _row(
+                    "closed_form (family, grid reference)", "scalar", g, float(np.median(us)), None
+                )
+            )
+        rng = np.random.default_rng(1)
+        phi = rng.uniform(-math.pi, math.pi, n)
+        us_b = _timed_batch(lambda: rr_vectorized(chain, targets[:, 0], targets[:, 1], phi), n)
+        rows.append(_row("closed_form pose", "batch", n, us_b, None))
+    return rows
+
+
+def _p95(us: Sequence[float]) -> float:
+    return float(np.percentile(us, 95)) if len(us) else math.nan
+
+
+def solver_rows(
+    model: ChainModel,
+    spec: str,
+    targets: np.ndarray,
+    q0: np.ndarray,
+    k: int,
+    common: dict[str, Any] | None,
+    tol: Tolerances,
+) -> list[Row]:
+    """A solver's rows: batched on all targets (where it can), and per target on the first k."""
+    rows: list[Row] = []
+    n = targets.shape[0]
+    solver = make_solver(model, spec, common)
+    slow = solver.config.options.__dict__.get("interface") == "qpsolvers"
+    kk = min(k, max(20, int(k * SLOW_FRACTION))) if slow else k
+    small_t, small_q = targets[:kk], q0[:kk]
+    results = []
+
+    def one(i: int) -> None:
+        results.append(solver.solve(small_t[i], small_q[i]))
+
+    us = _scalar_us(one, range(kk))
+    q = np.array([r.q for r in results]).reshape(kk, -1)
+    ok, within = _verified(model, q, small_t, tol)
+    scalar = _row(
+        spec,
+        "scalar",
+        kk,
+        float(np.median(us)),
+        float(ok.mean()) if kk else None,
+        p95=_p95(us),
+        iterations=float(np.median([r.iterations for r in results])) if kk else None,
+        violations=int((~within).sum()),
+    )
+    if not solver.batch_reason:
+        holder: list[Any] = []
+
+        def call() -> None:
+            holder[:] = [solver.solve_batch(targets, q0, mode="batch")]
+
+        us_b = _timed_batch(call, n)
+        res = holder[0]
+        ok_b, within_b = _verified(model, res.q, targets, tol)
+        rows.append(
+            _row(
+                spec,
+                "batch",
+                n,
+                us_b,
+                float(ok_b.mean()),
+                success_on_scalar_targets=float(ok_b[:kk].mean()) if kk else None,
+                iterations=float(np.median(res.iterations)),
+                violations=int((~within_b).sum()),
+            )
+        )
+    rows.append(scalar)
+    return rows
 
 
 def bench_chain(
@@ -63,99 +212,18 @@ def bench_chain(
     solvers: Sequence[str],
     common: dict[str, Any] | None = None,
     tolerances: Tolerances | None = None,
-    vector_targets: int = VECTOR_TARGETS,
-) -> list[dict[str, Any]]:
-    """Rows of the speed table for one chain (``vector_targets`` for the vectorised row)."""
+    scalar_targets: int = 1000,
+    grid_targets: int = GRID_TARGETS,
+) -> list[Row]:
+    """Rows of one chain: the closed form, then every solver."""
     tol = tolerances or Tolerances()
     model = chain.build()
-    targets, q0s = bench_targets(chain, n, seed)
-    rows: list[dict[str, Any]] = []
-    # closed form, scalar: all branches, limits, labels (no FK verification)
-    times = []
-    for t in targets:
-        t0 = time.perf_counter_ns()
-        closed_form.solve(model, t, verify=False)
-        times.append((time.perf_counter_ns() - t0) / 1e3)
-    label = "closed_form (family)" if chain.topology == "RRR" else "closed_form"
-    med, p95 = _stats(times)
-    rows.append({"solver": label, "unit": "us/call", "median": med, "p95": p95, "n": n})
-    if chain.topology in ("RR", "RRR"):
-        rng = np.random.default_rng(seed)
-        m = vector_targets
-        reach = chain.reach
-        x, y = rng.uniform(-reach, reach, m), rng.uniform(-reach, reach, m)
-        phi = rng.uniform(-np.pi, np.pi, m) if chain.topology == "RRR" else None
-        per = []
-        for _ in range(5):
-            t_start = time.perf_counter()
-            rr_vectorized(chain, x, y, phi)
-            per.append((time.perf_counter() - t_start) / m * 1e9)
-        what = "closed_form pose, vectorised" if phi is not None else "closed_form, vectorised"
-        rows.append(
-            {
-                "solver": what,
-                "unit": "ns/target",
-                "median": float(np.median(per)),
-                "p95": float(np.max(per)),
-                "n": m,
-            }
-        )
-        if phi is not None:
-            times = []
-            poses = [model.fk(q) for q in q0s]
-            for pose in poses:
-                t0 = time.perf_counter_ns()
-                closed_form.solve(model, pose, verify=False)
-                times.append((time.perf_counter_ns() - t0) / 1e3)
-            med, p95 = _stats(times)
-            rows.append(
-                {"solver": "closed_form pose", "unit": "us/call", "median": med, "p95": p95, "n": n}
-            )
-    for name in solvers:
-        solver = make_solver(model, name, common)
-        slow = solver.config.options.__dict__.get("interface") == "qpsolvers"
-        k = min(n, max(20, int(n * SLOW_FRACTION))) if slow else n
-        times, iters, ok, viol = [], [], 0, 0
-        for t, q0 in zip(targets[:k], q0s[:k], strict=True):
-            res = solver.solve(t, q0)
-            times.append(res.time_s * 1e6)
-            iters.append(res.iterations)
-            br = closed_form.solve(model, t)
-            v = verify(model, br, res, t, q0, tol)
-            ok += v.success
-            viol += not v.within_limits
-        med, p95 = _stats(times)
-        rows.append(
-            {
-                "solver": name,
-                "unit": "us/solve",
-                "median": med,
-                "p95": p95,
-                "n": k,
-                "iterations": float(np.median(iters)),
-                "success": ok / k,
-                "violations": viol,
-            }
-        )
+    targets, q0 = bench_targets(chain, n, seed)
+    k = min(n, scalar_targets)
+    rows = closed_form_rows(chain, model, targets, k, grid_targets)
+    for spec in solvers:
+        rows.extend(solver_rows(model, spec, targets, q0, k, common, tol))
     return rows
-
-
-def format_rows(chain: Chain, rows: Sequence[dict[str, object]]) -> str:
-    """The table of one chain."""
-    lines = [
-        f"## {chain.describe()}",
-        f"{'solver':<30} {'median':>10} {'p95':>10} {'unit':<10} {'iters':>6} "
-        f"{'success':>8} {'viol':>5} {'n':>8}",
-    ]
-    for r in rows:
-        it = f"{r['iterations']:.0f}" if "iterations" in r else "-"
-        su = f"{100 * float(r['success']):.1f}%" if "success" in r else "-"  # type: ignore[arg-type]
-        vi = str(r.get("violations", "-"))
-        lines.append(
-            f"{r['solver']:<30} {r['median']:>10.2f} {r['p95']:>10.2f} {r['unit']:<10} "
-            f"{it:>6} {su:>8} {vi:>5} {r['n']:>8}"
-        )
-    return "\n".join(lines)
 
 
 def run_bench(
@@ -165,30 +233,71 @@ def run_bench(
     solvers: Sequence[str] = BENCH_SOLVERS,
     common: dict[str, Any] | None = None,
     tolerances: Tolerances | None = None,
-    vector_targets: int = VECTOR_TARGETS,
-) -> list[tuple[Chain, list[dict[str, Any]]]]:
+    scalar_targets: int = 1000,
+    grid_targets: int = GRID_TARGETS,
+) -> list[tuple[Chain, list[Row]]]:
     """The benchmark rows of every chain (one process, one run)."""
     out = []
     for item in chains or DEFAULT_CHAINS:
         chain = load_chain(item) if isinstance(item, str) else item
-        rows = bench_chain(chain, n, seed, solvers, common, tolerances, vector_targets)
+        rows = bench_chain(
+            chain, n, seed, solvers, common, tolerances, scalar_targets, grid_targets
+        )
         out.append((chain, rows))
     return out
 
 
+def _fmt(v: Any, spec: str) -> str:
+    return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else format(v, spec)
+
+
+def format_rows(chain: Chain, rows: Sequence[Row]) -> str:
+    """The table of one chain, with each batch row's speed-up over its scalar row."""
+    scalar = {r["solver"]: r for r in rows if r["mode"] == "scalar"}
+    lines = [
+        f"## {chain.describe()}",
+        f"{'solver':<38} {'mode':<6} {'targets':>8} {'us/target':>10} {'p95':>9} "
+        f"{'speed-up':>8} {'success':>8} {'on K':>7} {'iters':>5} {'viol':>5}",
+    ]
+    for r in rows:
+        s = scalar.get(r["solver"])
+        up = (
+            f"{s['us_per_target_p50'] / r['us_per_target_p50']:.0f}x"
+            if r["mode"] == "batch" and s and r["us_per_target_p50"] > 0
+            else "-"
+        )
+        succ = r["success"]
+        lines.append(
+            f"{r['solver']:<38} {r['mode']:<6} {r['targets']:>8} "
+            f"{_fmt(r['us_per_target_p50'], '.2f'):>10} {_fmt(r.get('p95'), '.1f'):>9} {up:>8} "
+            f"{_fmt(None if succ is None else 100 * succ, '.2f'):>7}% "
+            f"{_fmt(_pct(r.get('success_on_scalar_targets')), '.2f'):>6}% "
+            f"{_fmt(r.get('iterations'), '.0f'):>5} {_fmt(r.get('violations'), 'd'):>5}"
+        )
+    return "\n".join(lines)
+
+
+def _pct(v: float | None) -> float | None:
+    return None if v is None else 100 * v
+
+
 def format_bench(
-    results: Sequence[tuple[Chain, list[dict[str, Any]]]],
+    results: Sequence[tuple[Chain, list[Row]]],
     n: int,
     seed: int,
     tolerances: Tolerances,
     argv: list[str],
+    scalar_targets: int = 1000,
 ) -> str:
     """The whole benchmark as text."""
     out = ["# ikcompare bench", *provenance_lines(provenance(argv)), ""]
     out.append(
-        f"targets: {n} reachable within limits (FK of uniform legal q, seed {seed}), "
-        f"uniform random legal starts; success = verified FK error <= {tolerances.success:g} "
-        f"and within limits (<= {tolerances.limit:g})"
+        f"targets: {n} reachable within limits (FK of uniform legal q, seed {seed}), uniform "
+        f"random legal starts; batch rows solve all {n} in one call (time per target = call "
+        f"time / {n}), scalar rows solve the first {min(n, scalar_targets)} one by one "
+        f"(median and p95 per call); 'on K': a batch row's success on the scalar rows' targets; "
+        f"success = verified FK error <= {tolerances.success:g} and within limits "
+        f"(<= {tolerances.limit:g})"
     )
     for chain, rows in results:
         out.append("")
@@ -196,21 +305,10 @@ def format_bench(
     return "\n".join(out)
 
 
-def bench_json(results: Sequence[tuple[Chain, list[dict[str, Any]]]]) -> dict[str, Any]:
+#: The keys of every ``bench --json`` row (docs/JSON.md).
+JSON_KEYS = ("solver", "mode", "targets", "us_per_target_p50", "success")
+
+
+def bench_json(results: Sequence[tuple[Chain, list[Row]]]) -> dict[str, Any]:
     """``bench --json``: per chain, rows ``{solver, mode, targets, us_per_target_p50, success}``."""
-    doc: dict[str, Any] = {}
-    for chain, rows in results:
-        entries = []
-        for r in rows:
-            per_target = r["median"] / 1e3 if r["unit"] == "ns/target" else r["median"]
-            entries.append(
-                {
-                    "solver": r["solver"],
-                    "mode": "batch" if r["unit"] == "ns/target" else "scalar",
-                    "targets": r["n"],
-                    "us_per_target_p50": per_target,
-                    "success": r.get("success"),
-                }
-            )
-        doc[chain.name] = entries
-    return doc
+    return {chain.name: [{k: r[k] for k in JSON_KEYS} for r in rows] for chain, rows in results}

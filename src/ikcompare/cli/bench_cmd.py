@@ -18,8 +18,6 @@ from ikcompare.cli.common import (
     tolerances_from_args,
 )
 
-MAX_TARGETS = 100_000
-
 
 def add_parser(sub: Any) -> None:
     """Register ``bench``."""
@@ -27,7 +25,15 @@ def add_parser(sub: Any) -> None:
 
     p = sub.add_parser("bench", help="per-solver speed table (a benchmark, not a test)")
     add_chain_args(p, many=True)
-    p.add_argument("--targets", type=int, default=1000, help="targets per chain [1000]")
+    p.add_argument(
+        "--targets", type=int, default=100_000, help="targets of the batch rows per chain [100000]"
+    )
+    p.add_argument(
+        "--scalar-targets",
+        type=int,
+        default=1000,
+        help="targets of the per-target rows (the first ones) [1000]",
+    )
     p.add_argument(
         "--solvers",
         default=",".join(BENCH_SOLVERS),
@@ -40,19 +46,26 @@ def add_parser(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the benchmark; print the tables or the JSON object."""
-    from ikcompare.bench import DEFAULT_CHAINS, bench_json, run_bench
+    from ikcompare.bench import (
+        DEFAULT_CHAINS,
+        MAX_SCALAR_TARGETS,
+        MAX_TARGETS,
+        bench_json,
+        run_bench,
+    )
 
     positive(args.targets, "--targets", MAX_TARGETS)
+    positive(args.scalar_targets, "--scalar-targets", MAX_SCALAR_TARGETS)
     common = common_from_args(args)
     _, solvers = solver_specs(args.solvers, common)
     chains = [chain_from_args(c, args) for c in (args.chains or DEFAULT_CHAINS)]
     seed = seed_from_args(args)
     tol = tolerances_from_args(args)
-    results = run_bench(chains, args.targets, seed, solvers, common, tol)
+    results = run_bench(chains, args.targets, seed, solvers, common, tol, args.scalar_targets)
     if args.json:
         print(json.dumps(bench_json(results)))
     else:
         from ikcompare.bench import format_bench
 
-        print(format_bench(results, args.targets, seed, tol, sys.argv[1:]))
+        print(format_bench(results, args.targets, seed, tol, sys.argv[1:], args.scalar_targets))
     return 0
