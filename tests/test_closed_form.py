@@ -198,7 +198,8 @@ def test_rrr_pose_unreachable_and_boundary(rrr) -> None:
         ((1.0, 2.0, 3.0, 4.0), "has 4 values"),
         ((float("nan"), 0.0), "x = nan"),
         ((0.0, float("inf")), "y = inf"),
-        ("ab", "not a sequence of numbers"),
+        ("ab", "is a string"),
+        ("12", "is a string"),
     ],
 )
 def test_bad_targets(rr, target, fragment: str) -> None:
