@@ -35,6 +35,8 @@ from ikcompare.solvers.solver import make_solver
 DEFAULT_CHAINS = ("rr_limited", "rrr")
 BENCH_SOLVERS = (
     "dls",
+    # the same solver with Pinocchio's FK and Jacobian in its loop, per target only
+    "dls[kinematics=pinocchio]",
     "dls_restarts",
     "qp",
     "qp[backend=osqp]",
