@@ -237,3 +237,16 @@ def test_map_files_are_deterministic_gzip(report_dir: Path) -> None:
     data = (report_dir / "success_map.csv.gz").read_bytes()
     assert data[4:8] == b"\0\0\0\0"  # no time stamp in the gzip header
     assert gzip.decompress(data).startswith(b"ix,iy,x,y,target_class,legal_branches,dls,")
+
+
+def test_regenerating_keeps_files_whose_content_did_not_change(tmp_path: Path) -> None:
+    spec = small_spec("rr_limited", grid=3, basin_grid=3)
+    out = tmp_path / "r"
+    write_report(spec, run(spec, workers=1, progress=False), out, ["t"])
+    before = {p.name: p.stat().st_ino for p in out.iterdir()}
+    write_report(spec, run(spec, workers=1, progress=False), out, ["t"])
+    after = {p.name: p.stat().st_ino for p in out.iterdir()}
+    assert set(before) == set(after)
+    for name in ("results.csv", "branches.csv", "success_map.csv.gz", "workspace.png"):
+        assert after[name] == before[name], name  # same bytes: the same file, not rewritten
+    assert after["timings.csv"] != before["timings.csv"]  # timings never repeat

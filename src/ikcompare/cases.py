@@ -185,8 +185,13 @@ def run_case(
     case: Case,
     common: dict[str, Any] | None = None,
     tolerances: Tolerances | None = None,
+    scalar: bool = False,
 ) -> CaseResult:
-    """Check one case (never raises for a bad case: the failure is recorded)."""
+    """Check one case (never raises for a bad case: the failure is recorded).
+
+    Each solver runs in the batched engine where it has a batched step (a batch of
+    one), else per target; ``scalar`` forces the per-target path.
+    """
     tol = tolerances or Tolerances()
     result = CaseResult(case, passed=False)
     try:
@@ -215,7 +220,10 @@ def run_case(
     for name in case.solvers:
         entry: dict[str, Any] = {"solver": name}
         try:
-            res = make_solver(model, name, common).solve(br.target, q0)
+            solver = make_solver(model, name, common)
+            mode = "scalar" if scalar or solver.batch_reason else "batch"
+            res = solver.solve_batch([br.target], q0, mode=mode).result(0)
+            entry["mode"] = mode
         except IKCompareError as exc:
             entry.update(ok=False, outcome=f"error: {exc}")
             result.failures.append(f"{name}: {exc}")

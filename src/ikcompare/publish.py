@@ -28,6 +28,31 @@ from ikcompare.results.rows import (
 )
 
 
+def keep_unchanged(new: Path, old: Path) -> int:
+    """Put the previous report's file in place of every new file with the same bytes.
+
+    Each such file keeps its inode and time stamp: regenerating a report rewrites only
+    the files whose content changed. Returns how many files were kept.
+    """
+    kept = 0
+    if not old.is_dir():
+        return kept
+    for path in new.iterdir():
+        prev = old / path.name
+        if not prev.is_file() or prev.stat().st_size != path.stat().st_size:
+            continue
+        if prev.read_bytes() != path.read_bytes():
+            continue
+        link = path.with_name(path.name + ".same")
+        try:
+            os.link(prev, link)
+        except OSError:
+            continue  # another file system, or no hard links: the new copy stays
+        os.replace(link, path)
+        kept += 1
+    return kept
+
+
 def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) -> Path:
     """Write the results files of ``output`` and render the report into ``out_dir``."""
     out_dir = Path(out_dir)
@@ -51,6 +76,7 @@ def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) ->
         doc = {**run_description(spec, output), "provenance": provenance(argv)}
         (tmp / "run.json").write_text(json.dumps(doc, indent=2) + "\n")
         render(tmp)
+        keep_unchanged(tmp, out_dir)
         backup = None
         if out_dir.exists():
             backup = out_dir.parent / f".{out_dir.name}.old-{os.getpid()}"

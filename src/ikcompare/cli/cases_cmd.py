@@ -16,6 +16,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument("file", nargs="?", metavar="FILE.toml", help="case file (docs/CASES.md)")
     p.add_argument("--builtin", action="store_true", help="run the built-in suite")
     p.add_argument("--json", action="store_true", help="print the outcomes as JSON")
+    p.add_argument("--scalar", action="store_true", help="solve per target, never batched")
     add_solver_args(p)
 
 
@@ -28,7 +29,7 @@ def run(args: argparse.Namespace) -> int:
     cases = (builtin_cases() if args.builtin else []) + (load_cases(args.file) if args.file else [])
     common = common_from_args(args)
     tolerances = tolerances_from_args(args)
-    results = [run_case(c, common, tolerances) for c in cases]
+    results = [run_case(c, common, tolerances, args.scalar) for c in cases]
     if args.json:
         print(json.dumps([r.to_dict() for r in results]))
     else:
