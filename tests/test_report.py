@@ -250,3 +250,14 @@ def test_regenerating_keeps_files_whose_content_did_not_change(tmp_path: Path) -
     for name in ("results.csv", "branches.csv", "success_map.csv.gz", "workspace.png"):
         assert after[name] == before[name], name  # same bytes: the same file, not rewritten
     assert after["timings.csv"] != before["timings.csv"]  # timings never repeat
+
+
+def test_report_files_follow_the_umask(report_dir: Path) -> None:
+    import os
+    import stat
+
+    mask = os.umask(0)
+    os.umask(mask)
+    assert stat.S_IMODE(report_dir.stat().st_mode) == 0o777 & ~mask
+    for name in ("report.md", "report.html", "summary.json", "results.csv"):
+        assert stat.S_IMODE((report_dir / name).stat().st_mode) == 0o666 & ~mask, name

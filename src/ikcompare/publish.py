@@ -15,6 +15,7 @@ from pathlib import Path
 from ikcompare.compare.plan import RunSpec
 from ikcompare.compare.run import RunOutput, map_file, run_description
 from ikcompare.provenance import provenance
+from ikcompare.report.atomic import umask_mode
 from ikcompare.report.render import render
 from ikcompare.results.csv_io import to_csv
 from ikcompare.results.map_io import map_bytes
@@ -60,6 +61,7 @@ def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) ->
     n = spec.chain.n
     tmp = Path(tempfile.mkdtemp(dir=out_dir.parent, prefix=f".{out_dir.name}.tmp-"))
     try:
+        os.chmod(tmp, umask_mode(0o777))  # mkdtemp makes it private
         (tmp / "results.csv").write_text(to_csv(output.rows, ResultRow, n, index="row"))
         timings = [TimingRow(i, round(t, 3)) for i, t in enumerate(output.timings)]
         (tmp / "timings.csv").write_text(to_csv(timings, TimingRow, n))

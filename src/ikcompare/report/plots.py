@@ -121,7 +121,7 @@ def _panels(
     fig, axes = plt.subplots(nrows, cols, figsize=(3.6 * cols, height), squeeze=False)
     # a fixed layout: laying out 9 panels automatically costs seconds per figure
     fig.subplots_adjust(
-        left=0.08, right=0.98, bottom=0.75 / height, top=1 - 0.5 / height, wspace=0.35, hspace=0.5
+        left=0.08, right=0.98, bottom=0.75 / height, top=1 - 0.85 / height, wspace=0.35, hspace=0.5
     )
     u, v = data.u.tolist(), data.v.tolist()
     for ax, s in zip(axes.flat, solvers, strict=False):
