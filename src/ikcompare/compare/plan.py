@@ -20,7 +20,7 @@ from ikcompare.solvers import closed_form
 from ikcompare.solvers.solver_config import SolverConfig, resolve
 
 #: Targets per chunk (each with all its guesses; a batched call per solver).
-CHUNK = 40
+CHUNK = 100
 
 
 @dataclass(frozen=True)
