@@ -24,7 +24,8 @@ SOLVERS = ("dls", "dls_nolimits", "qp")
 
 
 def small_spec(name: str = "rr_limited", **kw) -> RunSpec:
-    base = dict(n_legal=12, n_disc=12, grid=5, basin_grid=4, n_random=1, basin_targets=1)
+    base = dict(n_legal=12, n_disc=12, grid=5, basin_grid=4, n_random=1, basin_targets=1,
+                starts=4, start_targets=3)  # fmt: skip
     base.update(kw)
     return RunSpec(name, load_chain(name), SOLVERS, **base)
 
@@ -261,3 +262,20 @@ def test_report_files_follow_the_umask(report_dir: Path) -> None:
     assert stat.S_IMODE(report_dir.stat().st_mode) == 0o777 & ~mask
     for name in ("report.md", "report.html", "summary.json", "results.csv"):
         assert stat.S_IMODE((report_dir / name).stat().st_mode) == 0o666 & ~mask, name
+
+
+def test_random_starts_file_and_summary(report_dir: Path) -> None:
+    import pandas as pd
+
+    df = pd.read_csv(report_dir / "random_starts.csv.gz")
+    assert list(df.columns[:4]) == ["ix", "iy", "target_id", "start"]
+    assert len(df) == 3 * 4 and sorted(set(df["start"])) == [0, 1, 2, 3]
+    rows = read_csv(report_dir / "results.csv", ResultRow, index="row")[0]
+    legal_ids = sorted({r.target_id for r in rows if r.target_set == "legal"})[:3]
+    assert sorted(set(df["target_id"])) == legal_ids
+    summary = json.loads((report_dir / "summary.json").read_text())["random_starts"]
+    assert summary["targets"] == 3 and summary["starts"] == 4
+    for s in SOLVERS:
+        ok = ~df[s].isin(["failed", "outside limits"])
+        assert summary["solvers"][s]["mean_success"] == pytest.approx(ok.mean())
+    assert (df["qp"] != "outside limits").all()

@@ -4,6 +4,9 @@ r"""Dense maps: success over a grid of targets, and basins of attraction over a 
   (pose targets at φ = 0), each solved from the fixed initial guess. Per cell:
   the target's class and legal branches (closed form), and per solver one of
   ``success``, ``failed (feasible)``, ``outside limits`` or ``infeasible``.
+* **Random starts**: for each of the first targets reachable within limits, a
+  number of uniform random legal starts (seeded per target): success from a
+  random start, target by target.
 * **Basin map**: one target, a :math:`G \times G` grid of initial guesses over
   the ranges of joints 1 and 2 (joint 3 at 0 when legal, else mid-range). Per
   cell and solver: the branch reached on success, else ``outside limits`` or
@@ -40,16 +43,38 @@ MAP_BLOCK = 10_000
 
 @dataclass(frozen=True)
 class MapPlan:
-    """One dense map to compute: its kind, side and (basin) target."""
+    """One dense map to compute: its kind, side, (basin) target or (starts) targets.
+
+    ``starts``: ``side`` random legal starts for each of ``targets`` (id, values),
+    seeded by ``(seed, target id, 1)``; cell ``(ix, iy)`` is start ``ix`` of target ``iy``.
+    """
 
     kind: str
     side: int
     target_id: int = -1
     target: tuple[float, ...] = ()
+    targets: tuple[tuple[int, tuple[float, ...]], ...] = ()
+
+    def shape(self) -> tuple[int, int]:
+        """``(columns, rows)`` of the cell grid."""
+        return (self.side, len(self.targets)) if self.kind == "starts" else (self.side, self.side)
 
     def cells(self, spec: RunSpec) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """``(targets (N, r), initial guesses (N, n), u (N,), v (N,))`` of the cells."""
         chain, side = spec.chain, self.side
+        if self.kind == "starts":
+            lo, hi = chain.lower, chain.upper
+            hi = np.where(np.array(chain.full_circle), lo + 2 * math.pi, hi)
+            tgt = np.repeat(np.array([t for _, t in self.targets]), side, axis=0)
+            q0 = np.concatenate(
+                [
+                    lo
+                    + np.random.default_rng([spec.seed, tid, 1]).random((side, chain.n)) * (hi - lo)
+                    for tid, _ in self.targets
+                ]
+            )
+            ids = np.repeat(np.array([float(tid) for tid, _ in self.targets]), side)
+            return tgt, q0, ids, np.tile(np.arange(side, dtype=float), len(self.targets))
         n = side * side
         ix, iy = np.meshgrid(np.arange(side), np.arange(side), indexing="xy")
         if self.kind == "success":
@@ -90,8 +115,9 @@ def _stride(cells_side: int) -> int:
 def map_cells(spec: RunSpec, plan: MapPlan, solver: Solver) -> np.ndarray:
     """The cells a solver runs on: all, or a sub-grid if it runs per target only."""
     side = plan.side
-    if not spec.scalar and not solver.batch_reason:
-        return np.arange(side * side)
+    cols, rows = plan.shape()
+    if plan.kind == "starts" or (not spec.scalar and not solver.batch_reason):
+        return np.arange(cols * rows)
     k = _stride(side)
     return np.array([iy * side + ix for iy in range(0, side, k) for ix in range(0, side, k)])
 
@@ -116,6 +142,12 @@ def solve_map(
     if plan.kind == "basin":
         sol = closed_form.solve(model, plan.target, verify=False)
         labels = sol.nearest_labels(spec.chain, res.q)
+    if plan.kind == "starts":
+        for k, (_, target) in enumerate(plan.targets):
+            mine = (idx // plan.side) == k
+            if mine.any():
+                sol = closed_form.solve(model, target, verify=False)
+                labels[mine] = sol.nearest_labels(spec.chain, res.q[mine])
     return MapSolve(solver_spec, idx, conv, within, labels)
 
 
@@ -150,9 +182,9 @@ def assemble(spec: RunSpec, model: ChainModel, plan: MapPlan, solves: list[MapSo
     """The map's data from its solvers' runs (and the closed form of its cells)."""
     targets, _, u, v = plan.cells(spec)
     n = targets.shape[0]
-    side = plan.side
-    ix = np.tile(np.arange(side), side)
-    iy = np.repeat(np.arange(side), side)
+    cols, rows = plan.shape()
+    ix = np.tile(np.arange(cols), rows)
+    iy = np.repeat(np.arange(rows), cols)
     outcomes: dict[str, list[str]] = {}
     if plan.kind == "success":
         classes, legal = closed_form.classify(model, targets)
@@ -171,7 +203,9 @@ def assemble(spec: RunSpec, model: ChainModel, plan: MapPlan, solves: list[MapSo
             outcomes[ms.solver] = out
         fixed = {"target_class": classes, "legal_branches": legal}
         return MapData("success", ix, iy, u, v, fixed, outcomes)
-    sol = closed_form.solve(model, plan.target, verify=False)
+    legal_text = ""
+    if plan.kind == "basin":
+        legal_text = ";".join(closed_form.solve(model, plan.target, verify=False).legal_labels)
     for ms in solves:
         out = [""] * n
         for cell, conv, within, label in zip(
@@ -186,14 +220,6 @@ def assemble(spec: RunSpec, model: ChainModel, plan: MapPlan, solves: list[MapSo
             else:
                 out[cell] = "outside limits" if conv else "failed"
         outcomes[ms.solver] = out
-    return MapData(
-        "basin",
-        ix,
-        iy,
-        u,
-        v,
-        {},
-        outcomes,
-        (plan.target_id, plan.target),
-        ";".join(sol.legal_labels),
-    )
+    if plan.kind == "starts":
+        return MapData("starts", ix, iy, u, v, {}, outcomes)
+    return MapData("basin", ix, iy, u, v, {}, outcomes, (plan.target_id, plan.target), legal_text)

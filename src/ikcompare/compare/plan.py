@@ -40,6 +40,8 @@ class RunSpec:
         n_random: Random initial guesses per target.
         basin_targets: Targets of basin-of-attraction maps.
         basin_grid: Side of the initial-guess grid of a basin map.
+        starts: Random legal starts per target of the random-starts study (0: none).
+        start_targets: Targets of that study (the first ones reachable within limits).
         seed: Seed of everything random.
         title: One line describing the run.
         scalar: Solve one target at a time even where the batched engine applies.
@@ -57,6 +59,8 @@ class RunSpec:
     n_random: int = 2
     basin_targets: int = 2
     basin_grid: int = 200
+    starts: int = 32
+    start_targets: int = 100
     seed: int = 0
     title: str = ""
     scalar: bool = False

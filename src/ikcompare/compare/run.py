@@ -126,6 +126,10 @@ def map_plans(spec: RunSpec, targets: Sequence[Target], model: ChainModel) -> li
     if spec.basin_grid:
         for t in basin_targets(spec, targets, model):
             plans.append(MapPlan("basin", spec.basin_grid, t.id, t.values))
+    if spec.starts and spec.start_targets:
+        legal = [(t.id, t.values) for t in targets if t.set == "legal"][: spec.start_targets]
+        if legal:
+            plans.append(MapPlan("starts", spec.starts, targets=tuple(legal)))
     return plans
 
 
@@ -175,13 +179,20 @@ def family_samples(
 
 def map_file(data: MapData) -> str:
     """The file name of a map."""
-    return "success_map.csv.gz" if data.kind == "success" else f"basin_{data.target[0]}.csv.gz"  # type: ignore[index]
+    if data.kind == "success":
+        return "success_map.csv.gz"
+    if data.kind == "starts":
+        return "random_starts.csv.gz"
+    assert data.target is not None
+    return f"basin_{data.target[0]}.csv.gz"
 
 
 def map_entry(data: MapData) -> dict[str, Any]:
     """The ``maps`` entry of ``run.json`` for one map."""
     side = int(data.ix.max()) + 1 if data.ix.size else 0
     entry: dict[str, Any] = {"file": map_file(data), "kind": data.kind, "side": side}
+    if data.kind == "starts":
+        entry["targets"] = int(data.iy.max()) + 1 if data.iy.size else 0
     if data.target is not None:
         entry["target_id"] = data.target[0]
         entry["target"] = list(data.target[1])

@@ -23,7 +23,7 @@ from ikcompare.provenance import provenance_lines
 from ikcompare.report import plots
 from ikcompare.report.atomic import write_atomic
 from ikcompare.report.document import Doc
-from ikcompare.report.summary import summarise
+from ikcompare.report.summary import random_starts, summarise
 from ikcompare.results.csv_io import read_csv
 from ikcompare.results.map_io import read_map
 from ikcompare.results.rows import (
@@ -82,6 +82,9 @@ def render(folder: Path) -> dict[str, Any]:
     summaries = {entry["solver"]: entry["summary"] for entry in run["solvers"]}
     tol = Tolerances.from_dict(run.get("tolerances"))
     summary = summarise(rows, timings, solvers)
+    starts = next((m for e, m in maps.values() if e["kind"] == "starts"), None)
+    if starts is not None:
+        summary["random_starts"] = random_starts(starts, solvers)
     summary["tolerances"] = tol.to_dict()
     summary["name"] = run["name"]
     summary["chain"] = run["chain"]["name"]
@@ -171,6 +174,28 @@ def render(folder: Path) -> dict[str, Any]:
             ]
         )
     doc.table(head, table)
+    if "random_starts" in summary:
+        rs = summary["random_starts"]
+        doc.h(3, "Success from random starts, target by target")
+        doc.p(
+            f"The first {rs['targets']} targets reachable within limits, each from {rs['starts']} "
+            "uniform random legal starts (seeded per target; `random_starts.csv.gz`): per target "
+            "the share of starts that succeed, then over targets its mean and 10th percentile, "
+            "and the targets solved from every start and from none."
+        )
+        doc.table(
+            ["solver", "mean success", "p10 over targets", "every start", "no start"],
+            [
+                [
+                    f"`{s}`",
+                    _pct(v["mean_success"]),
+                    _pct(v["p10_success"]),
+                    _pct(v["all_starts"]),
+                    _pct(v["no_start"]),
+                ]
+                for s, v in rs["solvers"].items()
+            ],
+        )
     doc.h(2, "Branches")
     doc.p(
         "Where both branches are legal: the share of successes landing on the branch nearest the "

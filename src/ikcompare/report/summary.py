@@ -130,3 +130,30 @@ def _counts(values: Iterable[str]) -> dict[str, int]:
     for v in values:
         out[v] = out.get(v, 0) + 1
     return dict(sorted(out.items()))
+
+
+def random_starts(data: Any, solvers: Sequence[str]) -> dict[str, Any]:
+    """Success from random legal starts, target by target (the random-starts map).
+
+    Per solver: the mean over targets of the share of starts that succeed, its 10th
+    percentile, and the shares of targets solved from every start and from none.
+    """
+    n_targets = int(data.iy.max()) + 1 if data.iy.size else 0
+    n_starts = int(data.ix.max()) + 1 if data.ix.size else 0
+    out: dict[str, Any] = {"targets": n_targets, "starts": n_starts, "solvers": {}}
+    fails = ("failed", "outside limits", "")
+    for s in solvers:
+        outs = data.outcomes.get(s)
+        if outs is None:
+            continue
+        ok = np.array([o not in fails for o in outs], dtype=float)
+        per = np.zeros(n_targets)
+        np.add.at(per, data.iy, ok)
+        per /= max(1, n_starts)
+        out["solvers"][s] = {
+            "mean_success": float(per.mean()) if n_targets else None,
+            "p10_success": float(np.percentile(per, 10)) if n_targets else None,
+            "all_starts": float(np.mean(per == 1.0)) if n_targets else None,
+            "no_start": float(np.mean(per == 0.0)) if n_targets else None,
+        }
+    return out

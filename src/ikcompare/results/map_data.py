@@ -15,9 +15,9 @@ class MapData:
     """One dense map, in columns (a row per cell, in ``iy``-major order).
 
     Attributes:
-        kind: ``success`` or ``basin``.
-        ix, iy: Cell indices.
-        u, v: Cell coordinates: target (x, y) [m], or initial (q1, q2).
+        kind: ``success``, ``basin`` or ``starts``.
+        ix, iy: Cell indices (``starts``: start index, target index).
+        u, v: Cell coordinates: target (x, y) [m], initial (q1, q2), or (target id, start).
         fixed: Other per-cell columns (target class and legal branches of a success map).
         outcomes: Per solver spec, one outcome per cell ("" where not computed).
         target: The basin map's target id and values, or None.

@@ -1,12 +1,12 @@
-"""Dense map data ↔ gzip-compressed CSV (``success_map.csv.gz``, ``basin_<id>.csv.gz``).
+"""Dense map data ↔ gzip-compressed CSV: ``success_map``, ``basin_<id>``, ``random_starts``.
 
-One row per cell, ``iy``-major: ``ix, iy``, the cell's coordinates (``x, y``
-[m] of a success map's target; ``q1_0, q2_0`` of a basin map's initial
-guess), the success map's ``target_class`` and ``legal_branches``, then one
-column per solver spec with the cell's outcome (empty where that solver was
-not run on the cell). Floats are written with ``repr``; the gzip header has
-no time stamp and no file name, so the same map gives the same bytes.
-``pandas.read_csv(path)`` reads it directly.
+Files ``*.csv.gz``, one row per cell, ``iy``-major: ``ix, iy``, the cell's
+coordinates (``x, y`` [m] of a success map's target; ``q1_0, q2_0`` of a basin
+map's initial guess; ``target_id, start`` of the random starts), the success
+map's ``target_class`` and ``legal_branches``, then one column per solver spec
+with the cell's outcome (empty where that solver was not run on the cell).
+Floats are written with ``repr``; the gzip header has no time stamp and no file
+name, so the same map gives the same bytes. ``pandas.read_csv(path)`` reads it.
 """
 
 from __future__ import annotations
@@ -22,8 +22,8 @@ from ikcompare.results.csv_io import ResultsFileError
 from ikcompare.results.map_data import MapData
 
 #: Coordinate columns per map kind.
-COORDS = {"success": ("x", "y"), "basin": ("q1_0", "q2_0")}
-FIXED = {"success": ("target_class", "legal_branches"), "basin": ()}
+COORDS = {"success": ("x", "y"), "basin": ("q1_0", "q2_0"), "starts": ("target_id", "start")}
+FIXED = {"success": ("target_class", "legal_branches"), "basin": (), "starts": ()}
 
 
 def map_bytes(data: MapData) -> bytes:
@@ -34,13 +34,15 @@ def map_bytes(data: MapData) -> bytes:
     fixed = FIXED[data.kind]
     w.writerow(["ix", "iy", *COORDS[data.kind], *fixed, *solvers])
     cols = [data.fixed[k] for k in fixed] + [data.outcomes[s] for s in solvers]
+    ints = data.kind == "starts"  # a target id and a start index
     for k in range(data.ix.size):
+        u, v = float(data.u[k]), float(data.v[k])
         w.writerow(
             [
                 int(data.ix[k]),
                 int(data.iy[k]),
-                repr(float(data.u[k])),
-                repr(float(data.v[k])),
+                int(u) if ints else repr(u),
+                int(v) if ints else repr(v),
                 *(c[k] for c in cols),
             ]
         )
