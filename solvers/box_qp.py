@@ -49,14 +49,18 @@ def faces(n: int) -> list[tuple[int, ...]]:
     return _FACES[n]
 
 
-def solve_box_qp(P: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -> FloatArray:
+def solve_box_qp(
+    P: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, skip_free: bool = False
+) -> FloatArray:
     """Minimisers (n, M) of M box QPs (batch axis last): P (n, n, M); c, lb, ub (n, M).
 
     Faces are visited by their number of active bounds; a QP leaves the working
     set at the first face whose minimiser satisfies the KKT conditions
     (feasible, multipliers of the right sign). A QP that none satisfies within
     rounding takes the feasible face minimiser of least objective (the proof
-    above). Columns whose QP has no feasible face minimiser (a non-finite input) are NaN.
+    above). Columns whose QP has no feasible face minimiser (a non-finite input)
+    are NaN. ``skip_free``: the caller knows the unconstrained minimiser is
+    infeasible (the QP step's shortcut failed), so the free face is not tried.
     """
     n, m = c.shape
     out = np.full((n, m), np.nan)
@@ -64,44 +68,57 @@ def solve_box_qp(P: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray) -
     best_f = np.full(m, np.inf)
     scale = 1.0 + np.maximum(np.abs(lb), np.abs(ub))
     scale = np.where(np.isfinite(scale), scale, 1.0 + np.abs(c))
-    slack_all = FEASIBLE_TOL * scale
-    gtol_all = 1e-12 * (1.0 + np.abs(c).max(axis=0))
-    todo = np.arange(m)
+    # the working set: columns still without a KKT point, compacted now and then
+    ids = np.arange(m)
+    Pw, cw, lbw, ubw = P, c, lb, ub
+    slack = FEASIBLE_TOL * scale
+    gtol = 1e-12 * (1.0 + np.abs(c).max(axis=0))
+    alive = np.ones(m, dtype=bool)
     for face in faces(n):
-        if todo.size == 0:
+        if skip_free and not any(face):
+            continue
+        if not alive.any():
             break
-        Ps, cs, lbs, ubs = P[:, :, todo], c[:, todo], lb[:, todo], ub[:, todo]
+        if alive.sum() < 0.6 * alive.size:
+            ids, Pw, cw, lbw, ubw = (
+                ids[alive],
+                Pw[..., alive],
+                cw[:, alive],
+                lbw[:, alive],
+                ubw[:, alive],
+            )
+            slack, gtol, alive = slack[:, alive], gtol[alive], np.ones(int(alive.sum()), dtype=bool)
         free = [i for i in range(n) if face[i] == 0]
         act = [i for i in range(n) if face[i] != 0]
-        x = np.empty_like(cs)
-        usable = np.ones(todo.size, dtype=bool)
+        x = np.empty_like(cw)
+        usable = alive.copy()
         for i in act:
-            x[i] = lbs[i] if face[i] < 0 else ubs[i]
+            x[i] = lbw[i] if face[i] < 0 else ubw[i]
             usable &= np.isfinite(x[i])
         if not usable.any():
             continue
-        if free:
-            rhs = np.empty((len(free), todo.size))
-            for a, i in enumerate(free):
-                rhs[a] = -cs[i]
-                for j in act:
-                    rhs[a] -= Ps[i, j] * np.where(usable, x[j], 0.0)
-            sub = Ps[np.ix_(free, free)] if len(free) < n else Ps
-            x[free] = solve_spd(sub, rhs)
-        x[:, ~usable] = np.nan
-        slack = slack_all[:, todo]
-        feasible = np.all((x >= lbs - slack) & (x <= ubs + slack), axis=0)
-        g = np.einsum("ijm,jm->im", Ps, x) + cs
-        kkt = feasible.copy()
-        for i in act:
-            kkt &= face[i] * g[i] <= gtol_all[todo]
-        f = 0.5 * np.einsum("im,im->m", x, g + cs)
-        take = feasible & (f < best_f[todo])
-        best_f[todo[take]] = f[take]
-        best_x[:, todo[take]] = x[:, take]
-        out[:, todo[kkt]] = x[:, kkt]
-        todo = todo[~kkt]
-    out[:, todo] = best_x[:, todo]
+        with np.errstate(invalid="ignore"):
+            if free:
+                rhs = np.empty((len(free), ids.size))
+                for a, i in enumerate(free):
+                    rhs[a] = -cw[i]
+                    for j in act:
+                        rhs[a] -= Pw[i, j] * np.where(usable, x[j], 0.0)
+                sub = Pw[np.ix_(free, free)] if len(free) < n else Pw
+                x[free] = solve_spd(sub, rhs)
+            feasible = usable & np.all((x >= lbw - slack) & (x <= ubw + slack), axis=0)
+            g = np.einsum("ijm,jm->im", Pw, x) + cw
+            kkt = feasible.copy()
+            for i in act:
+                kkt &= face[i] * g[i] <= gtol
+            f = 0.5 * np.einsum("im,im->m", x, g + cw)
+        take = feasible & (f < best_f[ids])
+        best_f[ids[take]] = f[take]
+        best_x[:, ids[take]] = x[:, take]
+        out[:, ids[kkt]] = x[:, kkt]
+        alive &= ~kkt
+    rest = ids[alive]
+    out[:, rest] = best_x[:, rest]
     res: FloatArray = np.clip(out, lb, ub)
     return res
 

@@ -119,7 +119,8 @@ class QPMethod(IKMethod):
             qr = q[:, rest]
             lb = np.where(circle, -step_max, np.maximum(lo - qr, -step_max))
             ub = np.where(circle, step_max, np.minimum(hi - qr, step_max))
-            dq[:, rest] = solve_box_qp(normal(jr, lam2[rest]), -jt_times(jr, e[:, rest]), lb, ub)
+            P, c = normal(jr, lam2[rest]), -jt_times(jr, e[:, rest])
+            dq[:, rest] = solve_box_qp(P, c, lb, ub, skip_free=self.options.shortcut)
         failed = ~np.all(np.isfinite(dq), axis=0)
         return dq, failed
 
