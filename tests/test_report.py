@@ -279,3 +279,72 @@ def test_random_starts_file_and_summary(report_dir: Path) -> None:
         ok = ~df[s].isin(["failed", "outside limits"])
         assert summary["solvers"][s]["mean_success"] == pytest.approx(ok.mean())
     assert (df["qp"] != "outside limits").all()
+
+
+def test_debris_of_a_dead_run_is_cleaned_and_a_half_swapped_report_restored(tmp_path: Path) -> None:
+    import os
+    import subprocess
+    import sys
+
+    from ikcompare.publish import clean_stale
+
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True)  # fmt: skip
+    pid = int(dead.stdout)  # a process that has exited
+    out = tmp_path / "rr"
+    (tmp_path / f".rr.tmp-{pid}-abc").mkdir()
+    (tmp_path / f".rr.tmp-{pid}-abc" / "results.csv").write_text("x")
+    backup = tmp_path / f".rr.old-{pid}"
+    backup.mkdir()
+    (backup / "report.md").write_text("previous")
+    live = tmp_path / f".rr.tmp-{os.getpid()}-xyz"  # a live run's folder is left alone
+    live.mkdir()
+    clean_stale(out)
+    assert (out / "report.md").read_text() == "previous"  # the swap is completed backwards
+    assert not (tmp_path / f".rr.tmp-{pid}-abc").exists() and live.exists()
+
+
+def test_pool_workers_die_with_their_parent(tmp_path: Path) -> None:
+    """A parent killed with SIGKILL takes its pool's workers with it."""
+    import signal
+    import subprocess
+    import sys
+    import textwrap
+    import time
+
+    script = tmp_path / "p.py"
+    script.write_text(
+        textwrap.dedent(
+            """
+            import os, time
+            from ikcompare.compare.pool import pool
+
+            def f(_):
+                time.sleep(0.2)
+                return os.getpid()
+
+            if __name__ == "__main__":
+                ex = pool(2)
+                print(" ".join(str(p) for p in set(ex.map(f, range(8)))), flush=True)
+                time.sleep(60)
+            """
+        )
+    )
+    proc = subprocess.Popen([sys.executable, str(script)], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    workers = [int(p) for p in proc.stdout.readline().split()]
+    assert workers
+    proc.send_signal(signal.SIGKILL)
+    proc.wait()
+    deadline = time.time() + 10
+    while time.time() < deadline and any(_alive_pid(p) for p in workers):
+        time.sleep(0.1)
+    assert not any(_alive_pid(p) for p in workers)
+
+
+def _alive_pid(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as f:
+            return f.read().split()[2] != "Z"
+    except FileNotFoundError:
+        return False

@@ -29,6 +29,41 @@ from ikcompare.results.rows import (
 )
 
 
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # someone else's live process
+        return True
+    return True
+
+
+def clean_stale(out_dir: Path) -> list[Path]:
+    """Remove what a killed run left beside ``out_dir``; restore its report if it was mid-swap.
+
+    A run writes ``.NAME.tmp-PID-*`` and, while swapping, ``.NAME.old-PID``. Those of a
+    process that no longer exists are debris: a temp folder is removed; a backup is
+    put back at ``out_dir`` if the run died between the two renames (``out_dir``
+    missing), else removed. Returns the paths removed or restored.
+    """
+    done: list[Path] = []
+    parent = out_dir.parent
+    if not parent.is_dir():
+        return done
+    for kind in ("old", "tmp"):
+        for path in sorted(parent.glob(f".{out_dir.name}.{kind}-*")):
+            pid_text = path.name.rsplit(f".{kind}-", 1)[1].split("-", 1)[0]
+            if not pid_text.isdigit() or _alive(int(pid_text)):
+                continue
+            if kind == "old" and not out_dir.exists():
+                os.replace(path, out_dir)
+            else:
+                shutil.rmtree(path, ignore_errors=True)
+            done.append(path)
+    return done
+
+
 def keep_unchanged(new: Path, old: Path) -> int:
     """Put the previous report's file in place of every new file with the same bytes.
 
@@ -59,7 +94,8 @@ def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) ->
     out_dir = Path(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     n = spec.chain.n
-    tmp = Path(tempfile.mkdtemp(dir=out_dir.parent, prefix=f".{out_dir.name}.tmp-"))
+    clean_stale(out_dir)
+    tmp = Path(tempfile.mkdtemp(dir=out_dir.parent, prefix=f".{out_dir.name}.tmp-{os.getpid()}-"))
     try:
         os.chmod(tmp, umask_mode(0o777))  # mkdtemp makes it private
         (tmp / "results.csv").write_text(to_csv(output.rows, ResultRow, n, index="row"))

@@ -5,10 +5,8 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import multiprocessing
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -49,6 +47,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the comparisons and write the reports."""
     from ikcompare.compare.default_set import BASE_SOLVERS, default_specs
     from ikcompare.compare.plan import RunSpec
+    from ikcompare.compare.pool import pool
     from ikcompare.compare.run import run as run_comparison
     from ikcompare.publish import publish
     from ikcompare.report.atomic import write_atomic
@@ -96,8 +95,7 @@ def run(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     entries = []
     # each report is written and rendered in a second process while the next one runs
-    ctx = multiprocessing.get_context("fork" if sys.platform.startswith("linux") else "spawn")
-    with ProcessPoolExecutor(max_workers=1, mp_context=ctx) as publisher:
+    with pool(1) as publisher:
         pending = []
         for spec in specs:
             print(f"report {spec.name}: {spec.title or spec.chain.describe()}", file=sys.stderr)

@@ -7,12 +7,10 @@ rows of a run are byte-identical for a seed, whatever the number of workers.
 from __future__ import annotations
 
 import math
-import multiprocessing
 import os
 import sys
 import time
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -20,6 +18,7 @@ import numpy as np
 
 from ikcompare.compare.maps import MapPlan, MapSolve, assemble, map_blocks, merge
 from ikcompare.compare.plan import RunSpec, basin_targets, make_chunks
+from ikcompare.compare.pool import pool
 from ikcompare.compare.targets import Target, initial_guesses, make_targets
 from ikcompare.compare.worker import Task, target_rng, work
 from ikcompare.models import ChainModel
@@ -88,9 +87,8 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
             if show:
                 _progress(i + 1, len(tasks), started)
     else:
-        ctx = multiprocessing.get_context("fork" if sys.platform.startswith("linux") else "spawn")
-        with ProcessPoolExecutor(max_workers=n_workers, mp_context=ctx) as pool:
-            for i, (key, out) in enumerate(pool.map(work, args)):
+        with pool(n_workers) as executor:
+            for i, (key, out) in enumerate(executor.map(work, args)):
                 results[key] = out
                 if show:
                     _progress(i + 1, len(tasks), started)
