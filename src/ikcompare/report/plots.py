@@ -272,7 +272,7 @@ def _limit_arcs(
 def distributions(
     rows: Sequence[Row], timings: Sequence[float], solvers: Sequence[str], out: Path
 ) -> list[str]:
-    """Histograms of the verified error (feasible targets) and of the time per solve."""
+    """Histograms of the verified error (feasible targets) and of the time per target."""
     main = [(r, t) for r, t in zip(rows, timings, strict=True) if r.target_set != "grid"]
     fig, ax = plt.subplots(figsize=(6.5, 3.6))
     bins = np.linspace(-17, 1, 37)
@@ -297,7 +297,7 @@ def distributions(
             ts = [t for r, t in main if r.solver == s and t > 0]
             if ts:
                 ax.hist(np.log10(ts), bins=list(bins), histtype="step", lw=1.5, label=s)
-    ax.set_xlabel("log10 wall time per solve [µs]")
+    ax.set_xlabel("log10 wall time per target [µs]")
     ax.set_ylabel("runs")
     ax.legend(fontsize=7)
     t = _save(fig, out, "times.png")

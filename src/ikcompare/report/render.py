@@ -298,7 +298,7 @@ def render(folder: Path) -> dict[str, Any]:
             (
                 name,
                 "Distribution of "
-                + ("verified errors." if "error" in name else "times per solve."),
+                + ("verified errors." if "error" in name else "times per target (see Headline)."),
             )
         )
     figs.append(
