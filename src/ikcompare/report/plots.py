@@ -65,10 +65,14 @@ def _categorical(
     ax.imshow(rgba, origin="lower", extent=extent, aspect="auto", interpolation="nearest")
 
 
-def _save(fig: plt.Figure, out: Path, name: str, tight: bool = True) -> str:
+#: Resolution of the map panels: 3.6 in at 75 dpi is 270 pixels for 200 cells.
+MAP_DPI = 75
+
+
+def _save(fig: plt.Figure, out: Path, name: str, tight: bool = True, dpi: int = DPI) -> str:
     # a figure with its own layout is not fitted again (a tight bbox draws it twice)
     box = "tight" if tight and fig.get_layout_engine() is None else None
-    fig.savefig(out / name, dpi=DPI, bbox_inches=box, metadata=METADATA)
+    fig.savefig(out / name, dpi=dpi, bbox_inches=box, metadata=METADATA)
     plt.close(fig)
     return name
 
@@ -161,7 +165,7 @@ def success_map(data: MapData | None, solvers: Sequence[str], out: Path) -> str 
     for ax in axes.flat:
         ax.set_aspect("equal")
     fig.suptitle("outcome per grid target, fixed initial guess", fontsize=10)
-    return _save(fig, out, "success_map.png", tight=False)
+    return _save(fig, out, "success_map.png", tight=False, dpi=MAP_DPI)
 
 
 def basin_map(data: MapData, entry: dict[str, Any], solvers: Sequence[str], out: Path) -> str:
@@ -183,7 +187,7 @@ def basin_map(data: MapData, entry: dict[str, Any], solvers: Sequence[str], out:
         f"basin of attraction, target ({tgt}); legal: {entry['legal_branches'] or 'none'}",
         fontsize=10,
     )
-    return _save(fig, out, f"basin_{entry['target_id']}.png", tight=False)
+    return _save(fig, out, f"basin_{entry['target_id']}.png", tight=False, dpi=MAP_DPI)
 
 
 def _arm_points(run: dict, q: Sequence[float]) -> tuple[list[float], list[float]]:
