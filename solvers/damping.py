@@ -7,7 +7,10 @@ the schemes for :math:`\lambda^2` [m²]:
 * ``error`` (Sugihara 2011): :math:`\lambda^2 = \tfrac12\|e\|^2 + \bar w`;
 * ``sigma`` (Nakamura & Hanafusa 1986): :math:`\lambda^2 = \lambda_0^2
   (1 - (\sigma_{min}/\epsilon)^2) + \bar w` when :math:`\sigma_{min} < \epsilon`,
-  else :math:`\bar w`, with :math:`\sigma_{min}` the smallest singular value of :math:`J`.
+  else :math:`\bar w`, with :math:`\sigma_{min}` the smallest singular value of :math:`J`;
+* ``none``: :math:`\lambda^2 = 0`, the undamped Gauss–Newton step
+  :math:`J^T (J J^T)^{-1} e` (DLS only; undefined where :math:`J` is singular, which ends
+  the start with status ``non_finite``).
 """
 
 from __future__ import annotations
@@ -17,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-DAMPING_SCHEMES = ("fixed", "error", "sigma")
+DAMPING_SCHEMES = ("fixed", "error", "sigma", "none")
 
 
 @dataclass(frozen=True)
@@ -25,7 +28,7 @@ class DampingOptions:
     r"""Options of the damping term (a base of the DLS and QP options).
 
     Attributes:
-        damping: Scheme: ``fixed``, ``error`` or ``sigma`` (see the module).
+        damping: Scheme: ``fixed``, ``error``, ``sigma`` or ``none`` (see the module).
         damping_value: :math:`\lambda_0` [m] of ``fixed`` and ``sigma``.
         damping_bias: :math:`\bar w` [m²] of ``error`` and ``sigma``.
         sigma_threshold: :math:`\epsilon` [m] of ``sigma``.
@@ -43,6 +46,8 @@ def damping_lam2(opt: DampingOptions, e: list[float], jac: list[list[float]]) ->
         return 0.5 * sum(v * v for v in e) + opt.damping_bias
     if opt.damping == "fixed":
         return opt.damping_value**2
+    if opt.damping == "none":
+        return 0.0
     j = np.array(jac)
     sigma_min = math.sqrt(max(0.0, float(np.linalg.eigvalsh(j @ j.T)[0])))
     eps = opt.sigma_threshold
@@ -58,6 +63,8 @@ def damping_lam2_batch(opt: DampingOptions, e: np.ndarray, jac: np.ndarray) -> n
         return out
     if opt.damping == "fixed":
         return np.full(e.shape[1], opt.damping_value**2)
+    if opt.damping == "none":
+        return np.zeros(e.shape[1])
     gram = np.einsum("ikm,jkm->mij", jac, jac)
     sigma_min = np.sqrt(np.maximum(0.0, np.linalg.eigvalsh(gram)[:, 0]))
     eps = opt.sigma_threshold

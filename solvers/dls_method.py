@@ -17,6 +17,7 @@ the joint ranges (Liégeois 1977) or the initial guess.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -65,13 +66,18 @@ def dls_step(e: list[float], jac: list[list[float]], lam2: float) -> list[float]
         a11 = sum(v * v for v in j1) + lam2
         a01 = sum(a * b for a, b in zip(j0, j1, strict=True))
         det = a00 * a11 - a01 * a01
+        if det == 0.0:  # singular and undamped: no step (status non_finite)
+            return [math.nan] * len(j0)
         w0 = (a11 * e[0] - a01 * e[1]) / det
         w1 = (a00 * e[1] - a01 * e[0]) / det
         return [a * w0 + b * w1 for a, b in zip(j0, j1, strict=True)]
     j = np.array(jac)
     a = j @ j.T
     a[np.diag_indices_from(a)] += lam2
-    out: list[float] = (j.T @ np.linalg.solve(a, np.array(e))).tolist()
+    try:
+        out: list[float] = (j.T @ np.linalg.solve(a, np.array(e))).tolist()
+    except np.linalg.LinAlgError:  # singular and undamped
+        return [math.nan] * j.shape[1]
     return out
 
 
@@ -120,7 +126,10 @@ def secondary_step(
         z = np.where(limits.circle, 0.0, z)
     a = j @ j.T
     a[np.diag_indices_from(a)] += lam2
-    out: list[float] = (z - j.T @ np.linalg.solve(a, j @ z)).tolist()
+    try:
+        out: list[float] = (z - j.T @ np.linalg.solve(a, j @ z)).tolist()
+    except np.linalg.LinAlgError:  # singular and undamped
+        return [math.nan] * n
     return out
 
 
@@ -139,7 +148,7 @@ class DLSMethod(IKMethod):
         opt = self.options
         lam2 = damping_lam2(opt, e, jac)
         primary = dls_step(e, jac, lam2)
-        if opt.secondary == "none":
+        if opt.secondary == "none" or not math.isfinite(primary[0]):
             return primary
         extra = secondary_step(problem, opt, q, jac, lam2)
         return [a + b for a, b in zip(primary, extra, strict=True)]

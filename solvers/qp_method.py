@@ -22,6 +22,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ikcompare.models.exceptions import SolverError
 from ikcompare.solvers.box_qp import solve_box_qp
 from ikcompare.solvers.damping import DampingOptions, damping_lam2, damping_lam2_batch
 from ikcompare.solvers.dls_method import dls_step, dls_step_batch
@@ -63,6 +64,12 @@ class QPOptions(DampingOptions):
         """Validate every field (and that the backend is installed)."""
         validate(self, "qp options")
         check_backend(self.backend)
+        if self.damping == "none":
+            raise SolverError(
+                "qp options: damping = 'none' leaves the QP without a unique minimiser; "
+                "expected fixed, error or sigma (undamped steps: the dls method, e.g. gn)",
+                value=self.damping,
+            )
 
 
 class QPMethod(IKMethod):

@@ -34,6 +34,11 @@ PRESETS: dict[str, Preset] = {
         {"damping": "sigma"},
         "DLS, damping from the smallest singular value (Nakamura & Hanafusa), projected",
     ),
+    "gn": Preset(
+        "dls",
+        {"damping": "none"},
+        "undamped Gauss-Newton (DLS with λ = 0), projected; fails where J is singular",
+    ),
     "dls_restarts": Preset(
         "dls",
         {"restarts": 50, "budget": 2000},

@@ -21,6 +21,7 @@ BATCHED = [
     "dls",
     "dls_fixed",
     "dls_sigma",
+    "gn",
     "dls_restarts",
     "dls_nolimits",
     "dls_box",

@@ -221,3 +221,33 @@ def test_absurd_target_gives_a_status_and_a_finite_q(name, rr_lim) -> None:
     )
     assert not res.claimed_success
     assert np.all(np.isfinite(res.q))
+
+
+def test_gauss_newton_converges_near_a_branch_and_fails_at_the_singular_start(rr_lim) -> None:
+    """Undamped Gauss-Newton: quadratic near a branch; no step at the stretched arm q = 0."""
+    from ikcompare.solvers.solver import make_solver
+
+    _, model = rr_lim
+    gn = make_solver(model, "gn")
+    rng = np.random.default_rng(3)
+    for _ in range(30):
+        q_star = np.array([rng.uniform(-3.0, 3.0), rng.uniform(0.3, 2.4)])
+        target = model.fk(q_star)[:2]
+        res = gn.solve(target, q_star + rng.normal(0.0, 0.05, 2))
+        v = verify(model, closed_form.solve(model, target), res, target, q_star)
+        assert v.success and v.branch == "elbow_down"
+    straight = make_chain("s", "RR", [1.0, 0.7], [(-3.1416, 3.1416), (-3.1416, 3.1416)]).build()
+    res = make_solver(straight, "gn").solve((1.2, 0.4), np.zeros(2))  # J singular at q = 0
+    assert res.status == "non_finite" and not res.claimed_success
+    batch = make_solver(straight, "gn").solve_batch([(1.2, 0.4)], np.zeros(2))
+    assert batch.mode == "batch" and batch.status.tolist() == ["non_finite"]
+    dls = make_solver(straight, "dls").solve((1.2, 0.4), np.zeros(2))
+    assert dls.status == "converged"  # damping is what gets DLS off the singular start
+
+
+def test_qp_refuses_an_undamped_step() -> None:
+    from ikcompare.models.exceptions import SolverError
+    from ikcompare.solvers.solver_config import resolve
+
+    with pytest.raises(SolverError, match="damping = 'none'"):
+        resolve("qp[damping=none]")

@@ -64,7 +64,7 @@ def add_solver_args(p: argparse.ArgumentParser) -> None:
     )
     g.add_argument("--tol", type=_float("--tol"), help="stop tolerance of the solvers [1e-6]")
     g.add_argument("--max-iterations", type=int, help="iteration cap per start [100]")
-    g.add_argument("--damping", help="fixed | error | sigma [error]")
+    g.add_argument("--damping", help="fixed | error | sigma | none [error]")
     g.add_argument("--damping-value", type=_float("--damping-value"), help="λ0 [m] [0.05]")
     g.add_argument("--restarts", type=int, help="random restarts after a failed start [0]")
     g.add_argument("--step-max", type=_float("--step-max"), help="largest joint step [inf]")
