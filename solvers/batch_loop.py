@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from ikcompare.models.tolerances import LIMIT_TOL
+from ikcompare.solvers.batch_result import limit_violations
 from ikcompare.solvers.ik_method import IKMethod
 from ikcompare.solvers.ik_problem import TWO_PI, JointBox
 from ikcompare.solvers.ik_result import (
@@ -76,18 +77,6 @@ def residual(
     return e, jac, err
 
 
-def project(limits: JointBox, q: FloatArray) -> FloatArray:
-    """Clip box joints to their limits; wrap full-circle joints into [l, l + 2π); ``q`` (n, M)."""
-    out = np.empty_like(q)
-    for k in range(q.shape[0]):
-        lo, hi = float(limits.lower[k]), float(limits.upper[k])
-        if limits.circle[k]:
-            out[k] = lo + np.remainder(q[k] - lo, TWO_PI)
-        else:
-            np.clip(q[k], lo, hi, out=out[k])
-    return out
-
-
 def run_batch(
     kin: PlanarKinematics,
     limits: JointBox,
@@ -118,7 +107,7 @@ def _run_block(
 ) -> None:
     m = targets.shape[1]
     limited = method.limited
-    start = project(limits, q0) if limited else q0.copy()
+    start = limits.project_columns(q0) if limited else q0.copy()
     best_q = start.copy()
     best_err = np.full(m, np.inf)
     best_code = np.full(m, _MAXIT)
@@ -126,7 +115,7 @@ def _run_block(
     restarts = np.zeros(m, dtype=np.int64)
     done = np.zeros(m, dtype=bool)
     rng: np.random.Generator | None = None
-    lo, hi = limits.lower[:, None], limits.upper[:, None]
+    lim_lo, lim_hi = limits.lower, limits.upper
     for attempt in range(loop.restarts + 1):
         idx = np.nonzero(~done)[0]
         if idx.size == 0:
@@ -139,8 +128,8 @@ def _run_block(
             kin, limits, method, loop, targets[:, idx], start[:, idx], q0[:, idx], cap
         )
         total[idx] += its
-        viol = np.maximum(0.0, np.maximum(lo - q, q - hi).max(axis=0))
-        ok = (code == _CONV) & ((viol <= LIMIT_TOL) if limited else True)
+        inside = limit_violations(q.T, lim_lo, lim_hi) <= LIMIT_TOL
+        ok = (code == _CONV) & (inside if limited else True)
         better = ok | (err < best_err[idx]) | (attempt == 0)
         sel = idx[better]
         best_q[:, sel] = q[:, better]
@@ -233,7 +222,7 @@ def _batch_start(
             else:
                 q_new = w.q + dq
             if method.limited:
-                q_new = project(limits, q_new)
+                q_new = limits.project_columns(q_new)
             e_new, jac_new, err_new = residual(kin, w.targets, q_new)
             acc = method.batch_accept(w.err, err_new)
             if acc.all():

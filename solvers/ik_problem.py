@@ -65,6 +65,16 @@ class JointBox:
                 out.append(lo if v < lo else hi if v > hi else v)
         return out
 
+    def project_columns(self, q: FloatArray) -> FloatArray:
+        """:meth:`project_list` on configurations ``q`` (n, M), the batch axis last."""
+        out = np.empty_like(q)
+        for k, (lo, hi, circ) in enumerate(zip(self.lo, self.hi, self.circ, strict=True)):
+            if circ:
+                out[k] = lo + np.remainder(q[k] - lo, TWO_PI)
+            else:
+                np.clip(q[k], lo, hi, out=out[k])
+        return out
+
     def project(self, q: FloatArray) -> FloatArray:
         """:meth:`project_list` on an array."""
         return np.array(self.project_list(q.tolist()))

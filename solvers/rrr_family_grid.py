@@ -11,10 +11,15 @@ cannot do.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from ikcompare.solvers.rrr_family import FamilyEval
 from ikcompare.solvers.solution_set import FloatArray, Interval
+
+if TYPE_CHECKING:
+    from ikcompare.models import Chain
 
 GRID = 4001
 REFINE_TOL = 1e-10
@@ -53,13 +58,13 @@ def legal_arcs(ev: FamilyEval, arc: Interval) -> list[Interval]:
     return out
 
 
-def grid_intervals(chain: object, x: float, y: float) -> dict[str, list[Interval]]:
+def grid_intervals(chain: Chain, x: float, y: float) -> dict[str, list[Interval]]:
     """Legal φ intervals [rad] per elbow of the RRR position target (x, y) [m], on the grid."""
     import math
 
     from ikcompare.solvers.rrr_family import ELBOWS, existence_arcs
 
-    l1, l2, l3 = (float(v) for v in chain.lengths)  # type: ignore[attr-defined]
+    l1, l2, l3 = (float(v) for v in chain.lengths)
     arcs = existence_arcs(math.hypot(x, y), math.atan2(y, x), l1, l2, l3)
     out: dict[str, list[Interval]] = {}
     for elbow in ELBOWS:

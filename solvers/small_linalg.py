@@ -62,15 +62,7 @@ def gram(jac: FloatArray, lam2: FloatArray) -> FloatArray:
 
 def normal(jac: FloatArray, lam2: FloatArray) -> FloatArray:
     r""":math:`J^T J + \lambda^2 I`, (n, n, M), of Jacobians (r, n, M) and ``lam2`` (M,)."""
-    n = jac.shape[1]
-    out = np.empty((n, n, jac.shape[2]))
-    for i in range(n):
-        for j in range(i, n):
-            v = np.einsum("rm,rm->m", jac[:, i], jac[:, j])
-            out[i, j] = v
-            out[j, i] = v
-        out[i, i] += lam2
-    return out
+    return gram(np.swapaxes(jac, 0, 1), lam2)
 
 
 def jt_times(jac: FloatArray, w: FloatArray) -> FloatArray:

@@ -66,17 +66,14 @@ class Solver:
         self.config = config
         self.method = METHODS[config.method].make(config.options, model, config.loop)
         self._limits = JointBox(model, config.loop.wrap_full_circle)
+        planar = planar_kinematics(model) if config.loop.kinematics == "planar" else None
         self._kin: Kinematics = (
-            planar_kinematics(model).fk_jacobian_lists
-            if config.loop.kinematics == "planar"
-            else pinocchio_kinematics(model)
+            planar.fk_jacobian_lists if planar is not None else pinocchio_kinematics(model)
         )
         self._kernel = None
-        if config.loop.kinematics == "planar" and applies(
-            planar_kinematics(model), config.options, config.loop
-        ):
+        if planar is not None and applies(planar, config.options, config.loop):
             self._kernel = make_kernel(
-                planar_kinematics(model), self._limits, config.options, config.loop, config.spec
+                planar, self._limits, config.options, config.loop, config.spec
             )
 
     @property

@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from ikcompare.compare.verify import verify_many
 from ikcompare.models import Chain, ChainModel, load_chain
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.provenance import provenance, provenance_lines
@@ -66,17 +67,6 @@ def bench_targets(chain: Chain, n: int, seed: int) -> tuple[np.ndarray, np.ndarr
     targets = model.fk_many(q_star)[:, :2]
     q0 = lo + rng.random((n, chain.n)) * (hi - lo)
     return targets, q0
-
-
-def _verified(
-    model: ChainModel, q: np.ndarray, targets: np.ndarray, tol: Tolerances
-) -> tuple[np.ndarray, np.ndarray]:
-    """(success, within limits) per result, by Pinocchio FK and the limits."""
-    fk = model.fk_many(q)
-    err = np.hypot(fk[:, 0] - targets[:, 0], fk[:, 1] - targets[:, 1])
-    viol = np.maximum(0.0, np.maximum(model.lower - q, q - model.upper).max(axis=1))
-    within = viol <= tol.limit
-    return (err <= tol.success) & within, within
 
 
 def _timed_batch(fn: Any, n: int) -> float:
@@ -171,7 +161,8 @@ def solver_rows(
 
     us = _scalar_us(one, range(kk))
     q = np.array([r.q for r in results]).reshape(kk, -1)
-    ok, within = _verified(model, q, small_t, tol)
+    conv, within = verify_many(model, q, small_t, tol)
+    ok = conv & within
     scalar = _row(
         spec,
         "scalar",
@@ -190,7 +181,8 @@ def solver_rows(
 
         us_b = _timed_batch(call, n)
         res = holder[0]
-        ok_b, within_b = _verified(model, res.q, targets, tol)
+        conv_b, within_b = verify_many(model, res.q, targets, tol)
+        ok_b = conv_b & within_b
         rows.append(
             _row(
                 spec,

@@ -27,11 +27,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from ikcompare.compare.plan import RunSpec
-from ikcompare.compare.verify import default_q0
+from ikcompare.compare.verify import default_q0, verify_many
 from ikcompare.models import ChainModel
 from ikcompare.results.map_data import MapData
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.batch_result import BatchResult
 from ikcompare.solvers.solution_set import FEASIBLE, FloatArray
 from ikcompare.solvers.solver import Solver, make_solver
 
@@ -137,7 +136,7 @@ def solve_map(
     idx = map_cells(spec, plan, solver)[block * MAP_BLOCK : (block + 1) * MAP_BLOCK]
     mode = "scalar" if spec.scalar or solver.batch_reason else "batch"
     res = solver.solve_batch(targets[idx], q0[idx], mode=mode)
-    conv, within = _verified(model, spec, res, targets[idx])
+    conv, within = verify_many(model, res.q, targets[idx], spec.tolerances)
     labels = np.full(idx.size, "", dtype=object)
     if plan.kind == "basin":
         sol = closed_form.solve(model, plan.target, verify=False)
@@ -149,22 +148,6 @@ def solve_map(
                 sol = closed_form.solve(model, target, verify=False)
                 labels[mine] = sol.nearest_labels(spec.chain, res.q[mine])
     return MapSolve(solver_spec, idx, conv, within, labels)
-
-
-def _verified(
-    model: ChainModel, spec: RunSpec, res: BatchResult, targets: FloatArray
-) -> tuple[np.ndarray, np.ndarray]:
-    """(converged, within limits) of each result, by Pinocchio FK and the limits."""
-    tol = spec.tolerances
-    fk = model.fk_many(res.q)
-    err = np.hypot(fk[:, 0] - targets[:, 0], fk[:, 1] - targets[:, 1])
-    if targets.shape[1] == 3:  # the verdict's task error: max(position, wrapped angle)
-        dphi = np.abs(np.remainder(targets[:, 2] - fk[:, 2] + math.pi, 2 * math.pi) - math.pi)
-        err = np.maximum(err, dphi)
-    conv = err <= tol.success
-    lo, hi = model.lower, model.upper
-    viol = np.maximum(0.0, np.maximum(lo - res.q, res.q - hi).max(axis=1))
-    return conv, viol <= tol.limit
 
 
 def merge(parts: list[MapSolve]) -> MapSolve:

@@ -19,6 +19,7 @@ import numpy as np
 
 from ikcompare.models import Chain, ChainModel
 from ikcompare.models.tolerances import FAMILY_TOL, Tolerances
+from ikcompare.solvers.batch_result import limit_violations
 from ikcompare.solvers.closed_form import fk_error
 from ikcompare.solvers.ik_result import FloatArray, IKResult, limit_violation
 from ikcompare.solvers.solution_set import Family, Solutions
@@ -137,6 +138,23 @@ def verify(
         phi=float(phi),
         on_legal_family=on_legal,
     )
+
+
+def verify_many(
+    model: ChainModel, q: FloatArray, targets: FloatArray, tolerances: Tolerances
+) -> tuple[np.ndarray, np.ndarray]:
+    """(converged, within limits) of N results ``q`` (N, n) for ``targets`` (N, 2 | 3).
+
+    The verdict of :func:`verify`, vectorised: Pinocchio's FK of every row
+    (:meth:`ChainModel.fk_many`), task error max(position [m], wrapped angle [rad]).
+    """
+    fk = model.fk_many(q)
+    err = np.hypot(fk[:, 0] - targets[:, 0], fk[:, 1] - targets[:, 1])
+    if targets.shape[1] == 3:
+        dphi = np.abs(np.remainder(targets[:, 2] - fk[:, 2] + math.pi, 2 * math.pi) - math.pi)
+        err = np.maximum(err, dphi)
+    within = limit_violations(q, model.lower, model.upper) <= tolerances.limit
+    return err <= tolerances.success, within
 
 
 def default_q0(chain: Chain) -> FloatArray:
