@@ -54,12 +54,18 @@ def run(problem: IKProblem, method: IKMethod, loop: LoopOptions, name: str) -> I
     best: tuple[float, FloatArray, str] | None = None
     restarts = 0
     qp_failures = 0
+    own = method.owns_start
     for attempt in range(loop.restarts + 1):
         cap = loop.max_iterations
         if loop.budget:
             cap = min(cap, loop.budget - total)
         method.begin(problem)
-        q, status, err, its = _single_start(problem, method, loop, q_start, cap, deadline, trace)
+        if own:
+            q, status, err, its = method.run_start(problem, loop, q_start, cap, deadline)
+        else:
+            q, status, err, its = _single_start(
+                problem, method, loop, q_start, cap, deadline, trace
+            )
         total += its
         if status == QP_FAILED:
             qp_failures += 1

@@ -7,6 +7,10 @@ the method whether to accept it. DLS and QP always accept; a method with step
 control (Levenberg–Marquardt) may reject a step that does not reduce the error
 and adapt its own state (its damping) before the next proposal.
 
+A method with an algorithm of its own for a whole start (bounded least
+squares through SciPy) implements :meth:`IKMethod.run_start` instead of
+:meth:`IKMethod.step`; the loop still runs its starts, restarts and budget.
+
 A method that also implements :meth:`IKMethod.batch_step` runs in the batched
 engine (:mod:`batch_loop`): the same step for M problems at once, as arrays.
 A method with per-problem state keeps it in arrays aligned with the working
@@ -15,7 +19,6 @@ set, reset by :meth:`batch_begin` and narrowed by :meth:`batch_select`.
 
 from __future__ import annotations
 
-from abc import ABC, abstractmethod
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -23,9 +26,10 @@ import numpy as np
 if TYPE_CHECKING:
     from ikcompare.solvers.ik_problem import IKProblem, JointBox
     from ikcompare.solvers.ik_result import FloatArray
+    from ikcompare.solvers.loop_options import LoopOptions
 
 
-class IKMethod(ABC):
+class IKMethod:
     """An iterative IK method (one instance per solver; it may keep warm state).
 
     Attributes:
@@ -37,10 +41,9 @@ class IKMethod(ABC):
     limited: bool = True
     backend_name: str = ""
 
-    def begin(self, problem: IKProblem) -> None:  # noqa: B027 - optional hook
+    def begin(self, problem: IKProblem) -> None:
         """Called before each start (reset per-start state)."""
 
-    @abstractmethod
     def step(
         self, problem: IKProblem, q: list[float], e: list[float], jac: list[list[float]], err: float
     ) -> list[float] | None:
@@ -48,6 +51,21 @@ class IKMethod(ABC):
 
         Returns None when the method's subproblem failed (status ``qp_failed``).
         """
+        raise NotImplementedError(f"{type(self).__name__} runs whole starts (run_start)")
+
+    @property
+    def owns_start(self) -> bool:
+        """Whether this method runs whole starts itself (:meth:`run_start`)."""
+        return type(self).run_start is not IKMethod.run_start
+
+    def run_start(
+        self, problem: IKProblem, loop: LoopOptions, q: FloatArray, cap: int, deadline: float
+    ) -> tuple[FloatArray, str, float, int]:
+        """One start from ``q`` of at most ``cap`` iterations before ``deadline``.
+
+        Returns the final q, its status, task error and the iterations used.
+        """
+        raise NotImplementedError(f"{type(self).__name__} steps (step)")
 
     def accept(self, err: float, err_new: float) -> bool:
         """Whether to keep a step that takes the error from ``err`` to ``err_new``."""
@@ -75,10 +93,10 @@ class IKMethod(ABC):
         """
         raise NotImplementedError(f"{type(self).__name__} has no batched step")
 
-    def batch_begin(self, m: int) -> None:  # noqa: B027 - optional hook
+    def batch_begin(self, m: int) -> None:
         """Called before each batched start of ``m`` problems."""
 
-    def batch_select(self, keep: np.ndarray) -> None:  # noqa: B027 - optional hook
+    def batch_select(self, keep: np.ndarray) -> None:
         """The working set keeps the columns where ``keep`` is true."""
 
     def batch_accept(self, err: FloatArray, err_new: FloatArray) -> np.ndarray:

@@ -13,7 +13,9 @@ from typing import TYPE_CHECKING, Any
 
 from ikcompare.solvers.dls_method import DLSMethod, DLSOptions
 from ikcompare.solvers.ik_method import IKMethod
+from ikcompare.solvers.lm_method import LMMethod, LMOptions
 from ikcompare.solvers.loop_options import LoopOptions
+from ikcompare.solvers.lsq_method import LSQMethod, LSQOptions
 from ikcompare.solvers.qp_method import QPMethod, QPOptions
 
 if TYPE_CHECKING:
@@ -46,5 +48,17 @@ METHODS: dict[str, MethodEntry] = {
         QPOptions,
         lambda o, m, loop: QPMethod(o, m, loop.step_max),
         "QP IK: damped least squares with the joint limits as bounds",
+    ),
+    "lm": MethodEntry(
+        "lm",
+        LMOptions,
+        lambda o, m, loop: LMMethod(o, m),
+        "Levenberg-Marquardt: damped steps kept only if they reduce the error, adaptive damping",
+    ),
+    "lsq": MethodEntry(
+        "lsq",
+        LSQOptions,
+        lambda o, m, loop: LSQMethod(o, m),
+        "bounded nonlinear least squares (scipy.optimize.least_squares, TRF)",
     ),
 }

@@ -44,11 +44,17 @@ def _expected(typ: type, meta: dict[str, Any]) -> str:
     if typ is bool:
         return "true or false"
     if typ is int:
-        return f"an integer >= {meta.get('min', 0)}"
+        top = f" and <= {meta['max']}" if "max" in meta else ""
+        return f"an integer >= {meta.get('min', 0)}{top}"
     low = meta.get("min")
-    if meta.get("positive"):
-        return "a number > 0"
-    return "a number" + (f" >= {low:g}" if low is not None else "") + " (inf allowed)"
+    parts = ["> 0"] if meta.get("positive") else [f">= {low:g}"] if low is not None else []
+    if "max" in meta:
+        parts.append(f"<= {meta['max']:g}")
+    finite = not meta.get("inf", True) or "max" in meta
+    text = "a finite number" if finite else "a number"
+    return (
+        text + (" " + " and ".join(parts) if parts else "") + ("" if finite else " (inf allowed)")
+    )
 
 
 def parse_value(cls: type, name: str, text: str, where: str) -> object:
@@ -95,6 +101,7 @@ def check_value(cls: type, name: str, value: object, where: str) -> None:
             bad = math.isnan(v) or v < meta.get("min", -math.inf)
             bad = bad or (meta.get("positive", False) and v <= 0.0)
             bad = bad or (not meta.get("inf", True) and math.isinf(v))
+            bad = bad or ("max" in meta and v > meta["max"])
     else:
         bad = not isinstance(value, str) or ("choices" in meta and value not in meta["choices"])
     if bad:

@@ -39,6 +39,22 @@ PRESETS: dict[str, Preset] = {
         {"damping": "none"},
         "undamped Gauss-Newton (DLS with λ = 0), projected; fails where J is singular",
     ),
+    "lm": Preset(
+        "lm",
+        {},
+        "Levenberg-Marquardt, Sugihara's rule (E + w), steps kept only if the error falls",
+    ),
+    "lm_chan": Preset(
+        "lm",
+        {"rule": "chan"},
+        "Levenberg-Marquardt, Chan & Lawrence's error-damped rule (E), step acceptance",
+    ),
+    "lsq": Preset(
+        "lsq",
+        {},
+        "bounded least squares: scipy.optimize.least_squares (TRF), limits as bounds, "
+        "analytic Jacobian",
+    ),
     "dls_restarts": Preset(
         "dls",
         {"restarts": 50, "budget": 2000},

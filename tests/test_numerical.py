@@ -15,7 +15,20 @@ from ikcompare.solvers.ik_problem import IKProblem, JointBox
 from ikcompare.solvers.qp_backends import installed_backends
 from ikcompare.solvers.qp_problem import build_qp
 
-LIMITED = ["dls", "dls_fixed", "dls_restarts", "qp", "qp_osqp", "qp_qpsolvers"]
+LIMITED = [
+    "dls",
+    "dls_fixed",
+    "dls_restarts",
+    "gn",
+    "lm",
+    "lm_chan",
+    "lm[rule=levenberg]",
+    "lsq",
+    "lsq[algorithm=dogbox]",
+    "qp",
+    "qp_osqp",
+    "qp_qpsolvers",
+]
 #: (solver, qp backend) pairs: every limit-aware solver at its own backend ("" for
 #: DLS), qp on each direct backend, and qp_qpsolvers on every qpsolvers backend.
 SOLVER_CASES = (
@@ -251,3 +264,53 @@ def test_qp_refuses_an_undamped_step() -> None:
 
     with pytest.raises(SolverError, match="damping = 'none'"):
         resolve("qp[damping=none]")
+
+
+@pytest.mark.parametrize("spec", ["lm", "lm_chan", "lm[rule=levenberg,mu_init=100]"])
+def test_lm_keeps_only_steps_that_reduce_the_error(spec, rr_lim) -> None:
+    """With step acceptance the error of the kept iterates never rises, from any start."""
+    chain, model = rr_lim
+    rng = np.random.default_rng(5)
+    rejected = 0
+    for _ in range(40):
+        target = model.fk(chain.lower + rng.random(2) * (chain.upper - chain.lower))[:2]
+        q0 = chain.lower + rng.random(2) * (chain.upper - chain.lower)
+        res = run_solver(spec, model, target, q0, {"trace": True})
+        trace = np.array(res.trace)
+        assert np.all(np.diff(trace) <= 0.0), trace
+        rejected += int(np.sum(np.diff(trace) == 0.0))
+        br = closed_form.solve(chain, target, model=model)
+        v = verify(model, br, res, target, q0)
+        assert v.within_limits and not v.false_success
+    assert rejected > 0  # the rule was exercised: some steps were refused
+
+
+def test_lsq_stays_inside_the_bounds_and_reports_time_limits(rr_lim) -> None:
+    chain, model = rr_lim
+    rng = np.random.default_rng(9)
+    for _ in range(30):
+        target = (rng.uniform(-2.0, 2.0), rng.uniform(-2.0, 2.0))
+        q0 = chain.lower + rng.random(2) * (chain.upper - chain.lower)
+        res = run_solver("lsq", model, target, q0)
+        assert res.max_limit_violation == 0.0
+        assert 0.1 <= res.q[1] <= 2.6
+        assert res.extras["backend"] == "scipy.optimize.least_squares"
+        assert res.status in ("converged", "stalled", "max_iterations")
+        br = closed_form.solve(chain, target, model=model)
+        v = verify(model, br, res, target, q0)
+        assert v.success == (br.target_class == "feasible" and res.claimed_success)
+    slow = run_solver("lsq[time_limit_ms=1e-6]", model, (1.2, 0.4), np.array([0.0, 2.5]))
+    assert slow.status == "time_limit" and not slow.claimed_success
+    far = run_solver("lsq", model, (9.0, 0.0), np.zeros(2))
+    reach = math.hypot(1.0 + 0.7 * math.cos(0.1), 0.7 * math.sin(0.1))  # q2 >= 0.1
+    assert far.status == "stalled" and far.error == pytest.approx(9.0 - reach, abs=1e-6)
+
+
+def test_lsq_analytic_jacobians_agree(rr_lim) -> None:
+    """The planar form and Pinocchio's frame Jacobian give the same solve."""
+    _, model = rr_lim
+    for target in [(1.2, 0.4), (-0.3, 1.1), (0.0, -1.5)]:
+        a = run_solver("lsq", model, target, np.array([0.3, 1.0]))
+        b = run_solver("lsq[kinematics=pinocchio]", model, target, np.array([0.3, 1.0]))
+        assert a.status == b.status == "converged"
+        np.testing.assert_allclose(a.q, b.q, atol=1e-9)

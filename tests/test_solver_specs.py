@@ -12,6 +12,7 @@ from ikcompare.compare.verify import verify
 from ikcompare.models import make_chain
 from ikcompare.models.exceptions import SolverError, UnknownSolverError
 from ikcompare.solvers import closed_form, make_solver, resolve, run_solver, solver_names
+from ikcompare.solvers.methods import METHODS
 from ikcompare.solvers.solver_spec import parse_spec, split_specs
 
 
@@ -61,10 +62,10 @@ def test_malformed_lists(text: str) -> None:
         ("dls[restarts=-1]", "restarts = -1: expected an integer >= 0"),
         ("dls[restarts=1.5]", "restarts = '1.5': expected an integer"),
         ("dls[damping=magic]", "damping = 'magic': expected one of fixed, error, sigma"),
-        ("dls[tol=0]", "tol = 0.0: expected a number > 0"),
+        ("dls[tol=0]", "tol = 0.0: expected a finite number > 0"),
         ("dls[tol=nan]", "tol = nan"),
-        ("dls[step_max=0]", "step_max = 0.0: expected a number > 0"),
-        ("dls[damping_value=0]", "damping_value = 0.0: expected a number > 0"),
+        ("dls[step_max=0]", "step_max = 0.0: expected a number > 0 .inf allowed."),
+        ("dls[damping_value=0]", "damping_value = 0.0: expected a finite number > 0"),
         ("dls[backend=daqp]", "unknown option 'backend'"),
         ("qp[shortcut=maybe]", "shortcut = 'maybe': expected true or false"),
         ("qp[interface=magic]", "interface = 'magic'"),
@@ -85,10 +86,11 @@ def test_unknown_names_list_the_choices() -> None:
         resolve("closed_form")
 
 
-def test_presets_are_configs_of_two_methods() -> None:
+def test_presets_are_configs_of_the_registered_methods() -> None:
     for name in solver_names():
         config = resolve(name)
-        assert config.method in ("dls", "qp")
+        assert config.method in METHODS
+        assert isinstance(config.options, METHODS[config.method].options)
         doc = config.to_dict()
         json.dumps(doc)  # every option is JSON-ready
         assert set(doc) == {"preset", "method", "options", "loop"}
@@ -98,6 +100,9 @@ def test_presets_are_configs_of_two_methods() -> None:
     assert resolve("qp").options.interface == "direct"  # auto, resolved for OSQP
     assert resolve("qp[backend=daqp]").options.interface == "direct"
     assert resolve("qp_qpsolvers").options.interface == "qpsolvers"
+    assert resolve("lm").options.rule == "sugihara"
+    assert resolve("lm_chan").options.rule == "chan"
+    assert resolve("lsq").options.algorithm == "trf"
 
 
 def test_spec_keys_override_presets_and_common_options_apply() -> None:
