@@ -13,11 +13,11 @@ planar form derived from Pinocchio, or Pinocchio's frame Jacobian with
 ``limits = ignore`` nothing is bounded.
 
 This is what IKPy does internally, with finite differences instead of the
-analytic Jacobian. SciPy stops on its own tests (``ftol``, ``xtol``, ``gtol``)
-or after ``max_iterations`` residual evaluations; the start is ``converged``
-when the task error is within the loop's ``tol``, ``max_iterations`` when the
-evaluations ran out, else ``stalled`` (a stationary point that is not a
-solution, e.g. at a limit or a singularity).
+analytic Jacobian. A start stops when an iterate's task error is within the
+loop's ``tol`` (``converged``; SciPy's callback, as every other method stops),
+on SciPy's own tests (``ftol``, ``xtol``, ``gtol``: ``stalled``, a stationary
+point that is not a solution, e.g. at a limit or a singularity) or after
+``max_iterations`` residual evaluations (``max_iterations``).
 """
 
 from __future__ import annotations
@@ -112,9 +112,19 @@ class LSQMethod(IKMethod):
         def jac(x: FloatArray) -> FloatArray:
             return -np.array(evaluate(x)[1])
 
+        tol = loop.tol
+
+        def callback(x: FloatArray) -> None:
+            if evaluate(x)[2] <= tol:
+                raise StopIteration  # solved to the loop's tol, like every other method
+            if timed and time.perf_counter() > deadline:
+                raise _OutOfTime
+
         if cap < 1:
             return q, MAX_ITERATIONS, problem.residual(q.tolist())[2], 0
         try:
+            if evaluate(q)[2] <= tol:
+                return self._final(problem, q, CONVERGED, 0, tol)
             res = least_squares(
                 fun,
                 q,
@@ -125,13 +135,14 @@ class LSQMethod(IKMethod):
                 xtol=opt.xtol,
                 gtol=opt.gtol,
                 max_nfev=cap,
+                callback=callback,
             )
         except _OutOfTime:
-            return self._final(problem, last[0], TIME_LIMIT, calls[0], loop.tol)
+            return self._final(problem, last[0], TIME_LIMIT, calls[0], tol)
         except ValueError:  # SciPy refuses residuals that are not finite
             return q, NON_FINITE, math.inf, 0
         status = MAX_ITERATIONS if res.status == 0 else STALLED
-        return self._final(problem, res.x, status, int(res.njev or res.nfev), loop.tol)
+        return self._final(problem, res.x, status, int(res.njev or res.nfev), tol)
 
     def _final(
         self, problem: IKProblem, x: FloatArray, status: str, its: int, tol: float

@@ -74,7 +74,9 @@ PRESETS: dict[str, Preset] = {
         "DLS, projected, full-circle joints kept in their box (no wrapping across ±π)",
     ),
     "qp": Preset(
-        "qp", {}, "QP IK, OSQP set up once and warm started, unconstrained-minimiser shortcut"
+        "qp",
+        {},
+        "QP IK, the box QP solved exactly (faces of the box), unconstrained-minimiser shortcut",
     ),
     "qp_osqp": Preset(
         "qp",

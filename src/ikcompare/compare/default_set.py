@@ -11,12 +11,15 @@ from ikcompare.models import Chain, load_chain
 from ikcompare.models.tolerances import Tolerances
 
 BASE_SOLVERS = ("dls", "dls_restarts", "dls_nolimits", "qp")
+#: The methods added beside DLS and QP in the method comparisons.
+MORE_METHODS = ("gn", "lm", "lsq")
 ALL_SOLVERS = (
     "dls",
     "dls_fixed",
     "dls_box",
     "dls_restarts",
     "dls_nolimits",
+    *MORE_METHODS,
     "qp",
     "qp_box",
     "qp_osqp",
@@ -62,7 +65,7 @@ def default_specs(
             {
                 "n_legal": 120,
                 "n_disc": 120,
-                "solvers": (*BASE_SOLVERS, "dls_midrange"),
+                "solvers": (*BASE_SOLVERS, "dls_midrange", *MORE_METHODS),
             },
             "RRR arm (limits ±2.5), position targets: the self-motion family",
         ),

@@ -181,13 +181,15 @@ def render(folder: Path) -> dict[str, Any]:
             f"The first {rs['targets']} targets reachable within limits, each from {rs['starts']} "
             "uniform random legal starts (seeded per target; `random_starts.csv.gz`): per target "
             "the share of starts that succeed, then over targets its mean and 10th percentile, "
-            "and the targets solved from every start and from none."
+            "and the targets solved from every start and from none. A solver that runs per "
+            "target only gets the first starts of each target (column starts)."
         )
         doc.table(
-            ["solver", "mean success", "p10 over targets", "every start", "no start"],
+            ["solver", "starts", "mean success", "p10 over targets", "every start", "no start"],
             [
                 [
                     f"`{s}`",
+                    str(v.get("starts", rs["starts"])),
                     _pct(v["mean_success"]),
                     _pct(v["p10_success"]),
                     _pct(v["all_starts"]),

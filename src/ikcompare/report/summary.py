@@ -135,8 +135,9 @@ def _counts(values: Iterable[str]) -> dict[str, int]:
 def random_starts(data: Any, solvers: Sequence[str]) -> dict[str, Any]:
     """Success from random legal starts, target by target (the random-starts map).
 
-    Per solver: the mean over targets of the share of starts that succeed, its 10th
-    percentile, and the shares of targets solved from every start and from none.
+    Per solver: the mean over targets of the share of its starts that succeed, its
+    10th percentile, the shares of targets solved from every start and from none, and
+    its starts per target (a per-target-only solver runs the first few of them).
     """
     n_targets = int(data.iy.max()) + 1 if data.iy.size else 0
     n_starts = int(data.ix.max()) + 1 if data.ix.size else 0
@@ -147,10 +148,14 @@ def random_starts(data: Any, solvers: Sequence[str]) -> dict[str, Any]:
         if outs is None:
             continue
         ok = np.array([o not in fails for o in outs], dtype=float)
+        ran = np.array([o != "" for o in outs], dtype=float)
         per = np.zeros(n_targets)
+        runs = np.zeros(n_targets)
         np.add.at(per, data.iy, ok)
-        per /= max(1, n_starts)
+        np.add.at(runs, data.iy, ran)
+        per /= np.maximum(1.0, runs)
         out["solvers"][s] = {
+            "starts": int(runs.max()) if n_targets else 0,
             "mean_success": float(per.mean()) if n_targets else None,
             "p10_success": float(np.percentile(per, 10)) if n_targets else None,
             "all_starts": float(np.mean(per == 1.0)) if n_targets else None,
