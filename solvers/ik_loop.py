@@ -122,7 +122,7 @@ def _single_start(
     step_max = loop.step_max
     tol = loop.tol
     limited = method.limited
-    project = problem.limits.project_list
+    project = problem.limits.project_list if method.clips else problem.limits.wrap_list
     history: list[float] = []
     q = q_arr.tolist()
     e, jac, err = problem.residual(q)

@@ -35,10 +35,13 @@ class IKMethod:
     Attributes:
         limited: Whether the loop keeps ``q`` within the limits (projection after
             each step). A limit-unaware method lets ``q`` leave them.
+        clips: With ``limited``, whether the projection clips box joints (else it
+            only wraps full-circle joints, and a step's excursion stays visible).
         backend_name: What solves its subproblem (for results' extras), or "".
     """
 
     limited: bool = True
+    clips: bool = True
     backend_name: str = ""
 
     def begin(self, problem: IKProblem) -> None:

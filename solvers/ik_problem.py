@@ -65,6 +65,13 @@ class JointBox:
                 out.append(lo if v < lo else hi if v > hi else v)
         return out
 
+    def wrap_list(self, q: list[float]) -> list[float]:
+        """Wrap full-circle joints into [l, l + 2π); leave box joints as they are."""
+        return [
+            lo + (v - lo) % TWO_PI if circ else v
+            for v, lo, circ in zip(q, self.lo, self.circ, strict=True)
+        ]
+
     def project_columns(self, q: FloatArray) -> FloatArray:
         """:meth:`project_list` on configurations ``q`` (n, M), the batch axis last."""
         out = np.empty_like(q)

@@ -15,29 +15,33 @@ import numpy as np
 import qpsolvers
 
 from ikcompare.models.quiet import silenced
-from ikcompare.solvers.ik_result import FloatArray
 from ikcompare.solvers.qp_backend import QPBackend
+from ikcompare.solvers.qp_backends import BackendSettings
 from ikcompare.solvers.qp_problem import QPStep
-
-
-def _finite_bounds(v: FloatArray, sign: float) -> FloatArray:
-    """Backends disagree on infinite bounds: use a large finite number."""
-    return np.where(np.isfinite(v), v, sign * 1e20)
 
 
 class QpsolversBackend(QPBackend):
     """``qpsolvers.solve_problem`` with one backend and its settings."""
 
-    def __init__(self, backend: str, settings: dict[str, Any]) -> None:
-        """Use qpsolvers backend ``backend`` with ``settings``."""
+    def __init__(self, backend: str, settings: BackendSettings) -> None:
+        """Use qpsolvers backend ``backend`` as ``settings`` say."""
         self.backend = backend
-        self.settings = dict(settings)
+        self.settings: dict[str, Any] = dict(settings.settings)
+        self.normalise = settings.normalise
         self.name = f"{backend} (qpsolvers)"
 
     def solve(self, qp: QPStep) -> list[float] | None:
-        """Solve through qpsolvers; None if the backend found nothing or raised."""
+        """Solve through qpsolvers; None if the backend found nothing or raised.
+
+        Infinite bounds (a wrapped joint) are passed as ``inf``: every installed
+        backend accepts them, and PIQP fails on a large finite stand-in (1e20).
+        """
         P, c, lb, ub = qp.arrays()
-        prob = qpsolvers.Problem(P, c, lb=_finite_bounds(lb, -1.0), ub=_finite_bounds(ub, 1.0))
+        scale = 1.0
+        if self.normalise:  # solve for y = x / s with s = max |c|: the same minimiser, rescaled
+            scale = float(np.max(np.abs(c))) or 1.0
+            c, lb, ub = c / scale, lb / scale, ub / scale
+        prob = qpsolvers.Problem(P, c, lb=lb, ub=ub)
         with warnings.catch_warnings(), silenced("stdout"):
             warnings.simplefilter("ignore")
             try:
@@ -46,4 +50,4 @@ class QpsolversBackend(QPBackend):
                 return None
         if not sol.found or sol.x is None or not np.all(np.isfinite(sol.x)):
             return None
-        return [float(v) for v in sol.x]
+        return [float(v) * scale for v in sol.x]

@@ -4,8 +4,9 @@ Each iteration solves the QP of :mod:`qp_problem` (damped least squares with
 the joint limits as bounds on :math:`\Delta q`) with the configured backend and
 the loop takes :math:`q \leftarrow \Pi(q + \Delta q)`, where :math:`\Pi` clips
 box joints to their limits (removing a backend's primal residual, at most its
-tolerance) and wraps full-circle joints. A failed QP ends the start with status
-``qp_failed``.
+tolerance) and wraps full-circle joints; with ``defaults = true`` the step is taken
+as the backend returned it, so its primal residual shows as a limit violation. A
+failed QP ends the start with status ``qp_failed``.
 
 With ``shortcut`` (default) the unconstrained minimiser
 :math:`(J^TJ + \lambda^2 I)^{-1}J^Te` — the DLS step — is tried first: the QP is
@@ -52,7 +53,8 @@ class QPOptions(DampingOptions):
             ``auto`` (direct where it exists).
         shortcut: Take the unconstrained minimiser when it satisfies every bound.
         defaults: Use the backend's own default settings instead of the tight ones
-            (through qpsolvers), to show what they do.
+            (through qpsolvers) and take its step as it returns it (box joints are not
+            clipped afterwards), to show what a user of those defaults gets.
     """
 
     backend: str = "exact"
@@ -81,6 +83,8 @@ class QPMethod(IKMethod):
         self.step_max = step_max
         self.backend = make_backend(options.backend, options.interface, options.defaults)
         self.backend_name = self.backend.name
+        # at the backend's own defaults, its step is taken as returned: q may leave the box
+        self.clips = not options.defaults
 
     def step(
         self, problem: IKProblem, q: list[float], e: list[float], jac: list[list[float]], err: float

@@ -197,8 +197,17 @@ class Solver:
 
 
 def make_solver(model: ChainModel, spec: str, common: Mapping[str, Any] | None = None) -> Solver:
-    """A solver for ``spec`` (``NAME[key=value,...]``) with ``common`` options on ``model``."""
-    return Solver(model, resolve(spec, common))
+    """A solver for ``spec`` (``NAME[key=value,...]``) with ``common`` options on ``model``.
+
+    A ``peer:NAME`` spec gives a :class:`~ikcompare.solvers.peer_solver.PeerSolver`
+    (another IK library behind the same interface).
+    """
+    config = resolve(spec, common)
+    if config.method == "peer":
+        from ikcompare.solvers.peer_solver import PeerSolver
+
+        return PeerSolver(model, config)
+    return Solver(model, config)
 
 
 def run_solver(

@@ -23,6 +23,7 @@ from ikcompare.models.exceptions import SolverError, UnknownSolverError
 from ikcompare.solvers.loop_options import LoopOptions
 from ikcompare.solvers.methods import METHODS
 from ikcompare.solvers.option_fields import check_value, field_types, parse_value, to_json_value
+from ikcompare.solvers.peers import is_peer, peer_names
 from ikcompare.solvers.qp_backends import resolve_interface
 from ikcompare.solvers.solver_presets import PRESETS
 from ikcompare.solvers.solver_spec import parse_spec
@@ -80,6 +81,10 @@ def option_keys(method: str) -> dict[str, type]:
 def resolve(spec: str, common: Mapping[str, Any] | None = None) -> SolverConfig:
     """The config of ``spec`` with ``common`` options (see the module docstring)."""
     parsed = parse_spec(spec)
+    if is_peer(parsed.name):
+        from ikcompare.solvers.peer_solver import resolve_peer
+
+        return resolve_peer(spec, common)
     if parsed.name == CLOSED_FORM:
         raise SolverError(
             f"{CLOSED_FORM!r} is the ground truth, not a numerical solver: "
@@ -87,7 +92,7 @@ def resolve(spec: str, common: Mapping[str, Any] | None = None) -> SolverConfig:
             value=spec,
         )
     if parsed.name not in PRESETS:
-        raise UnknownSolverError(parsed.name, [CLOSED_FORM, *PRESETS])
+        raise UnknownSolverError(parsed.name, [CLOSED_FORM, *PRESETS, *peer_names()])
     preset = PRESETS[parsed.name]
     keys = option_keys(preset.method)
     where = f"solver {parsed.text!r}"

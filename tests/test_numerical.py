@@ -14,6 +14,7 @@ from ikcompare.solvers import closed_form, run_solver
 from ikcompare.solvers.ik_problem import IKProblem, JointBox
 from ikcompare.solvers.qp_backends import installed_backends
 from ikcompare.solvers.qp_problem import build_qp
+from ikcompare.solvers.solver import make_solver
 
 LIMITED = [
     "dls",
@@ -314,3 +315,39 @@ def test_lsq_analytic_jacobians_agree(rr_lim) -> None:
         b = run_solver("lsq[kinematics=pinocchio]", model, target, np.array([0.3, 1.0]))
         assert a.status == b.status == "converged"
         np.testing.assert_allclose(a.q, b.q, atol=1e-9)
+
+
+def test_backend_defaults_leave_the_box_and_tight_settings_do_not() -> None:
+    """With qpsolvers' OSQP defaults the steps are taken as returned (no clipping): q leaves
+    the box on targets whose solution is on a limit. Every backend at ikcompare's settings
+    holds the limits exactly and solves them all."""
+    chain = make_chain("rr_lim", "RR", [1.0, 0.7], [(-3.1416, 3.1416), (0.1, 2.6)])
+    model = chain.build()
+    rng = np.random.default_rng(2)
+    n = 40
+    q_star = np.column_stack([rng.uniform(-3, 3, n), np.where(rng.random(n) < 0.5, 0.1, 2.6)])
+    targets = model.fk_many(q_star)[:, :2]
+    q0 = np.column_stack([rng.uniform(-3, 3, n), rng.uniform(0.1, 2.6, n)])
+    loose = make_solver(model, "qp_qpsolvers[backend=osqp,defaults=true]").solve_batch(targets, q0)
+    assert np.sum(loose.max_limit_violation > 1e-9) >= 1
+    for backend in installed_backends():
+        if backend == "exact":
+            continue
+        tight = make_solver(model, f"qp_qpsolvers[backend={backend}]").solve_batch(targets, q0)
+        assert np.all(tight.max_limit_violation == 0.0), backend
+        assert np.mean(tight.claimed_success) >= 0.95, backend
+
+
+def test_highs_small_gradient_is_solved_in_rescaled_units() -> None:
+    """HiGHS returns a zero step for a gradient below ~1e-6; the rescaled call does not."""
+    from ikcompare.solvers.qp_backends import make_backend
+    from ikcompare.solvers.qp_problem import QPStep
+
+    if "highs" not in installed_backends():
+        pytest.fail("the dev extra installs highspy: reinstall with ./run test")
+    P = np.array([[2.0, 0.3], [0.3, 1.0]])
+    c = np.array([-1.0, 0.5]) * 1e-7
+    step = QPStep(P, c, np.array([-np.inf, -0.2]), np.array([np.inf, 0.3]))
+    x = make_backend("highs", "qpsolvers").solve(step)
+    assert x is not None
+    np.testing.assert_allclose(x, np.linalg.solve(P, -c), rtol=1e-6)

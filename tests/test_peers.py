@@ -1,0 +1,110 @@
+"""Other IK libraries behind the solver interface, judged by Pinocchio FK and the closed form."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from ikcompare.compare.verify import verify
+from ikcompare.models import load_chain, make_chain
+from ikcompare.models.exceptions import ChainError, SolverError, UnknownSolverError
+from ikcompare.models.urdf_writer import TIP_LINK, chain_urdf
+from ikcompare.solvers import closed_form
+from ikcompare.solvers.peer_solver import PeerNotInstalledError, PeerSolver, resolve_peer
+from ikcompare.solvers.peers import PEERS, missing, peer_names
+from ikcompare.solvers.solver import make_solver
+from tests.helpers import quiet_robot, random_q
+
+CHAINS = ["rp", "rr", "rr_limited", "rrr"]
+
+
+@pytest.mark.parametrize("name", CHAINS)
+def test_written_urdf_is_the_same_chain(name) -> None:
+    """Pinocchio loads the written URDF as the same kinematics and limits."""
+    chain = load_chain(name)
+    model = chain.build()
+    for mujoco in (False, True):
+        urdf = pin.buildModelFromXML(chain_urdf(chain, mujoco=mujoco))
+        data = urdf.createData()
+        fid = urdf.getFrameId(TIP_LINK)
+        np.testing.assert_allclose(urdf.lowerPositionLimit, chain.lower)
+        np.testing.assert_allclose(urdf.upperPositionLimit, chain.upper)
+        for q in random_q(chain, np.random.default_rng(3), 50):
+            pin.framesForwardKinematics(urdf, data, q)
+            np.testing.assert_allclose(data.oMf[fid].translation[:2], model.fk(q)[:2], atol=1e-12)
+
+
+def test_urdf_chains_are_not_written_back() -> None:
+    with pytest.raises(ChainError, match="comes from a URDF"):
+        chain_urdf(quiet_robot("ur5"))
+
+
+@pytest.mark.parametrize("peer", sorted(PEERS))
+def test_peer_answers_verify_against_the_closed_form(peer) -> None:
+    """From starts near a legal solution every peer succeeds, on the branch of that solution,
+    inside the limits; on unreachable targets none claims success."""
+    chain = make_chain("rr_lim", "RR", [1.0, 0.7], [(-3.0, 3.0), (0.1, 2.6)])
+    model = chain.build()
+    solver = make_solver(model, f"peer:{peer}")
+    assert isinstance(solver, PeerSolver) and solver.batch_reason
+    rng = np.random.default_rng(5)
+    ok = 0
+    for _ in range(25):
+        q_star = np.array([rng.uniform(-2.5, 2.5), rng.uniform(0.3, 2.4)])
+        target = model.fk(q_star)[:2]
+        q0 = q_star + rng.normal(0.0, 0.05, 2)
+        res = solver.solve(target, q0)
+        v = verify(model, closed_form.solve(chain, target, model=model), res, target, q0)
+        assert res.max_limit_violation <= 1e-9, res
+        assert not v.false_success, (peer, v)
+        if v.success:
+            ok += 1
+            assert v.branch == "elbow_down"
+    assert ok >= 24
+    for target in [(2.5, 0.0), (0.0, -3.0)]:
+        res = solver.solve(target, np.array([0.2, 1.0]))
+        assert not res.claimed_success and res.status != "converged"
+        assert np.all(np.isfinite(res.q))
+
+
+def test_rtb_own_flag_and_restarts_are_recorded() -> None:
+    chain = load_chain("rr_limited")
+    model = chain.build()
+    one = make_solver(model, "peer:rtb_ik_LM").solve((1.2, 0.4), np.array([0.0, 0.1]))
+    assert one.extras["own_flag"] is True and one.claimed_success and one.restarts == 0
+    many = make_solver(model, "peer:rtb_ik_LM_restarts")
+    outs = [many.solve((-1.3, 0.2), np.array([0.5, 2.5])) for _ in range(3)]
+    assert all(r.claimed_success for r in outs)
+    pink = make_solver(model, "peer:pink").solve((1.2, 0.4), np.array([0.0, 0.1]))
+    assert pink.extras["own_flag"] is None  # pink has no success flag of its own
+
+
+def test_peer_specs_and_misuse() -> None:
+    model = load_chain("rr_limited").build()
+    config = resolve_peer("peer:ikpy[tol=1e-8,max_iterations=50]")
+    assert config.options.tol == 1e-8 and config.options.max_iterations == 50
+    doc = config.to_dict()
+    assert doc["method"] == "peer" and doc["version"] and doc["adapter"]["failure_signal"]
+    assert set(doc["loop"]) >= {"tol", "max_iterations", "restarts"}
+    assert resolve_peer("peer:pink", {"tol": 1e-7, "restarts": 3}).options.tol == 1e-7
+    with pytest.raises(UnknownSolverError, match="peer:pink"):
+        make_solver(model, "peer:nope")
+    with pytest.raises(SolverError, match="a peer takes tol, max_iterations"):
+        make_solver(model, "peer:pink[damping=1]")
+    with pytest.raises(SolverError, match="position targets"):
+        make_solver(model, "peer:rtb_ik_LM").solve((1.0, 0.2, 0.3), np.zeros(2))
+    with pytest.raises(SolverError, match="finite"):
+        make_solver(model, "peer:mink").solve((1.0, 0.2), np.array([math.nan, 0.2]))
+    assert set(peer_names()) >= {"peer:pink", "peer:mink", "peer:ikpy", "peer:rtb_ik_LM"}
+
+
+def test_a_missing_peer_says_how_to_install_it(monkeypatch) -> None:
+    info = dataclasses.replace(PEERS["pink"], module="no_such_module_here")
+    monkeypatch.setitem(PEERS, "pink", info)
+    assert "pip install 'ikcompare[peers]'" in missing(info)
+    with pytest.raises(PeerNotInstalledError, match="pin-pink, which is not installed"):
+        make_solver(load_chain("rr_limited").build(), "peer:pink")
