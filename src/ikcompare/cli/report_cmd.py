@@ -20,6 +20,7 @@ from ikcompare.cli.common import (
     solver_specs,
     tolerances_from_args,
 )
+from ikcompare.cli.values import ArgumentError
 
 #: Upper bounds of the sizes a user can ask for.
 MAX_TARGETS = 100_000
@@ -40,18 +41,28 @@ def add_parser(sub: Any) -> None:
     p.add_argument(
         "--scalar", action="store_true", help="solve per target even where batching applies"
     )
+    p.add_argument(
+        "--set",
+        dest="report_set",
+        choices=("default", "extended", "all"),
+        help="which committed reports (no CHAIN): default, extended (QP backends, peer "
+        "libraries) or all [default]",
+    )
     add_solver_args(p)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the comparisons and write the reports."""
-    from ikcompare.compare.default_set import BASE_SOLVERS, default_specs
+    from ikcompare.compare.default_set import (
+        BASE_SOLVERS,
+        Suite,
+        default_specs,
+        extended_set,
+    )
     from ikcompare.compare.plan import RunSpec
     from ikcompare.compare.pool import pool
-    from ikcompare.compare.run import run as run_comparison
     from ikcompare.publish import publish
     from ikcompare.report.atomic import write_atomic
-    from ikcompare.report.index import index
 
     common = common_from_args(args)
     tolerances = tolerances_from_args(args)
@@ -61,6 +72,10 @@ def run(args: argparse.Namespace) -> int:
         solvers = tuple(solver_specs(args.solvers, common)[1]) or None
     if args.workers is not None:
         positive(args.workers, "--workers", MAX_WORKERS)
+    if args.chains and args.report_set:
+        raise ArgumentError(
+            f"--set {args.report_set} names the committed reports; give no CHAIN with it"
+        )
     changes: dict[str, Any] = {}
     if args.targets is not None:
         positive(args.targets, "--targets", MAX_TARGETS)
@@ -68,8 +83,11 @@ def run(args: argparse.Namespace) -> int:
     if args.grid is not None:
         positive(args.grid, "--grid", MAX_GRID)
         changes.update(grid=args.grid, basin_grid=args.grid)
+    if args.scalar:
+        changes["scalar"] = True
+    items: list[RunSpec | Suite] = []
     if args.chains:
-        specs = [
+        items = [
             RunSpec(
                 name=Path(name).stem if "/" in name else name,
                 chain=chain_from_args(name, args),
@@ -82,37 +100,100 @@ def run(args: argparse.Namespace) -> int:
             for name in args.chains
         ]
     else:
-        specs = default_specs(seed, common, tolerances)
+        which = args.report_set or "default"
+        if which in ("default", "all"):
+            items.extend(default_specs(seed, common, tolerances))
+        if which in ("extended", "all"):
+            extended, lines = extended_set(seed, common, tolerances)
+            for line in lines:
+                print(line, file=sys.stderr)
+            items.extend(extended)
         if solvers:
-            specs = [dataclasses.replace(s, solvers=solvers) for s in specs]
-    if args.scalar:
-        changes["scalar"] = True
-    specs = [dataclasses.replace(s, **changes) for s in specs]
-    for s in specs:
-        s.configs()  # every solver of every report resolved before any work
+            changes["solvers"] = solvers
+
+    def adjust(spec: RunSpec) -> RunSpec:
+        spec = dataclasses.replace(spec, **changes)
+        return dataclasses.replace(spec, solvers=available(spec.solvers))
+
+    items = [
+        dataclasses.replace(i, parts=tuple(adjust(p) for p in i.parts))
+        if isinstance(i, Suite)
+        else adjust(i)
+        for i in items
+    ]
+    for item in items:
+        for s in item.parts if isinstance(item, Suite) else (item,):
+            s.configs()  # every solver of every report resolved before any work
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)  # fail before any work if it cannot be made
     started = time.perf_counter()
-    entries = []
     # each report is written and rendered in a second process while the next one runs
     with pool(1) as publisher:
         pending = []
-        for spec in specs:
-            print(f"report {spec.name}: {spec.title or spec.chain.describe()}", file=sys.stderr)
-            output = run_comparison(spec, workers=args.workers)
-            pending.append(
-                (
-                    spec,
-                    output.wall_s,
-                    publisher.submit(publish, spec, output, out / spec.name, sys.argv[1:]),
+        for item in items:
+            if isinstance(item, Suite):
+                parts = [(p, out / item.name / p.name) for p in item.parts]
+            else:
+                parts = [(item, out / item.name)]
+            futures = []
+            for spec, folder in parts:
+                print(
+                    f"report {folder.relative_to(out)}: {spec.title or spec.chain.describe()}",
+                    file=sys.stderr,
                 )
-            )
-        for spec, wall_s, future in pending:
-            folder = future.result()
-            summary = json.loads((folder / "summary.json").read_text())
-            entries.append((spec.name, spec.title or spec.chain.describe(), summary))
-            print(f"  wrote {folder} (run {wall_s:.1f} s)", file=sys.stderr)
+                output = _run_one(spec, args.workers)
+                futures.append(
+                    (output.wall_s, publisher.submit(publish, spec, output, folder, sys.argv[1:]))
+                )
+            pending.append((item, futures))
+        for item, futures in pending:
+            for wall_s, future in futures:
+                folder = future.result()
+                print(f"  wrote {folder} (run {wall_s:.1f} s)", file=sys.stderr)
+            if isinstance(item, Suite):
+                from ikcompare.report.suite_page import write_suite_page
+
+                write_suite_page(
+                    out / item.name, item.title, item.kind, [p.name for p in item.parts]
+                )
+                print(f"  wrote {out / item.name} (suite page)", file=sys.stderr)
     if not args.chains:
-        write_atomic(out / "README.md", index(entries))
-    print(f"{len(specs)} report(s) in {time.perf_counter() - started:.1f} s", file=sys.stderr)
+        write_atomic(out / "README.md", _index(out))
+    print(f"{len(items)} report(s) in {time.perf_counter() - started:.1f} s", file=sys.stderr)
     return 0
+
+
+def _run_one(spec: Any, workers: int | None) -> Any:
+    from ikcompare.compare.run import run as run_comparison
+
+    return run_comparison(spec, workers=workers)
+
+
+def available(specs: tuple[str, ...]) -> tuple[str, ...]:
+    """``specs`` without the peers that are not installed (one line each on stderr)."""
+    from ikcompare.solvers.peers import PEERS, PREFIX, is_peer, missing
+    from ikcompare.solvers.solver_spec import parse_spec
+
+    kept = []
+    for s in specs:
+        name = parse_spec(s).name
+        info = PEERS.get(name[len(PREFIX) :]) if is_peer(name) else None
+        why = missing(info) if info is not None else ""
+        if why:
+            print(why, file=sys.stderr)
+        else:
+            kept.append(s)
+    return tuple(kept)
+
+
+def _index(out: Path) -> str:
+    """``README.md`` of the committed set: every report of both sets found in ``out``."""
+    from ikcompare.compare.default_set import committed_names
+    from ikcompare.report.index import index
+
+    entries = []
+    for name, title in committed_names():
+        path = out / name / "summary.json"
+        if path.is_file():
+            entries.append((name, title, json.loads(path.read_text())))
+    return index(entries)

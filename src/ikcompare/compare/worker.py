@@ -11,6 +11,7 @@ import numpy as np
 
 from ikcompare.compare.maps import MapPlan, MapSolve, solve_map
 from ikcompare.compare.plan import Chunk, RunSpec
+from ikcompare.compare.seam import across_seam
 from ikcompare.compare.targets import Target, initial_guesses
 from ikcompare.compare.verify import default_q0, verify
 from ikcompare.models import ChainModel
@@ -72,6 +73,7 @@ def make_row(
         n_branches=sol.count,
         guess=guess,
         guess_branch=sol.nearest(chain, q0)[0] or "",
+        across_seam=across_seam(chain, sol, q0),
         q0=tuple(float(v) for v in q0),
         solver=res.solver,
         status=v.status,

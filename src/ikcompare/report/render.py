@@ -59,6 +59,90 @@ def e_mode(run: dict[str, Any], solver: str) -> str:
     return "scalar"
 
 
+def _start_and_failure_tables(doc: Doc, per: dict[str, Any], solvers: list[str]) -> None:
+    """Success by initial-guess kind, and how the feasible failures divide."""
+    kinds = sorted({k for s in solvers for k in per[s].get("success_by_guess", {})})
+    if kinds:
+        doc.p(
+            "Success on feasible targets by initial guess: `fixed` (0 clipped to the limits), "
+            "`random` (uniform legal), `near` (a perturbed exact solution): runs per kind in "
+            "brackets."
+        )
+        rows = []
+        for s in solvers:
+            by = per[s].get("success_by_guess", {})
+            rows.append(
+                [f"`{s}`"]
+                + [
+                    f"{_pct(by[k]['success_rate'])} ({by[k]['runs']})" if k in by else "–"
+                    for k in kinds
+                ]
+            )
+        doc.table(["solver", *kinds], rows)
+    doc.p(
+        "Failures on feasible targets, and among them those whose every legal solution is "
+        "across ±π from the start on a full-circle joint (a solver that treats ±π as a wall "
+        "must go the long way round); limit violations: runs outside the limits by more than "
+        "the limit tolerance, and the largest violation."
+    )
+    doc.table(
+        ["solver", "feasible failures", "across ±π", "outside limits (runs)", "largest violation"],
+        [
+            [
+                f"`{s}`",
+                str(per[s].get("feasible_failures", "–")),
+                str(per[s].get("seam_failures", "–")),
+                str(per[s].get("violations_above_tol", "–")),
+                _f(per[s].get("max_limit_violation"), ".1e"),
+            ]
+            for s in solvers
+        ],
+    )
+
+
+def _peer_section(doc: Doc, run: dict[str, Any], per: dict[str, Any]) -> None:
+    """How each peer library was configured, and its own claims beside the verdict."""
+    peers = [e for e in run["solvers"] if e["config"].get("method") == "peer"]
+    if not peers:
+        return
+    doc.h(2, "Peer libraries")
+    doc.p(
+        "Other IK libraries, each run on the URDF that ikcompare writes for this chain, with "
+        "the same targets, initial guesses and limits, and judged by the same Pinocchio FK and "
+        "limit check. Their own claim (a success flag where the library has one, else the "
+        "adapter's stop test on the library's own FK) is kept beside the verdict."
+    )
+    doc.table(
+        ["solver", "version", "limits", "stop", "iteration cap", "failure signal", "on failure"],
+        [
+            [
+                f"`{e['solver']}`",
+                str(e["config"].get("version", "")),
+                e["config"]["adapter"]["limits"],
+                e["config"]["adapter"]["stop"],
+                e["config"]["adapter"]["iteration_cap"],
+                e["config"]["adapter"]["failure_signal"],
+                e["config"]["adapter"]["on_failure"],
+            ]
+            for e in peers
+        ],
+        numeric=False,
+    )
+    doc.p("Configured differently from the library's defaults or from ikcompare, and why:")
+    doc.bullets([f"`{e['solver']}`: {e['config']['adapter']['differs']}" for e in peers])
+    doc.table(
+        ["solver", "claimed, not verified", "verified, not claimed"],
+        [
+            [
+                f"`{e['solver']}`",
+                str(per[e["solver"]]["false_successes"]),
+                str(per[e["solver"]].get("unclaimed_successes", "–")),
+            ]
+            for e in peers
+        ],
+    )
+
+
 def render(folder: Path) -> dict[str, Any]:
     """Render ``summary.json``, ``report.md``, ``report.html`` and plots from the files."""
     folder = Path(folder)
@@ -174,6 +258,7 @@ def render(folder: Path) -> dict[str, Any]:
             ]
         )
     doc.table(head, table)
+    _start_and_failure_tables(doc, per, solvers)
     if "random_starts" in summary:
         rs = summary["random_starts"]
         doc.h(3, "Success from random starts, target by target")
@@ -255,6 +340,7 @@ def render(folder: Path) -> dict[str, Any]:
         ],
         numeric=False,
     )
+    _peer_section(doc, run, per)
     doc.h(2, "Plots")
     success = next((m for e, m in maps.values() if e["kind"] == "success"), None)
     coarse = [s for s in solvers if e_mode(run, s) == "scalar"]

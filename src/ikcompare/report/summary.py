@@ -6,7 +6,13 @@ Per solver, over the runs on the ``legal``, ``disc`` and ``special`` targets
 * success rate on ``feasible`` targets;
 * correct-rejection rate on ``limit_blocked`` and ``unreachable`` targets: the
   solver did not claim success;
-* limit-violation rate, false successes (claimed, not verified);
+* limit-violation rate, the largest violation and the runs above the limit
+  tolerance; false successes (claimed, not verified) and unclaimed successes
+  (verified, not claimed);
+* success on feasible targets by initial-guess kind (``fixed``, ``random``,
+  ``near``: a guess near a branch);
+* failures on feasible targets, and among them those whose every legal solution
+  is across ±π from the start on a full-circle joint (``seam``);
 * verified error, iterations, time per solve: p50, p95, max; time also as the
   shifted geometric mean :math:`\exp(\overline{\log(t + s)}) - s`,
   :math:`s` = :data:`SHIFT_US`, normalised to the fastest solver;
@@ -23,6 +29,7 @@ from typing import Any
 
 import numpy as np
 
+from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.results.rows import ResultRow
 
 SHIFT_US = 10.0
@@ -77,6 +84,10 @@ def summarise(
         for r in feas:
             if r.success and r.branch:
                 per_branch[str(r.branch)] = per_branch.get(str(r.branch), 0) + 1
+        failed = [r for r in feas if not r.success]
+        by_guess: dict[str, list[bool]] = {}
+        for r in feas:
+            by_guess.setdefault(guess_kind(str(r.guess)), []).append(bool(r.success))
         per_solver[s] = {
             "runs": len(runs),
             "feasible_runs": len(feas),
@@ -87,6 +98,17 @@ def summarise(
             ),
             "limit_violation_rate": _rate(sum(not r.within_limits for r, _ in runs), len(runs)),
             "false_successes": sum(bool(r.false_success) for r, _ in runs),
+            "unclaimed_successes": sum(bool(r.success and not r.claimed_success) for r, _ in runs),
+            "max_limit_violation": max(
+                (float(r.max_limit_violation) for r, _ in runs), default=0.0
+            ),
+            "violations_above_tol": sum(float(r.max_limit_violation) > LIMIT_TOL for r, _ in runs),
+            "success_by_guess": {
+                k: {"runs": len(v), "success_rate": _rate(sum(v), len(v))}
+                for k, v in sorted(by_guess.items())
+            },
+            "feasible_failures": len(failed),
+            "seam_failures": sum(bool(r.across_seam) for r in failed),
             "error_feasible": _pct([float(r.error) for r in feas]),
             "iterations": _pct([float(r.iterations) for r, _ in runs]),
             "time_us": _pct([t for _, t in runs]),
@@ -123,6 +145,11 @@ def summarise(
         "runs": len(main),
         "solvers": per_solver,
     }
+
+
+def guess_kind(guess: str) -> str:
+    """The kind of an initial guess: ``fixed``, ``random``, ``near`` (``near_<label>``)."""
+    return "near" if guess.startswith("near_") else guess
 
 
 def _counts(values: Iterable[str]) -> dict[str, int]:

@@ -24,6 +24,9 @@ class ResultRow:
         n_branches: Number of exact branches (elbow families for a family).
         guess: Initial-guess kind: ``fixed``, ``random``, ``near_<label>``, ``basin_<i>_<j>``.
         guess_branch: The branch nearest the initial guess.
+        across_seam: Every legal solution is across ±π from the initial guess on a
+            full-circle joint (a solver treating that joint as a box must go the long
+            way round; :mod:`ikcompare.compare.seam`).
         q0: Initial guess [rad] or [m].
         solver: The solver spec as given.
         status: The solver's status.
@@ -53,6 +56,7 @@ class ResultRow:
     n_branches: int
     guess: str
     guess_branch: str
+    across_seam: bool
     q0: tuple[float, ...]
     solver: str
     status: str

@@ -1,0 +1,40 @@
+r"""Whether a target's legal solutions lie across ±π from the start.
+
+A revolute joint whose range spans 2π (e.g. [-π, π]) is a circle: the angles
+:math:`l` and :math:`l + 2\pi` are the same pose. A solver that treats it as a
+box (as a URDF's ``revolute`` limits say) can only reach a solution :math:`q^*`
+by the long way round when the short way crosses the seam, i.e. when
+:math:`|q^*_j - q_{0,j}| > \pi` on such a joint, both taken in
+:math:`[l, l + 2\pi)`. A start is *across the seam* when that holds for every
+legal solution (every legal branch, or every legal representative of a family):
+a box-bound solver must then cross ±π, which it cannot.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ikcompare.models import Chain
+from ikcompare.solvers.solution_set import Branches, FloatArray, Solutions
+
+
+def across_seam(chain: Chain, sol: Solutions, q0: FloatArray) -> bool:
+    """Whether every legal solution of ``sol`` is across ±π from ``q0`` (see the module)."""
+    circle = np.array(chain.full_circle, dtype=bool)
+    if not circle.any():
+        return False
+    if isinstance(sol, Branches):
+        legal = [r for b in sol.legal for r in (b.representatives or (b.q,))]
+    else:
+        legal = [r for fam in sol.family for r in fam.representatives]
+    if not legal:
+        return False
+    lo = chain.lower
+    start = np.where(circle, lo + np.remainder(np.asarray(q0) - lo, 2 * math.pi), q0)
+    for q in legal:
+        wrapped = np.where(circle, lo + np.remainder(np.asarray(q) - lo, 2 * math.pi), q)
+        if not np.any(circle & (np.abs(wrapped - start) > math.pi)):
+            return False
+    return True

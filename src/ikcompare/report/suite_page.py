@@ -1,0 +1,92 @@
+"""The page of a suite (several reports under one folder): one comparison table per part.
+
+``qp_backends``: one row per backend and settings (ikcompare's, with the reason,
+or the backend's own defaults), on each part's targets: success on feasible
+targets, runs outside the limits by more than the limit tolerance, the largest
+violation, QP failures and the median time per solve. Everything is read from
+the parts' ``summary.json`` and ``run.json``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from ikcompare.report.atomic import write_atomic
+from ikcompare.report.document import Doc
+from ikcompare.solvers.qp_backends import backend_settings
+
+
+def _pct(v: Any) -> str:
+    return "–" if v is None else f"{100 * float(v):.1f} %"
+
+
+def _settings(entry: dict[str, Any]) -> tuple[str, str, str]:
+    """``(backend, interface, settings and why)`` of a QP solver's run.json entry."""
+    opt = entry["config"]["options"]
+    backend, interface = str(opt.get("backend", "")), str(opt.get("interface", ""))
+    if opt.get("defaults"):
+        return backend, interface, "the backend's own defaults, steps taken unclipped"
+    if interface == "direct":
+        why = {
+            "exact": "ikcompare's exact box QP (faces of the box), no external solver",
+            "osqp": "OSQP set up once, warm started, eps_abs 1e-9, eps_rel 0",
+            "daqp": "daqp.solve on the dense QP",
+        }
+        return backend, interface, why.get(backend, "")
+    bs = backend_settings(backend)
+    text = ", ".join(f"{k}={v}" for k, v in bs.settings.items()) or "defaults"
+    return backend, interface, f"{text}{' (rescaled)' if bs.normalise else ''}: {bs.reason}"
+
+
+def write_suite_page(folder: Path, title: str, kind: str, parts: list[str]) -> dict[str, Any]:
+    """Write ``report.md``, ``report.html`` and ``summary.json`` of a suite folder."""
+    doc = Doc()
+    doc.h(1, title)
+    summary: dict[str, Any] = {"name": folder.name, "kind": kind, "parts": {}}
+    doc.p(
+        "Each part is a full report (linked); the tables compare its solvers on the same "
+        "targets and initial guesses, verified by Pinocchio FK and the limits."
+    )
+    for part in parts:
+        run = json.loads((folder / part / "run.json").read_text())
+        summ = json.loads((folder / part / "summary.json").read_text())
+        summary["parts"][part] = summ
+        doc.h(2, f"[{run['title']}]({part}/report.md)")
+        rows = []
+        for entry in run["solvers"]:
+            v = summ["solvers"][entry["solver"]]
+            backend, interface, why = _settings(entry)
+            rows.append(
+                [
+                    f"`{entry['solver']}`",
+                    backend,
+                    interface,
+                    f"{_pct(v['success_rate_feasible'])} of {v['feasible_runs']}",
+                    str(v["violations_above_tol"]),
+                    f"{float(v['max_limit_violation']):.1e}",
+                    str(v["statuses"].get("qp_failed", 0)),
+                    "–" if v["time_us"]["p50"] is None else f"{v['time_us']['p50']:.0f}",
+                    why,
+                ]
+            )
+        doc.table(
+            [
+                "solver",
+                "backend",
+                "interface",
+                "success (feasible)",
+                "outside limits (runs)",
+                "largest violation",
+                "QP failures (runs)",
+                "time µs p50",
+                "settings, and why",
+            ],
+            rows,
+            numeric=False,
+        )
+    write_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+    write_atomic(folder / "report.md", doc.markdown())
+    write_atomic(folder / "report.html", doc.html(folder, title))
+    return summary

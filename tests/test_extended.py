@@ -1,0 +1,106 @@
+"""The extended report set (QP backends suite, peer libraries), the seam rule and the summary's
+failure breakdown."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ikcompare.cli.main import main
+from ikcompare.cli.report_cmd import available
+from ikcompare.compare.seam import across_seam
+from ikcompare.models import load_chain, make_chain
+from ikcompare.solvers import closed_form
+from ikcompare.solvers.peers import PEERS
+
+SOLVERS = "qp,qp_qpsolvers[backend=osqp,defaults=true],peer:rtb_ik_LM"
+
+
+@pytest.fixture(scope="module")
+def extended(tmp_path_factory) -> Path:
+    out = tmp_path_factory.mktemp("ext")
+    args = ["report", "--set", "extended", "--targets", "6", "--grid", "4", "--out", str(out)]
+    assert main([*args, "--solvers", SOLVERS, "--workers", "1"]) == 0
+    return out
+
+
+def test_extended_set_writes_the_suite_and_the_peer_reports(extended: Path) -> None:
+    for part in ("rr_limited", "rrr_position"):
+        assert (extended / "qp_backends" / part / "report.md").is_file()
+    page = (extended / "qp_backends" / "report.md").read_text()
+    assert "(rr_limited/report.md)" in page and "(rrr_position/report.md)" in page
+    assert "`qp_qpsolvers[backend=osqp,defaults=true]`" in page
+    assert "steps taken unclipped" in page
+    suite = json.loads((extended / "qp_backends" / "summary.json").read_text())
+    assert set(suite["parts"]) == {"rr_limited", "rrr_position"}
+    index = (extended / "README.md").read_text()
+    for name in ("qp_backends", "peers_rr", "peers_rrr"):
+        assert f"[{name}]({name}/report.md)" in index
+
+
+def test_peer_report_documents_each_adapter(extended: Path) -> None:
+    run = json.loads((extended / "peers_rr" / "run.json").read_text())
+    entry = next(e for e in run["solvers"] if e["solver"] == "peer:rtb_ik_LM")
+    assert entry["config"]["method"] == "peer" and entry["mode"] == "scalar"
+    adapter = entry["config"]["adapter"]
+    for key in ("limits", "stop", "iteration_cap", "failure_signal", "on_failure", "differs"):
+        assert adapter[key]
+    text = (extended / "peers_rr" / "report.md").read_text()
+    assert "## Peer libraries" in text and "verified, not claimed" in text
+    summary = json.loads((extended / "peers_rr" / "summary.json").read_text())
+    rtb = summary["solvers"]["peer:rtb_ik_LM"]
+    assert rtb["seam_failures"] <= rtb["feasible_failures"]
+    assert set(rtb["success_by_guess"]) <= {"fixed", "random", "near"}
+
+
+def test_set_with_a_chain_is_bad_input(tmp_path: Path, capsys) -> None:
+    assert main(["report", "rr", "--set", "extended", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--set extended" in err[0]
+
+
+def test_a_missing_peer_is_skipped_with_one_line(monkeypatch, capsys) -> None:
+    info = dataclasses.replace(PEERS["ikpy"], module="no_such_module_here")
+    monkeypatch.setitem(PEERS, "ikpy", info)
+    assert available(("dls", "peer:ikpy", "peer:rtb_ik_LM")) == ("dls", "peer:rtb_ik_LM")
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [
+        "peer:ikpy needs ikpy, which is not installed: pip install 'ikcompare[peers]' (skipped)"
+    ]
+
+
+def test_seam_rule_on_a_full_circle_joint() -> None:
+    """q1 in [-π, π] is a circle; the legal solution's q1 is just below π."""
+    chain = make_chain("rr_lim", "RR", [1.0, 0.7], [(-math.pi, math.pi), (0.1, 2.6)])
+    model = chain.build()
+    q_star = np.array([math.pi - 0.2, 1.0])
+    target = model.fk(q_star)[:2]
+    sol = closed_form.solve(chain, target, model=model)
+    assert len(sol.legal) == 1  # elbow_up breaks the q2 limit
+    assert across_seam(chain, sol, np.array([-math.pi + 0.2, 1.0]))  # short way crosses ±π
+    assert not across_seam(chain, sol, np.array([0.5, 1.0]))
+    assert not across_seam(chain, sol, np.array([math.pi - 0.1, 0.3]))
+    box = load_chain("rrr")  # ±2.5: no full-circle joint, nothing is across a seam
+    t = box.build().fk(np.array([2.4, -0.3, 0.2]))[:2]
+    assert not across_seam(box, closed_form.solve(box, t), np.array([-2.4, 0.0, 0.0]))
+
+
+def test_seam_failures_are_the_box_solvers_failures(extended: Path) -> None:
+    """On rr_limited a box-bound peer fails where the start is across ±π; ikcompare's wrapped
+    solvers do not (counted from results.csv, checked against summary.json)."""
+    import pandas as pd
+
+    rows = pd.read_csv(extended / "peers_rr" / "results.csv")
+    summary = json.loads((extended / "peers_rr" / "summary.json").read_text())
+    for solver, v in summary["solvers"].items():
+        mine = rows[(rows.solver == solver) & (rows.target_class == "feasible")]
+        mine = mine[mine.target_set.isin(["legal", "disc", "special"])]
+        failed = mine[~mine.success]
+        assert v["feasible_failures"] == len(failed)
+        assert v["seam_failures"] == int(failed.across_seam.sum())
+    assert summary["solvers"]["qp"]["seam_failures"] == 0
