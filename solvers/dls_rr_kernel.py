@@ -1,9 +1,11 @@
-r"""The per-target DLS loop of a two-joint revolute chain, written out in plain floats.
+r"""The per-target DLS and LM loop of a two-joint revolute chain, written out in plain floats.
 
 The same algorithm, options and statuses as :func:`ik_loop.run` with
-:class:`DLSMethod` and the planar kinematics, for the one case that dominates
-single solves: two revolute joints, a position target, DLS with ``error`` or
-``fixed`` damping and no secondary objective, no trace and no time limit.
+:class:`DLSMethod` or :class:`LMMethod` and the planar kinematics, for the case
+that dominates single solves: two revolute joints, a position target, DLS with
+``error`` or ``fixed`` damping and no secondary objective, or LM with any rule;
+no trace and no time limit. LM keeps a step only if it reduces the error and
+adapts its multiplier :math:`\mu` (:mod:`lm_method`).
 With :math:`\theta_1 = s_1 q_1 + o_1`, :math:`\theta_{12} = \theta_1 + s_2 q_2 + o_2`:
 
 .. math::
@@ -41,6 +43,7 @@ if TYPE_CHECKING:
 
     from ikcompare.solvers.dls_method import DLSOptions
     from ikcompare.solvers.ik_problem import JointBox
+    from ikcompare.solvers.lm_method import LMOptions
     from ikcompare.solvers.loop_options import LoopOptions
     from ikcompare.solvers.planar_kinematics import PlanarKinematics
 
@@ -50,13 +53,16 @@ TWO_PI = 2.0 * math.pi
 def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
     """Whether the kernel implements this configuration exactly."""
     from ikcompare.solvers.dls_method import DLSOptions
+    from ikcompare.solvers.lm_method import LMOptions
 
+    if isinstance(opt, DLSOptions):
+        method_ok = opt.damping in ("error", "fixed") and opt.secondary == "none"
+    else:
+        method_ok = isinstance(opt, LMOptions)
     return (
-        isinstance(opt, DLSOptions)
+        method_ok
         and kin.n == 2
         and all(kin.revolute)
-        and opt.damping in ("error", "fixed")
-        and opt.secondary == "none"
         and not loop.trace
         and loop.time_limit_ms == 0.0
         and loop.kinematics == "planar"
@@ -64,9 +70,15 @@ def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
 
 
 def make_kernel(
-    kin: PlanarKinematics, limits: JointBox, opt: DLSOptions, loop: LoopOptions, name: str
+    kin: PlanarKinematics,
+    limits: JointBox,
+    opt: DLSOptions | LMOptions,
+    loop: LoopOptions,
+    name: str,
 ) -> Callable[[float, float, float, float], IKResult]:
     """``solve(x, y, q1, q2) -> IKResult`` for this chain and configuration."""
+    from ikcompare.solvers.lm_method import LMOptions
+
     l1, l2 = float(kin.lengths[0]), float(kin.lengths[1])
     s1, s2 = float(kin.signs[0]), float(kin.signs[1])
     o1, o2 = float(kin.offsets[0]), float(kin.offsets[1])
@@ -74,9 +86,17 @@ def make_kernel(
     hi1, hi2 = float(limits.upper[0]), float(limits.upper[1])
     c1w, c2w = bool(limits.circle[0]), bool(limits.circle[1])
     limited = opt.limits == "project"
-    fixed = opt.damping == "fixed"
+    lm = isinstance(opt, LMOptions)
+    if isinstance(opt, LMOptions):
+        rule = opt.rule
+        fixed = rule == "levenberg"
+        bias = opt.damping_bias if rule == "sugihara" else 0.0
+        mu_init, mu_up, mu_down, mu_min = opt.mu_init, opt.mu_up, opt.mu_down, opt.mu_min
+    else:
+        fixed = opt.damping == "fixed"
+        bias = opt.damping_bias
+        mu_init = mu_up = mu_down = mu_min = 1.0
     lam_fixed = opt.damping_value**2
-    bias = opt.damping_bias
     tol, window, ratio, step_max = loop.tol, loop.stall_window, loop.stall_ratio, loop.step_max
     bounded = math.isfinite(step_max)
     max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
@@ -97,16 +117,16 @@ def make_kernel(
         tx: float, ty: float, a: float, b: float, cap: int
     ) -> tuple[float, float, str, float, int]:
         hist: list[float] = []
+        mu = mu_init
+        t1 = s1 * a + o1
+        t12 = t1 + s2 * b + o2
+        c1, n1 = cos(t1), sin(t1)
+        px = l1 * c1 + l2 * cos(t12)
+        py = l1 * n1 + l2 * sin(t12)
+        ex, ey = tx - px, ty - py
+        err = hypot(ex, ey)
         it = 0
         while True:
-            t1 = s1 * a + o1
-            t12 = t1 + s2 * b + o2
-            c1, n1 = cos(t1), sin(t1)
-            c12, n12 = cos(t12), sin(t12)
-            px = l1 * c1 + l2 * c12
-            py = l1 * n1 + l2 * n12
-            ex, ey = tx - px, ty - py
-            err = hypot(ex, ey)
             if not isfinite(err):
                 return a, b, NON_FINITE, err, it
             if err <= tol:
@@ -120,10 +140,14 @@ def make_kernel(
             j00, j01 = -s1 * py, -s2 * (py - l1 * n1)
             j10, j11 = s1 * px, s2 * (px - l1 * c1)
             lam2 = lam_fixed if fixed else 0.5 * (ex * ex + ey * ey) + bias
+            if lm:
+                lam2 = mu * lam2
             a00 = j00 * j00 + j01 * j01 + lam2
             a11 = j10 * j10 + j11 * j11 + lam2
             a01 = j00 * j10 + j01 * j11
             det = a00 * a11 - a01 * a01
+            if det == 0.0:  # singular and undamped (LM, Chan's rule): no step
+                return a, b, NON_FINITE, err, it
             w0 = (a11 * ex - a01 * ey) / det
             w1 = (a00 * ey - a01 * ex) / det
             d0 = j00 * w0 + j10 * w1
@@ -135,11 +159,24 @@ def make_kernel(
                 return a, b, STALLED, err, it
             if bounded and norm > step_max:
                 k = step_max / norm
-                a, b = a + k * d0, b + k * d1
+                na, nb = a + k * d0, b + k * d1
             else:
-                a, b = a + d0, b + d1
+                na, nb = a + d0, b + d1
             if limited:
-                a, b = clip(a, b)
+                na, nb = clip(na, nb)
+            u1 = s1 * na + o1
+            u12 = u1 + s2 * nb + o2
+            k1, m1 = cos(u1), sin(u1)
+            qx = l1 * k1 + l2 * cos(u12)
+            qy = l1 * m1 + l2 * sin(u12)
+            fx, fy = tx - qx, ty - qy
+            err_new = hypot(fx, fy)
+            if not lm or err_new < err:
+                if lm:
+                    mu = max(mu * mu_down, mu_min)
+                a, b, c1, n1, px, py, ex, ey, err = na, nb, k1, m1, qx, qy, fx, fy, err_new
+            else:
+                mu *= mu_up
             it += 1
 
     def violation(a: float, b: float) -> float:

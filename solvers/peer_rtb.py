@@ -14,6 +14,7 @@ failure the C++ solver returns a random q, not its last iterate.
 from __future__ import annotations
 
 import io
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -60,9 +61,13 @@ class RtbCore:
             joint_limits=True,
         )
         q = np.array(sol.q, dtype=np.float64)
-        p = self.ets.eval(q)[:3, 3]
-        err = float(np.hypot(p[0] - tep[0, 3], p[1] - tep[1, 3]))
         ok = bool(sol.success)
+        # its residual is E = 1/2 e^T W e: |e| = sqrt(2E), by its own FK (on failure, of the
+        # last iterate, not of the random q it returns: then take its own FK of that q)
+        err = math.sqrt(2.0 * max(float(sol.residual), 0.0))
+        if not ok:
+            p = self.ets.eval(q)[:3, 3]
+            err = float(math.hypot(p[0] - tep[0, 3], p[1] - tep[1, 3]))
         return PeerOutcome(
             q,
             CONVERGED if ok else MAX_ITERATIONS,

@@ -209,12 +209,17 @@ KERNEL_SPECS = [
     "dls[step_max=0.2]",
     "dls_restarts[restarts=4,budget=30]",
     "dls[stall_window=0,max_iterations=40]",
+    "lm",
+    "lm_chan",
+    "lm[rule=levenberg,mu_up=3,mu_down=0.5]",
+    "lm[restarts=3,budget=40,step_max=0.3]",
+    "lm[limits=ignore]",
 ]
 
 
 @pytest.mark.parametrize("chain_name", ["rr_limited", "rr", "double_pendulum_simple", "asr_twodof"])
 @pytest.mark.parametrize("spec", KERNEL_SPECS)
-def test_two_joint_dls_kernel_equals_the_general_loop(chain_name, spec) -> None:
+def test_two_joint_kernel_equals_the_general_loop(chain_name, spec) -> None:
     """The written-out RR kernel against the general loop with the same kinematics."""
     from ikcompare.solvers.ik_loop import run
     from ikcompare.solvers.ik_problem import IKProblem

@@ -43,9 +43,17 @@ BENCH_SOLVERS = (
     "qp[backend=osqp]",
     "qp[backend=daqp]",
     "qp_qpsolvers",
+    "gn",
+    "lm",
+    "lsq",
+    # the peer libraries that are installed are appended (``bench_solvers``)
 )
-#: qpsolvers rebuilds its matrices every call (~5 ms per solve): fewer targets for it.
+#: A per-target solver slower than SLOW_US per solve (median of its first PROBE solves)
+#: runs on SLOW_FRACTION of the scalar targets (qpsolvers rebuilds its matrices on every
+#: call, SciPy and the peers cost milliseconds per solve).
 SLOW_FRACTION = 0.2
+SLOW_US = 500.0
+PROBE = 20
 #: Batched calls repeated (median taken) up to this many targets.
 REPEAT_MAX = 20_000
 REPEATS = 3
@@ -151,15 +159,18 @@ def solver_rows(
     rows: list[Row] = []
     n = targets.shape[0]
     solver = make_solver(model, spec, common)
-    slow = solver.config.options.__dict__.get("interface") == "qpsolvers"
-    kk = min(k, max(20, int(k * SLOW_FRACTION))) if slow else k
-    small_t, small_q = targets[:kk], q0[:kk]
     results = []
 
     def one(i: int) -> None:
-        results.append(solver.solve(small_t[i], small_q[i]))
+        results.append(solver.solve(targets[i], q0[i]))
 
-    us = _scalar_us(one, range(kk))
+    probe = min(k, PROBE)
+    us = _scalar_us(one, range(probe))
+    slow = probe > 0 and float(np.median(us)) > SLOW_US
+    kk = min(k, max(probe, int(k * SLOW_FRACTION))) if slow else k
+    if kk > probe:
+        us = us + _scalar_us(one, range(probe, kk))
+    small_t = targets[:kk]
     q = np.array([r.q for r in results]).reshape(kk, -1)
     conv, within = verify_many(model, q, small_t, tol)
     ok = conv & within
@@ -197,6 +208,13 @@ def solver_rows(
         )
     rows.append(scalar)
     return rows
+
+
+def bench_solvers() -> tuple[str, ...]:
+    """The default solvers: :data:`BENCH_SOLVERS` and every installed peer library."""
+    from ikcompare.compare.default_set import installed_peers
+
+    return (*BENCH_SOLVERS, *installed_peers()[0])
 
 
 def bench_chain(

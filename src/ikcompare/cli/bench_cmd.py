@@ -36,8 +36,8 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument(
         "--solvers",
-        default=",".join(BENCH_SOLVERS),
-        help=f"comma list of solver specs [{','.join(BENCH_SOLVERS)}]",
+        help=f"comma list of solver specs [{','.join(BENCH_SOLVERS)}, and every installed "
+        "peer:NAME]",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object (docs/JSON.md)")
     p.epilog = f"default chains: {', '.join(DEFAULT_CHAINS)}"
@@ -51,13 +51,17 @@ def run(args: argparse.Namespace) -> int:
         MAX_SCALAR_TARGETS,
         MAX_TARGETS,
         bench_json,
+        bench_solvers,
         run_bench,
     )
 
     positive(args.targets, "--targets", MAX_TARGETS)
     positive(args.scalar_targets, "--scalar-targets", MAX_SCALAR_TARGETS)
     common = common_from_args(args)
-    _, solvers = solver_specs(args.solvers, common)
+    if args.solvers is None:
+        solvers = list(bench_solvers())
+    else:
+        _, solvers = solver_specs(args.solvers, common)
     chains = [chain_from_args(c, args) for c in (args.chains or DEFAULT_CHAINS)]
     seed = seed_from_args(args)
     tol = tolerances_from_args(args)
