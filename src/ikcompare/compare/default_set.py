@@ -77,8 +77,8 @@ def default_specs(
             "rrr_position",
             lambda: _chain("rrr"),
             {
-                "n_legal": 120,
-                "n_disc": 120,
+                "n_legal": 100,
+                "n_disc": 100,
                 "solvers": (*BASE_SOLVERS, "dls_midrange", *MORE_METHODS),
             },
             "RRR arm (limits ±2.5), position targets: the self-motion family",

@@ -17,7 +17,8 @@ Every result is verified by Pinocchio's FK and the limits, like every other
 row (:mod:`verify`). Solvers with a batched step run on every cell; a solver
 that runs only per target is mapped on a sub-grid of at most
 :data:`SCALAR_CELLS` cells (every k-th row and column), drawn at that
-resolution, and its other cells are left empty.
+resolution, and its other cells are left empty; so is a solver with random
+restarts on the success map (on an infeasible target it runs every restart).
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ from ikcompare.solvers.solver import Solver, make_solver
 #: Largest number of cells a per-target-only solver is mapped on.
 SCALAR_CELLS = 121
 #: Starts per target of the random-starts study for a per-target-only solver.
-SCALAR_STARTS = 8
+SCALAR_STARTS = 4
 #: Cells per task (tasks of one map run in parallel).
 MAP_BLOCK = 10_000
 
@@ -118,7 +119,9 @@ def map_cells(spec: RunSpec, plan: MapPlan, solver: Solver) -> np.ndarray:
     """The cells a solver runs on: all, or a sub-grid if it runs per target only."""
     side = plan.side
     cols, rows = plan.shape()
-    if not spec.scalar and not solver.batch_reason:
+    # a multi-start solver pays up to restarts + 1 starts on every infeasible success-map cell
+    coarse = plan.kind == "success" and solver.config.loop.restarts > 0
+    if not spec.scalar and not solver.batch_reason and not coarse:
         return np.arange(cols * rows)
     if plan.kind == "starts":
         ix = np.tile(np.arange(cols), rows)

@@ -350,6 +350,17 @@ def render(folder: Path) -> dict[str, Any]:
         if coarse
         else ""
     )
+    multi = [
+        e["solver"]
+        for e in run["solvers"]
+        if e["config"]["loop"].get("restarts", 0) and e["solver"] not in coarse
+    ]
+    success_note = coarse_note + (
+        f" Solvers with random restarts ({', '.join(f'`{s}`' for s in multi)}) are mapped on "
+        "that sub-grid too here: on an infeasible target they run every restart."
+        if multi
+        else ""
+    )
     figs: list[tuple[str | None, str]] = [
         (
             plots.workspace_map(success, folder, float(run["reach"])),
@@ -358,7 +369,7 @@ def render(folder: Path) -> dict[str, Any]:
         ),
         (
             plots.success_map(success, solvers, folder),
-            "Per solver: outcome on each grid target from the fixed initial guess." + coarse_note,
+            "Per solver: outcome on each grid target from the fixed initial guess." + success_note,
         ),
         (
             plots.arm_drawings(branches, rows, run, folder),
