@@ -169,6 +169,14 @@ class Chain:
 
     def with_limits(self, limits: list[tuple[float, float]]) -> Chain:
         """Copy with new limits, one ``(lower, upper)`` per joint [rad] or [m]."""
+        if not isinstance(limits, (list, tuple)) or not all(
+            isinstance(p, (list, tuple, np.ndarray)) and len(p) == 2 for p in limits
+        ):
+            raise ChainError(
+                f"chain {self.name!r}: limits = {limits!r}: expected one (lower, upper) pair "
+                "per joint",
+                value=limits,
+            )
         if len(limits) != self.n:
             raise ChainError(
                 f"chain {self.name!r}: {len(limits)} limits given, expected {self.n} "
@@ -176,7 +184,7 @@ class Chain:
                 value=list(limits),
             )
         joints = tuple(
-            Joint(j.name, j.type, j.length, float(lo), float(hi))
+            Joint(j.name, j.type, j.length, lo, hi)
             for j, (lo, hi) in zip(self.joints, limits, strict=True)
         )
         return replace(self, joints=joints)
@@ -225,6 +233,15 @@ def make_chain(
         limits: One ``(lower, upper)`` per joint; default ±π for revolute joints
             and [0, 2] m for prismatic joints.
     """
+    if not isinstance(name, str) or not name:
+        raise ChainError(f"chain name {name!r}: expected a non-empty string", value=name)
+    if not isinstance(types, str):
+        raise ChainError(f"chain {name!r}: joint sequence {types!r}: expected e.g. 'RR'")
+    if isinstance(lengths, (str, bytes)) or not hasattr(lengths, "__len__"):
+        raise ChainError(
+            f"chain {name!r}: lengths = {lengths!r}: expected a list of numbers [m]",
+            value=lengths,
+        )
     if len(types) != len(lengths):
         raise ChainError(
             f"chain {name!r}: {len(lengths)} lengths for joint sequence {types!r}",

@@ -25,7 +25,8 @@ import pinocchio as pin
 from ikcompare.models.chain import Chain
 from ikcompare.models.plane_map import FloatArray, PlaneMap
 
-EE_FRAME = "ee"
+#: The tip frame ikcompare adds to every model (a name no URDF is expected to use).
+EE_FRAME = "ikcompare_tip"
 
 
 @dataclass

@@ -3,7 +3,10 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
+
+import numpy as np
 
 from ikcompare.models.exceptions import ChainError
 
@@ -42,7 +45,12 @@ class Joint:
     upper: float
 
     def __post_init__(self) -> None:
-        """Validate the joint; raise :class:`ChainError` naming the bad value."""
+        """Validate the joint; raise :class:`ChainError` naming the bad value.
+
+        Any real number is accepted (numpy scalars too) and stored as a float.
+        """
+        if not isinstance(self.name, str) or not self.name:
+            raise ChainError(f"joint name {self.name!r}: expected a non-empty string")
         if self.type not in JOINT_TYPES:
             raise ChainError(
                 f"joint {self.name!r}: unknown type {self.type!r}, expected one of "
@@ -52,12 +60,14 @@ class Joint:
             )
         for field in ("length", "lower", "upper"):
             value = getattr(self, field)
-            if isinstance(value, bool) or not isinstance(value, (int, float)):
+            if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
                 raise ChainError(
                     f"joint {self.name!r}: {field} = {value!r} is not a number",
                     joint=self.name,
                     value=value,
                 )
+            value = float(value)
+            object.__setattr__(self, field, value)
             if not math.isfinite(value):
                 raise ChainError(
                     f"joint {self.name!r}: {field} = {value!r} must be a finite number",

@@ -71,10 +71,10 @@ def robots_dir() -> Path:
     return Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
 
 
-def robot_chain(name: str) -> Chain:
-    """The planar chain of robot ``name`` (a key of :data:`ROBOTS`)."""
+def robot_chain(name: str, limits: list[tuple[float, float]] | None = None) -> Chain:
+    """The planar chain of robot ``name`` (a key of :data:`ROBOTS`), optionally other limits."""
     robot = ROBOTS[name]
     path = robots_dir() / robot.urdf
-    chain = urdf_chain(str(path), robot.tip, name=name, active=robot.active)
+    chain = urdf_chain(str(path), robot.tip, name=name, active=robot.active, limits=limits)
     # state the source without this machine's install path (reports diff cleanly)
     return replace(chain, source=f"example-robot-data {robot.urdf} (tip {robot.tip})")

@@ -31,6 +31,7 @@ import numpy as np
 import pinocchio as pin
 
 from ikcompare.models.chain import Chain
+from ikcompare.models.chain_model import EE_FRAME
 from ikcompare.models.exceptions import ChainFileError, IKCompareWarning, NotPlanarError
 from ikcompare.models.joint import REVOLUTE, Joint
 from ikcompare.models.plane_map import FloatArray, PlaneMap
@@ -126,9 +127,19 @@ def _reduce(src: UrdfSource) -> tuple[pin.Model, list[str]]:
             q_ref[jm.idx_q] = float(locked_values[name])
     model = pin.buildReducedModel(full, lock_ids, q_ref) if lock_ids else full
     tip = model.frames[model.getFrameId(src.tip)]
+    if model.existFrame(EE_FRAME):
+        raise ChainFileError(
+            f"URDF {src.path!r} already has a frame {EE_FRAME!r}, the name ikcompare gives "
+            "its tip frame; rename it",
+            path=src.path,
+        )
     model.addFrame(
         pin.Frame(
-            "ee", tip.parentJoint, model.getFrameId(src.tip), tip.placement, pin.FrameType.OP_FRAME
+            EE_FRAME,
+            tip.parentJoint,
+            model.getFrameId(src.tip),
+            tip.placement,
+            pin.FrameType.OP_FRAME,
         )
     )
     names = [model.names[j] for j in range(1, model.njoints)]
@@ -181,8 +192,14 @@ def urdf_chain(
         col = model.joints[jid].idx_v
         omega = jac[3:, col]
         if np.linalg.norm(omega) < 0.5:
+            linear = jac[:3, col]
+            kind = (
+                "prismatic"
+                if np.linalg.norm(linear) >= 0.5
+                else "without a usable axis (a zero axis, e.g. axis xyz='0 0 0')"
+            )
             raise NotPlanarError(
-                f"URDF {path!r}: joint {model.names[jid]!r} is prismatic; URDF chains "
+                f"URDF {path!r}: joint {model.names[jid]!r} is {kind}; URDF chains "
                 "support revolute joints only"
             )
         axes.append(omega / np.linalg.norm(omega))
@@ -199,7 +216,7 @@ def urdf_chain(
             )
     e1, e2, normal = _plane_axes(normal0)
     origin = points[0]
-    ee = data.oMf[model.getFrameId("ee")]
+    ee = data.oMf[model.getFrameId(EE_FRAME)]
     pts2 = [np.array([e1 @ (p - origin), e2 @ (p - origin)]) for p in [*points, ee.translation]]
     lengths, angles = [], []
     for i in range(len(names)):
@@ -229,8 +246,19 @@ def urdf_chain(
             warnings.warn(msg, IKCompareWarning, stacklevel=2)
             notes.append(msg)
             lo, hi = EMPTY_RANGE_RULE
-        if not (math.isfinite(lo) and math.isfinite(hi)) or abs(lo) > 1e6 or abs(hi) > 1e6:
+        if limits is None and (
+            not (math.isfinite(lo) and math.isfinite(hi)) or abs(lo) > 1e6 or abs(hi) > 1e6
+        ):
+            msg = (
+                f"URDF {Path(path).name}: joint {nm!r} has limits [{lo:g}, {hi:g}] beyond "
+                f"±1e6 rad (no real limit); using [{EMPTY_RANGE_RULE[0]:.6g}, "
+                f"{EMPTY_RANGE_RULE[1]:.6g}], a full circle, instead (override with --limits)"
+            )
+            warnings.warn(msg, IKCompareWarning, stacklevel=2)
+            notes.append(msg)
             lo, hi = EMPTY_RANGE_RULE
+        elif limits is not None:
+            lo, hi = EMPTY_RANGE_RULE  # replaced below by the given limits
         joints.append(Joint(nm, REVOLUTE, lengths[i], lo, hi))
     rot0 = ee.rotation
     plane = PlaneMap(

@@ -218,6 +218,12 @@ def run_solver(
     options: Mapping[str, Any] | None = None,
 ) -> IKResult:
     """Solve once with ``spec``; repeated calls reuse one prepared solver per model."""
+    from ikcompare.models import ChainModel
+
+    if not isinstance(model, ChainModel):
+        raise SolverError(
+            f"model = {type(model).__name__}: expected a ChainModel (chain.build())", value=None
+        )
     key = (spec, tuple(sorted((options or {}).items())))
     cache = model.solver_cache
     solver = cache.get(key)

@@ -78,8 +78,8 @@ def test_chains_lists_presets_and_robots(capsys) -> None:
 @pytest.mark.parametrize(
     ("argv", "fragment"),
     [
-        (["solve", "rr", "--target", "nan,1"], "x = nan"),
-        (["solve", "rr", "--target", "1,inf"], "y = inf"),
+        (["solve", "rr", "--target", "nan,1"], "'nan' is not a finite number"),
+        (["solve", "rr", "--target", "1,inf"], "'inf' is not a finite number"),
         (["solve", "rr", "--target", "1"], "has 1 values"),
         (["solve", "rr", "--target", "a,b"], "'a' is not a number"),
         (["solve", "nosuch", "--target", "1,1"], "unknown chain 'nosuch'"),
@@ -90,7 +90,7 @@ def test_chains_lists_presets_and_robots(capsys) -> None:
         (["solve", "rr", "--target", "1,1", "--solvers", "magic"], "unknown solver 'magic'"),
         (["solve", "rr", "--target", "1,1", "--solvers", "qp_qpsolvers", "--qp-solver", "zz"],
          "unknown QP backend"),
-        (["solve", "rr", "--target", "1,1", "--q0", "1,2,3", "--solvers", "dls"], "q0 has 3"),
+        (["solve", "rr", "--target", "1,1", "--q0", "1,2,3", "--solvers", "dls"], "has 3 values"),
         (["solve", "/no/such.toml", "--target", "1,1"], "does not exist"),
         (["solve", "/no/such.urdf", "--tip", "x", "--target", "1,1"], "does not exist"),
         (["solve", "rr", "--target", "1,1", "--damping", "odd", "--solvers", "dls"], "damping"),

@@ -12,6 +12,7 @@ from hypothesis import strategies as st
 
 from ikcompare.models import Joint, load_chain, make_chain
 from ikcompare.models.chain_file import load_chain_file
+from ikcompare.models.chain_model import EE_FRAME
 from ikcompare.models.exceptions import ChainError, ChainFileError, UnknownChainError
 
 angles = st.floats(-10.0, 10.0, allow_nan=False)
@@ -69,7 +70,7 @@ def test_overrides_validate(rr) -> None:
 
 def test_model_has_ee_frame_and_limits(rr_limited) -> None:
     m = rr_limited.build()
-    assert m.model.existFrame("ee")
+    assert m.model.existFrame(EE_FRAME)
     assert m.model.lowerPositionLimit.tolist() == [-3.1416, 0.1]
     assert m.model.upperPositionLimit.tolist() == [3.1416, 2.6]
 
@@ -140,7 +141,7 @@ def test_chain_file_roundtrip(tmp_path) -> None:
         ("name = 'x'\n", "expected [[joint]] tables"),
         ("[[joint]]\ntype = 'revolute'\n", "needs a length"),
         ("[[joint]]\nlength = 1.0\nlimits = [1]\n", "expected [lower, upper]"),
-        ("[[joint]]\nlength = 1.0\ncolour = 'red'\n", "unknown keys ['colour']"),
+        ("[[joint]]\nlength = 1.0\ncolour = 'red'\n", "unknown key 'colour'"),
         ("[[joint]]\nlength = -1.0\n[[joint]]\nlength = 1.0\n", "length = -1.0"),
         ("[[joint]]\nlength = 1.0\nlimits = [2.0, 1.0]\n[[joint]]\nlength = 1.0\n", "above upper"),
     ],

@@ -192,7 +192,7 @@ def test_wrong_expectation_fails_with_exit_1(tmp_path: Path, capsys) -> None:
         ("[[case]\n", "not valid TOML"),
         ("[[case]]\nname='x'\nchain='rr'\ntarget=[1,1]\nexpect_class='maybe'\n", "expect_class"),
         ("[[case]]\nname='x'\nchain='rr'\ntarget=[1,1]\nexpect_class='feasible'\ncolour=1\n",
-         "unknown keys"),
+         "unknown key"),
     ],
 )  # fmt: skip
 def test_malformed_case_file_exits_2(tmp_path: Path, capsys, text: str, fragment: str) -> None:

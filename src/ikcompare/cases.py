@@ -19,7 +19,6 @@ from __future__ import annotations
 
 import importlib.resources
 import math
-import tomllib
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -31,6 +30,7 @@ from ikcompare.compare.verify import default_q0, verify
 from ikcompare.models import Chain, load_chain
 from ikcompare.models.exceptions import CaseFileError, IKCompareError
 from ikcompare.models.tolerances import FAMILY_TOL, Tolerances
+from ikcompare.models.toml_fields import Fields, parse_toml
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.solution_set import INFEASIBLE, TARGET_CLASSES, Family
 from ikcompare.solvers.solver import make_solver
@@ -88,68 +88,57 @@ class CaseResult:
         }
 
 
-def _numbers(value: Any, what: str, where: str) -> tuple[float, ...]:
-    if not isinstance(value, list) or not all(
-        isinstance(v, (int, float)) and not isinstance(v, bool) for v in value
-    ):
-        raise CaseFileError(f"{where}: {what} = {value!r}, expected a list of numbers")
-    return tuple(float(v) for v in value)
+def parse_cases(data: bytes | str, source: str, base_dir: str = ".") -> list[Case]:
+    """Cases of a TOML document; :class:`CaseFileError` names the bad case, key and value.
 
-
-def parse_cases(text: str, source: str, base_dir: str = ".") -> list[Case]:
-    """Cases of a TOML document; :class:`CaseFileError` names the bad case and field."""
-    try:
-        doc = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise CaseFileError(f"case file {source!r} is not valid TOML: {exc}", path=source) from exc
+    Every key is typed (CASES.md): a string where a list is expected, a number where a
+    flag is expected, or an unknown key is an error, never read some other way.
+    """
+    raw_bytes = data.encode("utf-8") if isinstance(data, str) else data
+    doc = parse_toml(raw_bytes, source, CaseFileError, "case file")
+    top = Fields(doc, f"case file {source!r}", CaseFileError)
+    top.allow(["case"])
     raw = doc.get("case")
     if not isinstance(raw, list) or not raw:
         raise CaseFileError(f"case file {source!r}: expected [[case]] tables", path=source)
     cases = []
     for i, c in enumerate(raw):
-        where = f"{source}: case {i + 1}" + (f" ({c.get('name')!r})" if isinstance(c, dict) else "")
-        if not isinstance(c, dict):
-            raise CaseFileError(f"{where} is not a table", path=source)
-        unknown = set(c) - KEYS
-        if unknown:
-            raise CaseFileError(
-                f"{where}: unknown keys {sorted(unknown)}; expected some of {sorted(KEYS)}",
-                path=source,
-            )
+        name = c.get("name") if isinstance(c, dict) else None
+        where = f"{source}: case {i + 1}" + (f" ({name!r})" if isinstance(name, str) else "")
+        f = Fields(c, where, CaseFileError)
+        f.allow(KEYS)
         for key in ("name", "chain", "target", "expect_class"):
-            if key not in c:
-                raise CaseFileError(f"{where}: missing {key!r}", path=source)
-        if c["expect_class"] not in TARGET_CLASSES:
-            raise CaseFileError(
-                f"{where}: expect_class = {c['expect_class']!r}, expected one of "
-                f"{', '.join(TARGET_CLASSES)}",
-                path=source,
-            )
-        limits = None
-        if "limits" in c:
-            if not isinstance(c["limits"], list):
-                raise CaseFileError(f"{where}: limits must be a list of [lo, hi]", path=source)
-            pairs = [_numbers(p, "limits entry", where) for p in c["limits"]]
-            if any(len(p) != 2 for p in pairs):
-                raise CaseFileError(f"{where}: each limits entry must be [lo, hi]", path=source)
-            limits = tuple((p[0], p[1]) for p in pairs)
+            f.require(key)
+        target = f.numbers("target")
+        assert target is not None
+        if len(target) not in (2, 3):
+            raise f.fail("target", "[x, y] or [x, y, phi]")
+        solvers = f.strings("solvers")
+        require = f.strings("require_success")
         cases.append(
             Case(
-                name=str(c["name"]),
-                chain=str(c["chain"]),
-                target=_numbers(c["target"], "target", where),
-                expect_class=str(c["expect_class"]),
-                expect_branches=tuple(str(b) for b in c.get("expect_branches", [])),
-                lengths=_numbers(c["lengths"], "lengths", where) if "lengths" in c else None,
-                limits=limits,
-                tip=str(c["tip"]) if "tip" in c else None,
-                expect_boundary=bool(c["expect_boundary"]) if "expect_boundary" in c else None,
-                q0=_numbers(c["q0"], "q0", where) if "q0" in c else None,
-                solvers=tuple(c.get("solvers", DEFAULT_SOLVERS)),
-                require_success=tuple(c.get("require_success", ("dls_restarts",))),
+                name=f.string("name"),
+                chain=f.string("chain"),
+                target=target,
+                expect_class=f.string("expect_class", choices=TARGET_CLASSES),
+                expect_branches=f.strings("expect_branches") or (),
+                lengths=f.numbers("lengths"),
+                limits=f.pairs("limits"),
+                tip=f.string("tip") if f.has("tip") else None,
+                expect_boundary=f.boolean("expect_boundary"),
+                q0=f.numbers("q0"),
+                solvers=DEFAULT_SOLVERS if solvers is None else solvers,
+                require_success=("dls_restarts",) if require is None else require,
                 base_dir=base_dir,
             )
         )
+        unknown = [r for r in cases[-1].require_success if r not in cases[-1].solvers]
+        if unknown:
+            raise CaseFileError(
+                f"{where}: require_success names {unknown}, which the case does not run; "
+                f"expected some of its solvers {list(cases[-1].solvers)}",
+                path=source,
+            )
     return cases
 
 
@@ -158,7 +147,7 @@ def load_cases(path: str) -> list[Case]:
     file = Path(path)
     if not file.is_file():
         raise CaseFileError(f"case file {path!r} does not exist", path=path)
-    return parse_cases(file.read_text(encoding="utf-8"), path, str(file.parent))
+    return parse_cases(file.read_bytes(), path, str(file.parent))
 
 
 def builtin_cases() -> list[Case]:
@@ -187,7 +176,10 @@ def run_case(
     tolerances: Tolerances | None = None,
     scalar: bool = False,
 ) -> CaseResult:
-    """Check one case (never raises for a bad case: the failure is recorded).
+    """Check one case: a failed expectation is recorded, never raised.
+
+    A case that cannot be set up (an unknown chain, a missing file, limits or a target
+    the chain refuses) is bad input: :class:`CaseFileError` naming the case.
 
     Each solver runs in the batched engine where it has a batched step (a batch of
     one), else per target; ``scalar`` forces the per-target path.
@@ -199,8 +191,7 @@ def run_case(
         model = chain.build()
         br = closed_form.solve(model, case.target)
     except IKCompareError as exc:
-        result.failures.append(f"could not set up the case: {exc}")
-        return result
+        raise CaseFileError(f"case {case.name!r}: {exc}") from None
     result.got_class = br.target_class
     result.got_branches = br.legal_labels
     if br.target_class != case.expect_class:

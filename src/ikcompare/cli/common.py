@@ -125,11 +125,10 @@ def chain_from_args(spec: str, args: argparse.Namespace) -> Chain:
     """The chain named ``spec`` with ``--lengths`` / ``--limits`` applied."""
     from ikcompare.models import load_chain
 
-    chain = load_chain(spec, tip=args.tip)
+    limits = parse_limits(args.limits) if args.limits is not None else None
+    chain = load_chain(spec, tip=args.tip, limits=limits)
     if args.lengths is not None:
         chain = chain.with_lengths(parse_list(args.lengths, "--lengths"))
-    if args.limits is not None:
-        chain = chain.with_limits(parse_limits(args.limits))
     return chain
 
 

@@ -14,7 +14,7 @@ from ikcompare.cli.common import (
     solver_specs,
     tolerances_from_args,
 )
-from ikcompare.cli.values import parse_list
+from ikcompare.cli.values import ArgumentError, parse_list
 
 DEFAULT_SOLVERS = "closed_form,dls,qp"
 
@@ -47,6 +47,11 @@ def run(args: argparse.Namespace) -> int:
     q0 = None
     if args.q0 is not None:
         q0 = np.array(parse_list(args.q0, "--q0"))
+        if q0.size != chain.n:
+            raise ArgumentError(
+                f"--q0: {args.q0!r} has {q0.size} values; expected {chain.n} "
+                f"(one per joint of {chain.name!r})"
+            )
     doc = solve_target(chain, target, numerical, q0, common, tolerances_from_args(args))
     print(json.dumps(doc) if args.json else format_solve(doc))
     return 0

@@ -37,11 +37,15 @@ def parse_number(text: str, what: str) -> float:
 
 
 def parse_list(text: str, what: str) -> list[float]:
-    """Comma-separated numbers."""
+    """Comma-separated finite numbers."""
     parts = [p for p in text.split(",")]
     if not text.strip() or any(not p.strip() for p in parts):
         raise ArgumentError(f"{what}: {text!r} is not a comma-separated list of numbers")
-    return [parse_number(p, what) for p in parts]
+    out = [parse_number(p, what) for p in parts]
+    for p, v in zip(parts, out, strict=True):
+        if not math.isfinite(v):
+            raise ArgumentError(f"{what}: {p.strip()!r} is not a finite number")
+    return out
 
 
 def parse_limits(text: str) -> list[tuple[float, float]]:
@@ -54,5 +58,8 @@ def parse_limits(text: str) -> list[tuple[float, float]]:
                 f"--limits: {part!r} is not lo:hi (expected one lo:hi per joint, "
                 "e.g. --limits=-3.1416:3.1416,0.1:2.6)"
             )
-        out.append((parse_number(bits[0], "--limits"), parse_number(bits[1], "--limits")))
+        pair = (parse_number(bits[0], "--limits"), parse_number(bits[1], "--limits"))
+        if not all(math.isfinite(v) for v in pair):
+            raise ArgumentError(f"--limits: {part!r} must be finite numbers lo:hi")
+        out.append(pair)
     return out

@@ -15,6 +15,7 @@ from typing import Any
 
 from ikcompare.compare.targets import Target
 from ikcompare.models import Chain, ChainModel
+from ikcompare.models.exceptions import ChainError
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.solver_config import SolverConfig, resolve
@@ -64,6 +65,15 @@ class RunSpec:
     seed: int = 0
     title: str = ""
     scalar: bool = False
+
+    def __post_init__(self) -> None:
+        """Refuse pose targets on a chain without a pose closed form (RRR only)."""
+        if self.pose and self.chain.topology != "RRR":
+            raise ChainError(
+                f"pose targets (x, y, phi) need an RRR chain; {self.chain.name!r} is "
+                f"{self.chain.topology} (use position targets)",
+                value=self.chain.topology,
+            )
 
     def configs(self) -> dict[str, SolverConfig]:
         """Each solver spec's resolved config (raises on a bad spec or a conflict)."""
