@@ -191,7 +191,7 @@ class Chain:
 
     # -- models ----------------------------------------------------------------
     def build(self) -> ChainModel:
-        """Build the Pinocchio model of the chain, with an ``ee`` frame at the tip."""
+        """Build the Pinocchio model of the chain, with an ``ikcompare_tip`` frame at the tip."""
         from ikcompare.models.chain_model import ChainModel
 
         return ChainModel.from_chain(self)

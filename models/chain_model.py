@@ -1,13 +1,13 @@
 r"""A chain's Pinocchio model, with forward kinematics and the planar Jacobian.
 
-Forward kinematics of the ``ee`` frame in the chain's 2-D frame:
+Forward kinematics of the ``ikcompare_tip`` frame in the chain's 2-D frame:
 
 .. math::
 
     x = e_1 \cdot (p(q) - o), \quad y = e_2 \cdot (p(q) - o), \quad
     \varphi = \varphi_0 + \operatorname{atan2}(e_2 \cdot R(q) u,\; e_1 \cdot R(q) u)
 
-with :math:`p, R` the ``ee`` placement from Pinocchio [m], :math:`o, e_1, e_2`
+with :math:`p, R` the ``ikcompare_tip`` placement from Pinocchio [m], :math:`o, e_1, e_2`
 the plane (:class:`PlaneMap`), :math:`u` the tip-frame vector equal to
 :math:`e_1` at :math:`q = 0` and :math:`\varphi_0` the last link's angle at
 :math:`q = 0` [rad]. The Jacobian rows are those of the ``LOCAL_WORLD_ALIGNED``
@@ -31,13 +31,13 @@ EE_FRAME = "ikcompare_tip"
 
 @dataclass
 class ChainModel:
-    """A built chain: Pinocchio model and data, ``ee`` frame id and plane map.
+    """A built chain: Pinocchio model and data, ``ikcompare_tip`` frame id and plane map.
 
     Attributes:
         chain: The chain description.
         model: The Pinocchio model (position limits set from the chain).
         data: A Pinocchio data for ``model``; overwritten by every call.
-        frame_id: Index of the ``ee`` frame.
+        frame_id: Index of the ``ikcompare_tip`` frame.
         plane: The chain's plane map.
     """
 

@@ -27,6 +27,21 @@ SUCCESS_TOL = 1e-6
 #: Slack [rad] when placing a numerical result's φ on a legal family interval: a
 #: result verified to 1e-6 m sits within about that of the exact interval ends.
 FAMILY_TOL = 1e-5
+#: FK error [m] of an exact branch computed in floating point.
+BRANCH_FK_TOL = 1e-12
+
+
+def branch_fk_tol(reach: float) -> float:
+    """Largest FK error [m] of an exact branch on a chain of reach ``reach`` [m].
+
+    A joint whose exact value lies at most :data:`LIMIT_TOL` outside its limit is
+    clipped onto it (the branch is legal); the tip then moves by at most
+    ``reach × LIMIT_TOL``, so the branch reproduces its target within
+    :data:`BRANCH_FK_TOL` ``+ reach × LIMIT_TOL``.
+    """
+    return BRANCH_FK_TOL + reach * LIMIT_TOL
+
+
 #: Largest end-effector angle mismatch [rad] of a 2-DoF pose target's branches.
 PHI_TOL = 1e-9
 

@@ -83,7 +83,7 @@ def _path_joints(model: pin.Model, tip_frame: int) -> list[int]:
 
 
 def _reduce(src: UrdfSource) -> tuple[pin.Model, list[str]]:
-    """The reduced model (active joints only) with an ``ee`` frame; and the active names."""
+    """The reduced model (active joints only) with its tip frame; and the active names."""
     full = _read_urdf(src.path)
     if not full.existFrame(src.tip):
         frames = [
@@ -147,7 +147,7 @@ def _reduce(src: UrdfSource) -> tuple[pin.Model, list[str]]:
 
 
 def load_urdf_model(src: UrdfSource) -> pin.Model:
-    """Load the reduced Pinocchio model of a URDF chain, with its ``ee`` frame."""
+    """Load the reduced Pinocchio model of a URDF chain, with its ``ikcompare_tip`` frame."""
     return _reduce(src)[0]
 
 

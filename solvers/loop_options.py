@@ -13,6 +13,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from ikcompare.models.exceptions import SolverError
 from ikcompare.solvers.option_fields import validate
 
 #: Sources of the solvers' kinematics.
@@ -21,6 +22,8 @@ KINEMATICS = ("planar", "pinocchio")
 MAX_RESTARTS = 10_000
 #: Largest iteration cap of one start, and of a budget.
 MAX_ITERATIONS = 1_000_000
+#: Largest number of iterations one solve may take over all its starts.
+MAX_TOTAL_ITERATIONS = 10_000_000
 
 
 @dataclass(frozen=True)
@@ -64,5 +67,13 @@ class LoopOptions:
     kinematics: str = field(default="planar", metadata={"choices": KINEMATICS})
 
     def __post_init__(self) -> None:
-        """Validate every field; :class:`SolverError` names the bad one."""
+        """Validate every field and the solve's total iterations; :class:`SolverError`."""
         validate(self, "loop options")
+        total = self.budget or (self.restarts + 1) * self.max_iterations
+        if total > MAX_TOTAL_ITERATIONS:
+            raise SolverError(
+                f"loop options: (restarts + 1) × max_iterations = {self.restarts + 1} × "
+                f"{self.max_iterations} = {total} iterations per solve; expected at most "
+                f"{MAX_TOTAL_ITERATIONS} (set a budget, or fewer restarts or iterations)",
+                value=total,
+            )

@@ -213,3 +213,37 @@ def test_limits_flag_silences_the_empty_range_rule(capsys) -> None:
     argv = ["solve", "double_pendulum_simple", "--limits=-1:1,-1:1", "--target", "0.1,0.1"]
     assert main([*argv, "--solvers", "closed_form"]) == 0
     assert "empty range" not in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("excess", [2e-10, 5e-10, 9.9e-10])
+def test_a_branch_clipped_onto_its_limit_is_legal_and_within_the_stated_fk_bound(excess) -> None:
+    """q2's exact value lies just above its upper limit 2.6: the branch is clipped onto the
+    limit, stays legal, and reproduces the target within 1e-12 + reach × 1e-9."""
+    from ikcompare.cases import Case, run_case
+    from ikcompare.models.tolerances import branch_fk_tol
+
+    chain = load_chain("rr_limited")
+    model = chain.build()
+    target = model.fk(np.array([0.4, 2.6 + excess]))[:2]
+    sol = closed_form.solve(chain, target, model=model)
+    branch = next(b for b in sol.branches if b.within_limits)
+    assert branch.q[1] == 2.6  # clipped onto the limit
+    assert branch.fk_error <= branch_fk_tol(chain.reach)
+    case = Case("clipped", "rr_limited", tuple(target), "feasible", ("elbow_down",))
+    result = run_case(case)
+    assert result.passed, result.failures
+
+
+def test_total_iterations_of_a_solve_are_bounded() -> None:
+    from ikcompare.models.exceptions import SolverError
+    from ikcompare.solvers.solver_config import resolve
+
+    with pytest.raises(SolverError, match="iterations per solve"):
+        resolve("dls[restarts=10000,max_iterations=100000]")
+    assert resolve("dls[restarts=10000,max_iterations=100000,budget=5000]").loop.budget == 5000
+
+
+def test_a_report_too_large_for_memory_is_refused_before_any_work(tmp_path: Path, capsys) -> None:
+    out = tmp_path / "big"
+    assert main(["report", "rr", "--targets", "100000", "--out", str(out)]) == 2
+    assert "result rows" in capsys.readouterr().err and not out.exists()

@@ -29,7 +29,7 @@ import numpy as np
 from ikcompare.compare.verify import default_q0, verify
 from ikcompare.models import Chain, load_chain
 from ikcompare.models.exceptions import CaseFileError, IKCompareError
-from ikcompare.models.tolerances import FAMILY_TOL, Tolerances
+from ikcompare.models.tolerances import FAMILY_TOL, Tolerances, branch_fk_tol
 from ikcompare.models.toml_fields import Fields, parse_toml
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.solution_set import INFEASIBLE, TARGET_CLASSES, Family
@@ -203,9 +203,12 @@ def run_case(
     if case.expect_boundary is not None and br.boundary != case.expect_boundary:
         result.failures.append(f"boundary {br.boundary}, expected {case.expect_boundary}")
     branches = [] if isinstance(br, Family) else br.branches
-    bad_fk = [b.label for b in branches if not math.isnan(b.fk_error) and b.fk_error > 1e-12]
+    fk_tol = branch_fk_tol(chain.reach)
+    bad_fk = [b.label for b in branches if not math.isnan(b.fk_error) and b.fk_error > fk_tol]
     if bad_fk:
-        result.failures.append(f"branches {bad_fk} do not reproduce the target (FK error > 1e-12)")
+        result.failures.append(
+            f"branches {bad_fk} do not reproduce the target (FK error > {fk_tol:.3g} m)"
+        )
     q0 = np.array(case.q0) if case.q0 is not None else default_q0(chain)
     infeasible = br.target_class in INFEASIBLE
     for name in case.solvers:

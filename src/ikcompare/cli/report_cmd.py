@@ -26,6 +26,15 @@ from ikcompare.cli.values import ArgumentError
 MAX_TARGETS = 100_000
 MAX_GRID = 400
 MAX_WORKERS = 64
+#: Largest number of result rows of one report (targets × initial guesses × solvers):
+#: every row is held in memory until the report is written (about 1 kB each).
+MAX_ROWS = 2_000_000
+
+
+def estimated_rows(spec: Any) -> int:
+    """Upper estimate of a report's result rows: (targets + 64 special) × guesses × solvers."""
+    guesses = 1 + spec.n_random + 2  # fixed, random, near each of at most two branches
+    return (spec.n_legal + spec.n_disc + 64) * guesses * len(spec.solvers)
 
 
 def add_parser(sub: Any) -> None:
@@ -124,6 +133,13 @@ def run(args: argparse.Namespace) -> int:
     for item in items:
         for s in item.parts if isinstance(item, Suite) else (item,):
             s.configs()  # every solver of every report resolved before any work
+            rows = estimated_rows(s)
+            if rows > MAX_ROWS:
+                raise ArgumentError(
+                    f"report {s.name}: about {rows} result rows ({s.n_legal + s.n_disc} targets "
+                    f"× up to {3 + s.n_random} guesses × {len(s.solvers)} solvers); expected at "
+                    f"most {MAX_ROWS}: lower --targets or the number of solvers"
+                )
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)  # fail before any work if it cannot be made
     started = time.perf_counter()
