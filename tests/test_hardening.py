@@ -247,3 +247,32 @@ def test_a_report_too_large_for_memory_is_refused_before_any_work(tmp_path: Path
     out = tmp_path / "big"
     assert main(["report", "rr", "--targets", "100000", "--out", str(out)]) == 2
     assert "result rows" in capsys.readouterr().err and not out.exists()
+
+
+def test_full_circle_joints_are_judged_modulo_two_pi_and_box_joints_as_boxes() -> None:
+    """On rr (both joints ±π, full circles) an angle past π is the same pose: success, and q is
+    reported normalised. On rr_limited q2 in [0.1, 2.6] is a box: past its limit is outside."""
+    from ikcompare.compare.verify import verify, verify_many
+    from ikcompare.models.tolerances import Tolerances
+    from ikcompare.solvers.ik_result import IKResult
+
+    def result(q):
+        return IKResult("x", np.array(q), "converged", True, 0.0, 1, 0.0, 0.0)
+
+    rr = load_chain("rr")
+    model = rr.build()
+    q_far = np.array([math.pi + 0.3, -math.pi - 0.2])
+    target = model.fk(q_far)[:2]
+    v = verify(model, closed_form.solve(rr, target), result(q_far), target, np.zeros(2))
+    assert v.success and not v.false_success
+    assert np.all((v.q >= rr.lower) & (v.q < rr.lower + 2 * math.pi))
+    conv, within = verify_many(model, q_far[None, :], np.array([target]), Tolerances())
+    assert conv[0] and within[0]
+
+    lim = load_chain("rr_limited")
+    lmodel = lim.build()
+    q_out = np.array([math.pi + 0.3, 2.7])  # q1 wraps; q2 breaks its box
+    t2 = lmodel.fk(q_out)[:2]
+    v2 = verify(lmodel, closed_form.solve(lim, t2), result(q_out), t2, np.zeros(2))
+    assert v2.converged and not v2.within_limits and v2.false_success
+    assert v2.q[1] == 2.7 and -math.pi <= v2.q[0] < math.pi

@@ -1,8 +1,10 @@
-"""Independent verification of numerical results against Pinocchio FK and the closed form.
+r"""Independent verification of numerical results against Pinocchio FK and the closed form.
 
 Definitions (``docs/DEFINITIONS.md``): ``converged`` = verified task error ≤ the
 success tolerance (default 1e-6 m, 1e-6 rad); ``within_limits`` = every joint
-inside its limits by ≤ the limit tolerance (1e-9); ``success`` = both.
+inside its limits by ≤ the limit tolerance (1e-9), a full-circle joint (a
+revolute range of 2π or more) judged modulo 2π: its angle is first normalised
+into :math:`[l, l + 2\pi)`, the same pose, and reported so; ``success`` = both.
 ``branch`` = the closed-form branch nearest the result, revolute joints compared
 modulo 2π (converged results only). A claimed success that FK does not confirm
 is a *false success*. The solver's stop tolerance plays no part here.
@@ -95,6 +97,20 @@ class Verified:
         return out
 
 
+def normalise(chain: Chain, q: FloatArray) -> FloatArray:
+    r"""``q`` (n,) or (N, n) with every full-circle joint wrapped into :math:`[l, l + 2\pi)`.
+
+    Box joints (and prismatic joints) are left as they are: a box is judged as a box.
+    """
+    circle = np.array(chain.full_circle, dtype=bool)
+    if not circle.any():
+        return q
+    lo = chain.lower
+    wrapped = lo + np.remainder(q - lo, 2.0 * math.pi)
+    out: FloatArray = np.where(circle, wrapped, q)
+    return out
+
+
 def verify(
     model: ChainModel,
     solutions: Solutions,
@@ -109,7 +125,7 @@ def verify(
     """
     tolerances = tolerances or Tolerances()
     chain = model.chain
-    q = np.asarray(result.q, dtype=np.float64)
+    q = normalise(chain, np.asarray(result.q, dtype=np.float64))
     err = fk_error(model, q, target)
     viol = limit_violation(q, chain.lower, chain.upper)
     converged = bool(err <= tolerances.success)
@@ -148,6 +164,7 @@ def verify_many(
     The verdict of :func:`verify`, vectorised: Pinocchio's FK of every row
     (:meth:`ChainModel.fk_many`), task error max(position [m], wrapped angle [rad]).
     """
+    q = normalise(model.chain, q)
     fk = model.fk_many(q)
     err = np.hypot(fk[:, 0] - targets[:, 0], fk[:, 1] - targets[:, 1])
     if targets.shape[1] == 3:
