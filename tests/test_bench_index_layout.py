@@ -72,7 +72,7 @@ def test_report_records_and_applies_the_success_tolerance(tmp_path: Path) -> Non
     from ikcompare.cli.main import main
 
     args = ["report", "rr_limited", "--targets", "6", "--grid", "3", "--solvers", "dls,qp",
-            "--workers", "1", "--tol", "1e-3"]  # fmt: skip
+            "--name", "rr_limited", "--workers", "1", "--tol", "1e-3"]  # fmt: skip
     assert main([*args, "--out", str(tmp_path / "strict")]) == 0
     assert main([*args, "--out", str(tmp_path / "loose"), "--success-tol", "1e-2"]) == 0
     strict = json.loads((tmp_path / "strict/rr_limited/summary.json").read_text())

@@ -104,3 +104,29 @@ def test_seam_failures_are_the_box_solvers_failures(extended: Path) -> None:
         assert v["feasible_failures"] == len(failed)
         assert v["seam_failures"] == int(failed.across_seam.sum())
     assert summary["solvers"]["qp"]["seam_failures"] == 0
+
+
+def test_chain_reports_are_named_by_what_they_ran_and_kept_out_of_reports(
+    tmp_path: Path, monkeypatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    small = ["--targets", "4", "--grid", "3", "--workers", "1"]
+    assert main(["report", "rr", *small]) == 0
+    assert main(["report", "rr", *small, "--limits=-pi:pi,0:2"]) == 0
+    assert main(["report", "rr", *small, "--limits=-pi:pi,0:2", "--solvers", "dls"]) == 0
+    assert main(["report", "rrr", *small, "--pose", "--solvers", "closed_form"]) == 0
+    assert main(["report", "rr", *small, "--name", "mine"]) == 0
+    names = sorted(p.name for p in (tmp_path / "ikcompare-reports").iterdir() if p.is_dir())
+    assert not (tmp_path / "reports").exists()  # the committed set is written by the default run
+    assert "rr" in names and "mine" in names
+    hashed = [n for n in names if n.startswith("rr-")]
+    assert len(hashed) == 2 and len(set(hashed)) == 2  # other limits, other solvers: other names
+    (pose,) = [n for n in names if n.startswith("rrr_pose-")]  # pose, and other solvers
+    run = json.loads((tmp_path / "ikcompare-reports" / pose / "run.json").read_text())
+    assert run["solvers"] == []  # --solvers closed_form: the closed form only
+
+
+@pytest.mark.parametrize("name", ["", ".hidden", "a/b", "x" * 65, "sp ace"])
+def test_bad_report_names_are_refused(tmp_path: Path, capsys, name: str) -> None:
+    assert main(["report", "rr", "--name", name, "--out", str(tmp_path)]) == 2
+    assert "--name" in capsys.readouterr().err

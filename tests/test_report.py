@@ -164,7 +164,8 @@ def test_cli_report_small(tmp_path: Path, capsys) -> None:
     code = main(["report", "rp", "--targets", "4", "--grid", "3", "--out", str(tmp_path),
                  "--solvers", "dls,qp", "--workers", "1"])  # fmt: skip
     assert code == 0
-    assert (tmp_path / "rp" / "report.html").is_file()
+    (folder,) = [p for p in tmp_path.iterdir() if p.name.startswith("rp-")]  # solvers differ
+    assert (folder / "report.html").is_file()
 
 
 def test_builtin_cases_pass() -> None:

@@ -96,5 +96,11 @@ def format_solve(doc: dict[str, object]) -> str:
                 f"{r['success']!s:<8} {err:>9.2e} {r['max_limit_violation']:>8.1e} "
                 f"{r['iterations']:>5} {r['time_us']:>9.1f}  {r['branch'] or '-'}"
                 + (f"  q = {_fmt_q(r['q'])}" if not math.isnan(err) else "")
+                + (
+                    f"  phi = {r['phi']: .4f}"
+                    + ("" if r.get("on_legal_family") else " (not on a legal interval)")
+                    if "phi" in r and r["branch"]
+                    else ""
+                )
             )
     return "\n".join(lines)

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import hashlib
 import json
+import re
 import sys
 import time
 from pathlib import Path
@@ -42,7 +44,14 @@ def add_parser(sub: Any) -> None:
     p = sub.add_parser("report", help="comparison reports (default: the committed set)")
     add_chain_args(p, many=True)
     p.add_argument("--targets", type=int, help="targets per set (legal and disc) [200]")
-    p.add_argument("--out", default="reports", help="output folder [reports]")
+    p.add_argument(
+        "--out",
+        help="output folder [reports for the committed set; ikcompare-reports for a CHAIN]",
+    )
+    p.add_argument(
+        "--name",
+        help="report name (folder) for one CHAIN [the chain, plus a hash of what differs]",
+    )
     p.add_argument("--solvers", help="comma list of solver specs NAME[key=value,...]")
     p.add_argument("--pose", action="store_true", help="pose targets (x, y, phi) for RRR chains")
     p.add_argument("--workers", type=int, help="processes [all cores]")
@@ -77,10 +86,17 @@ def run(args: argparse.Namespace) -> int:
     tolerances = tolerances_from_args(args)
     seed = seed_from_args(args)
     solvers: tuple[str, ...] | None = None
-    if args.solvers is not None:
-        solvers = tuple(solver_specs(args.solvers, common)[1]) or None
+    if args.solvers is not None:  # "closed_form" alone: the closed form only
+        solvers = tuple(solver_specs(args.solvers, common)[1])
     if args.workers is not None:
         positive(args.workers, "--workers", MAX_WORKERS)
+    if args.name is not None and len(args.chains) != 1:
+        raise ArgumentError("--name names the report of one CHAIN; give exactly one")
+    if args.name is not None and not _NAME.fullmatch(args.name):
+        raise ArgumentError(
+            f"--name {args.name!r}: expected 1 to 64 letters, digits, '_', '-' or '.' "
+            "(not starting with '.')"
+        )
     if args.chains and args.report_set:
         raise ArgumentError(
             f"--set {args.report_set} names the committed reports; give no CHAIN with it"
@@ -96,18 +112,23 @@ def run(args: argparse.Namespace) -> int:
         changes["scalar"] = True
     items: list[RunSpec | Suite] = []
     if args.chains:
-        items = [
-            RunSpec(
-                name=Path(name).stem if "/" in name else name,
-                chain=chain_from_args(name, args),
-                solvers=solvers or BASE_SOLVERS,
-                common=common,
-                tolerances=tolerances,
-                pose=args.pose,
-                seed=seed,
+        for name in args.chains:
+            chain = chain_from_args(name, args)
+            chosen = solvers if solvers is not None else BASE_SOLVERS
+            label = args.name or report_name(name, chain, chosen, args.pose)
+            items.append(
+                RunSpec(
+                    name=label,
+                    chain=chain,
+                    solvers=chosen,
+                    common=common,
+                    tolerances=tolerances,
+                    pose=args.pose,
+                    seed=seed,
+                    title=f"{chain.describe()}{', pose targets' if args.pose else ''}; "
+                    f"solvers {', '.join(chosen) or 'none (closed form only)'}",
+                )
             )
-            for name in args.chains
-        ]
     else:
         which = args.report_set or "default"
         if which in ("default", "all"):
@@ -117,7 +138,7 @@ def run(args: argparse.Namespace) -> int:
             for line in lines:
                 print(line, file=sys.stderr)
             items.extend(extended)
-        if solvers:
+        if solvers is not None:
             changes["solvers"] = solvers
 
     def adjust(spec: RunSpec) -> RunSpec:
@@ -140,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
                     f"× up to {3 + s.n_random} guesses × {len(s.solvers)} solvers); expected at "
                     f"most {MAX_ROWS}: lower --targets or the number of solvers"
                 )
-    out = Path(args.out)
+    out = Path(args.out or ("ikcompare-reports" if args.chains else "reports"))
     out.mkdir(parents=True, exist_ok=True)  # fail before any work if it cannot be made
     started = time.perf_counter()
     # each report is written and rendered in a second process while the next one runs
@@ -177,6 +198,37 @@ def run(args: argparse.Namespace) -> int:
         write_atomic(out / "README.md", _index(out))
     print(f"{len(items)} report(s) in {time.perf_counter() - started:.1f} s", file=sys.stderr)
     return 0
+
+
+_NAME = re.compile(r"[A-Za-z0-9_\-][A-Za-z0-9_.\-]{0,63}")
+
+
+def report_name(given: str, chain: Any, solvers: tuple[str, ...], pose: bool) -> str:
+    """A CHAIN report's default name: the chain's, and what differs from its preset.
+
+    ``_pose`` for pose targets, and a short hash of the lengths, limits and solvers
+    when they differ from the preset's (so no report overwrites another run's).
+    """
+    from ikcompare.compare.default_set import BASE_SOLVERS
+    from ikcompare.models import load_chain
+
+    base = Path(given).stem if given.endswith((".toml", ".urdf")) else given
+    name = base + ("_pose" if pose else "")
+    try:
+        preset = load_chain(given) if not given.endswith(".urdf") else None
+    except Exception:  # a file that only loads with --tip: compare nothing
+        preset = None
+    same_chain = preset is not None and (
+        preset.lengths.tolist() == chain.lengths.tolist()
+        and preset.lower.tolist() == chain.lower.tolist()
+        and preset.upper.tolist() == chain.upper.tolist()
+    )
+    if same_chain and tuple(solvers) == BASE_SOLVERS:
+        return name
+    what = json.dumps(
+        [chain.lengths.tolist(), chain.lower.tolist(), chain.upper.tolist(), list(solvers)]
+    )
+    return f"{name}-{hashlib.sha256(what.encode()).hexdigest()[:6]}"
 
 
 def _run_one(spec: Any, workers: int | None) -> Any:

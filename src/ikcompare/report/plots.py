@@ -153,7 +153,7 @@ def _panels(
 
 def success_map(data: MapData | None, solvers: Sequence[str], out: Path) -> str | None:
     """Per solver: the outcome on each grid target from the fixed initial guess."""
-    if data is None:
+    if data is None or not solvers:
         return None
     kinds = {
         "success": "#2ca02c",
@@ -168,8 +168,12 @@ def success_map(data: MapData | None, solvers: Sequence[str], out: Path) -> str 
     return _save(fig, out, "success_map.png", tight=False, dpi=MAP_DPI)
 
 
-def basin_map(data: MapData, entry: dict[str, Any], solvers: Sequence[str], out: Path) -> str:
+def basin_map(
+    data: MapData, entry: dict[str, Any], solvers: Sequence[str], out: Path
+) -> str | None:
     """One basin target: initial guess grid (q1, q2) → branch reached, per solver."""
+    if not solvers:
+        return None
     labels = sorted(
         {
             o
