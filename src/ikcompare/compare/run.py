@@ -20,8 +20,9 @@ from ikcompare.compare.maps import MapPlan, MapSolve, assemble, map_blocks, merg
 from ikcompare.compare.plan import RunSpec, basin_targets, make_chunks
 from ikcompare.compare.pool import pool
 from ikcompare.compare.targets import Target, initial_guesses, make_targets
+from ikcompare.compare.verify import default_q0
 from ikcompare.compare.worker import Task, target_rng, work
-from ikcompare.models import ChainModel
+from ikcompare.models import Chain, ChainModel
 from ikcompare.results.map_data import MapData
 from ikcompare.results.rows import BranchRow, FamilyRow, IntervalRow, ResultRow, TraceRow
 from ikcompare.solvers import closed_form
@@ -199,6 +200,14 @@ def map_entry(data: MapData) -> dict[str, Any]:
     return entry
 
 
+def fixed_guess_singular(chain: Chain) -> bool:
+    """Whether the position Jacobian at the fixed initial guess is singular (σ_min < 1e-9)."""
+    model = chain.build()
+    _, jac = model.fk_jacobian(default_q0(chain))
+    sigma = np.linalg.svd(np.asarray(jac)[:2], compute_uv=False)
+    return bool(sigma[-1] < 1e-9)
+
+
 def run_description(spec: RunSpec, output: RunOutput) -> dict[str, Any]:
     """The ``run.json`` document, but for provenance (added by the writer)."""
     chain = spec.chain
@@ -224,6 +233,8 @@ def run_description(spec: RunSpec, output: RunOutput) -> dict[str, Any]:
             "grid": spec.grid**2,
             "random_guesses": spec.n_random,
             "basin_grid": spec.basin_grid,
+            "fixed_guess": default_q0(chain).tolist(),
+            "fixed_guess_singular": fixed_guess_singular(chain),
         },
         "maps": [map_entry(m) for m in output.maps],
         "scalar": spec.scalar,

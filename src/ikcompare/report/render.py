@@ -23,7 +23,8 @@ from ikcompare.provenance import provenance_lines
 from ikcompare.report import plots
 from ikcompare.report.atomic import write_atomic
 from ikcompare.report.document import Doc
-from ikcompare.report.summary import random_starts, summarise
+from ikcompare.report.findings import failure_causes, findings
+from ikcompare.report.summary import MAIN_SETS, random_starts, summarise
 from ikcompare.results.csv_io import read_csv
 from ikcompare.results.map_io import read_map
 from ikcompare.results.rows import (
@@ -166,6 +167,9 @@ def render(folder: Path) -> dict[str, Any]:
     summaries = {entry["solver"]: entry["summary"] for entry in run["solvers"]}
     tol = Tolerances.from_dict(run.get("tolerances"))
     summary = summarise(rows, timings, solvers)
+    causes = failure_causes(rows, run, MAIN_SETS)
+    for s in solvers:
+        summary["solvers"][s]["failure_causes"] = dict(sorted(causes.get(s, {}).items()))
     starts = next((m for e, m in maps.values() if e["kind"] == "starts"), None)
     if starts is not None:
         summary["random_starts"] = random_starts(starts, solvers)
@@ -184,6 +188,13 @@ def render(folder: Path) -> dict[str, Any]:
             f"seed {run['seed']}; wall time of the run {run['wall_s']} s",
         ]
     )
+    doc.h(2, "Findings")
+    doc.p(
+        "Generated from the summary by stated rules (`ikcompare.report.findings`): the best "
+        "solver per criterion, every one-start solver more than 5 points below the best with "
+        "its dominant failure cause, and every false success or limit violation."
+    )
+    doc.bullets(findings(summary, run["solvers"]))
     chain = run["chain"]
     doc.h(2, "Chain")
     doc.p(
