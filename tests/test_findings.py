@@ -73,11 +73,12 @@ def row(**kw) -> ResultRow:
 
 def test_failure_causes_in_their_order() -> None:
     lo, hi, box = [-3.14159, 0.1], [3.14159, 2.6], [False, True]
-    assert failure_cause(row(converged=True, within_limits=False), lo, hi, box, True) == (
+    sing = ["zero"]
+    assert failure_cause(row(converged=True, within_limits=False), lo, hi, box, sing) == (
         "outside limits"
     )
-    assert failure_cause(row(across_seam=True, guess="fixed"), lo, hi, box, True) == "across ±π"
-    assert failure_cause(row(guess="fixed"), lo, hi, box, True) == "singular start"
-    assert failure_cause(row(guess="fixed"), lo, hi, box, False) == "other"
-    assert failure_cause(row(q=(0.3, 2.6)), lo, hi, box, False) == "stalled at a limit"
-    assert failure_cause(row(q=(3.14159, 0.7)), lo, hi, box, False) == "other"  # a circle
+    assert failure_cause(row(across_seam=True, guess="zero"), lo, hi, box, sing) == "across ±π"
+    assert failure_cause(row(guess="zero"), lo, hi, box, sing) == "singular start"
+    assert failure_cause(row(guess="fixed"), lo, hi, box, sing) == "other"
+    assert failure_cause(row(q=(0.3, 2.6)), lo, hi, box, []) == "stalled at a limit"
+    assert failure_cause(row(q=(3.14159, 0.7)), lo, hi, box, []) == "other"  # a circle

@@ -276,3 +276,17 @@ def test_full_circle_joints_are_judged_modulo_two_pi_and_box_joints_as_boxes() -
     v2 = verify(lmodel, closed_form.solve(lim, t2), result(q_out), t2, np.zeros(2))
     assert v2.converged and not v2.within_limits and v2.false_success
     assert v2.q[1] == 2.7 and -math.pi <= v2.q[0] < math.pi
+
+
+@pytest.mark.parametrize("name", ["rp", "rr", "rr_limited", "rrr", "ur5", "double_pendulum_simple"])
+def test_the_fixed_start_is_inside_the_limits_and_not_singular(name) -> None:
+    """The documented fixed start: mid-range, moved off a singular pose (the stretched arm)."""
+    from ikcompare.compare.verify import SINGULAR_FRACTION, default_q0, sigma_min, zero_q0
+    from tests.helpers import quiet_robot
+
+    chain = load_chain(name) if name in ("rp", "rr", "rr_limited", "rrr") else quiet_robot(name)
+    q = default_q0(chain)
+    assert np.all(q >= chain.lower) and np.all(q <= chain.upper)
+    assert sigma_min(chain.build(), q) >= SINGULAR_FRACTION * chain.reach
+    if name in ("rr", "rrr"):
+        assert sigma_min(chain.build(), zero_q0(chain)) < 1e-9  # q = 0: the stretched arm

@@ -8,9 +8,9 @@ intervals), and optionally ``expect_boundary``, ``q0``, ``solvers`` and
 ``require_success``.
 
 Checks: the closed form's class, legal branches (and boundary flag) equal the
-expectations. Each numerical solver, from ``q0`` (default: 0 clipped to the
-limits), must be *honest*: never a false success; a success must land on an
-expected branch (for a family: on a legal φ interval); on a limit-blocked or
+expectations. Each numerical solver, from ``q0`` (default: the fixed start,
+mid-range off a singular pose), must be *honest*: never a false success; a
+success must land on an expected branch (for a family: on a legal φ interval); on a limit-blocked or
 unreachable case it must not claim success. On a feasible case, the solvers in
 ``require_success`` (default: ``dls_restarts``) must succeed.
 """

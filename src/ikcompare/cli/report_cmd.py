@@ -60,6 +60,11 @@ def add_parser(sub: Any) -> None:
         "--scalar", action="store_true", help="solve per target even where batching applies"
     )
     p.add_argument(
+        "--zero-start",
+        action="store_true",
+        help="add the start kind zero (q = 0 clipped into the limits) to every target",
+    )
+    p.add_argument(
         "--set",
         dest="report_set",
         choices=("default", "extended", "all"),
@@ -110,6 +115,8 @@ def run(args: argparse.Namespace) -> int:
         changes.update(grid=args.grid, basin_grid=args.grid)
     if args.scalar:
         changes["scalar"] = True
+    if args.zero_start:
+        changes["zero_start"] = True
     items: list[RunSpec | Suite] = []
     if args.chains:
         for name in args.chains:

@@ -24,7 +24,9 @@ def add_parser(sub: Any) -> None:
     p = sub.add_parser("solve", help="every exact branch, and what each solver does")
     add_chain_args(p)
     p.add_argument("--target", required=True, help="x,y or x,y,phi [m, m, rad]")
-    p.add_argument("--q0", help="initial guess, one value per joint (default: 0 clipped to limits)")
+    p.add_argument(
+        "--q0", help="initial guess, one value per joint (default: mid-range, off a singular pose)"
+    )
     p.add_argument(
         "--solvers",
         default=DEFAULT_SOLVERS,

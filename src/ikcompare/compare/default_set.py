@@ -58,7 +58,7 @@ def default_specs(
         (
             "rr_limited",
             lambda: _chain("rr_limited"),
-            {"solvers": ALL_SOLVERS},
+            {"solvers": ALL_SOLVERS, "zero_start": True},
             "RR arm with q2 in [0.1, 2.6]: the limit removes elbow_up",
         ),
         (
@@ -208,6 +208,7 @@ def extended_set(
             chain=_chain("rr_limited"),
             solvers=(*every_preset(False), *peers),
             title="Peer IK libraries beside every preset: RR arm with q2 in [0.1, 2.6]",
+            zero_start=True,
             **kw,
         ),
         RunSpec(
@@ -217,6 +218,7 @@ def extended_set(
             title="Peer IK libraries beside every preset: RRR arm (limits ±2.5), position targets",
             n_legal=120,
             n_disc=120,
+            zero_start=True,
             **kw,
         ),
     ]

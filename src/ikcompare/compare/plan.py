@@ -46,6 +46,8 @@ class RunSpec:
         seed: Seed of everything random.
         title: One line describing the run.
         scalar: Solve one target at a time even where the batched engine applies.
+        zero_start: Add the start kind ``zero`` (q = 0 clipped into the limits) to
+            every target's guesses.
     """
 
     name: str
@@ -65,6 +67,7 @@ class RunSpec:
     seed: int = 0
     title: str = ""
     scalar: bool = False
+    zero_start: bool = False
 
     def __post_init__(self) -> None:
         """Refuse pose targets on a chain without a pose closed form (RRR only)."""

@@ -20,13 +20,14 @@ from ikcompare.compare.maps import MapPlan, MapSolve, assemble, map_blocks, merg
 from ikcompare.compare.plan import RunSpec, basin_targets, make_chunks
 from ikcompare.compare.pool import pool
 from ikcompare.compare.targets import Target, initial_guesses, make_targets
-from ikcompare.compare.verify import default_q0
+from ikcompare.compare.verify import SINGULAR_FRACTION, default_q0, sigma_min, zero_q0
 from ikcompare.compare.worker import Task, target_rng, work
 from ikcompare.models import Chain, ChainModel
 from ikcompare.results.map_data import MapData
 from ikcompare.results.rows import BranchRow, FamilyRow, IntervalRow, ResultRow, TraceRow
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.option_fields import to_json_value
+from ikcompare.solvers.solution_set import FloatArray
 from ikcompare.solvers.solver import make_solver
 
 
@@ -200,12 +201,9 @@ def map_entry(data: MapData) -> dict[str, Any]:
     return entry
 
 
-def fixed_guess_singular(chain: Chain) -> bool:
-    """Whether the position Jacobian at the fixed initial guess is singular (σ_min < 1e-9)."""
-    model = chain.build()
-    _, jac = model.fk_jacobian(default_q0(chain))
-    sigma = np.linalg.svd(np.asarray(jac)[:2], compute_uv=False)
-    return bool(sigma[-1] < 1e-9)
+def singular(chain: Chain, q: FloatArray) -> bool:
+    """Whether the position Jacobian at ``q`` is singular (σ_min below 5 % of the reach)."""
+    return sigma_min(chain.build(), q) < SINGULAR_FRACTION * chain.reach
 
 
 def run_description(spec: RunSpec, output: RunOutput) -> dict[str, Any]:
@@ -234,7 +232,9 @@ def run_description(spec: RunSpec, output: RunOutput) -> dict[str, Any]:
             "random_guesses": spec.n_random,
             "basin_grid": spec.basin_grid,
             "fixed_guess": default_q0(chain).tolist(),
-            "fixed_guess_singular": fixed_guess_singular(chain),
+            "fixed_guess_singular": singular(chain, default_q0(chain)),
+            "zero_guess": zero_q0(chain).tolist() if spec.zero_start else None,
+            "zero_guess_singular": singular(chain, zero_q0(chain)) if spec.zero_start else None,
         },
         "maps": [map_entry(m) for m in output.maps],
         "scalar": spec.scalar,

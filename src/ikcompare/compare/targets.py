@@ -12,9 +12,11 @@ Target sets (each target tagged with its set):
 
 Pose targets (RRR with φ) draw φ from FK (``legal``) or uniformly (the others).
 
-Initial guesses per target: ``fixed`` (zero clipped into the limits),
-``random`` (uniform within the limits), and ``near_<branch>`` (each exact
-branch plus N(0, 0.05 rad) noise, projected into the limits).
+Initial guesses per target: ``fixed`` (the middle of each range, moved off a
+singular pose: :func:`~ikcompare.compare.verify.default_q0`), ``random``
+(uniform within the limits), ``near_<branch>`` (each exact branch plus
+N(0, 0.05 rad) noise, projected into the limits) and, when asked for, ``zero``
+(q = 0 clipped into the limits, often the singular stretched arm).
 """
 
 from __future__ import annotations
@@ -24,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ikcompare.compare.verify import default_q0
+from ikcompare.compare.verify import default_q0, zero_q0
 from ikcompare.models import Chain, ChainModel
 from ikcompare.solvers.solution_set import FloatArray, Solutions
 
@@ -110,9 +112,18 @@ def special_targets(chain: Chain, model: ChainModel, pose: bool) -> list[tuple[f
 
 
 def initial_guesses(
-    chain: Chain, solutions: Solutions, n_random: int, rng: np.random.Generator
+    chain: Chain,
+    solutions: Solutions,
+    n_random: int,
+    rng: np.random.Generator,
+    zero: bool = False,
 ) -> list[tuple[str, FloatArray]]:
-    """The initial guesses of one target: fixed, random, and near each branch."""
+    """The initial guesses of one target: fixed, random, near each branch (and zero).
+
+    ``fixed`` is :func:`default_q0` (mid-range, off a singular pose); ``zero`` (q = 0
+    clipped into the limits, often the singular stretched arm) is added when asked for,
+    after the others, so that the other guesses do not depend on it.
+    """
     guesses: list[tuple[str, FloatArray]] = [("fixed", default_q0(chain))]
     for q in _legal_q(chain, rng, n_random):
         guesses.append(("random", q))
@@ -122,4 +133,6 @@ def initial_guesses(
         noisy = np.asarray(q) + rng.normal(0.0, NEAR_NOISE, chain.n)
         noisy = np.where(circle, lo + np.mod(noisy - lo, 2 * math.pi), np.clip(noisy, lo, hi))
         guesses.append((f"near_{label}", noisy))
+    if zero:
+        guesses.append(("zero", zero_q0(chain)))
     return guesses

@@ -174,6 +174,48 @@ def verify_many(
     return err <= tolerances.success, within
 
 
-def default_q0(chain: Chain) -> FloatArray:
-    """The fixed initial guess: zero, clipped into the limits."""
+#: A start is singular when its position Jacobian's smallest singular value is below this
+#: fraction of the chain's reach [m/rad].
+SINGULAR_FRACTION = 0.05
+#: How far a joint of a singular middle pose is moved off the middle [rad].
+NUDGE = 0.5
+_FIXED: dict[tuple[object, ...], FloatArray] = {}
+
+
+def zero_q0(chain: Chain) -> FloatArray:
+    """The start kind ``zero``: q = 0 clipped into the limits (the stretched arm)."""
     return np.minimum(np.maximum(np.zeros(chain.n), chain.lower), chain.upper)
+
+
+def sigma_min(model: ChainModel, q: FloatArray) -> float:
+    """Smallest singular value of the position Jacobian d(x, y)/dq at ``q`` [m/rad]."""
+    _, jac = model.fk_jacobian(np.asarray(q, dtype=np.float64))
+    return float(np.linalg.svd(np.asarray(jac)[:2], compute_uv=False)[-1])
+
+
+def default_q0(chain: Chain) -> FloatArray:
+    """The fixed initial guess: the middle of each range, moved off a singular pose.
+
+    Start from the middle of every joint range (0 for a full circle [-π, π]). While
+    the position Jacobian there is singular (σ_min < :data:`SINGULAR_FRACTION` ×
+    reach, e.g. the stretched arm), move the next revolute joint after the first by
+    :data:`NUDGE` rad off its middle, inside its limits. q = 0 is the start kind
+    ``zero`` (:func:`zero_q0`).
+    """
+    key = (chain.name, chain.source, chain.topology, *chain.lengths, *chain.lower, *chain.upper)
+    cached = _FIXED.get(key)
+    if cached is not None:
+        return cached.copy()
+    model = chain.build()
+    lo, hi = chain.lower, chain.upper
+    q = 0.5 * (lo + hi)
+    floor = SINGULAR_FRACTION * chain.reach
+    for j in range(1, chain.n):
+        if sigma_min(model, q) >= floor:
+            break
+        if not chain.joints[j].is_revolute:
+            continue
+        up = q[j] + NUDGE
+        q[j] = up if up <= hi[j] else max(lo[j], q[j] - NUDGE)
+    _FIXED[key] = q
+    return q.copy()

@@ -135,7 +135,7 @@ def run_chunk(spec: RunSpec, chunk: Chunk) -> ChunkOutput:
         if target.set == "grid":
             guesses = [("fixed", initial_guesses(spec.chain, sol, 0, rng)[0][1])]
         else:
-            guesses = initial_guesses(spec.chain, sol, spec.n_random, rng)
+            guesses = initial_guesses(spec.chain, sol, spec.n_random, rng, spec.zero_start)
         items.extend((target, sol, guess, q0) for guess, q0 in guesses)
     per_solver = [solve_items(spec, solver, items) for solver in solvers]
     for k, (target, sol, guess, q0) in enumerate(items):

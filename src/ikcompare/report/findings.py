@@ -7,8 +7,8 @@ not a success, the first that applies:
    branch, or past a box limit);
 2. ``across ±π``: every legal solution is across ±π from the start on a
    full-circle joint (``across_seam``);
-3. ``singular start``: it started from the fixed guess and the Jacobian there is
-   singular (``run.json``: ``targets.fixed_guess_singular``);
+3. ``singular start``: it started from a singular fixed or zero guess
+   (``run.json``: ``targets.fixed_guess_singular``, ``zero_guess_singular``);
 4. ``stalled at a limit``: its final q lies on a box limit (within 1e-9);
 5. ``other``: a local minimum or the iteration cap away from every limit.
 
@@ -45,14 +45,17 @@ def failure_cause(
     lower: Sequence[float],
     upper: Sequence[float],
     box: Sequence[bool],
-    singular: bool,
+    singular: Sequence[str],
 ) -> str:
-    """The cause of one failed run on a feasible target (see the module)."""
+    """The cause of one failed run on a feasible target (see the module).
+
+    ``singular``: the guess kinds that are singular starts (``fixed``, ``zero``).
+    """
     if row.converged and not row.within_limits:
         return "outside limits"
     if row.across_seam:
         return "across ±π"
-    if singular and row.guess == "fixed":
+    if row.guess in singular:
         return "singular start"
     for q, lo, hi, is_box in zip(row.q, lower, upper, box, strict=True):
         if is_box and (abs(q - lo) <= LIMIT_TOL or abs(q - hi) <= LIMIT_TOL):
@@ -71,7 +74,8 @@ def failure_causes(
         j["type"] != "revolute" or (float(j["upper"]) - float(j["lower"])) < 2 * math.pi
         for j in joints
     ]
-    singular = bool(run["targets"].get("fixed_guess_singular", False))
+    t = run["targets"]
+    singular = [k for k in ("fixed", "zero") if t.get(f"{k}_guess_singular")]
     out: dict[str, dict[str, int]] = {}
     for r in rows:
         if r.target_set not in main_sets or r.target_class != "feasible" or r.success:

@@ -60,12 +60,17 @@ def e_mode(run: dict[str, Any], solver: str) -> str:
     return "scalar"
 
 
+def _q(q: Any) -> str:
+    return "–" if q is None else "[" + ", ".join(f"{float(v):.3g}" for v in q) + "]"
+
+
 def _start_and_failure_tables(doc: Doc, per: dict[str, Any], solvers: list[str]) -> None:
     """Success by initial-guess kind, and how the feasible failures divide."""
     kinds = sorted({k for s in solvers for k in per[s].get("success_by_guess", {})})
     if kinds:
         doc.p(
-            "Success on feasible targets by initial guess: `fixed` (0 clipped to the limits), "
+            "Success on feasible targets by initial guess: `fixed` (mid-range, off a singular "
+            "pose), `zero` (q = 0 clipped into the limits, when asked for), "
             "`random` (uniform legal), `near` (a perturbed exact solution): runs per kind in "
             "brackets."
         )
@@ -216,8 +221,18 @@ def render(folder: Path) -> dict[str, Any]:
         f"{kind}: {t['legal']} reachable within limits (FK of uniform legal q), {t['disc']} "
         f"uniform over the disc of radius {run['reach']:.4g} m, the special targets (boundaries, "
         f"origin, joints at a limit). "
-        f"Initial guesses per target: fixed (0 clipped to the limits), {t['random_guesses']} "
-        "random legal, and one near each exact branch. "
+        f"Initial guesses per target: fixed (q0 = {_q(t.get('fixed_guess'))}: the middle of "
+        "each range, moved off a singular pose"
+        + (", which it is" if t.get("fixed_guess_singular") else "")
+        + f"), {t['random_guesses']} random legal, one near each exact branch"
+        + (
+            f", and zero (q0 = {_q(t.get('zero_guess'))}, "
+            + ("a singular start" if t.get("zero_guess_singular") else "not singular here")
+            + ")"
+            if t.get("zero_guess") is not None
+            else ""
+        )
+        + ". "
         f"Maps: a {round(t['grid'] ** 0.5)}² grid of targets from the fixed guess, and "
         f"{t['basin_grid']}² grids of initial guesses for the basins; their cells are in "
         "the `.csv.gz` files, not in `results.csv`."
