@@ -277,37 +277,60 @@ def _limit_arcs(
         k += 1
 
 
+#: Line styles cycled after the 10 colours, so that no two solvers look alike.
+LINE_STYLES = ("-", "--", ":", "-.")
+
+
+def solver_style(k: int) -> dict[str, Any]:
+    """Colour and line style of the k-th solver (distinct for 40 solvers)."""
+    return {"color": f"C{k % 10}", "ls": LINE_STYLES[(k // 10) % len(LINE_STYLES)]}
+
+
+def _outside_legend(ax: Any) -> None:
+    """A legend beside the axes, never over the data."""
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+
+
 def distributions(
-    rows: Sequence[Row], timings: Sequence[float], solvers: Sequence[str], out: Path
+    rows: Sequence[Row],
+    timings: Sequence[float],
+    solvers: Sequence[str],
+    out: Path,
+    success_tol: float = 1e-6,
 ) -> list[str]:
     """Histograms of the verified error (feasible targets) and of the time per target."""
     main = [(r, t) for r, t in zip(rows, timings, strict=True) if r.target_set != "grid"]
     fig, ax = plt.subplots(figsize=(6.5, 3.6))
     bins = np.linspace(-17, 1, 37)
-    for s in solvers:
+    for k, s in enumerate(solvers):
         errs = [
             max(float(r.error), 1e-17)
             for r, _ in main
             if r.solver == s and r.target_class == "feasible"
         ]
         if errs:
-            ax.hist(np.log10(errs), bins=list(bins), histtype="step", lw=1.5, label=s)
-    ax.axvline(-6, color="k", ls="--", lw=0.8)
-    ax.set_xlabel("log10 verified error (feasible targets) [m, rad]; dashed: tolerance")
+            ax.hist(
+                np.log10(errs), bins=list(bins), histtype="step", lw=1.3, label=s, **solver_style(k)
+            )
+    ax.axvline(math.log10(success_tol), color="k", ls="--", lw=0.8)
+    ax.set_xlabel("log10 verified error, runs on feasible targets [m, rad]; dashed: tolerance")
     ax.set_ylabel("runs")
-    ax.legend(fontsize=7)
+    _outside_legend(ax)
     e = _save(fig, out, "errors.png")
     fig, ax = plt.subplots(figsize=(6.5, 3.6))
     all_t = [t for _, t in main if t > 0]
     if all_t:
         bins = np.linspace(math.log10(min(all_t)), math.log10(max(all_t)) + 1e-9, 40)
-        for s in solvers:
+        for k, s in enumerate(solvers):
             ts = [t for r, t in main if r.solver == s and t > 0]
             if ts:
-                ax.hist(np.log10(ts), bins=list(bins), histtype="step", lw=1.5, label=s)
-    ax.set_xlabel("log10 wall time per target [µs]")
+                ax.hist(
+                    np.log10(ts), bins=list(bins), histtype="step", lw=1.3, label=s,
+                    **solver_style(k),
+                )  # fmt: skip
+    ax.set_xlabel("log10 wall time per target, all runs [µs]")
     ax.set_ylabel("runs")
-    ax.legend(fontsize=7)
+    _outside_legend(ax)
     t = _save(fig, out, "times.png")
     return [e, t]
 
@@ -321,17 +344,20 @@ def traces(
     tids = sorted({int(r.target_id) for r in trace_rows})
     fig, axes = plt.subplots(1, len(tids), figsize=(4 * len(tids), 3.4), squeeze=False)
     for ax, tid in zip(axes.flat, tids, strict=True):
-        for s in solvers:
+        for k, s in enumerate(solvers):
             pts = [(r.step, r.error) for r in trace_rows if r.target_id == tid and r.solver == s]
             if pts:
                 xs, ys = zip(*pts, strict=True)
-                ax.semilogy(xs, [max(float(v), 1e-17) for v in ys], marker=".", ms=3, lw=1, label=s)
+                ax.semilogy(
+                    xs, [max(float(v), 1e-17) for v in ys], marker=".", ms=3, lw=1, label=s,
+                    **solver_style(k),
+                )  # fmt: skip
         ax.axhline(success_tol, color="k", ls="--", lw=0.8)
         ax.set_title(f"target {tid}", fontsize=9)
         ax.set_xlabel("iteration (restarts continue the count)", fontsize=8)
         ax.tick_params(labelsize=7)
     axes.flat[0].set_ylabel("task error [m, rad]")
-    axes.flat[0].legend(fontsize=7)
+    _outside_legend(axes.flat[-1])
     return _save(fig, out, "traces.png")
 
 

@@ -261,9 +261,9 @@ def render(folder: Path) -> dict[str, Any]:
         "correct rejection",
         "outside limits",
         "false successes",
-        "error p50 / p95 / max",
-        "iterations p50 / p95 / max",
-        "time µs p50 / p95 / max",
+        "error p50 / p95 / max (feasible runs)",
+        "iterations p50 / p95 / max (all runs)",
+        "time µs p50 / p95 / max (all runs)",
         "sh.geo",
     ]
     table = []
@@ -418,7 +418,7 @@ def render(folder: Path) -> dict[str, Any]:
                 "bold and shaded: within limits; black: solver results.",
             )
         )
-    for name in plots.distributions(rows, timings, solvers, folder):
+    for name in plots.distributions(rows, timings, solvers, folder, tol.success):
         figs.append(
             (
                 name,
