@@ -138,3 +138,26 @@ def test_module_entry_point_and_clean_stdout() -> None:
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(proc.stdout)
     assert len(doc["results"]) == 3
+
+
+def test_deg_is_the_same_solve_in_degrees(capsys) -> None:
+    """--deg converts the target's φ, revolute limits and q0 in, and q and φ out."""
+    import math as m
+
+    rad = ["solve", "rrr", "--target", f"1.2,0.4,{m.pi / 2!r}", "--json",
+           "--limits=-2:2,-2:2,-2:2", "--q0", "0.1,0.2,0.3", "--solvers", "dls"]  # fmt: skip
+    deg = ["solve", "rrr", "--target", "1.2,0.4,90", "--json", "--deg",
+           f"--limits={m.degrees(-2)!r}:{m.degrees(2)!r},{m.degrees(-2)!r}:{m.degrees(2)!r},"
+           f"{m.degrees(-2)!r}:{m.degrees(2)!r}",
+           "--q0", f"{m.degrees(0.1)!r},{m.degrees(0.2)!r},{m.degrees(0.3)!r}",
+           "--solvers", "dls"]  # fmt: skip
+    assert main(rad) == 0
+    a = json.loads(capsys.readouterr().out)
+    assert main(deg) == 0
+    b = json.loads(capsys.readouterr().out)
+    assert a["target"] == pytest.approx(b["target"])
+    assert a["results"][0]["q"] == pytest.approx(b["results"][0]["q"], abs=1e-9)
+    text = ["solve", "rrr", "--target", "1.2,0.4,90", "--deg", "--solvers", "dls"]
+    assert main(text) == 0
+    out = capsys.readouterr().out
+    assert "phi 90 deg" in out and "(deg, m)" in out

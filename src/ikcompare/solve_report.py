@@ -50,16 +50,27 @@ def solve_target(
     return doc
 
 
-def _fmt_q(q: Sequence[float]) -> str:
-    return "[" + ", ".join(f"{v: .6f}" for v in q) + "]"
-
-
-def format_solve(doc: dict[str, object]) -> str:
-    """Human-readable tables of a ``solve`` object."""
+def format_solve(doc: dict[str, object], deg: bool = False) -> str:
+    """Human-readable tables of a ``solve`` object (``deg``: angles in degrees)."""
     chain = doc["chain"]
+    revolute = [j["type"] == "revolute" for j in chain["joints"]]  # type: ignore[index]
+    unit = "deg" if deg else "rad"
+
+    def _target(t: Any) -> str:
+        vals = [float(v) for v in t]
+        text = ", ".join(f"{v:g}" for v in vals[:2]) + " m"
+        return "(" + text + (f", phi {_ang(vals[2]):g} {unit}" if len(vals) == 3 else "") + ")"
+
+    def _ang(v: float) -> float:
+        return math.degrees(v) if deg else v
+
+    def _fmt_q(q: Sequence[float]) -> str:
+        vals = [math.degrees(v) if deg and rev else v for v, rev in zip(q, revolute, strict=True)]
+        return "[" + ", ".join(f"{v: .6f}" for v in vals) + "]" + (" (deg, m)" if deg else "")
+
     lines = [
         f"chain  {chain['name']} ({chain['topology']}); plane: {chain['plane']}",  # type: ignore[index]
-        f"target {doc['target']}  class: {doc['target_class']}"
+        f"target {_target(doc['target'])}  class: {doc['target_class']}"
         + ("  (boundary: branches coincide)" if doc["boundary"] else ""),
     ]
     if doc.get("note"):
@@ -77,11 +88,14 @@ def format_solve(doc: dict[str, object]) -> str:
     else:
         lines.append("")
         for f in doc["family"]:  # type: ignore[attr-defined]
-            ex = ", ".join(f"[{a:.4f}, {b:.4f}]" for a, b in f["phi_exists"]) or "none"
-            lg = ", ".join(f"[{a:.4f}, {b:.4f}]" for a, b in f["phi_legal"]) or "none"
-            lines.append(f"{f['elbow']:<11} phi exists on {ex}; within limits on {lg}")
+            ex = ", ".join(f"[{_ang(a):.4f}, {_ang(b):.4f}]" for a, b in f["phi_exists"])
+            lg = ", ".join(f"[{_ang(a):.4f}, {_ang(b):.4f}]" for a, b in f["phi_legal"])
+            lines.append(
+                f"{f['elbow']:<11} phi [{unit}] exists on {ex or 'none'}; "
+                f"within limits on {lg or 'none'}"
+            )
             for rep in f["representatives"]:
-                lines.append(f"{'':<11} phi = {rep['phi']: .4f}: q = {_fmt_q(rep['q'])}")
+                lines.append(f"{'':<11} phi = {_ang(rep['phi']): .4f}: q = {_fmt_q(rep['q'])}")
     results = doc.get("results") or []
     if results:
         lines.append("")
@@ -97,7 +111,7 @@ def format_solve(doc: dict[str, object]) -> str:
                 f"{r['iterations']:>5} {r['time_us']:>9.1f}  {r['branch'] or '-'}"
                 + (f"  q = {_fmt_q(r['q'])}" if not math.isnan(err) else "")
                 + (
-                    f"  phi = {r['phi']: .4f}"
+                    f"  phi = {_ang(r['phi']): .4f} {unit}"
                     + ("" if r.get("on_legal_family") else " (not on a legal interval)")
                     if "phi" in r and r["branch"]
                     else ""

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from typing import Any
 
 from ikcompare.cli.common import (
@@ -14,7 +15,7 @@ from ikcompare.cli.common import (
     solver_specs,
     tolerances_from_args,
 )
-from ikcompare.cli.values import ArgumentError, parse_list
+from ikcompare.cli.values import ArgumentError, parse_limits, parse_list
 
 DEFAULT_SOLVERS = "closed_form,dls,qp"
 
@@ -33,6 +34,12 @@ def add_parser(sub: Any) -> None:
         help=f"comma list of solver specs NAME[key=value,...] [{DEFAULT_SOLVERS}]",
     )
     p.add_argument("--json", action="store_true", help="print one JSON object (docs/JSON.md)")
+    p.add_argument(
+        "--deg",
+        action="store_true",
+        help="angles in degrees: the target's phi, revolute --limits and --q0, and the printed "
+        "q and phi (--json stays in radians)",
+    )
     add_solver_args(p)
 
 
@@ -42,8 +49,20 @@ def run(args: argparse.Namespace) -> int:
 
     from ikcompare.solve_report import format_solve, solve_target
 
+    if args.deg and args.limits is not None:
+        from ikcompare.models import load_chain
+
+        revolute = load_chain(args.chain, tip=args.tip).revolute
+        pairs = parse_limits(args.limits)
+        if len(pairs) == len(revolute):
+            args.limits = ",".join(
+                f"{math.radians(lo)!r}:{math.radians(hi)!r}" if rev else f"{lo!r}:{hi!r}"
+                for (lo, hi), rev in zip(pairs, revolute, strict=True)
+            )
     chain = chain_from_args(args.chain, args)
     target = parse_list(args.target, "--target")
+    if args.deg and len(target) == 3:
+        target[2] = math.radians(target[2])
     common = common_from_args(args)
     _, numerical = solver_specs(args.solvers, common)
     q0 = None
@@ -54,6 +73,8 @@ def run(args: argparse.Namespace) -> int:
                 f"--q0: {args.q0!r} has {q0.size} values; expected {chain.n} "
                 f"(one per joint of {chain.name!r})"
             )
+        if args.deg:
+            q0 = np.where(np.array(chain.revolute), np.radians(q0), q0)
     doc = solve_target(chain, target, numerical, q0, common, tolerances_from_args(args))
-    print(json.dumps(doc) if args.json else format_solve(doc))
+    print(json.dumps(doc) if args.json else format_solve(doc, deg=args.deg))
     return 0
