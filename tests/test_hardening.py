@@ -290,3 +290,22 @@ def test_the_fixed_start_is_inside_the_limits_and_not_singular(name) -> None:
     assert sigma_min(chain.build(), q) >= SINGULAR_FRACTION * chain.reach
     if name in ("rr", "rrr"):
         assert sigma_min(chain.build(), zero_q0(chain)) < 1e-9  # q = 0: the stretched arm
+
+
+def test_unreachable_targets_state_their_distance_and_the_closest_legal_pose() -> None:
+    """Against the closed form of the workspace: rr's annulus, and rr_limited's q2 >= 0.1."""
+    from ikcompare.compare.nearest_legal import nearest_legal
+
+    rr = load_chain("rr")
+    near = nearest_legal(rr, rr.build(), (0.1, 0.0))
+    assert near["outside_workspace"] == pytest.approx(0.2)
+    assert near["closest_legal_distance"] == pytest.approx(0.2, abs=1e-7)  # folded: r = 0.3
+    lim = load_chain("rr_limited")
+    far = nearest_legal(lim, lim.build(), (2.5, 0.0))
+    reach = math.hypot(1.0 + 0.7 * math.cos(0.1), 0.7 * math.sin(0.1))
+    assert far["outside_workspace"] == pytest.approx(0.8)
+    assert far["closest_legal_distance"] == pytest.approx(2.5 - reach, abs=1e-7)
+    q = np.array(far["closest_legal_q"])
+    assert np.all(q >= lim.lower) and np.all(q <= lim.upper)
+    ok = nearest_legal(lim, lim.build(), lim.build().fk(np.array([0.3, 1.0]))[:2])
+    assert ok["outside_workspace"] == 0.0 and ok["closest_legal_distance"] < 1e-7

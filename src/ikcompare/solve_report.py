@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 
+from ikcompare.compare.nearest_legal import nearest_legal
 from ikcompare.compare.verify import default_q0, verify
 from ikcompare.models import Chain
 from ikcompare.models.tolerances import Tolerances
@@ -37,6 +38,8 @@ def solve_target(
     doc.update(br.to_json())
     if br.note:
         doc["note"] = br.note
+    if br.target_class in ("unreachable", "limit_blocked"):
+        doc["nearest_legal"] = nearest_legal(chain, model, br.target)
     start = default_q0(chain) if q0 is None else np.asarray(q0, dtype=np.float64)
     doc["tolerances"] = tol.to_dict()
     results = []
@@ -75,6 +78,15 @@ def format_solve(doc: dict[str, object], deg: bool = False) -> str:
     ]
     if doc.get("note"):
         lines.append(f"note   {doc['note']}")
+    near = doc.get("nearest_legal")
+    if isinstance(near, dict):
+        r_in, r_out = near["workspace_radii"]
+        lines.append(
+            f"reach  {near['outside_workspace']:.6g} m outside the workspace "
+            f"(tip radius {r_in:.6g} to {r_out:.6g} m, limits ignored); the closest legal pose "
+            f"is {near['closest_legal_distance']:.6g} m away: q = {_fmt_q(near['closest_legal_q'])}"
+            f", tip ({near['closest_legal_tip'][0]:.6g}, {near['closest_legal_tip'][1]:.6g})"
+        )
     if "branches" in doc:
         lines.append("")
         lines.append(f"{'branch':<12} {'within limits':<14} {'fk error':>10}  q")
