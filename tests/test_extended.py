@@ -130,3 +130,62 @@ def test_chain_reports_are_named_by_what_they_ran_and_kept_out_of_reports(
 def test_bad_report_names_are_refused(tmp_path: Path, capsys, name: str) -> None:
     assert main(["report", "rr", "--name", name, "--out", str(tmp_path)]) == 2
     assert "--name" in capsys.readouterr().err
+
+
+STUDY = """[study]
+name = "my_arm"
+title = "my arm"
+chain = "arm.toml"
+limits = [[-1.5708, 1.5708], [0.0, 2.618]]
+solvers = ["dls", "lm"]
+legal_targets = 5
+disc_targets = 5
+grid = 4
+basin_grid = 4
+starts = 2
+start_targets = 3
+zero_start = true
+seed = 3
+"""
+
+
+def test_a_study_file_describes_a_report(tmp_path: Path, monkeypatch) -> None:
+    (tmp_path / "arm.toml").write_text("[[joint]]\nlength = 0.5\n[[joint]]\nlength = 0.3\n")
+    (tmp_path / "study.toml").write_text(STUDY)
+    monkeypatch.chdir(tmp_path)
+    assert main(["report", "study.toml", "--workers", "1"]) == 0
+    run = json.loads((tmp_path / "ikcompare-reports" / "my_arm" / "run.json").read_text())
+    assert run["title"] == "my arm" and run["seed"] == 3
+    assert [s["solver"] for s in run["solvers"]] == ["dls", "lm"]
+    assert run["chain"]["joints"][1]["upper"] == 2.618
+    assert run["targets"]["zero_guess"] == [0.0, 0.0]
+
+
+@pytest.mark.parametrize(
+    ("line", "fragment"),
+    [
+        ("legal_targets = 0", "legal_targets = 0"),
+        ("grid = 100000", "grid = 100000"),
+        ("solvers = 'dls'", "solvers = 'dls'"),
+        ("pose = 'yes'", "pose = 'yes'"),
+        ("colour = 1", "unknown key 'colour'"),
+        ("solvers = ['magic']", "unknown solver 'magic'"),
+    ],
+)
+def test_bad_study_files_are_bad_input(tmp_path: Path, capsys, line: str, fragment: str) -> None:
+    f = tmp_path / "s.toml"
+    f.write_text(f'[study]\nname = "x"\nchain = "rr"\n{line}\n')
+    assert main(["report", str(f), "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and fragment in err[0]
+
+
+def test_the_default_set_is_the_package_study_files() -> None:
+    from ikcompare.compare.default_set import default_specs
+
+    names = [s.name for s in default_specs()]
+    assert names == [
+        "rp", "rr", "rr_limited", "double_pendulum_simple", "rrr_pose", "rrr_position", "ur5",
+    ]  # fmt: skip
+    committed = Path(__file__).parent.parent / "reports" / "README.md"
+    assert all(f"[{n}]({n}/report.md)" in committed.read_text() for n in names)

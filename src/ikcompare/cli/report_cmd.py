@@ -84,6 +84,7 @@ def run(args: argparse.Namespace) -> int:
     )
     from ikcompare.compare.plan import RunSpec
     from ikcompare.compare.pool import pool
+    from ikcompare.compare.study import is_study, load_study
     from ikcompare.publish import publish
     from ikcompare.report.atomic import write_atomic
 
@@ -120,6 +121,19 @@ def run(args: argparse.Namespace) -> int:
     items: list[RunSpec | Suite] = []
     if args.chains:
         for name in args.chains:
+            if is_study(name):
+                if args.lengths or args.limits or args.tip or args.pose:
+                    raise ArgumentError(
+                        f"{name} is a study file: its chain, lengths, limits and pose are in "
+                        "it; --lengths, --limits, --tip and --pose do not apply"
+                    )
+                study = load_study(name, common, tolerances)
+                if solvers is not None:
+                    study = dataclasses.replace(study, solvers=solvers)
+                if args.name:
+                    study = dataclasses.replace(study, name=args.name)
+                items.append(study if args.seed is None else dataclasses.replace(study, seed=seed))
+                continue
             chain = chain_from_args(name, args)
             chosen = solvers if solvers is not None else BASE_SOLVERS
             label = args.name or report_name(name, chain, chosen, args.pose)

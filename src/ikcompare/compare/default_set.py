@@ -9,8 +9,8 @@
 
 from __future__ import annotations
 
+import dataclasses
 import warnings
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,19 +25,6 @@ from ikcompare.solvers.solver_config import solver_names
 SETS = ("default", "extended", "all")
 
 BASE_SOLVERS = ("dls", "dls_restarts", "dls_nolimits", "qp")
-#: The methods added beside DLS and QP in the method comparisons.
-MORE_METHODS = ("gn", "lm", "lsq")
-ALL_SOLVERS = (
-    "dls",
-    "dls_fixed",
-    "dls_box",
-    "dls_restarts",
-    "dls_nolimits",
-    *MORE_METHODS,
-    "qp",
-    "qp_box",
-    "qp_osqp",
-)
 
 
 def _chain(name: str) -> Chain:
@@ -51,61 +38,14 @@ def default_specs(
     common: dict[str, Any] | None = None,
     tolerances: Tolerances | None = None,
 ) -> list[RunSpec]:
-    """The reports of the default run, in index order."""
-    make: list[tuple[str, Callable[[], Chain], dict[str, object], str]] = [
-        ("rp", lambda: _chain("rp"), {}, "RP arm (revolute + slider, d in [0, 2] m)"),
-        ("rr", lambda: _chain("rr"), {}, "RR arm without joint limits (both joints ±π)"),
-        (
-            "rr_limited",
-            lambda: _chain("rr_limited"),
-            {"solvers": ALL_SOLVERS, "zero_start": True},
-            "RR arm with q2 in [0.1, 2.6]: the limit removes elbow_up",
-        ),
-        (
-            "double_pendulum_simple",
-            lambda: _chain("double_pendulum_simple"),
-            {},
-            "example-robot-data double pendulum (URDF, plane YZ)",
-        ),
-        (
-            "rrr_pose",
-            lambda: _chain("rrr"),
-            {"pose": True, "n_disc": 120},
-            "RRR arm (limits ±2.5), pose targets (x, y, φ)",
-        ),
-        (
-            "rrr_position",
-            lambda: _chain("rrr"),
-            {
-                "n_legal": 100,
-                "n_disc": 100,
-                "solvers": (*BASE_SOLVERS, "dls_midrange", *MORE_METHODS),
-            },
-            "RRR arm (limits ±2.5), position targets: the self-motion family",
-        ),
-        (
-            "ur5",
-            lambda: _chain("ur5"),
-            {
-                "n_legal": 120,
-                "n_disc": 120,
-                "solvers": (*BASE_SOLVERS, "dls_midrange"),
-            },
-            "UR5 planar 3R sub-chain (example-robot-data URDF), position targets",
-        ),
-    ]
-    specs = []
-    for name, chain, extra, title in make:
-        kw: dict[str, object] = {
-            "solvers": BASE_SOLVERS,
-            "seed": seed,
-            "common": dict(common or {}),
-            "tolerances": tolerances or Tolerances(),
-            "title": title,
-        }
-        kw.update(extra)
-        specs.append(RunSpec(name=name, chain=chain(), **kw))  # type: ignore[arg-type]
-    return specs
+    """The reports of the default run, in index order, with ``seed``.
+
+    They are the package's study files (``ikcompare/data/studies/*.toml``, read by
+    :mod:`ikcompare.compare.study`): what each committed report runs is data.
+    """
+    from ikcompare.compare.study import default_studies
+
+    return [dataclasses.replace(s, seed=seed) for s in default_studies(common, tolerances)]
 
 
 @dataclass(frozen=True)
