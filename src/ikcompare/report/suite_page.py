@@ -53,7 +53,8 @@ def write_suite_page(folder: Path, title: str, kind: str, parts: list[str]) -> d
         run = json.loads((folder / part / "run.json").read_text())
         summ = json.loads((folder / part / "summary.json").read_text())
         summary["parts"][part] = summ
-        doc.h(2, f"[{run['title']}]({part}/report.md)")
+        doc.h(2, run["title"])
+        doc.p(f"The full report: [{part}/report.md]({part}/report.md) (also `report.html`).")
         rows = []
         for entry in run["solvers"]:
             v = summ["solvers"][entry["solver"]]
