@@ -79,6 +79,16 @@ class PlaneMap:
                 out[i] = self.signs[i] * (out[i] - self.offsets[i])
         return out
 
+    def to_plane(self, point: FloatArray) -> tuple[float, float, float]:
+        """``(x, y, off)``: a world point's 2-D coordinates [m] and its distance off the plane."""
+        d = np.asarray(point, dtype=np.float64) - self.origin
+        return float(d @ self.e1), float(d @ self.e2), float(d @ self.normal)
+
+    def to_world(self, x: float, y: float) -> FloatArray:
+        """The world point [m] of 2-D coordinates ``(x, y)``."""
+        out: FloatArray = self.origin + x * self.e1 + y * self.e2
+        return out
+
     def projector(self) -> FloatArray:
         r"""The 3×6 matrix mapping a LOCAL_WORLD_ALIGNED frame Jacobian to (x, y, φ) rows.
 

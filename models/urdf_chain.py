@@ -26,6 +26,7 @@ import math
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
+from xml.etree import ElementTree
 
 import numpy as np
 import pinocchio as pin
@@ -61,14 +62,45 @@ class UrdfSource:
     locked: tuple[tuple[str, float], ...] = ()
 
 
+def continuous_joints(path: str) -> list[str]:
+    """The names of the URDF's ``continuous`` joints."""
+    try:
+        root = ElementTree.fromstring(Path(path).read_bytes())
+    except (ElementTree.ParseError, OSError):
+        return []
+    return [j.get("name", "") for j in root.iter("joint") if j.get("type") == "continuous"]
+
+
+def _as_revolute(data: bytes) -> str:
+    """The URDF text with every ``continuous`` joint written as a revolute joint on [-π, π].
+
+    Pinocchio models a continuous joint with nq = 2 (cos, sin); a revolute joint whose
+    range is a full circle is the same joint with one coordinate, wrapped by the
+    solvers and judged modulo 2π by the verdict.
+    """
+    root = ElementTree.fromstring(data)
+    for joint in root.iter("joint"):
+        if joint.get("type") != "continuous":
+            continue
+        joint.set("type", "revolute")
+        limit = joint.find("limit")
+        if limit is None:
+            limit = ElementTree.SubElement(joint, "limit", {"effort": "0", "velocity": "0"})
+        limit.set("lower", repr(-math.pi))
+        limit.set("upper", repr(math.pi))
+    return ElementTree.tostring(root, encoding="unicode")
+
+
 def _read_urdf(path: str) -> pin.Model:
     file = Path(path)
     if not file.is_file():
         raise ChainFileError(f"URDF file {path!r} does not exist", path=path)
     try:
         with silenced("stderr"):
+            if continuous_joints(path):
+                return pin.buildModelFromXML(_as_revolute(file.read_bytes()))
             return pin.buildModelFromUrdf(str(file))
-    except (ValueError, RuntimeError) as exc:
+    except (ValueError, RuntimeError, ElementTree.ParseError) as exc:
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise ChainFileError(f"URDF file {path!r} is not a valid URDF: {first}", path=path) from exc
 
@@ -233,6 +265,12 @@ def urdf_chain(
     offsets = [math.remainder(o, 2 * math.pi) for o in offsets]
     signs = [1.0 if a @ normal > 0 else -1.0 for a in axes]
     notes: list[str] = []
+    for nm in continuous_joints(str(path)):
+        if nm in names:
+            notes.append(
+                f"URDF {Path(path).name}: joint {nm!r} is continuous: read as a full-circle "
+                "revolute joint [-π, π] (one coordinate, wrapped; judged modulo 2π)"
+            )
     joints = []
     for i, nm in enumerate(names):
         lo = float(model.lowerPositionLimit[i])

@@ -161,3 +161,19 @@ def test_deg_is_the_same_solve_in_degrees(capsys) -> None:
     assert main(text) == 0
     out = capsys.readouterr().out
     assert "phi 90 deg" in out and "(deg, m)" in out
+
+
+def test_world_targets_are_mapped_into_the_plane_or_refused(capsys) -> None:
+    """double_pendulum_simple turns about X: its plane is x = 0.025 (URDF)."""
+    argv = ["solve", "double_pendulum_simple", "--world", "0.025,0.1,0.15", "--json"]
+    assert main([*argv, "--solvers", "dls"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["target"] == pytest.approx([0.1, 0.15])  # 2-D x = world y, 2-D y = world z
+    assert doc["world"]["target"] == pytest.approx([0.025, 0.1, 0.15])
+    assert doc["results"][0]["success"]
+    assert doc["world"]["results"][0] == pytest.approx([0.025, 0.1, 0.15], abs=1e-6)
+    assert main(["solve", "double_pendulum_simple", "--world", "0.2,0.1,0.15"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert "0.175 m off the plane" in err[-1]
+    assert main(["solve", "rr", "--world", "1,0"]) == 2
+    assert "expected X,Y,Z" in capsys.readouterr().err

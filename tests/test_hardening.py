@@ -309,3 +309,27 @@ def test_unreachable_targets_state_their_distance_and_the_closest_legal_pose() -
     assert np.all(q >= lim.lower) and np.all(q <= lim.upper)
     ok = nearest_legal(lim, lim.build(), lim.build().fk(np.array([0.3, 1.0]))[:2])
     assert ok["outside_workspace"] == 0.0 and ok["closest_legal_distance"] < 1e-7
+
+
+def test_a_continuous_urdf_joint_is_a_full_circle_revolute_joint(tmp_path: Path) -> None:
+    import re
+
+    path = _urdf(
+        tmp_path,
+        lambda t: re.sub(
+            r'type="revolute"(.*?)<limit lower="[^"]*" upper="[^"]*"',
+            r'type="continuous"\1<limit',
+            t,
+            count=1,
+            flags=re.S,
+        ),
+    )
+    assert 'type="continuous"' in path.read_text()
+    chain = load_chain(str(path), tip="tip")
+    assert chain.lower[0] == pytest.approx(-math.pi) and chain.full_circle[0]
+    assert any("continuous" in n for n in chain.notes)
+    model = chain.build()
+    assert model.nq == 2  # one coordinate per joint, not (cos, sin)
+    ref = make_chain("ref", "RR", [1.0, 0.5]).build()
+    for q in ([0.3, 1.0], [3.0, -1.2]):
+        assert model.fk(np.array(q))[:2] == pytest.approx(ref.fk(np.array(q))[:2], abs=1e-12)

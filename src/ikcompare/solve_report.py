@@ -108,14 +108,19 @@ def format_solve(doc: dict[str, object], deg: bool = False) -> str:
             )
             for rep in f["representatives"]:
                 lines.append(f"{'':<11} phi = {_ang(rep['phi']): .4f}: q = {_fmt_q(rep['q'])}")
-    results = doc.get("results") or []
+    world = doc.get("world")
+    if isinstance(world, dict):
+        w = world["target"]
+        lines.append(f"world  target ({w[0]:.6g}, {w[1]:.6g}, {w[2]:.6g}) m")
+    results: list[Any] = list(doc.get("results") or [])  # type: ignore[call-overload]
     if results:
         lines.append("")
         lines.append(
             f"{'solver':<20} {'status':<15} {'claimed':<8} {'success':<8} {'error':>9} "
             f"{'viol':>8} {'iters':>5} {'time us':>9}  branch"
         )
-        for r in results:  # type: ignore[attr-defined]
+        tips = world["results"] if isinstance(world, dict) else [None] * len(results)
+        for r, tip in zip(results, tips, strict=True):
             err = r["error"]
             lines.append(
                 f"{r['solver']:<20} {r['status']:<15} {r['claimed_success']!s:<8} "
@@ -126,6 +131,11 @@ def format_solve(doc: dict[str, object], deg: bool = False) -> str:
                     f"  phi = {_ang(r['phi']): .4f} {unit}"
                     + ("" if r.get("on_legal_family") else " (not on a legal interval)")
                     if "phi" in r and r["branch"]
+                    else ""
+                )
+                + (
+                    f"  tip (world) ({tip[0]:.6g}, {tip[1]:.6g}, {tip[2]:.6g}) m"
+                    if tip is not None and not math.isnan(err)
                     else ""
                 )
             )

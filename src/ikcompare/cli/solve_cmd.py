@@ -18,13 +18,21 @@ from ikcompare.cli.common import (
 from ikcompare.cli.values import ArgumentError, parse_limits, parse_list
 
 DEFAULT_SOLVERS = "closed_form,dls,qp"
+#: Largest distance of a --world point off the chain's plane [m].
+WORLD_TOL = 1e-6
 
 
 def add_parser(sub: Any) -> None:
     """Register ``solve``."""
     p = sub.add_parser("solve", help="every exact branch, and what each solver does")
     add_chain_args(p)
-    p.add_argument("--target", required=True, help="x,y or x,y,phi [m, m, rad]")
+    where = p.add_mutually_exclusive_group(required=True)
+    where.add_argument("--target", help="x,y or x,y,phi in the chain's 2-D frame [m, m, rad]")
+    where.add_argument(
+        "--world",
+        help="X,Y,Z: a position target in world coordinates [m], mapped into the chain's "
+        "plane (refused if it is off the plane by more than 1e-6 m)",
+    )
     p.add_argument(
         "--q0", help="initial guess, one value per joint (default: mid-range, off a singular pose)"
     )
@@ -60,7 +68,20 @@ def run(args: argparse.Namespace) -> int:
                 for (lo, hi), rev in zip(pairs, revolute, strict=True)
             )
     chain = chain_from_args(args.chain, args)
-    target = parse_list(args.target, "--target")
+    if args.world is not None:
+        point = parse_list(args.world, "--world")
+        if len(point) != 3:
+            raise ArgumentError(f"--world: {args.world!r} has {len(point)} values; expected X,Y,Z")
+        x, y, off = chain.plane.to_plane(np.array(point))
+        if abs(off) > WORLD_TOL:
+            raise ArgumentError(
+                f"--world {args.world}: the point is {abs(off):.6g} m off the plane of "
+                f"{chain.name!r} ({chain.plane.description}); expected a point on it "
+                f"(within {WORLD_TOL:g} m)"
+            )
+        target = [x, y]
+    else:
+        target = parse_list(args.target, "--target")
     if args.deg and len(target) == 3:
         target[2] = math.radians(target[2])
     common = common_from_args(args)
@@ -76,5 +97,12 @@ def run(args: argparse.Namespace) -> int:
         if args.deg:
             q0 = np.where(np.array(chain.revolute), np.radians(q0), q0)
     doc = solve_target(chain, target, numerical, q0, common, tolerances_from_args(args))
+    doc["world"] = {
+        "target": chain.plane.to_world(target[0], target[1]).tolist(),
+        "results": [
+            chain.plane.to_world(*chain.build().fk(np.array(r["q"]))[:2]).tolist()
+            for r in doc["results"]  # type: ignore[attr-defined]
+        ],
+    }
     print(json.dumps(doc) if args.json else format_solve(doc, deg=args.deg))
     return 0
