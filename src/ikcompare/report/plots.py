@@ -169,7 +169,11 @@ def success_map(data: MapData | None, solvers: Sequence[str], out: Path) -> str 
 
 
 def basin_map(
-    data: MapData, entry: dict[str, Any], solvers: Sequence[str], out: Path
+    data: MapData,
+    entry: dict[str, Any],
+    solvers: Sequence[str],
+    out: Path,
+    units: tuple[str, str] = ("rad", "rad"),
 ) -> str | None:
     """One basin target: initial guess grid (q1, q2) → branch reached, per solver."""
     if not solvers:
@@ -185,7 +189,8 @@ def basin_map(
     colours = {lab: BRANCH_COLOURS.get(lab, "#17becf") for lab in labels}
     colours["failed"] = "#d62728"
     colours["outside limits"] = "#9467bd"
-    fig, _ = _panels(data, solvers, colours, ("q1 initial [rad]", "q2 initial"))
+    axis_labels = (f"q1 initial [{units[0]}]", f"q2 initial [{units[1]}]")
+    fig, _ = _panels(data, solvers, colours, axis_labels)
     tgt = ", ".join(f"{v:.3f}" for v in entry["target"])
     fig.suptitle(
         f"basin of attraction, target ({tgt}); legal: {entry['legal_branches'] or 'none'}",
@@ -291,6 +296,54 @@ def _outside_legend(ax: Any) -> None:
     ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
 
 
+#: More solvers than this: one small panel per solver instead of overlaid curves.
+OVERLAY_MAX = 6
+
+
+def _histograms(
+    values: dict[str, list[float]],
+    bins: Sequence[float],
+    xlabel: str,
+    out: Path,
+    name: str,
+    marker: float | None = None,
+) -> str:
+    """Step histograms per solver: overlaid for a few, small multiples for many."""
+    solvers = list(values)
+    if len(solvers) <= OVERLAY_MAX:
+        fig, ax = plt.subplots(figsize=(6.5, 3.6))
+        for k, s in enumerate(solvers):
+            if values[s]:
+                ax.hist(values[s], bins=list(bins), histtype="step", lw=1.3, label=s,
+                        **solver_style(k))  # fmt: skip
+        if marker is not None:
+            ax.axvline(marker, color="k", ls="--", lw=0.8)
+        ax.set_xlabel(xlabel)
+        ax.set_ylabel("runs")
+        _outside_legend(ax)
+        return _save(fig, out, name)
+    cols = 4
+    rows = math.ceil(len(solvers) / cols)
+    fig, axes = plt.subplots(
+        rows, cols, figsize=(3.0 * cols, 1.9 * rows + 0.6), sharex=True, squeeze=False
+    )
+    for k, (ax, s) in enumerate(zip(axes.flat, solvers, strict=False)):
+        if values[s]:
+            ax.hist(values[s], bins=list(bins), color=solver_style(k)["color"], alpha=0.8)
+        if marker is not None:
+            ax.axvline(marker, color="k", ls="--", lw=0.8)
+        ax.set_title(s, fontsize=8)
+        ax.tick_params(labelsize=7)
+    for ax in list(axes.flat)[len(solvers) :]:
+        ax.axis("off")
+    for ax in axes[:, 0]:
+        ax.set_ylabel("runs", fontsize=7)
+    fig.supxlabel(xlabel, fontsize=8)
+    fig.subplots_adjust(left=0.06, right=0.99, bottom=0.9 / (1.9 * rows + 0.6) + 0.02,
+                        top=1 - 0.3 / (1.9 * rows + 0.6), wspace=0.3, hspace=0.6)  # fmt: skip
+    return _save(fig, out, name, tight=False)
+
+
 def distributions(
     rows: Sequence[Row],
     timings: Sequence[float],
@@ -300,64 +353,69 @@ def distributions(
 ) -> list[str]:
     """Histograms of the verified error (feasible targets) and of the time per target."""
     main = [(r, t) for r, t in zip(rows, timings, strict=True) if r.target_set != "grid"]
-    fig, ax = plt.subplots(figsize=(6.5, 3.6))
-    bins = np.linspace(-17, 1, 37)
-    for k, s in enumerate(solvers):
-        errs = [
-            max(float(r.error), 1e-17)
+    errors = {
+        s: [
+            math.log10(max(float(r.error), 1e-17))
             for r, _ in main
             if r.solver == s and r.target_class == "feasible"
         ]
-        if errs:
-            ax.hist(
-                np.log10(errs), bins=list(bins), histtype="step", lw=1.3, label=s, **solver_style(k)
-            )
-    ax.axvline(math.log10(success_tol), color="k", ls="--", lw=0.8)
-    ax.set_xlabel("log10 verified error, runs on feasible targets [m, rad]; dashed: tolerance")
-    ax.set_ylabel("runs")
-    _outside_legend(ax)
-    e = _save(fig, out, "errors.png")
-    fig, ax = plt.subplots(figsize=(6.5, 3.6))
-    all_t = [t for _, t in main if t > 0]
-    if all_t:
-        bins = np.linspace(math.log10(min(all_t)), math.log10(max(all_t)) + 1e-9, 40)
-        for k, s in enumerate(solvers):
-            ts = [t for r, t in main if r.solver == s and t > 0]
-            if ts:
-                ax.hist(
-                    np.log10(ts), bins=list(bins), histtype="step", lw=1.3, label=s,
-                    **solver_style(k),
-                )  # fmt: skip
-    ax.set_xlabel("log10 wall time per target, all runs [µs]")
-    ax.set_ylabel("runs")
-    _outside_legend(ax)
-    t = _save(fig, out, "times.png")
+        for s in solvers
+    }
+    e = _histograms(
+        errors,
+        np.linspace(-17, 1, 37).tolist(),
+        "log10 verified error, runs on feasible targets [m, rad]; dashed: tolerance",
+        out,
+        "errors.png",
+        math.log10(success_tol),
+    )
+    times = {s: [math.log10(t) for r, t in main if r.solver == s and t > 0] for s in solvers}
+    all_t = [v for ts in times.values() for v in ts]
+    lo, hi = (min(all_t), max(all_t) + 1e-9) if all_t else (0.0, 1.0)
+    t = _histograms(
+        times,
+        np.linspace(lo, hi, 40).tolist(),
+        "log10 wall time per target, all runs [µs]",
+        out,
+        "times.png",
+    )
     return [e, t]
 
 
 def traces(
     trace_rows: Sequence[TraceRow], solvers: Sequence[str], out: Path, success_tol: float
 ) -> str | None:
-    """Convergence traces (verified task error per iteration) on the example targets."""
+    """Convergence traces (verified task error per iteration) on the example targets.
+
+    Solvers whose traces coincide on a target are drawn once, labelled together
+    (``dls = qp``), so that no curve hides another.
+    """
     if not trace_rows:
         return None
     tids = sorted({int(r.target_id) for r in trace_rows})
-    fig, axes = plt.subplots(1, len(tids), figsize=(4 * len(tids), 3.4), squeeze=False)
+    fig, axes = plt.subplots(1, len(tids), figsize=(4.3 * len(tids), 4.6), squeeze=False)
     for ax, tid in zip(axes.flat, tids, strict=True):
+        groups: dict[tuple[float, ...], list[int]] = {}
         for k, s in enumerate(solvers):
-            pts = [(r.step, r.error) for r in trace_rows if r.target_id == tid and r.solver == s]
-            if pts:
-                xs, ys = zip(*pts, strict=True)
-                ax.semilogy(
-                    xs, [max(float(v), 1e-17) for v in ys], marker=".", ms=3, lw=1, label=s,
-                    **solver_style(k),
-                )  # fmt: skip
+            ys = tuple(
+                round(float(r.error), 14)
+                for r in trace_rows
+                if r.target_id == tid and r.solver == s
+            )
+            if ys:
+                groups.setdefault(ys, []).append(k)
+        for ys, members in groups.items():
+            label = " = ".join(solvers[k] for k in members)
+            ax.semilogy(
+                range(len(ys)), [max(v, 1e-17) for v in ys], marker=".", ms=3, lw=1,
+                label=label, **solver_style(members[0]),
+            )  # fmt: skip
         ax.axhline(success_tol, color="k", ls="--", lw=0.8)
         ax.set_title(f"target {tid}", fontsize=9)
         ax.set_xlabel("iteration (restarts continue the count)", fontsize=8)
         ax.tick_params(labelsize=7)
+        ax.legend(fontsize=6, loc="upper center", bbox_to_anchor=(0.5, -0.18), frameon=False)
     axes.flat[0].set_ylabel("task error [m, rad]")
-    _outside_legend(axes.flat[-1])
     return _save(fig, out, "traces.png")
 
 

@@ -60,6 +60,12 @@ def e_mode(run: dict[str, Any], solver: str) -> str:
     return "scalar"
 
 
+def _units(run: dict[str, Any]) -> tuple[str, str]:
+    """The units of joints 1 and 2 (rad or m), for axis labels."""
+    joints = run["chain"]["joints"]
+    return tuple("rad" if j["type"] == "revolute" else "m" for j in joints[:2])  # type: ignore[return-value]
+
+
 def _q(q: Any) -> str:
     return "–" if q is None else "[" + ", ".join(f"{float(v):.3g}" for v in q) + "]"
 
@@ -406,7 +412,7 @@ def render(folder: Path) -> dict[str, Any]:
         if entry["kind"] == "basin":
             figs.append(
                 (
-                    plots.basin_map(data, entry, solvers, folder),
+                    plots.basin_map(data, entry, solvers, folder, _units(run)),
                     "Basin of attraction: initial guess (q1, q2) → branch reached." + coarse_note,
                 )
             )
@@ -414,7 +420,8 @@ def render(folder: Path) -> dict[str, Any]:
         figs.append(
             (
                 name,
-                "Self-motion family: joint angles against φ for both elbows; "
+                "Self-motion family of an example target: joint angles against φ for both "
+                "elbows; "
                 "bold and shaded: within limits; black: solver results.",
             )
         )
@@ -423,7 +430,13 @@ def render(folder: Path) -> dict[str, Any]:
             (
                 name,
                 "Distribution of "
-                + ("verified errors." if "error" in name else "times per target (see Headline)."),
+                + (
+                    "the verified error of every run on a feasible target (legal, disc and "
+                    "special sets)."
+                    if "error" in name
+                    else "the time per target of every run (legal, disc and special sets; "
+                    "see Headline)."
+                ),
             )
         )
     figs.append(
