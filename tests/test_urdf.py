@@ -104,7 +104,9 @@ def test_bad_urdf_inputs(tmp_path) -> None:
         load_chain(path)
 
 
-def test_continuous_joints_rejected_clearly() -> None:
+def test_continuous_pendulum_reads_its_joints_and_names_the_missing_tip() -> None:
+    """Its continuous joints are read (one coordinate each); it has no tip frame beyond the
+    last joint, which is refused by name, not as an nq = 2 joint."""
     path = str(robots_dir() / "double_pendulum_description/urdf/double_pendulum_continuous.urdf")
-    with pytest.raises((NotPlanarError, ChainFileError), match=r"nq = 2|no frame"):
+    with pytest.raises(NotPlanarError, match="in-plane length 0 m"):
         urdf_chain(path, "link2")
