@@ -82,3 +82,24 @@ def test_failure_causes_in_their_order() -> None:
     assert failure_cause(row(guess="fixed"), lo, hi, box, sing) == "other"
     assert failure_cause(row(q=(0.3, 2.6)), lo, hi, box, []) == "stalled at a limit"
     assert failure_cause(row(q=(3.14159, 0.7)), lo, hi, box, []) == "other"  # a circle
+
+
+def test_random_starts_statistics_count_only_the_targets_a_solver_ran() -> None:
+    from types import SimpleNamespace
+
+    import numpy as np
+
+    from ikcompare.report.summary import random_starts
+
+    # 3 targets × 4 starts; "b" runs per target only: the first 2 starts of the first target
+    ix = np.tile(np.arange(4), 3)
+    iy = np.repeat(np.arange(3), 4)
+    a = ["elbow_down"] * 8 + ["failed"] * 4
+    b = ["elbow_down", "failed"] + [""] * 10
+    data = SimpleNamespace(ix=ix, iy=iy, outcomes={"a": a, "b": b})
+    rs = random_starts(data, ["a", "b"])
+    assert rs["solvers"]["a"]["mean_success"] == 2 / 3 and rs["solvers"]["a"]["targets"] == 3
+    assert rs["solvers"]["b"] == {
+        "starts": 2, "targets": 1, "mean_success": 0.5, "p10_success": 0.5,
+        "all_starts": 0.0, "no_start": 0.0,
+    }  # fmt: skip

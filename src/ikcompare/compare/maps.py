@@ -7,7 +7,8 @@ r"""Dense maps: success over a grid of targets, and basins of attraction over a 
 * **Random starts**: for each of the first targets reachable within limits, a
   number of uniform random legal starts (seeded per target): success from a
   random start, target by target. A solver that runs only per target is given
-  the first :data:`SCALAR_STARTS` of each target's starts (the same starts).
+  the first :data:`SCALAR_STARTS` starts of the first :data:`SCALAR_START_TARGETS`
+  targets (the same starts).
 * **Basin map**: one target, a :math:`G \times G` grid of initial guesses over
   the ranges of joints 1 and 2 (joint 3 at 0 when legal, else mid-range). Per
   cell and solver: the branch reached on success, else ``outside limits`` or
@@ -40,6 +41,8 @@ from ikcompare.solvers.solver import Solver, make_solver
 SCALAR_CELLS = 121
 #: Starts per target of the random-starts study for a per-target-only solver.
 SCALAR_STARTS = 4
+#: Targets of the random-starts study for a per-target-only solver (the first ones).
+SCALAR_START_TARGETS = 50
 #: Cells per task (tasks of one map run in parallel).
 MAP_BLOCK = 10_000
 
@@ -125,7 +128,8 @@ def map_cells(spec: RunSpec, plan: MapPlan, solver: Solver) -> np.ndarray:
         return np.arange(cols * rows)
     if plan.kind == "starts":
         ix = np.tile(np.arange(cols), rows)
-        return np.nonzero(ix < SCALAR_STARTS)[0]
+        iy = np.repeat(np.arange(rows), cols)
+        return np.nonzero((ix < SCALAR_STARTS) & (iy < SCALAR_START_TARGETS))[0]
     k = _stride(side)
     return np.array([iy * side + ix for iy in range(0, side, k) for ix in range(0, side, k)])
 

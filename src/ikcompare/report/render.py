@@ -299,13 +299,22 @@ def render(folder: Path) -> dict[str, Any]:
             "uniform random legal starts (seeded per target; `random_starts.csv.gz`): per target "
             "the share of starts that succeed, then over targets its mean and 10th percentile, "
             "and the targets solved from every start and from none. A solver that runs per "
-            "target only gets the first starts of each target (column starts)."
+            "target only gets the first starts of the first targets (columns targets, starts)."
         )
         doc.table(
-            ["solver", "starts", "mean success", "p10 over targets", "every start", "no start"],
+            [
+                "solver",
+                "targets",
+                "starts",
+                "mean success",
+                "p10 over targets",
+                "every start",
+                "no start",
+            ],
             [
                 [
                     f"`{s}`",
+                    str(v.get("targets", rs["targets"])),
                     str(v.get("starts", rs["starts"])),
                     _pct(v["mean_success"]),
                     _pct(v["p10_success"]),

@@ -180,12 +180,15 @@ def random_starts(data: Any, solvers: Sequence[str]) -> dict[str, Any]:
         runs = np.zeros(n_targets)
         np.add.at(per, data.iy, ok)
         np.add.at(runs, data.iy, ran)
-        per /= np.maximum(1.0, runs)
+        ran = runs > 0  # a per-target-only solver runs on the first targets only
+        per = per[ran] / runs[ran]
+        some = bool(per.size)
         out["solvers"][s] = {
             "starts": int(runs.max()) if n_targets else 0,
-            "mean_success": float(per.mean()) if n_targets else None,
-            "p10_success": float(np.percentile(per, 10)) if n_targets else None,
-            "all_starts": float(np.mean(per == 1.0)) if n_targets else None,
-            "no_start": float(np.mean(per == 0.0)) if n_targets else None,
+            "targets": int(per.size),
+            "mean_success": float(per.mean()) if some else None,
+            "p10_success": float(np.percentile(per, 10)) if some else None,
+            "all_starts": float(np.mean(per == 1.0)) if some else None,
+            "no_start": float(np.mean(per == 0.0)) if some else None,
         }
     return out
