@@ -61,7 +61,7 @@ def run(problem: IKProblem, method: IKMethod, loop: LoopOptions, name: str) -> I
             cap = min(cap, loop.budget - total)
         method.begin(problem)
         if own:
-            q, status, err, its = method.run_start(problem, loop, q_start, cap, deadline)
+            q, status, err, its = method.run_start(problem, loop, q_start, cap, deadline, trace)
         else:
             q, status, err, its = _single_start(
                 problem, method, loop, q_start, cap, deadline, trace

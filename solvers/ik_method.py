@@ -62,11 +62,18 @@ class IKMethod:
         return type(self).run_start is not IKMethod.run_start
 
     def run_start(
-        self, problem: IKProblem, loop: LoopOptions, q: FloatArray, cap: int, deadline: float
+        self,
+        problem: IKProblem,
+        loop: LoopOptions,
+        q: FloatArray,
+        cap: int,
+        deadline: float,
+        trace: list[float] | None = None,
     ) -> tuple[FloatArray, str, float, int]:
         """One start from ``q`` of at most ``cap`` iterations before ``deadline``.
 
-        Returns the final q, its status, task error and the iterations used.
+        Returns the final q, its status, task error and the iterations used; appends the
+        task error of every iterate to ``trace`` when given.
         """
         raise NotImplementedError(f"{type(self).__name__} steps (step)")
 

@@ -82,7 +82,13 @@ class LSQMethod(IKMethod):
         self.limited = options.limits == "project"
 
     def run_start(
-        self, problem: IKProblem, loop: LoopOptions, q: FloatArray, cap: int, deadline: float
+        self,
+        problem: IKProblem,
+        loop: LoopOptions,
+        q: FloatArray,
+        cap: int,
+        deadline: float,
+        trace: list[float] | None = None,
     ) -> tuple[FloatArray, str, float, int]:
         """One bounded least-squares solve from ``q`` (at most ``cap`` residual evaluations)."""
         opt = self.options
@@ -115,6 +121,8 @@ class LSQMethod(IKMethod):
         tol = loop.tol
 
         def callback(x: FloatArray) -> None:
+            if trace is not None:
+                trace.append(evaluate(x)[2])
             if evaluate(x)[2] <= tol:
                 raise StopIteration  # solved to the loop's tol, like every other method
             if timed and time.perf_counter() > deadline:
@@ -123,6 +131,8 @@ class LSQMethod(IKMethod):
         if cap < 1:
             return q, MAX_ITERATIONS, problem.residual(q.tolist())[2], 0
         try:
+            if trace is not None:
+                trace.append(evaluate(q)[2])
             if evaluate(q)[2] <= tol:
                 return self._final(problem, q, CONVERGED, 0, tol)
             res = least_squares(

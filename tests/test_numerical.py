@@ -351,3 +351,12 @@ def test_highs_small_gradient_is_solved_in_rescaled_units() -> None:
     x = make_backend("highs", "qpsolvers").solve(step)
     assert x is not None
     np.testing.assert_allclose(x, np.linalg.solve(P, -c), rtol=1e-6)
+
+
+def test_lsq_records_its_trace(rr_lim) -> None:
+    _, model = rr_lim
+    res = run_solver("lsq[trace=true]", model, (1.2, 0.4), np.array([0.0, 0.5]))
+    assert res.status == "converged" and len(res.trace) >= 2
+    assert res.trace[-1] == pytest.approx(res.error, rel=1e-9, abs=1e-15)
+    assert res.trace[0] > res.trace[-1]
+    assert np.all(np.diff(res.trace) <= 0.0)  # TRF's accepted iterates reduce the cost here
