@@ -34,7 +34,7 @@ roboticstoolbox's ``ik_LM`` offers the same three forms (``chan``,
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
@@ -79,13 +79,16 @@ class LMOptions:
         validate(self, "lm options")
 
 
-def rule_weight(opt: LMOptions, e2: float) -> float:
-    r""":math:`w(e)` [m²] of ``opt.rule`` at :math:`\|e\|^2 =` ``e2``."""
+Weight = TypeVar("Weight", float, np.ndarray)
+
+
+def rule_weight(opt: LMOptions, e2: Weight) -> Weight:
+    r""":math:`w(e)` [m²] of ``opt.rule`` at :math:`\|e\|^2 =` ``e2`` (a float or (M,) array)."""
     if opt.rule == "sugihara":
         return 0.5 * e2 + opt.damping_bias
     if opt.rule == "chan":
         return 0.5 * e2
-    return opt.damping_value**2
+    return 0.0 * e2 + opt.damping_value**2  # the constant, in e2's type and shape
 
 
 class LMMethod(IKMethod):
@@ -136,14 +139,7 @@ class LMMethod(IKMethod):
         q0: FloatArray,
     ) -> tuple[FloatArray, np.ndarray]:
         """:meth:`step` for M iterates (never fails)."""
-        opt = self.options
-        e2 = np.einsum("rm,rm->m", e, e)
-        if opt.rule == "sugihara":
-            w = 0.5 * e2 + opt.damping_bias
-        elif opt.rule == "chan":
-            w = 0.5 * e2
-        else:
-            w = np.full(e2.shape, opt.damping_value**2)
+        w = rule_weight(self.options, np.einsum("rm,rm->m", e, e))
         return dls_step_batch(e, jac, self._mus * w), np.zeros(q.shape[1], dtype=bool)
 
     def batch_accept(self, err: FloatArray, err_new: FloatArray) -> np.ndarray:

@@ -121,9 +121,10 @@ class LSQMethod(IKMethod):
         tol = loop.tol
 
         def callback(x: FloatArray) -> None:
+            err = evaluate(x)[2]
             if trace is not None:
-                trace.append(evaluate(x)[2])
-            if evaluate(x)[2] <= tol:
+                trace.append(err)
+            if err <= tol:
                 raise StopIteration  # solved to the loop's tol, like every other method
             if timed and time.perf_counter() > deadline:
                 raise _OutOfTime
@@ -131,9 +132,10 @@ class LSQMethod(IKMethod):
         if cap < 1:
             return q, MAX_ITERATIONS, problem.residual(q.tolist())[2], 0
         try:
+            err0 = evaluate(q)[2]
             if trace is not None:
-                trace.append(evaluate(q)[2])
-            if evaluate(q)[2] <= tol:
+                trace.append(err0)
+            if err0 <= tol:
                 return self._final(problem, q, CONVERGED, 0, tol)
             res = least_squares(
                 fun,

@@ -19,6 +19,11 @@ import numpy as np
 from ikcompare.solvers.ik_result import CONVERGED, MAX_ITERATIONS, QP_FAILED, STALLED, FloatArray
 from ikcompare.solvers.peer_info import PeerOutcome, PeerSettings
 
+#: QP backend the differential-IK libraries are asked to use (their READMEs use daqp).
+QP_SOLVER = "daqp"
+#: Tikhonov damping of their QP: their default, 1e-12, raises NoSolutionFound with daqp on
+#: 9–12 % of redundant position-only RRR starts (measured with pink); 1e-6 does not.
+DAMPING = 1e-6
 #: Stall rule of the loop: the error must fall by ``STALL_RATIO`` over ``STALL_WINDOW`` steps.
 STALL_WINDOW = 10
 STALL_RATIO = 1e-3

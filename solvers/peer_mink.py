@@ -14,14 +14,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ikcompare.solvers.peer_info import PeerInfo, PeerOutcome, PeerSettings
-from ikcompare.solvers.peer_loop import step_loop
+from ikcompare.solvers.peer_loop import DAMPING, QP_SOLVER, step_loop
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
     from ikcompare.solvers.ik_result import FloatArray
-
-QP_SOLVER = "daqp"
-DAMPING = 1e-6
 
 
 class MinkCore:

@@ -14,17 +14,11 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ikcompare.solvers.peer_info import PeerInfo, PeerOutcome, PeerSettings
-from ikcompare.solvers.peer_loop import step_loop
+from ikcompare.solvers.peer_loop import DAMPING, QP_SOLVER, step_loop
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
     from ikcompare.solvers.ik_result import FloatArray
-
-#: QP backend pink is asked to use (pink's README uses daqp or osqp).
-QP_SOLVER = "daqp"
-#: Tikhonov damping of pink's QP (pink's default, 1e-12, raises NoSolutionFound with
-#: daqp on 9–12 % of redundant position-only RRR starts; 1e-6 does not).
-DAMPING = 1e-6
 
 
 class PinkCore:

@@ -97,10 +97,11 @@ def run(args: argparse.Namespace) -> int:
         if args.deg:
             q0 = np.where(np.array(chain.revolute), np.radians(q0), q0)
     doc = solve_target(chain, target, numerical, q0, common, tolerances_from_args(args))
+    model = chain.build()
     doc["world"] = {
         "target": chain.plane.to_world(target[0], target[1]).tolist(),
         "results": [
-            chain.plane.to_world(*chain.build().fk(np.array(r["q"]))[:2]).tolist()
+            chain.plane.to_world(*model.fk(np.array(r["q"]))[:2]).tolist()
             for r in doc["results"]  # type: ignore[attr-defined]
         ],
     }

@@ -167,16 +167,4 @@ def extended_set(
 
 def committed_names() -> list[tuple[str, str]]:
     """``(name, title)`` of every committed report, default set first (for the index)."""
-    out = [(s.name, s.title) for s in default_specs()]
-    out += [
-        (
-            "qp_backends",
-            "Every QP backend qpsolvers reaches here, at ikcompare's settings and at its defaults",
-        ),
-        ("peers_rr", "Peer IK libraries beside every preset: RR arm with q2 in [0.1, 2.6]"),
-        (
-            "peers_rrr",
-            "Peer IK libraries beside every preset: RRR arm (limits ±2.5), position targets",
-        ),
-    ]
-    return out
+    return [(s.name, s.title) for s in (*default_specs(), *extended_set()[0])]

@@ -16,6 +16,7 @@ import math
 
 import numpy as np
 
+from ikcompare.compare.verify import normalise
 from ikcompare.models import Chain
 from ikcompare.solvers.solution_set import Branches, FloatArray, Solutions
 
@@ -31,10 +32,9 @@ def across_seam(chain: Chain, sol: Solutions, q0: FloatArray) -> bool:
         legal = [r for fam in sol.family for r in fam.representatives]
     if not legal:
         return False
-    lo = chain.lower
-    start = np.where(circle, lo + np.remainder(np.asarray(q0) - lo, 2 * math.pi), q0)
+    start = normalise(chain, np.asarray(q0, dtype=np.float64))
     for q in legal:
-        wrapped = np.where(circle, lo + np.remainder(np.asarray(q) - lo, 2 * math.pi), q)
+        wrapped = normalise(chain, np.asarray(q, dtype=np.float64))
         if not np.any(circle & (np.abs(wrapped - start) > math.pi)):
             return False
     return True

@@ -27,10 +27,10 @@ Each finding cites the summary fields and the ``results.csv`` rows it comes from
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from typing import Any
 
+from ikcompare.models.joint import FULL_CIRCLE
 from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.results.rows import ResultRow
 
@@ -71,7 +71,7 @@ def failure_causes(
     lower = [float(j["lower"]) for j in joints]
     upper = [float(j["upper"]) for j in joints]
     box = [
-        j["type"] != "revolute" or (float(j["upper"]) - float(j["lower"])) < 2 * math.pi
+        j["type"] != "revolute" or (float(j["upper"]) - float(j["lower"])) < FULL_CIRCLE
         for j in joints
     ]
     t = run["targets"]
