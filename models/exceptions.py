@@ -112,5 +112,17 @@ class CaseFileError(ChainFileError):
     """A joint-limit case file is malformed."""
 
 
+class ReportFolderError(IKCompareError, ValueError):
+    """A report's name or folder is refused: a bad name, or a folder it may not replace.
+
+    Attributes:
+        value: The offending name or folder.
+    """
+
+    def __init__(self, message: str, value: object = None) -> None:
+        super().__init__(message)
+        self.value = value
+
+
 class IKCompareWarning(UserWarning):
     """A rule was applied to questionable input (e.g. an empty URDF joint range)."""

@@ -14,6 +14,7 @@ from pathlib import Path
 
 from ikcompare.compare.plan import RunSpec
 from ikcompare.compare.run import RunOutput, map_file, run_description
+from ikcompare.folders import check_name, check_replaceable
 from ikcompare.provenance import provenance
 from ikcompare.report.atomic import umask_mode
 from ikcompare.report.render import render
@@ -27,6 +28,7 @@ from ikcompare.results.rows import (
     TimingRow,
     TraceRow,
 )
+from ikcompare.solvers.option_fields import to_json_value
 
 
 def _alive(pid: int) -> bool:
@@ -89,9 +91,50 @@ def keep_unchanged(new: Path, old: Path) -> int:
     return kept
 
 
+#: The ``run.json`` keys that say what a run did (not when, where or how fast).
+RUN_KEYS = ("chain", "pose_targets", "common_options", "tolerances", "seed", "scalar")
+#: The ``targets`` keys among them.
+TARGET_KEYS = ("legal", "disc", "grid", "random_guesses", "basin_grid")
+
+
+def replaced_run(spec: RunSpec, folder: Path) -> list[str]:
+    """What differs between ``spec`` and the earlier report in ``folder`` (none: [])."""
+    try:
+        old = json.loads((Path(folder) / "run.json").read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return []
+    if not isinstance(old, dict):
+        return []
+    new = {
+        "chain": spec.chain.to_dict(),
+        "pose_targets": spec.pose,
+        "common_options": {k: to_json_value(v) for k, v in sorted(spec.common.items())},
+        "tolerances": spec.tolerances.to_dict(),
+        "seed": spec.seed,
+        "scalar": spec.scalar,
+    }
+    differs = [k for k in RUN_KEYS if json.dumps(old.get(k)) != json.dumps(new[k])]
+    old_solvers = [e.get("solver") for e in old.get("solvers", []) if isinstance(e, dict)]
+    if old_solvers != list(spec.solvers):
+        differs.append("solvers")
+    targets = old.get("targets")
+    targets = targets if isinstance(targets, dict) else {}
+    now = {"legal": spec.n_legal, "disc": spec.n_disc, "grid": spec.grid**2}
+    now.update(random_guesses=spec.n_random, basin_grid=spec.basin_grid)
+    if any(targets.get(k) != now[k] for k in TARGET_KEYS):
+        differs.append("targets")
+    return differs
+
+
 def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) -> Path:
-    """Write the results files of ``output`` and render the report into ``out_dir``."""
+    """Write the results files of ``output`` and render the report into ``out_dir``.
+
+    ``out_dir`` is replaced only if it is absent, empty or an earlier report
+    (:func:`ikcompare.folders.check_replaceable`); its name passes the report-name rule.
+    """
     out_dir = Path(out_dir)
+    check_name(out_dir.name, "report folder")
+    check_replaceable(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     n = spec.chain.n
     clean_stale(out_dir)

@@ -6,7 +6,6 @@ import argparse
 import dataclasses
 import hashlib
 import json
-import re
 import sys
 import time
 from pathlib import Path
@@ -23,6 +22,7 @@ from ikcompare.cli.common import (
     tolerances_from_args,
 )
 from ikcompare.cli.values import ArgumentError
+from ikcompare.folders import check_name, check_replaceable
 
 #: Upper bounds of the sizes a user can ask for.
 MAX_TARGETS = 100_000
@@ -98,11 +98,8 @@ def run(args: argparse.Namespace) -> int:
         positive(args.workers, "--workers", MAX_WORKERS)
     if args.name is not None and len(args.chains) != 1:
         raise ArgumentError("--name names the report of one CHAIN; give exactly one")
-    if args.name is not None and not _NAME.fullmatch(args.name):
-        raise ArgumentError(
-            f"--name {args.name!r}: expected 1 to 64 letters, digits, '_', '-' or '.' "
-            "(not starting with '.')"
-        )
+    if args.name is not None:
+        check_name(args.name, "--name")
     if args.chains and args.report_set:
         raise ArgumentError(
             f"--set {args.report_set} names the committed reports; give no CHAIN with it"
@@ -183,6 +180,8 @@ def run(args: argparse.Namespace) -> int:
                     f"most {MAX_ROWS}: lower --targets or the number of solvers"
                 )
     out = Path(args.out or ("ikcompare-reports" if args.chains else "reports"))
+    for line in check_folders(out, items):
+        print(line, file=sys.stderr)
     out.mkdir(parents=True, exist_ok=True)  # fail before any work if it cannot be made
     started = time.perf_counter()
     # each report is written and rendered in a second process while the next one runs
@@ -221,7 +220,42 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-_NAME = re.compile(r"[A-Za-z0-9_\-][A-Za-z0-9_.\-]{0,63}")
+def check_folders(out: Path, items: list[Any]) -> list[str]:
+    """Refuse, before any work, a report that would replace what it did not write.
+
+    Every report lands strictly inside ``out`` in a folder of its own name: two reports
+    of one name in a run, or a folder that is not an ikcompare report (or suite), is
+    bad input (:func:`ikcompare.folders.check_replaceable`). Returns one line per
+    earlier report that a report of a different run will replace.
+    """
+    from ikcompare.compare.default_set import Suite
+    from ikcompare.publish import replaced_run
+
+    seen: set[str] = set()
+    lines = []
+    for item in items:
+        if item.name in seen:
+            raise ArgumentError(
+                f"two reports named {item.name!r} in one run: the second would replace the "
+                "first; give each its own name"
+            )
+        seen.add(item.name)
+        folder = out / check_name(item.name, "report name")
+        check_replaceable(folder, suite=isinstance(item, Suite))
+        parts = (
+            [(p, folder / check_name(p.name, "report name")) for p in item.parts]
+            if isinstance(item, Suite)
+            else [(item, folder)]
+        )
+        for spec, path in parts:
+            check_replaceable(path)
+            differs = replaced_run(spec, path)
+            if differs:
+                lines.append(
+                    f"ikcompare: note: {path} holds an earlier report of a different run "
+                    f"({', '.join(differs)} differ); it is replaced"
+                )
+    return lines
 
 
 def report_name(given: str, chain: Any, solvers: tuple[str, ...], pose: bool) -> str:
@@ -234,7 +268,9 @@ def report_name(given: str, chain: Any, solvers: tuple[str, ...], pose: bool) ->
     from ikcompare.models import load_chain
 
     base = Path(given).stem if given.endswith((".toml", ".urdf")) else given
-    name = base + ("_pose" if pose else "")
+    name = check_name(
+        base + ("_pose" if pose else ""), f"report name taken from CHAIN {given!r} (give --name)"
+    )
     try:
         preset = load_chain(given) if not given.endswith(".urdf") else None
     except Exception:  # a file that only loads with --tip: compare nothing

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from ikcompare.compare.targets import Target
+from ikcompare.folders import check_name
 from ikcompare.models import Chain, ChainModel
 from ikcompare.models.exceptions import ChainError
 from ikcompare.models.tolerances import Tolerances
@@ -70,7 +71,8 @@ class RunSpec:
     zero_start: bool = False
 
     def __post_init__(self) -> None:
-        """Refuse pose targets on a chain without a pose closed form (RRR only)."""
+        """Refuse a bad report name, and pose targets on a chain without a pose closed form."""
+        check_name(self.name, "report name")
         if self.pose and self.chain.topology != "RRR":
             raise ChainError(
                 f"pose targets (x, y, phi) need an RRR chain; {self.chain.name!r} is "

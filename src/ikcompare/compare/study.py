@@ -37,6 +37,7 @@ from pathlib import Path
 from typing import Any
 
 from ikcompare.compare.plan import RunSpec
+from ikcompare.folders import check_name
 from ikcompare.models import load_chain
 from ikcompare.models.exceptions import CaseFileError
 from ikcompare.models.tolerances import Tolerances
@@ -94,7 +95,7 @@ def parse_study(
     top.allow(["study"])
     f = Fields(doc.get("study"), f"{source}: [study]", StudyFileError)
     f.allow(KEYS)
-    name = f.string("name")
+    name = check_name(f.string("name"), f"{source}: [study] name")
     chain_spec = f.string("chain")
     if chain_spec.endswith((".toml", ".urdf")) and not Path(chain_spec).is_absolute():
         chain_spec = str(base_dir / chain_spec)
