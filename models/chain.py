@@ -155,6 +155,14 @@ class Chain:
                 "--lengths applies to presets and chain files only",
                 value=list(lengths),
             )
+        if isinstance(lengths, str | bytes) or not all(
+            isinstance(v, int | float | np.integer | np.floating) and not isinstance(v, bool)
+            for v in lengths
+        ):
+            raise ChainError(
+                f"chain {self.name!r}: lengths {lengths!r}: expected {self.n} numbers [m]",
+                value=lengths,
+            )
         if len(lengths) != self.n:
             raise ChainError(
                 f"chain {self.name!r}: {len(lengths)} lengths given {list(lengths)}, "

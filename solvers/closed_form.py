@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ikcompare.models.chain import Chain as _Chain
 from ikcompare.models.chain_model import ChainModel as _ChainModel
 from ikcompare.models.exceptions import SolverError, TargetError
 from ikcompare.models.tolerances import PHI_TOL
@@ -162,6 +163,17 @@ def solve(
     """
     if isinstance(chain, _ChainModel):
         model, chain = chain, chain.chain
+    elif not isinstance(chain, _Chain):
+        raise SolverError(
+            f"chain = {type(chain).__name__}: expected a Chain (load_chain) or its ChainModel "
+            "(chain.build())",
+            value=chain,
+        )
+    elif model is not None and not isinstance(model, _ChainModel):
+        raise SolverError(
+            f"model = {type(model).__name__}: expected the chain's ChainModel (chain.build())",
+            value=model,
+        )
     elif model is not None and model.chain is not chain and model.chain.joints != chain.joints:
         raise SolverError(
             f"model of chain {model.chain.name!r} given for chain {chain.name!r}: "

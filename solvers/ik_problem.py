@@ -23,9 +23,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ikcompare.models.exceptions import SolverError
 from ikcompare.solvers.ik_result import FloatArray
-from ikcompare.solvers.targets import check_target
+from ikcompare.solvers.targets import check_q0, check_target, target_sizes
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -122,16 +121,8 @@ class IKProblem:
         self.model = model
         self.kinematics = kinematics or pinocchio_kinematics(model)
         self.limits = limits
-        self.target = check_target(target)
-        q0_arr = np.asarray(q0, dtype=np.float64).ravel()
-        if q0_arr.shape != (model.nq,):
-            raise SolverError(
-                f"q0 has {q0_arr.size} values {q0_arr.tolist()}; expected {model.nq} "
-                f"(one per joint of {model.chain.name!r})",
-                value=q0_arr.tolist(),
-            )
-        if not np.all(np.isfinite(q0_arr)):
-            raise SolverError(f"q0 = {q0_arr.tolist()} must be finite", value=q0_arr.tolist())
+        self.target = check_target(target, target_sizes(model.chain.topology))
+        q0_arr = check_q0(q0, model.nq, model.chain.name)
         self.q0 = q0_arr
         self.rows = 3 if len(self.target) == 3 else 2
 

@@ -15,8 +15,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from ikcompare.models.exceptions import SolverError, UnknownSolverError
 from ikcompare.solvers.ik_result import FloatArray, IKResult, limit_violation
 from ikcompare.solvers.loop_options import LoopOptions
@@ -26,7 +24,7 @@ from ikcompare.solvers.peers import PEERS, PREFIX, missing, peer_names, version
 from ikcompare.solvers.solver import Solver
 from ikcompare.solvers.solver_config import SolverConfig
 from ikcompare.solvers.solver_spec import parse_spec
-from ikcompare.solvers.targets import check_target
+from ikcompare.solvers.targets import check_q0, check_target
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -108,6 +106,7 @@ class PeerSolver(Solver):
             raise PeerNotInstalledError(why, value=config.spec)
         self.model = model
         self.config = config
+        self._sizes = (2,)  # peers take position targets
         self.core: PeerCore = config.info.make(model, config.options)
 
     @property
@@ -122,11 +121,7 @@ class PeerSolver(Solver):
             raise SolverError(
                 f"target {list(t)}: {self.spec} takes position targets (x, y) only", value=t
             )
-        q = np.asarray(q0, dtype=np.float64).ravel()
-        if q.shape != (self.model.nq,) or not np.all(np.isfinite(q)):
-            raise SolverError(
-                f"q0 = {q.tolist()}: expected {self.model.nq} finite values", value=q.tolist()
-            )
+        q = check_q0(q0, self.model.nq, self.model.chain.name)
         start = time.perf_counter()
         out = self.core.solve(t, q)
         elapsed = time.perf_counter() - start

@@ -37,11 +37,15 @@ from ikcompare.solvers.ik_result import CONVERGED, FloatArray, IKResult
 from ikcompare.solvers.methods import METHODS
 from ikcompare.solvers.planar_kinematics import planar_kinematics
 from ikcompare.solvers.solver_config import SolverConfig, resolve
-from ikcompare.solvers.targets import check_targets
+from ikcompare.solvers.targets import check_targets, real_array, target_sizes
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
 
+#: The containers and number types the two-joint fast path takes as they are; anything
+#: else goes through the validation of the general path.
+_SEQUENCES = frozenset({tuple, list, np.ndarray})
+_REALS = frozenset({float, int, np.float64, np.float32, np.int64, np.int32})
 #: Largest number of solvers :func:`run_solver` keeps per model.
 _CACHE_SIZE = 64
 
@@ -62,7 +66,14 @@ class Solver:
             raise SolverError(
                 f"model = {type(model).__name__}: expected a ChainModel (chain.build())"
             )
+        if not isinstance(config, SolverConfig):
+            raise SolverError(
+                f"config = {config!r}: expected a SolverConfig (resolve(spec)); or call "
+                "make_solver(model, spec)",
+                value=config,
+            )
         self.model = model
+        self._sizes = target_sizes(model.chain.topology)
         self.config = config
         self.method = METHODS[config.method].make(config.options, model, config.loop)
         self._limits = JointBox(model, config.loop.wrap_full_circle)
@@ -95,11 +106,18 @@ class Solver:
             TargetError, SolverError: the target or ``q0`` is malformed.
         """
         kernel = self._kernel
-        if kernel is not None and not isinstance(target, str) and len(target) == 2 and len(q0) == 2:
-            x, y = float(target[0]), float(target[1])
-            a, b = float(q0[0]), float(q0[1])
-            if math.isfinite(x + y) and math.isfinite(a + b):
-                return kernel(x, y, a, b)
+        if kernel is not None and type(target) in _SEQUENCES and type(q0) in _SEQUENCES:
+            if len(target) == 2 and len(q0) == 2:  # plain real numbers only, else validated
+                x, y = target
+                a, b = q0
+                if (
+                    type(x) in _REALS
+                    and type(y) in _REALS
+                    and type(a) in _REALS
+                    and type(b) in _REALS
+                    and math.isfinite(x + y + a + b)
+                ):
+                    return kernel(float(x), float(y), float(a), float(b))
         problem = IKProblem(self.model, self._limits, target, q0, self._kin)
         return run(problem, self.method, self.config.loop, self.config.spec)
 
@@ -138,8 +156,8 @@ class Solver:
         Raises:
             TargetError, SolverError: malformed targets, guesses or mode.
         """
-        t = check_targets(targets)
-        q = np.asarray(q0, dtype=np.float64)
+        t = check_targets(targets, self._sizes)
+        q = real_array(q0, "q0", SolverError)
         n = self.model.nq
         if q.ndim == 1 and q.shape == (n,):
             q = np.broadcast_to(q, (t.shape[0], n))
@@ -224,6 +242,12 @@ def run_solver(
         raise SolverError(
             f"model = {type(model).__name__}: expected a ChainModel (chain.build())", value=None
         )
+    if options is not None and not isinstance(options, Mapping):
+        raise SolverError(
+            f"options = {options!r}: expected a mapping of option names to values", value=options
+        )
+    if not isinstance(spec, str):
+        raise SolverError(f"spec = {spec!r}: expected a solver spec string NAME[key=value,...]")
     key = (spec, tuple(sorted((options or {}).items())))
     cache = model.solver_cache
     solver = cache.get(key)

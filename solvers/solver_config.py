@@ -78,8 +78,35 @@ def option_keys(method: str) -> dict[str, type]:
     return out
 
 
+def common_keys() -> set[str]:
+    """Every option key of any method or of the loop (what a common option may name)."""
+    keys: set[str] = set()
+    for method in METHODS:
+        keys.update(option_keys(method))
+    return keys
+
+
+def check_common(common: object) -> None:
+    """Refuse common options that are not a mapping, or that name no option of any solver."""
+    if common is None:
+        return
+    if not isinstance(common, Mapping):
+        raise SolverError(
+            f"common options = {common!r}: expected a mapping of option names to values",
+            value=common,
+        )
+    known = common_keys()
+    for key in common:
+        if key not in known:
+            raise SolverError(
+                f"unknown common option {key!r}; expected one of {', '.join(sorted(known))}",
+                value=key,
+            )
+
+
 def resolve(spec: str, common: Mapping[str, Any] | None = None) -> SolverConfig:
     """The config of ``spec`` with ``common`` options (see the module docstring)."""
+    check_common(common)
     parsed = parse_spec(spec)
     if is_peer(parsed.name):
         from ikcompare.solvers.peer_solver import resolve_peer

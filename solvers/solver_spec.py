@@ -8,6 +8,7 @@ Keys and values are kept as text here; :mod:`solver_config` types them.
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from ikcompare.models.exceptions import SolverError
@@ -93,6 +94,21 @@ def split_specs(text: str) -> list[str]:
     out.append(current.strip())
     if any(not s for s in out):
         raise SolverError(f"solver list {text!r}: an empty entry (expected NAME,NAME[k=v],...)")
-    if len(out) > MAX_SPECS:
-        raise SolverError(f"solver list of {len(out)} entries: expected at most {MAX_SPECS}")
-    return out
+    return list(check_spec_list(out, "solver list"))
+
+
+def check_spec_list(specs: Sequence[object], where: str) -> tuple[str, ...]:
+    """``specs`` if it is at most :data:`MAX_SPECS` well-formed spec strings; else SolverError.
+
+    The one bound on a list of solvers, wherever it comes from (``--solvers``, a study
+    or case file, the API).
+    """
+    if isinstance(specs, str) or not isinstance(specs, Sequence):
+        raise SolverError(f"{where} {specs!r}: expected a list of solver specs", value=specs)
+    if len(specs) > MAX_SPECS:
+        raise SolverError(
+            f"{where} of {len(specs)} entries: expected at most {MAX_SPECS}", value=len(specs)
+        )
+    for spec in specs:
+        parse_spec(spec)  # type: ignore[arg-type]  # a string of at most MAX_SPEC characters
+    return tuple(specs)  # type: ignore[arg-type]

@@ -1,4 +1,9 @@
-"""Validation of IK targets: (x, y) [m] or (x, y, φ) [m, m, rad], finite numbers."""
+"""Validation of IK targets and initial guesses, on every path (fast paths included).
+
+A target is (x, y) [m] or (x, y, φ) [m, m, rad]; q0 one value per joint [rad] or [m].
+Both are real, finite numbers: a string, bytes, a bool or a complex number is refused,
+never read as something else (``b"12"`` is not the target (49, 50)).
+"""
 
 from __future__ import annotations
 
@@ -7,29 +12,54 @@ from typing import Any
 
 import numpy as np
 
-from ikcompare.models.exceptions import TargetError
+from ikcompare.models.exceptions import SolverError, TargetError
 
 #: Largest number of targets of one batched call (memory is bounded by blocks).
 MAX_BATCH = 10_000_000
 
 
-def check_target(target: Any) -> tuple[float, ...]:
-    """The target as a tuple of 2 or 3 finite floats; raise :class:`TargetError` otherwise."""
-    if isinstance(target, str | bytes):  # "12" is not the target (1, 2)
-        raise TargetError(
-            f"target {target!r} is a string; expected a sequence of numbers x,y or x,y,phi",
-            value=target,
-        )
+#: Array kinds that hold real numbers (float, signed and unsigned integers).
+REAL_KINDS = "fiu"
+
+
+def target_sizes(topology: str) -> tuple[int, ...]:
+    """The target lengths a chain of ``topology`` takes: poses (x, y, φ) on RRR only.
+
+    A two-joint chain cannot place its tip at an arbitrary (x, y, φ); its targets
+    are positions.
+    """
+    return (2, 3) if topology == "RRR" else (2,)
+
+
+def real_values(values: Any, what: str, error: type[Exception]) -> tuple[float, ...]:
+    """``values`` as floats, each a real number (no str, bytes, bool, complex); ``error`` else."""
+    if isinstance(values, str | bytes | bytearray):  # "12" is not (1, 2)
+        raise error(f"{what} {values!r} is a string; expected a sequence of numbers")
+    arr = values if isinstance(values, np.ndarray) else None
+    if arr is not None and arr.dtype.kind not in REAL_KINDS:
+        raise error(f"{what} has dtype {arr.dtype}; expected real numbers")
     try:
-        values = tuple(map(float, target))
-    except (TypeError, ValueError) as exc:
+        items = list(values)
+    except TypeError as exc:
+        raise error(f"{what} {values!r} is not a sequence of numbers") from exc
+    for v in items:
+        if isinstance(v, bool | np.bool_) or not isinstance(
+            v, int | float | np.integer | np.floating
+        ):
+            raise error(f"{what} {values!r} holds {v!r}; expected real numbers")
+    return tuple(float(v) for v in items)
+
+
+def check_target(target: Any, sizes: tuple[int, ...] = (2, 3)) -> tuple[float, ...]:
+    """The target as a tuple of 2 or 3 finite floats; raise :class:`TargetError` otherwise.
+
+    ``sizes``: the target lengths the chain takes ((2,) for a position-only chain).
+    """
+    values = real_values(target, "target", TargetError)
+    if len(values) not in sizes:
         raise TargetError(
-            f"target {target!r} is not a sequence of numbers; expected x,y or x,y,phi",
-            value=target,
-        ) from exc
-    if len(values) not in (2, 3):
-        raise TargetError(
-            f"target {list(values)} has {len(values)} values; expected 2 (x, y) or 3 (x, y, phi)",
+            f"target {list(values)} has {len(values)} values; expected "
+            + " or ".join(SIZE_NAMES[k] for k in sizes),
             value=values,
         )
     if all(map(math.isfinite, values)):
@@ -43,20 +73,30 @@ def check_target(target: Any) -> tuple[float, ...]:
     return values
 
 
-def check_targets(targets: Any) -> np.ndarray:
-    """Targets as an (N, 2) or (N, 3) float array of finite values; :class:`TargetError` else."""
+#: What a target of each length is.
+SIZE_NAMES = {2: "2 (x, y)", 3: "3 (x, y, phi)"}
+
+
+def real_array(values: Any, what: str, error: type[Exception]) -> np.ndarray:
+    """``values`` as a float64 array of real numbers (no str, bool, complex); ``error`` else."""
     try:
-        arr = np.asarray(targets, dtype=np.float64)
+        raw = np.asarray(values)
     except (TypeError, ValueError) as exc:
-        raise TargetError(
-            "targets are not an array of numbers; expected N rows of x,y or x,y,phi",
-            value=None,
-        ) from exc
-    if arr.ndim != 2 or arr.shape[1] not in (2, 3):
-        raise TargetError(
-            f"targets have shape {arr.shape}; expected (N, 2) for x,y or (N, 3) for x,y,phi",
-            value=arr.shape,
-        )
+        raise error(f"{what} are not an array of numbers") from exc
+    if raw.dtype.kind not in REAL_KINDS:
+        raise error(f"{what}: dtype {raw.dtype}; expected real numbers")
+    return raw.astype(np.float64, copy=False)
+
+
+def check_targets(targets: Any, sizes: tuple[int, ...] = (2, 3)) -> np.ndarray:
+    """Targets as an (N, 2) or (N, 3) float array of finite values; :class:`TargetError` else.
+
+    ``sizes``: the row lengths the chain takes ((2,) for a position-only chain).
+    """
+    arr = real_array(targets, "targets", TargetError)
+    if arr.ndim != 2 or arr.shape[1] not in sizes:
+        expected = " or ".join(f"(N, {k}) for {SIZE_NAMES[k][3:-1]}" for k in sizes)
+        raise TargetError(f"targets have shape {arr.shape}; expected {expected}", value=arr.shape)
     if arr.shape[0] > MAX_BATCH:
         raise TargetError(f"{arr.shape[0]} targets; expected at most {MAX_BATCH}", value=arr.shape)
     bad = ~np.isfinite(arr)
@@ -67,3 +107,17 @@ def check_targets(targets: Any) -> np.ndarray:
             value=arr[i].tolist(),
         )
     return arr
+
+
+def check_q0(q0: Any, n: int, chain: str) -> np.ndarray:
+    """``q0`` as an (n,) float array of finite real numbers; :class:`SolverError` otherwise."""
+    flat = q0.ravel() if isinstance(q0, np.ndarray) else q0
+    q = np.asarray(real_values(flat, "q0", SolverError))
+    if q.shape != (n,):
+        raise SolverError(
+            f"q0 has {q.size} values {q.tolist()}; expected {n} (one per joint of {chain!r})",
+            value=q.tolist(),
+        )
+    if not np.all(np.isfinite(q)):
+        raise SolverError(f"q0 = {q.tolist()} must be finite", value=q.tolist())
+    return q

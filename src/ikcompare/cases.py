@@ -34,6 +34,8 @@ from ikcompare.models.toml_fields import Fields, parse_toml
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.solution_set import INFEASIBLE, TARGET_CLASSES, Family
 from ikcompare.solvers.solver import make_solver
+from ikcompare.solvers.solver_spec import check_spec_list
+from ikcompare.solvers.targets import check_q0
 
 DEFAULT_SOLVERS = ("dls", "dls_restarts", "qp", "qp_qpsolvers")
 KEYS = {
@@ -115,6 +117,12 @@ def parse_cases(data: bytes | str, source: str, base_dir: str = ".") -> list[Cas
             raise f.fail("target", "[x, y] or [x, y, phi]")
         solvers = f.strings("solvers")
         require = f.strings("require_success")
+        try:
+            for key, specs in (("solvers", solvers), ("require_success", require)):
+                if specs is not None:
+                    check_spec_list(specs, f"{where}: {key}")
+        except IKCompareError as exc:
+            raise CaseFileError(str(exc), path=source) from None
         cases.append(
             Case(
                 name=f.string("name"),
@@ -170,28 +178,64 @@ def _chain(case: Case) -> Chain:
     return chain
 
 
-def run_case(
-    case: Case,
-    common: dict[str, Any] | None = None,
-    tolerances: Tolerances | None = None,
-    scalar: bool = False,
-) -> CaseResult:
-    """Check one case: a failed expectation is recorded, never raised.
+@dataclass
+class PreparedCase:
+    """A case ready to run: its chain built, its closed form solved, its solvers made.
 
-    A case that cannot be set up (an unknown chain, a missing file, limits or a target
-    the chain refuses) is bad input: :class:`CaseFileError` naming the case.
-
-    Each solver runs in the batched engine where it has a batched step (a batch of
-    one), else per target; ``scalar`` forces the per-target path.
+    Attributes:
+        case: The case.
+        model: The chain's built model.
+        solutions: The closed form of the target.
+        q0: The initial guess (validated).
+        solvers: ``(name, solver, mode)`` for each of the case's solvers.
     """
-    tol = tolerances or Tolerances()
-    result = CaseResult(case, passed=False)
+
+    case: Case
+    model: Any
+    solutions: Any
+    q0: np.ndarray
+    solvers: list[tuple[str, Any, str]]
+
+
+def prepare_case(
+    case: Case, common: dict[str, Any] | None = None, scalar: bool = False
+) -> PreparedCase:
+    """Set ``case`` up; anything that stops it (bad input) is :class:`CaseFileError`.
+
+    An unknown chain, a missing file, limits or a target the chain refuses, a ``q0`` of
+    the wrong arity, a bad solver spec or common option: each names the case and is
+    raised here, before any case runs, never recorded as a failed case.
+    """
     try:
         chain = _chain(case)
         model = chain.build()
         br = closed_form.solve(model, case.target)
+        q0 = default_q0(chain) if case.q0 is None else check_q0(case.q0, chain.n, chain.name)
+        solvers = []
+        for name in case.solvers:
+            solver = make_solver(model, name, common)
+            mode = "scalar" if scalar or solver.batch_reason else "batch"
+            solvers.append((name, solver, mode))
     except IKCompareError as exc:
         raise CaseFileError(f"case {case.name!r}: {exc}") from None
+    return PreparedCase(case, model, br, q0, solvers)
+
+
+def run_case(
+    case: Case | PreparedCase,
+    common: dict[str, Any] | None = None,
+    tolerances: Tolerances | None = None,
+    scalar: bool = False,
+) -> CaseResult:
+    """Check one case (:func:`prepare_case` first): a failed expectation is recorded.
+
+    Each solver runs in the batched engine where it has a batched step (a batch of
+    one), else per target; ``scalar`` forces the per-target path.
+    """
+    ready = case if isinstance(case, PreparedCase) else prepare_case(case, common, scalar)
+    case, model, br = ready.case, ready.model, ready.solutions
+    tol = tolerances or Tolerances()
+    result = CaseResult(case, passed=False)
     result.got_class = br.target_class
     result.got_branches = br.legal_labels
     if br.target_class != case.expect_class:
@@ -203,52 +247,48 @@ def run_case(
     if case.expect_boundary is not None and br.boundary != case.expect_boundary:
         result.failures.append(f"boundary {br.boundary}, expected {case.expect_boundary}")
     branches = [] if isinstance(br, Family) else br.branches
-    fk_tol = branch_fk_tol(chain.reach)
+    fk_tol = branch_fk_tol(model.chain.reach)
     bad_fk = [b.label for b in branches if not math.isnan(b.fk_error) and b.fk_error > fk_tol]
     if bad_fk:
         result.failures.append(
             f"branches {bad_fk} do not reproduce the target (FK error > {fk_tol:.3g} m)"
         )
-    q0 = np.array(case.q0) if case.q0 is not None else default_q0(chain)
-    infeasible = br.target_class in INFEASIBLE
-    for name in case.solvers:
-        entry: dict[str, Any] = {"solver": name}
-        try:
-            solver = make_solver(model, name, common)
-            mode = "scalar" if scalar or solver.batch_reason else "batch"
-            res = solver.solve_batch([br.target], q0, mode=mode).result(0)
-            entry["mode"] = mode
-        except IKCompareError as exc:
-            entry.update(ok=False, outcome=f"error: {exc}")
-            result.failures.append(f"{name}: {exc}")
-            result.solvers.append(entry)
-            continue
-        v = verify(model, br, res, br.target, q0, tol)
-        problems = []
-        if v.false_success:
-            problems.append("false success")
-        if v.success and not br.lands_legally(v.branch, v.phi, FAMILY_TOL):
-            problems.append(
-                "landed off the legal family arcs"
-                if isinstance(br, Family)
-                else f"landed on {v.branch}, not a legal branch"
-            )
-        if infeasible and res.claimed_success:
-            problems.append("claimed success on an infeasible case")
-        if br.target_class == "feasible" and name in case.require_success and not v.success:
-            problems.append("required success missing")
-        if v.success:
-            outcome = f"success on {v.branch}"
-        else:
-            outcome = f"no success ({res.status})"
-        entry.update(ok=not problems, outcome=outcome, status=res.status, branch=v.branch,
-                     error=v.error)  # fmt: skip
+    for name, solver, mode in ready.solvers:
+        entry: dict[str, Any] = {"solver": name, "mode": mode}
+        problems = _judge(ready, solver, mode, tol, entry)
         if problems:
             entry["outcome"] += ": " + "; ".join(problems)
             result.failures.append(f"{name}: " + "; ".join(problems))
         result.solvers.append(entry)
     result.passed = not result.failures
     return result
+
+
+def _judge(
+    ready: PreparedCase, solver: Any, mode: str, tol: Tolerances, entry: dict[str, Any]
+) -> list[str]:
+    """Solve the case with one solver, fill ``entry`` and return what it did wrong."""
+    case, model, br, q0 = ready.case, ready.model, ready.solutions, ready.q0
+    res = solver.solve_batch([br.target], q0, mode=mode).result(0)
+    v = verify(model, br, res, br.target, q0, tol)
+    problems = []
+    if v.false_success:
+        problems.append("false success")
+    if v.success and not br.lands_legally(v.branch, v.phi, FAMILY_TOL):
+        problems.append(
+            "landed off the legal family arcs"
+            if isinstance(br, Family)
+            else f"landed on {v.branch}, not a legal branch"
+        )
+    if br.target_class in INFEASIBLE and res.claimed_success:
+        problems.append("claimed success on an infeasible case")
+    name = entry["solver"]
+    if br.target_class == "feasible" and name in case.require_success and not v.success:
+        problems.append("required success missing")
+    outcome = f"success on {v.branch}" if v.success else f"no success ({res.status})"
+    entry.update(ok=not problems, outcome=outcome, status=res.status, branch=v.branch,
+                 error=v.error)  # fmt: skip
+    return problems
 
 
 def format_results(results: list[CaseResult]) -> str:

@@ -22,14 +22,22 @@ def add_parser(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Check every case; 0 if all pass, 1 otherwise."""
-    from ikcompare.cases import builtin_cases, format_results, load_cases, run_case
+    from ikcompare.cases import builtin_cases, format_results, load_cases, prepare_case, run_case
 
     if not args.file and not args.builtin:
         raise ArgumentError("cases: give a FILE.toml or --builtin")
     cases = (builtin_cases() if args.builtin else []) + (load_cases(args.file) if args.file else [])
     common = common_from_args(args)
     tolerances = tolerances_from_args(args)
-    results = [run_case(c, common, tolerances, args.scalar) for c in cases]
+    from ikcompare.solvers.solver_config import PRESETS, resolve
+    from ikcompare.solvers.solver_spec import parse_spec
+
+    # the flags on each preset the cases use: a bad flag names the flag, not a case
+    for name in sorted({parse_spec(n).name for c in cases for n in c.solvers} & set(PRESETS)):
+        resolve(name, common)
+    # every case set up before any runs: a bad flag or case is exit 2, not a failed case
+    ready = [prepare_case(c, common, args.scalar) for c in cases]
+    results = [run_case(c, tolerances=tolerances) for c in ready]
     if args.json:
         print(json.dumps([r.to_dict() for r in results]))
     else:

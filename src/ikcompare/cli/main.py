@@ -55,19 +55,33 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-#: Options whose values may start with a minus sign (negative numbers).
-NUMERIC_OPTIONS = ("--target", "--q0", "--lengths", "--limits")
 _NEGATIVE = re.compile(r"^-(\d|\.\d|pi)")
 
 
-def join_negative_values(argv: Sequence[str]) -> list[str]:
-    """``--target -1,0.2`` → ``--target=-1,0.2`` (argparse would read -1,0.2 as an option)."""
+def value_options(parser: argparse.ArgumentParser) -> set[str]:
+    """Every option string, of every command, that takes a value."""
+    found: set[str] = set()
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for sub in action.choices.values():
+                found |= value_options(sub)
+        elif action.option_strings and action.nargs != 0:
+            found.update(action.option_strings)
+    return found
+
+
+def join_negative_values(argv: Sequence[str], options: set[str]) -> list[str]:
+    """``--world -1,0.2,0`` → ``--world=-1,0.2,0``, for every option in ``options``.
+
+    argparse would read a value that starts with a minus sign (and is not a bare
+    number) as an option; joined with ``=``, any option takes a negative number.
+    """
     out: list[str] = []
     items = list(argv)
     i = 0
     while i < len(items):
         a = items[i]
-        if a in NUMERIC_OPTIONS and i + 1 < len(items) and _NEGATIVE.match(items[i + 1]):
+        if a in options and i + 1 < len(items) and _NEGATIVE.match(items[i + 1].lower()):
             out.append(f"{a}={items[i + 1]}")
             i += 2
             continue
@@ -76,10 +90,21 @@ def join_negative_values(argv: Sequence[str]) -> list[str]:
     return out
 
 
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null, so that the interpreter's last flush raises nothing."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
+    except (OSError, ValueError):  # no real file descriptor (a test's capture)
+        pass
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
     parser = build_parser()
-    args = parser.parse_args(join_negative_values(sys.argv[1:] if argv is None else argv))
+    words = sys.argv[1:] if argv is None else argv
+    args = parser.parse_args(join_negative_values(words, value_options(parser)))
     handler: Callable[[argparse.Namespace], int] = COMMANDS[args.command].run
     try:
         with warnings.catch_warnings(record=True) as caught:
@@ -88,7 +113,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         for w in caught:
             if issubclass(w.category, IKCompareWarning):
                 print(f"ikcompare: warning: {w.message}", file=sys.stderr)
+        sys.stdout.flush()  # a closed stdout shows here, not at interpreter exit
         return code
+    except BrokenPipeError:  # stdout closed early (`ikcompare chains | head -1`): done
+        _silence_stdout()
+        return EXIT_OK
     except (IKCompareError, ArgumentError) as exc:
         print(f"ikcompare: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
@@ -99,8 +128,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("ikcompare: interrupted", file=sys.stderr)
         return 130
-    except BrokenPipeError:
-        return EXIT_OK
     except Exception as exc:  # a bug: still one line, but say so
         if os.environ.get("IKCOMPARE_DEBUG"):
             raise

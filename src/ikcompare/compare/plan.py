@@ -20,6 +20,7 @@ from ikcompare.models.exceptions import ChainError
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.solver_config import SolverConfig, resolve
+from ikcompare.solvers.solver_spec import check_spec_list
 
 #: Targets per chunk (each with all its guesses; a batched call per solver).
 CHUNK = 100
@@ -73,6 +74,7 @@ class RunSpec:
     def __post_init__(self) -> None:
         """Refuse a bad report name, and pose targets on a chain without a pose closed form."""
         check_name(self.name, "report name")
+        check_spec_list(self.solvers, f"report {self.name}: solvers")
         if self.pose and self.chain.topology != "RRR":
             raise ChainError(
                 f"pose targets (x, y, phi) need an RRR chain; {self.chain.name!r} is "

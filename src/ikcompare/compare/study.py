@@ -39,9 +39,10 @@ from typing import Any
 from ikcompare.compare.plan import RunSpec
 from ikcompare.folders import check_name
 from ikcompare.models import load_chain
-from ikcompare.models.exceptions import CaseFileError
+from ikcompare.models.exceptions import CaseFileError, IKCompareError
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.models.toml_fields import Fields, parse_toml
+from ikcompare.solvers.solver_spec import check_spec_list
 
 #: Bounds of the sizes a study may ask for (as on the command line).
 MAX_TARGETS = 100_000
@@ -121,7 +122,10 @@ def parse_study(
         kw[field] = v
     solvers = f.strings("solvers")
     if solvers is not None:
-        kw["solvers"] = solvers
+        try:
+            kw["solvers"] = check_spec_list(solvers, f"{source}: [study] solvers")
+        except IKCompareError as exc:
+            raise StudyFileError(str(exc), path=source) from None
     for flag, field in (("pose", "pose"), ("zero_start", "zero_start")):
         v = f.boolean(flag)
         if v is not None:

@@ -1,0 +1,74 @@
+"""``ikcompare cases``: anything that stops a case from being set up is exit 2, before any runs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from ikcompare.cases import parse_cases, prepare_case
+from ikcompare.cli.main import main
+from ikcompare.models.exceptions import CaseFileError
+
+GOOD = """[[case]]
+name = "ok"
+chain = "rr"
+limits = [[-3.1416, 3.1416], [0.1, 2.6]]
+target = [1.2, 0.4]
+expect_class = "feasible"
+expect_branches = ["elbow_down"]
+"""
+
+
+@pytest.mark.parametrize(
+    "flags",
+    [
+        ["--tol", "-1"],
+        ["--restarts", "-1"],
+        ["--damping", "bogus"],
+        ["--qp-solver", "nosuch"],
+        ["--time-limit", "nan"],
+        ["--max-iterations", "0"],
+        ["--step-max", "-2"],
+        ["--damping-value", "inf"],
+        ["--success-tol", "-1"],
+    ],
+)
+def test_a_bad_solver_flag_is_exit_2_before_any_case_runs(capsys, flags: list[str]) -> None:
+    assert main(["cases", "--builtin", *flags]) == 2
+    out, err = capsys.readouterr()
+    assert out == ""  # no case ran, no table
+    assert err.startswith("ikcompare: error:") and err.count("\n") == 1
+    assert "case '" not in err  # the flag is at fault, not a case
+
+
+@pytest.mark.parametrize(
+    "extra, fragment",
+    [
+        ("q0 = [0.1]\n", "q0 has 1 values"),
+        ("q0 = [0.1, 0.2, 0.3]\n", "q0 has 3 values"),
+        ('solvers = ["dls[tol=-1]"]\nrequire_success = []\n', "tol = -1"),
+        ('solvers = ["nosuch"]\nrequire_success = []\n', "unknown solver 'nosuch'"),
+    ],
+)
+def test_a_case_that_cannot_be_set_up_is_exit_2_naming_it(
+    tmp_path: Path, capsys, extra: str, fragment: str
+) -> None:
+    file = tmp_path / "c.toml"
+    file.write_text(GOOD + GOOD.replace('"ok"', '"bad"') + extra)
+    assert main(["cases", str(file)]) == 2
+    out, err = capsys.readouterr()
+    assert out == "" and "case 'bad'" in err and fragment in err
+
+
+def test_prepare_case_raises_a_case_error() -> None:
+    (case,) = parse_cases(GOOD + "q0 = [1.0]\n", "x.toml")
+    with pytest.raises(CaseFileError, match=r"case 'ok'.*q0 has 1 values"):
+        prepare_case(case)
+
+
+def test_good_cases_still_run(tmp_path: Path, capsys) -> None:
+    file = tmp_path / "c.toml"
+    file.write_text(GOOD)
+    assert main(["cases", str(file)]) == 0
+    assert "1 passed, 0 failed" in capsys.readouterr().out
