@@ -34,6 +34,7 @@ from ikcompare.solvers.ik_result import (
 )
 from ikcompare.solvers.loop_options import LoopOptions
 from ikcompare.solvers.planar_kinematics import PlanarKinematics
+from ikcompare.solvers.small_linalg import dot_rows
 
 #: Targets per block.
 BLOCK = 32768
@@ -69,7 +70,7 @@ def residual(
     rows = targets.shape[0]
     fk, jac = kin.fk_jacobian_t(q, rows)
     e = targets - fk
-    err = np.hypot(e[0], e[1])
+    err = np.sqrt(e[0] * e[0] + e[1] * e[1])  # the per-target loop's arithmetic, bit for bit
     if rows == 3:
         d = e[2]
         e[2] = d - TWO_PI * np.round(d / TWO_PI)
@@ -204,7 +205,7 @@ def _batch_start(
             if not alive.any():
                 break
             dq, failed = method.batch_step(limits, w.q, w.e, w.jac, w.err, w.q0)
-            norm = np.sqrt(np.einsum("nm,nm->m", dq, dq))
+            norm = np.sqrt(dot_rows(dq, dq))  # the per-target loop's sum, in order
             stop = np.full(w.ids.size, -1, dtype=np.int64)
             stop[norm <= 1e-15] = _STALL
             stop[~np.isfinite(norm)] = _NONF

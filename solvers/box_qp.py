@@ -18,21 +18,22 @@ the feasibility test of :data:`FEASIBLE_TOL` (relative), after which the
 result is clipped into the box.
 
 :func:`solve_box_qp` evaluates every face for M QPs with numpy;
-:func:`solve_box_qp_small` solves one QP in plain Python, visiting faces by
-the number of active bounds and stopping at the first whose minimiser
-satisfies the KKT conditions (feasible, multipliers of the right sign), which
-for a convex QP proves it optimal.
+:func:`solve_box_qp_small` solves one QP in plain Python floats with the same
+faces in the same order and the same arithmetic, stopping at the first face whose
+minimiser satisfies the KKT conditions (feasible, multipliers of the right sign),
+which for a convex QP proves it optimal: its result is the batched one, bit for bit.
 """
 
 from __future__ import annotations
 
 import itertools
 import math
+from typing import Any
 
 import numpy as np
 
 from ikcompare.solvers.ik_result import FloatArray
-from ikcompare.solvers.small_linalg import solve_spd
+from ikcompare.solvers.small_linalg import dot, sym_solve
 
 #: Largest number of variables (3^n faces are enumerated).
 MAX_JOINTS = 6
@@ -49,6 +50,42 @@ def faces(n: int) -> list[tuple[int, ...]]:
     return _FACES[n]
 
 
+def _scales(c: FloatArray, lb: FloatArray, ub: FloatArray) -> tuple[FloatArray, FloatArray]:
+    """``(slack of the feasibility test (n, M), tolerance of the multipliers' sign (M,))``.
+
+    Slack :data:`FEASIBLE_TOL` · (1 + max(|l|, |u|)) per variable (1 + |c| where a bound
+    is infinite); sign tolerance 1e-12 · (1 + max |c|). :func:`_scales_small` on floats.
+    """
+    scale = 1.0 + np.maximum(np.abs(lb), np.abs(ub))
+    scale = np.where(np.isfinite(scale), scale, 1.0 + np.abs(c))
+    return FEASIBLE_TOL * scale, 1e-12 * (1.0 + np.abs(c).max(axis=0))
+
+
+def _scales_small(c: list[float], lb: list[float], ub: list[float]) -> tuple[list[float], float]:
+    """:func:`_scales` of one QP, on floats (the same bits)."""
+    slack = []
+    for ci, lo, hi in zip(c, lb, ub, strict=True):
+        scale = 1.0 + max(abs(lo), abs(hi))
+        slack.append(FEASIBLE_TOL * (scale if math.isfinite(scale) else 1.0 + abs(ci)))
+    return slack, 1e-12 * (1.0 + max(abs(v) for v in c))
+
+
+def _face_rhs(P: Any, c: Any, x: Any, free: list[int], act: list[int]) -> list[Any]:
+    r"""Right-hand side :math:`-(c_F + P_{FA} x_A)` of a face's free rows, in a fixed order."""
+    rhs = []
+    for i in free:
+        r = -c[i]
+        for j in act:
+            r = r - P[i][j] * x[j]
+        rhs.append(r)
+    return rhs
+
+
+def _gradient(P: Any, c: Any, x: Any, n: int) -> list[Any]:
+    r""":math:`g = P x + c`, each entry summed in order."""
+    return [dot([P[i][j] for j in range(n)], x) + c[i] for i in range(n)]
+
+
 def solve_box_qp(
     P: FloatArray, c: FloatArray, lb: FloatArray, ub: FloatArray, skip_free: bool = False
 ) -> FloatArray:
@@ -61,18 +98,16 @@ def solve_box_qp(
     above). Columns whose QP has no feasible face minimiser (a non-finite input)
     are NaN. ``skip_free``: the caller knows the unconstrained minimiser is
     infeasible (the QP step's shortcut failed), so the free face is not tried.
+    The arithmetic of :func:`solve_box_qp_small`, column by column.
     """
     n, m = c.shape
     out = np.full((n, m), np.nan)
     best_x = np.full((n, m), np.nan)
     best_f = np.full(m, np.inf)
-    scale = 1.0 + np.maximum(np.abs(lb), np.abs(ub))
-    scale = np.where(np.isfinite(scale), scale, 1.0 + np.abs(c))
+    slack, gtol = _scales(c, lb, ub)
     # the working set: columns still without a KKT point, compacted now and then
     ids = np.arange(m)
     Pw, cw, lbw, ubw = P, c, lb, ub
-    slack = FEASIBLE_TOL * scale
-    gtol = 1e-12 * (1.0 + np.abs(c).max(axis=0))
     alive = np.ones(m, dtype=bool)
     for face in faces(n):
         if skip_free and not any(face):
@@ -80,14 +115,9 @@ def solve_box_qp(
         if not alive.any():
             break
         if alive.sum() < 0.6 * alive.size:
-            ids, Pw, cw, lbw, ubw = (
-                ids[alive],
-                Pw[..., alive],
-                cw[:, alive],
-                lbw[:, alive],
-                ubw[:, alive],
-            )
-            slack, gtol, alive = slack[:, alive], gtol[alive], np.ones(int(alive.sum()), dtype=bool)
+            ids, Pw, cw = ids[alive], Pw[..., alive], cw[:, alive]
+            lbw, ubw, slack = lbw[:, alive], ubw[:, alive], slack[:, alive]
+            gtol, alive = gtol[alive], np.ones(int(alive.sum()), dtype=bool)
         free = [i for i in range(n) if face[i] == 0]
         act = [i for i in range(n) if face[i] != 0]
         x = np.empty_like(cw)
@@ -97,21 +127,17 @@ def solve_box_qp(
             usable &= np.isfinite(x[i])
         if not usable.any():
             continue
-        with np.errstate(invalid="ignore"):
+        with np.errstate(all="ignore"):
             if free:
-                rhs = np.empty((len(free), ids.size))
-                for a, i in enumerate(free):
-                    rhs[a] = -cw[i]
-                    for j in act:
-                        rhs[a] -= Pw[i, j] * np.where(usable, x[j], 0.0)
+                xa = np.where(usable, x, 0.0)
                 sub = Pw[np.ix_(free, free)] if len(free) < n else Pw
-                x[free] = solve_spd(sub, rhs)
+                x[free] = np.array(sym_solve(sub, _face_rhs(Pw, cw, xa, free, act)))
             feasible = usable & np.all((x >= lbw - slack) & (x <= ubw + slack), axis=0)
-            g = np.einsum("ijm,jm->im", Pw, x) + cw
+            g = _gradient(Pw, cw, x, n)
             kkt = feasible.copy()
             for i in act:
                 kkt &= face[i] * g[i] <= gtol
-            f = 0.5 * np.einsum("im,im->m", x, g + cw)
+            f = 0.5 * dot(x, [g[i] + cw[i] for i in range(n)])
         take = feasible & (f < best_f[ids])
         best_f[ids[take]] = f[take]
         best_x[:, ids[take]] = x[:, take]
@@ -123,91 +149,51 @@ def solve_box_qp(
     return res
 
 
-def _solve_small(a: list[list[float]], b: list[float]) -> list[float] | None:
-    """Solution of the small SPD system ``a x = b`` (Cholesky), None if not positive definite."""
-    n = len(b)
-    low = [[0.0] * n for _ in range(n)]
-    for i in range(n):
-        for j in range(i + 1):
-            v = a[i][j] - sum(low[i][k] * low[j][k] for k in range(j))
-            if i == j:
-                if not v > 0.0:
-                    return None
-                low[i][i] = math.sqrt(v)
-            else:
-                low[i][j] = v / low[j][j]
-    y = [0.0] * n
-    for i in range(n):
-        y[i] = (b[i] - sum(low[i][k] * y[k] for k in range(i))) / low[i][i]
-    x = [0.0] * n
-    for i in reversed(range(n)):
-        x[i] = (y[i] - sum(low[k][i] * x[k] for k in range(i + 1, n))) / low[i][i]
-    return x
-
-
 def solve_box_qp_small(
-    P: list[list[float]], c: list[float], lb: list[float], ub: list[float]
+    P: list[list[float]],
+    c: list[float],
+    lb: list[float],
+    ub: list[float],
+    skip_free: bool = False,
 ) -> list[float] | None:
-    r"""The minimiser of one box QP (lists) by a primal active-set method; None if not finite.
+    """The minimiser of one box QP (lists) by the faces of :func:`solve_box_qp`; None if none.
 
-    From the feasible point :math:`\operatorname{clip}(0, l, u)`: minimise on the
-    free variables; if that point is outside the box, step to the first bound
-    met and fix that variable; else free the fixed variable whose multiplier has
-    the wrong sign, or stop: the KKT conditions hold, so the point is optimal
-    (Nocedal & Wright, Algorithm 16.3).
+    The same faces in the same order, each with the same arithmetic on floats, so a
+    per-target solve returns the bits of the batched one; the first face whose
+    minimiser satisfies the KKT conditions ends the search.
     """
     n = len(c)
     if not all(map(math.isfinite, c)) or not all(math.isfinite(v) for row in P for v in row):
         return None
-    x = [min(max(0.0, lo), hi) for lo, hi in zip(lb, ub, strict=True)]
-    # 0: free, -1: at lower, +1: at upper
-    state = [-1 if x[i] == lb[i] else 1 if x[i] == ub[i] else 0 for i in range(n)]
-    gscale = 1e-12 * (1.0 + max(abs(v) for v in c))
-    for _ in range(8 * n + 8):
-        free = [i for i in range(n) if state[i] == 0]
-        if free:
-            a = [[P[i][j] for j in free] for i in free]
-            b = [-(c[i] + sum(P[i][j] * x[j] for j in range(n) if state[j])) for i in free]
-            sol = _solve_small(a, b)
-            if sol is None:
-                return None
-        else:
-            sol = []
-        p = [0.0] * n
-        for i, v in zip(free, sol, strict=True):
-            p[i] = v - x[i]
-        if max((abs(v) for v in p), default=0.0) <= 1e-15 * (1.0 + max(map(abs, x))):
-            g = [sum(P[i][j] * x[j] for j in range(n)) + c[i] for i in range(n)]
-            worst, drop = 0.0, -1
-            for i in range(n):
-                if state[i] and state[i] * g[i] > gscale and state[i] * g[i] > worst:
-                    worst, drop = state[i] * g[i], i
-            if drop < 0:
-                return x
-            state[drop] = 0
+    slack, gtol = _scales_small(c, lb, ub)
+    best: list[float] | None = None
+    best_f = math.inf
+    for face in faces(n):
+        if skip_free and not any(face):
             continue
-        alpha, block, side = 1.0, -1, 0
-        for i in free:
-            if p[i] < 0.0 and lb[i] - x[i] > alpha * p[i]:
-                alpha, block, side = (lb[i] - x[i]) / p[i], i, -1
-            elif p[i] > 0.0 and ub[i] - x[i] < alpha * p[i]:
-                alpha, block, side = (ub[i] - x[i]) / p[i], i, 1
-        x = [v + alpha * d for v, d in zip(x, p, strict=True)]
-        if block >= 0:
-            x[block] = lb[block] if side < 0 else ub[block]
-            state[block] = side
-        else:
+        free = [i for i in range(n) if face[i] == 0]
+        act = [i for i in range(n) if face[i] != 0]
+        x = [0.0] * n
+        for i in act:
+            x[i] = lb[i] if face[i] < 0 else ub[i]
+        if not all(math.isfinite(x[i]) for i in act):
+            continue
+        if free:
+            sub = [[P[i][j] for j in free] for i in free]
+            try:
+                sol = sym_solve(sub, _face_rhs(P, c, x, free, act))
+            except ZeroDivisionError:
+                continue
             for i, v in zip(free, sol, strict=True):
                 x[i] = v
-    return _enumerate_small(P, c, lb, ub)
-
-
-def _enumerate_small(
-    P: list[list[float]], c: list[float], lb: list[float], ub: list[float]
-) -> list[float] | None:
-    """Fallback of :func:`solve_box_qp_small`: every face, as :func:`solve_box_qp` does."""
-    import numpy as np
-
-    col = solve_box_qp(np.array(P)[..., None], np.array([c]).T, np.array([lb]).T, np.array([ub]).T)
-    x = col[:, 0]
-    return None if not np.all(np.isfinite(x)) else [float(v) for v in x]
+        if not all(lb[i] - slack[i] <= x[i] <= ub[i] + slack[i] for i in range(n)):
+            continue
+        g = _gradient(P, c, x, n)
+        f = 0.5 * dot(x, [g[i] + c[i] for i in range(n)])
+        if f < best_f:
+            best, best_f = x, f
+        if all(face[i] * g[i] <= gtol for i in act):
+            return [min(max(v, lo), hi) for v, lo, hi in zip(x, lb, ub, strict=True)]
+    if best is None:
+        return None
+    return [min(max(v, lo), hi) for v, lo, hi in zip(best, lb, ub, strict=True)]

@@ -17,8 +17,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
+
+from ikcompare.solvers.small_linalg import dot, dot_rows, gram, gram_entries
 
 DAMPING_SCHEMES = ("fixed", "error", "sigma", "none")
 
@@ -41,32 +44,57 @@ class DampingOptions:
 
 
 def damping_lam2(opt: DampingOptions, e: list[float], jac: list[list[float]]) -> float:
-    r""":math:`\lambda^2` of ``opt``'s scheme at task error ``e`` and Jacobian rows ``jac``."""
+    r""":math:`\lambda^2` of ``opt``'s scheme at task error ``e`` and Jacobian rows ``jac``.
+
+    The arithmetic of :func:`damping_lam2_batch` on floats, bit for bit.
+    """
     if opt.damping == "error":
-        return 0.5 * sum(v * v for v in e) + opt.damping_bias
+        return 0.5 * dot(e, e) + opt.damping_bias
     if opt.damping == "fixed":
         return opt.damping_value**2
     if opt.damping == "none":
         return 0.0
-    j = np.array(jac)
-    sigma_min = math.sqrt(max(0.0, float(np.linalg.eigvalsh(j @ j.T)[0])))
-    eps = opt.sigma_threshold
-    if sigma_min >= eps:
-        return opt.damping_bias
-    return opt.damping_value**2 * (1.0 - (sigma_min / eps) ** 2) + opt.damping_bias
+    g = gram_entries(jac, 0.0)
+    if len(g) == 2:
+        a, b, c = g[0][0], g[0][1], g[1][1]
+        half = 0.5 * (a - c)
+        top = 0.5 * (a + c) + math.sqrt(half * half + b * b)  # the largest eigenvalue
+        low = (a * c - b * b) / top if top > 0.0 else 0.0
+    else:
+        low = float(np.linalg.eigvalsh(np.array(g))[0])
+    return _sigma_ramp(opt, max(0.0, low))
+
+
+def _sigma_ramp(opt: DampingOptions, sigma2: Any) -> Any:
+    r"""``sigma``'s :math:`\lambda^2` from :math:`\sigma_{min}^2` (a float or a row)."""
+    eps2 = opt.sigma_threshold * opt.sigma_threshold
+    ramp = opt.damping_value**2 * (1.0 - sigma2 / eps2) + opt.damping_bias
+    if isinstance(sigma2, float):
+        return opt.damping_bias if sigma2 >= eps2 else ramp
+    return np.where(sigma2 >= eps2, opt.damping_bias, ramp)
 
 
 def damping_lam2_batch(opt: DampingOptions, e: np.ndarray, jac: np.ndarray) -> np.ndarray:
-    r"""(M,) :math:`\lambda^2` of :func:`damping_lam2` for ``e`` (r, M) and ``jac`` (r, n, M)."""
+    r"""(M,) :math:`\lambda^2` of :func:`damping_lam2` for ``e`` (r, M) and ``jac`` (r, n, M).
+
+    ``sigma``: :math:`\sigma_{min}^2` of :math:`J J^T` in closed form for two task rows
+    (:math:`\det / \lambda_{max}`, no cancellation), by ``eigvalsh`` for three.
+    """
     if opt.damping == "error":
-        out: np.ndarray = 0.5 * np.einsum("rm,rm->m", e, e) + opt.damping_bias
+        out: np.ndarray = 0.5 * dot_rows(e, e) + opt.damping_bias
         return out
     if opt.damping == "fixed":
         return np.full(e.shape[1], opt.damping_value**2)
     if opt.damping == "none":
         return np.zeros(e.shape[1])
-    gram = np.einsum("ikm,jkm->mij", jac, jac)
-    sigma_min = np.sqrt(np.maximum(0.0, np.linalg.eigvalsh(gram)[:, 0]))
-    eps = opt.sigma_threshold
-    ramp = opt.damping_value**2 * (1.0 - (sigma_min / eps) ** 2) + opt.damping_bias
-    return np.where(sigma_min >= eps, opt.damping_bias, ramp)
+    g = gram(jac)
+    if g.shape[0] == 2:
+        a, b, c = g[0, 0], g[0, 1], g[1, 1]
+        half = 0.5 * (a - c)
+        top = 0.5 * (a + c) + np.sqrt(half * half + b * b)
+        with np.errstate(all="ignore"):
+            low = np.where(top > 0.0, (a * c - b * b) / top, 0.0)
+    else:
+        low = np.linalg.eigvalsh(np.moveaxis(g, -1, 0))[:, 0]
+    res: np.ndarray = _sigma_ramp(opt, np.maximum(0.0, low))
+    return res

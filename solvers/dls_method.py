@@ -26,7 +26,16 @@ import numpy as np
 from ikcompare.solvers.damping import DampingOptions, damping_lam2, damping_lam2_batch
 from ikcompare.solvers.ik_method import IKMethod
 from ikcompare.solvers.option_fields import validate
-from ikcompare.solvers.small_linalg import gram, j_times, jt_times, solve_spd
+from ikcompare.solvers.small_linalg import (
+    gram,
+    gram_entries,
+    j_entries,
+    j_times,
+    jt_entries,
+    jt_times,
+    solve_spd,
+    sym_solve,
+)
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -59,26 +68,30 @@ class DLSOptions(DampingOptions):
 
 
 def dls_step(e: list[float], jac: list[list[float]], lam2: float) -> list[float]:
-    r"""The DLS step :math:`J^T (J J^T + \lambda^2 I)^{-1} e` (2 or 3 task rows)."""
-    if len(jac) == 2:
+    r"""The DLS step :math:`J^T (J J^T + \lambda^2 I)^{-1} e` (2 or 3 task rows).
+
+    The arithmetic of :func:`dls_step_batch`, on floats (:mod:`small_linalg`). A
+    singular, undamped system gives NaN (status ``non_finite``).
+    """
+    if len(jac) == 2:  # sym_solve's and jt_entries' arithmetic, written out (the hot path)
         j0, j1 = jac
-        a00 = sum(v * v for v in j0) + lam2
-        a11 = sum(v * v for v in j1) + lam2
-        a01 = sum(a * b for a, b in zip(j0, j1, strict=True))
+        a00 = a11 = a01 = 0.0
+        for u, v in zip(j0, j1, strict=True):
+            a00 += u * u
+            a11 += v * v
+            a01 += u * v
+        a00 += lam2
+        a11 += lam2
         det = a00 * a11 - a01 * a01
         if det == 0.0:  # singular and undamped: no step (status non_finite)
             return [math.nan] * len(j0)
         w0 = (a11 * e[0] - a01 * e[1]) / det
         w1 = (a00 * e[1] - a01 * e[0]) / det
-        return [a * w0 + b * w1 for a, b in zip(j0, j1, strict=True)]
-    j = np.array(jac)
-    a = j @ j.T
-    a[np.diag_indices_from(a)] += lam2
+        return [u * w0 + v * w1 for u, v in zip(j0, j1, strict=True)]
     try:
-        out: list[float] = (j.T @ np.linalg.solve(a, np.array(e))).tolist()
-    except np.linalg.LinAlgError:  # singular and undamped
-        return [math.nan] * j.shape[1]
-    return out
+        return jt_entries(jac, sym_solve(gram_entries(jac, lam2), e))
+    except ZeroDivisionError:  # singular and undamped: no step
+        return [math.nan] * len(jac[0])
 
 
 def dls_step_batch(e: FloatArray, jac: FloatArray, lam2: FloatArray) -> FloatArray:
@@ -113,24 +126,22 @@ def secondary_step(
 
     :math:`J^+ = J^T (J J^T + \lambda^2 I)^{-1}`; :math:`q_{ref}` is the middle of
     the joint ranges (``mid_range``) or the initial guess (``initial``). Zero on a
-    task that is not redundant, and on full-circle joints for ``mid_range``.
+    task that is not redundant, and on full-circle joints for ``mid_range``. The
+    arithmetic of :func:`secondary_step_batch`, on floats.
     """
-    j = np.array(jac)
-    rows, n = j.shape
+    rows, n = len(jac), len(q)
     if rows >= n:
         return [0.0] * n
     limits = problem.limits
     ref = limits.mid if opt.secondary == "mid_range" else problem.q0
-    z = opt.secondary_gain * (ref - np.array(q))
+    z = [opt.secondary_gain * (float(r) - v) for r, v in zip(ref, q, strict=True)]
     if opt.secondary == "mid_range":  # full-circle joints have no middle to return to
-        z = np.where(limits.circle, 0.0, z)
-    a = j @ j.T
-    a[np.diag_indices_from(a)] += lam2
+        z = [0.0 if c else v for v, c in zip(z, limits.circ, strict=True)]
     try:
-        out: list[float] = (z - j.T @ np.linalg.solve(a, j @ z)).tolist()
-    except np.linalg.LinAlgError:  # singular and undamped
+        back = jt_entries(jac, sym_solve(gram_entries(jac, lam2), j_entries(jac, z)))
+    except ZeroDivisionError:  # singular and undamped
         return [math.nan] * n
-    return out
+    return [a - b for a, b in zip(z, back, strict=True)]
 
 
 class DLSMethod(IKMethod):

@@ -16,7 +16,7 @@ With :math:`\theta_1 = s_1 q_1 + o_1`, :math:`\theta_{12} = \theta_1 + s_2 q_2 +
     \Delta q = J^T (J J^T + \lambda^2 I)^{-1} e .
 
 Nothing is allocated per iteration and no call leaves the function but
-``cos``, ``sin`` and ``hypot``: a solve takes a few microseconds per iteration.
+``cos``, ``sin`` and ``sqrt``: a solve takes a few microseconds per iteration.
 Tests check it against the general loop, configuration by configuration.
 """
 
@@ -100,7 +100,7 @@ def make_kernel(
     tol, window, ratio, step_max = loop.tol, loop.stall_window, loop.stall_ratio, loop.step_max
     bounded = math.isfinite(step_max)
     max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
-    cos, sin, hypot, sqrt, isfinite = math.cos, math.sin, math.hypot, math.sqrt, math.isfinite
+    cos, sin, sqrt, isfinite = math.cos, math.sin, math.sqrt, math.isfinite
 
     def clip(a: float, b: float) -> tuple[float, float]:
         if c1w:
@@ -119,12 +119,12 @@ def make_kernel(
         hist: list[float] = []
         mu = mu_init
         t1 = s1 * a + o1
-        t12 = t1 + s2 * b + o2
+        t12 = t1 + (s2 * b + o2)  # the planar kinematics' sum, in its order
         c1, n1 = cos(t1), sin(t1)
         px = l1 * c1 + l2 * cos(t12)
         py = l1 * n1 + l2 * sin(t12)
         ex, ey = tx - px, ty - py
-        err = hypot(ex, ey)
+        err = sqrt(ex * ex + ey * ey)
         it = 0
         while True:
             if not isfinite(err):
@@ -165,12 +165,12 @@ def make_kernel(
             if limited:
                 na, nb = clip(na, nb)
             u1 = s1 * na + o1
-            u12 = u1 + s2 * nb + o2
+            u12 = u1 + (s2 * nb + o2)
             k1, m1 = cos(u1), sin(u1)
             qx = l1 * k1 + l2 * cos(u12)
             qy = l1 * m1 + l2 * sin(u12)
             fx, fy = tx - qx, ty - qy
-            err_new = hypot(fx, fy)
+            err_new = sqrt(fx * fx + fy * fy)
             if not lm or err_new < err:
                 if lm:
                     mu = max(mu * mu_down, mu_min)

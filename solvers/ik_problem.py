@@ -131,9 +131,10 @@ class IKProblem:
         fk, jac = self.kinematics(q)
         ex = self.target[0] - fk[0]
         ey = self.target[1] - fk[1]
-        err = math.hypot(ex, ey)
+        err = math.sqrt(ex * ex + ey * ey)  # the batched engine's arithmetic, bit for bit
         if self.rows == 3:
-            ephi = math.remainder(self.target[2] - fk[2], TWO_PI)
+            d = self.target[2] - fk[2]
+            ephi = d - TWO_PI * float(round(d / TWO_PI))
             err = max(err, abs(ephi))
             return [ex, ey, ephi], jac, err
         return [ex, ey], jac[:2], err

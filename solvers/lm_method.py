@@ -41,6 +41,7 @@ import numpy as np
 from ikcompare.solvers.dls_method import LIMIT_MODES, dls_step, dls_step_batch
 from ikcompare.solvers.ik_method import IKMethod
 from ikcompare.solvers.option_fields import validate
+from ikcompare.solvers.small_linalg import dot
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -109,7 +110,7 @@ class LMMethod(IKMethod):
         self, problem: IKProblem, q: list[float], e: list[float], jac: list[list[float]], err: float
     ) -> list[float]:
         r"""The damped step with :math:`\lambda^2 = \mu\,w(e)`."""
-        lam2 = self._mu * rule_weight(self.options, sum(v * v for v in e))
+        lam2 = self._mu * rule_weight(self.options, dot(e, e))
         return dls_step(e, jac, lam2)
 
     def accept(self, err: float, err_new: float) -> bool:
@@ -139,7 +140,7 @@ class LMMethod(IKMethod):
         q0: FloatArray,
     ) -> tuple[FloatArray, np.ndarray]:
         """:meth:`step` for M iterates (never fails)."""
-        w = rule_weight(self.options, np.einsum("rm,rm->m", e, e))
+        w = rule_weight(self.options, dot(e, e))
         return dls_step_batch(e, jac, self._mus * w), np.zeros(q.shape[1], dtype=bool)
 
     def batch_accept(self, err: FloatArray, err_new: FloatArray) -> np.ndarray:

@@ -13,10 +13,12 @@ class ExactBackend(QPBackend):
     """Solves the step's box QP exactly by face enumeration (n ≤ 6 joints)."""
 
     name = "exact (box faces enumerated)"
+    #: Skip the free face (the caller tried the unconstrained minimiser and it failed).
+    skip_free = False
 
     def solve(self, qp: QPStep) -> list[float] | None:
         """The minimiser of ``qp``, or None if its data is not finite."""
-        x = solve_box_qp_small(qp.P, qp.c, qp.lb, qp.ub)
+        x = solve_box_qp_small(qp.P, qp.c, qp.lb, qp.ub, self.skip_free)
         if x is None or not all(map(math.isfinite, x)):
             return None
         return x

@@ -29,6 +29,7 @@ from ikcompare.solvers.damping import DampingOptions, damping_lam2, damping_lam2
 from ikcompare.solvers.dls_method import dls_step, dls_step_batch
 from ikcompare.solvers.ik_method import IKMethod
 from ikcompare.solvers.option_fields import validate
+from ikcompare.solvers.qp_backend_exact import ExactBackend
 from ikcompare.solvers.qp_backends import EXACT, INTERFACES, check_backend, make_backend
 from ikcompare.solvers.qp_problem import build_qp
 from ikcompare.solvers.small_linalg import jt_times, normal
@@ -82,6 +83,8 @@ class QPMethod(IKMethod):
         self.options = options
         self.step_max = step_max
         self.backend = make_backend(options.backend, options.interface, options.defaults)
+        if isinstance(self.backend, ExactBackend):  # as the batched step: after a shortcut
+            self.backend.skip_free = options.shortcut  # failed, the free face is not tried
         self.backend_name = self.backend.name
         # at the backend's own defaults, its step is taken as returned: q may leave the box
         self.clips = not options.defaults

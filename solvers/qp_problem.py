@@ -20,6 +20,7 @@ import numpy as np
 
 from ikcompare.solvers.ik_problem import JointBox
 from ikcompare.solvers.ik_result import FloatArray
+from ikcompare.solvers.small_linalg import dot
 
 
 @dataclass(frozen=True)
@@ -57,12 +58,12 @@ def build_qp(
     P = [[0.0] * n for _ in range(n)]
     for c in range(n):
         for r in range(c + 1):
-            v = sum(a * b for a, b in zip(cols[r], cols[c], strict=True))
+            v = dot(cols[r], cols[c])  # the batched step's arithmetic (small_linalg)
             if r == c:
                 P[r][c] = v + lam2
             else:
                 P[r][c] = P[c][r] = v
-    cvec = [-sum(a * b for a, b in zip(col, e, strict=True)) for col in cols]
+    cvec = [-dot(col, e) for col in cols]
     lb, ub = [], []
     for v, lo, hi, circ in zip(q, limits.lo, limits.hi, limits.circ, strict=True):
         if circ:

@@ -41,18 +41,29 @@ BATCHED = [
 
 
 def work(chain, n, seed, pose=False):
-    """Seeded targets (reachable within limits, scaled ones that may be blocked or out of
-    reach) and starts (random legal, and q = 0)."""
+    """Seeded targets and starts.
+
+    Targets: a quarter reachable within limits (FK of legal q), a quarter scaled towards
+    the base or beyond (often limit-blocked), a quarter out of reach (1.05 to 1.6 ×
+    the reach), a quarter uniform over the disc of radius 1.3 × reach; starts random
+    legal, q = 0 and near-singular (the stretched arm plus 1e-4 rad).
+    """
     model = chain.build()
     rng = np.random.default_rng(seed)
     lo, hi = np.maximum(chain.lower, -4.0), np.minimum(chain.upper, 4.0)
     qs = lo + rng.random((n, chain.n)) * (hi - lo)
     targets = np.array([model.fk(q) for q in qs])
-    targets[: n // 4, :2] *= rng.uniform(0.0, 1.4, (n // 4, 1))
+    k = n // 4
+    targets[k : 2 * k, :2] *= rng.uniform(0.0, 1.4, (k, 1))
+    angle = rng.uniform(-math.pi, math.pi, 2 * k)
+    radius = np.r_[rng.uniform(1.05, 1.6, k), 1.3 * np.sqrt(rng.random(k))] * chain.reach
+    targets[2 * k : 4 * k, 0] = radius * np.cos(angle)
+    targets[2 * k : 4 * k, 1] = radius * np.sin(angle)
     if not pose:
         targets = targets[:, :2]
     q0 = lo + rng.random((n, chain.n)) * (hi - lo)
     q0[n // 2 : n // 2 + n // 8] = 0.0
+    q0[: n // 8] = np.clip(1e-4 * rng.standard_normal((n // 8, chain.n)), chain.lower, chain.upper)
     return model, targets, q0
 
 
@@ -63,29 +74,37 @@ CHAINS = [
     ("rrr", False),
     ("rrr", True),
     ("ur5", False),
+    ("ur5_limited", False),
+    ("double_pendulum_simple", False),
 ]
 
 
 #: Null-space objectives exist on redundant chains only (RRR position targets).
 NULL_SPACE = ("dls_midrange", "dls[secondary=initial]")
+REDUNDANT = ("rrr", "ur5", "ur5_limited")
 CASES = [
-    (c, p, s) for c, p in CHAINS for s in BATCHED if s not in NULL_SPACE or c in ("rrr", "ur5")
+    (c, p, s)
+    for c, p in CHAINS
+    for s in BATCHED
+    if s not in NULL_SPACE or (c in REDUNDANT and not p)
 ]
 
 
 @pytest.mark.parametrize(("chain_name", "pose", "spec"), CASES)
 def test_batched_and_per_target_paths_agree(chain_name, pose, spec) -> None:
-    """Same status, same branch and q within 1e-9 where it matters; row by row.
+    """Row i of a batch is ``solve(i)``: the same status, iterations, restarts and q, bit for bit.
 
-    The batched engine's FK is the planar form, the per-target one Pinocchio's:
-    they differ by rounding (1e-16), which a start that converges or stops on
-    a limit does not amplify. A start that stalls far from an unreachable
-    target creeps along a flat error, so there q is compared to 1e-7.
+    Both paths compute with the same arithmetic in the same order (``small_linalg``),
+    so even iterations that amplify rounding (an unreachable target, a near-singular
+    start, an undamped step) agree; on reachable, limit-blocked and unreachable targets,
+    from random, zero and near-singular starts, and for a batch of one row.
     """
-    chain = quiet_robot(chain_name) if chain_name == "ur5" else load_chain(chain_name)
-    model, targets, q0 = work(chain, 120, seed=5)
-    if pose:
-        model, targets, q0 = work(chain, 120, seed=5, pose=True)
+    chain = (
+        quiet_robot(chain_name)
+        if chain_name.startswith(("ur5", "double"))
+        else load_chain(chain_name)
+    )
+    model, targets, q0 = work(chain, 160, seed=5, pose=pose)
     solver = make_solver(model, spec)
     batch = solver.solve_batch(targets, q0, mode="batch")
     scalar = solver.solve_batch(targets, q0, mode="scalar")
@@ -93,16 +112,14 @@ def test_batched_and_per_target_paths_agree(chain_name, pose, spec) -> None:
     assert batch.status.tolist() == scalar.status.tolist()
     assert batch.claimed_success.tolist() == scalar.claimed_success.tolist()
     assert batch.restarts.tolist() == scalar.restarts.tolist()
-    # iterations may differ where a start stops on a rounding-level criterion
-    # (a step norm of 1e-15 at a limit); they agree almost everywhere
-    assert np.mean(batch.iterations == scalar.iterations) >= 0.95
-    dq = np.abs(batch.q - scalar.q).max(axis=1)
-    tight = (batch.status != "stalled") | (batch.error < 1e-6)
-    assert dq[tight].max(initial=0.0) <= 1e-9
-    assert dq.max(initial=0.0) <= 1e-7
-    for i in np.nonzero(batch.converged)[0][:40]:
-        sol = closed_form.solve(model, targets[i])
-        assert sol.nearest(chain, batch.q[i])[0] == sol.nearest(chain, scalar.q[i])[0]
+    assert batch.iterations.tolist() == scalar.iterations.tolist()
+    assert np.abs(batch.q - scalar.q).max(initial=0.0) <= 1e-12
+    assert np.array_equal(batch.error, scalar.error)
+    for i in (0, 50, 100, 159):  # a batch of one row
+        one = solver.solve_batch(targets[i : i + 1], q0[i : i + 1], mode="batch")
+        assert one.status[0] == scalar.status[i] and np.array_equal(one.q[0], scalar.q[i])
+    classes = {closed_form.solve(model, t).target_class for t in targets}
+    assert "feasible" in classes and classes & {"unreachable", "limit_blocked"}
 
 
 def test_batched_results_verify_with_pinocchio_and_respect_limits() -> None:
@@ -220,7 +237,7 @@ KERNEL_SPECS = [
 @pytest.mark.parametrize("chain_name", ["rr_limited", "rr", "double_pendulum_simple", "asr_twodof"])
 @pytest.mark.parametrize("spec", KERNEL_SPECS)
 def test_two_joint_kernel_equals_the_general_loop(chain_name, spec) -> None:
-    """The written-out RR kernel against the general loop with the same kinematics."""
+    """The written-out RR kernel against the general loop: the same bits (status, q, error)."""
     from ikcompare.solvers.ik_loop import run
     from ikcompare.solvers.ik_problem import IKProblem
 
@@ -236,8 +253,7 @@ def test_two_joint_kernel_equals_the_general_loop(chain_name, spec) -> None:
             ref.status, ref.iterations, ref.restarts,
         )  # fmt: skip
         assert fast.claimed_success == ref.claimed_success
-        assert np.abs(fast.q - ref.q).max() <= 1e-12
-        assert fast.error == pytest.approx(ref.error, rel=1e-9, abs=1e-15)
+        assert np.array_equal(fast.q, ref.q) and fast.error == ref.error
 
 
 def test_a_string_target_is_refused() -> None:
