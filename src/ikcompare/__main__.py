@@ -1,7 +1,7 @@
-"""Entry point of ``python -m ikcompare``."""
+"""``python -m ikcompare``: the command line."""
 
 import sys
 
-from ikcompare.cli.main import main
+from ikcompare.cli.entry import main
 
 sys.exit(main())

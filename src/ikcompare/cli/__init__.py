@@ -1,5 +1,5 @@
-"""The ``ikcompare`` command line: one module per command, registered in :mod:`main`."""
+"""The ``ikcompare`` command line: one module per command, registered in :mod:`main`.
 
-from ikcompare.cli.main import main
-
-__all__ = ["main"]
+Kept empty on purpose: the executable's entry (:mod:`entry`) imports nothing heavy
+before it can handle a Ctrl-C.
+"""

@@ -16,6 +16,7 @@ from types import ModuleType
 
 from ikcompare import __version__
 from ikcompare.cli import bench_cmd, cases_cmd, chains_cmd, report_cmd, solve_cmd
+from ikcompare.cli.entry import caused_by_interrupt, interrupted
 from ikcompare.cli.values import ArgumentError
 from ikcompare.models.exceptions import IKCompareError, IKCompareWarning
 
@@ -102,11 +103,11 @@ def _silence_stdout() -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run the command line; return the exit status."""
-    parser = build_parser()
-    words = sys.argv[1:] if argv is None else argv
-    args = parser.parse_args(join_negative_values(words, value_options(parser)))
-    handler: Callable[[argparse.Namespace], int] = COMMANDS[args.command].run
     try:
+        parser = build_parser()
+        words = sys.argv[1:] if argv is None else argv
+        args = parser.parse_args(join_negative_values(words, value_options(parser)))
+        handler: Callable[[argparse.Namespace], int] = COMMANDS[args.command].run
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             code = handler(args)
@@ -125,10 +126,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         where = f" {exc.filename!r}" if getattr(exc, "filename", None) else ""
         print(f"ikcompare: error: cannot use{where}: {exc.strerror or exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except KeyboardInterrupt:
-        print("ikcompare: interrupted", file=sys.stderr)
-        return 130
+    except KeyboardInterrupt:  # pools have ended their workers and cleared their debris
+        return interrupted()
     except Exception as exc:  # a bug: still one line, but say so
+        if caused_by_interrupt(exc):  # a Ctrl-C wrapped by the interpreter (an import)
+            return interrupted()
         if os.environ.get("IKCOMPARE_DEBUG"):
             raise
         print(

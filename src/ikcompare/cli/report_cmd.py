@@ -83,9 +83,7 @@ def run(args: argparse.Namespace) -> int:
         extended_set,
     )
     from ikcompare.compare.plan import RunSpec
-    from ikcompare.compare.pool import pool
     from ikcompare.compare.study import is_study, load_study
-    from ikcompare.publish import publish
     from ikcompare.report.atomic import write_atomic
 
     common = common_from_args(args)
@@ -184,7 +182,28 @@ def run(args: argparse.Namespace) -> int:
         print(line, file=sys.stderr)
     out.mkdir(parents=True, exist_ok=True)  # fail before any work if it cannot be made
     started = time.perf_counter()
-    # each report is written and rendered in a second process while the next one runs
+    try:
+        _publish_all(items, out, args.workers)
+    except BaseException:  # a Ctrl-C or an error: the publisher is dead, clear what it left
+        from ikcompare.publish import clean_stale
+
+        for item in items:
+            names = [f"{item.name}/{p.name}" for p in item.parts] if isinstance(item, Suite) else []
+            for folder in [out / item.name, *(out / n for n in names)]:
+                clean_stale(folder)
+        raise
+    if not args.chains:
+        write_atomic(out / "README.md", _index(out))
+    print(f"{len(items)} report(s) in {time.perf_counter() - started:.1f} s", file=sys.stderr)
+    return 0
+
+
+def _publish_all(items: list[Any], out: Path, workers: int | None) -> None:
+    """Run every report; each is written and rendered in a second process while the next runs."""
+    from ikcompare.compare.default_set import Suite
+    from ikcompare.compare.pool import pool
+    from ikcompare.publish import publish
+
     with pool(1) as publisher:
         pending = []
         for item in items:
@@ -198,7 +217,7 @@ def run(args: argparse.Namespace) -> int:
                     f"report {folder.relative_to(out)}: {spec.title or spec.chain.describe()}",
                     file=sys.stderr,
                 )
-                output = _run_one(spec, args.workers)
+                output = _run_one(spec, workers)
                 futures.append(
                     (output.wall_s, publisher.submit(publish, spec, output, folder, sys.argv[1:]))
                 )
@@ -214,10 +233,6 @@ def run(args: argparse.Namespace) -> int:
                     out / item.name, item.title, item.kind, [p.name for p in item.parts]
                 )
                 print(f"  wrote {out / item.name} (suite page)", file=sys.stderr)
-    if not args.chains:
-        write_atomic(out / "README.md", _index(out))
-    print(f"{len(items)} report(s) in {time.perf_counter() - started:.1f} s", file=sys.stderr)
-    return 0
 
 
 def check_folders(out: Path, items: list[Any]) -> list[str]:

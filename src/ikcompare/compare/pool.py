@@ -1,8 +1,13 @@
-"""Worker processes that die with their parent.
+"""Worker processes that die with their parent, and stop at once when it is interrupted.
 
 A pool's workers are told by the kernel to exit when the process that started
 them dies (Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)``), so a killed run leaves no
-live workers behind. Elsewhere the pool is a plain ``ProcessPoolExecutor``.
+live workers behind. They ignore SIGINT: a Ctrl-C (sent to the whole process group
+by a terminal) interrupts the parent alone, which then ends them. Used as a context
+manager (:func:`pool`), a pool left by an exception (a Ctrl-C, an error) kills its
+workers and waits for them, without waiting for their tasks, with further SIGINTs
+ignored while it does: one Ctrl-C ends a run within a fraction of a second, no
+worker left, no traceback from a second Ctrl-C.
 """
 
 from __future__ import annotations
@@ -12,7 +17,9 @@ import multiprocessing
 import os
 import signal
 import sys
+import threading
 from concurrent.futures import ProcessPoolExecutor
+from typing import Any
 
 PR_SET_PDEATHSIG = 1
 
@@ -25,13 +32,38 @@ def _die_with_parent(parent: int) -> None:
             libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
         except (OSError, AttributeError):  # pragma: no cover - no prctl: best effort
             pass
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles a Ctrl-C
     if os.getppid() != parent:  # the parent died before the call above
         os._exit(1)
 
 
-def pool(workers: int) -> ProcessPoolExecutor:
+class Pool(ProcessPoolExecutor):
+    """A process pool bound to this process's life (see the module)."""
+
+    def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> bool | None:
+        """Wait for the tasks on a normal exit; on an exception, end the workers now."""
+        if exc_type is None:
+            return super().__exit__(exc_type, exc, tb)
+        stop_workers(self)
+        return None
+
+
+def stop_workers(executor: ProcessPoolExecutor) -> None:
+    """Kill ``executor``'s workers and reap them; SIGINT is ignored from here on."""
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)  # the run is ending: no second traceback
+    processes = list(getattr(executor, "_processes", {}).values())
+    for p in processes:
+        if p.is_alive():
+            p.kill()
+    executor.shutdown(wait=False, cancel_futures=True)
+    for p in processes:
+        p.join(timeout=5)
+
+
+def pool(workers: int) -> Pool:
     """A process pool of ``workers`` processes bound to this process's life."""
     ctx = multiprocessing.get_context("fork" if sys.platform.startswith("linux") else "spawn")
-    return ProcessPoolExecutor(
+    return Pool(
         max_workers=workers, mp_context=ctx, initializer=_die_with_parent, initargs=(os.getpid(),)
     )

@@ -1,0 +1,125 @@
+"""One Ctrl-C ends a report within 2 s: exit 130, one line, no worker, the previous report intact.
+
+A terminal sends SIGINT to the whole process group (workers included); ``kill -INT``
+to the main process alone. Both, at seeded random moments: during start-up, the run
+and the publishing of the report.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from ikcompare.cli.main import main
+
+REPORT = ["report", "rr", "--name", "r", "--targets", "300", "--grid", "20", "--workers", "2",
+          "--solvers", "dls,qp,lsq"]  # fmt: skip
+
+
+def _digest(folder: Path) -> dict[str, str]:
+    return {
+        str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file()
+    }
+
+
+def _group_alive(pgid: int) -> list[str]:
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[2]) == pgid and fields[0] != "Z":
+            found.append(stat.parent.name)
+    return found
+
+
+@pytest.fixture(scope="module")
+def earlier(tmp_path_factory) -> Path:
+    """An output folder holding an earlier report of another run under the same name."""
+    out = tmp_path_factory.mktemp("out")
+    argv = [*REPORT[:5], "3", "--grid", "2", "--workers", "1", "--solvers", "dls", "--out"]
+    assert main([*argv, str(out)]) == 0
+    return out
+
+
+@pytest.mark.parametrize("k", range(10))
+def test_one_ctrl_c_ends_a_report_cleanly(earlier: Path, k: int) -> None:
+    before = _digest(earlier)
+    delay = random.Random(k).uniform(0.05, 3.5)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "ikcompare", *REPORT, "--out", str(earlier)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        start_new_session=True,  # its own process group, as a terminal's foreground job
+    )
+    time.sleep(delay)
+    sent = time.monotonic()
+    if k % 2:
+        os.kill(proc.pid, signal.SIGINT)
+    else:
+        os.killpg(proc.pid, signal.SIGINT)
+    try:
+        _, err = proc.communicate(timeout=10)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    took = time.monotonic() - sent
+    text = err.decode()
+    assert proc.returncode == 130, f"signal at {delay:.2f} s: {text}"
+    assert took < 2.0
+    assert text.endswith("ikcompare: interrupted\n") and "Traceback" not in text
+    deadline = time.monotonic() + 2.0
+    while _group_alive(proc.pid) and time.monotonic() < deadline:
+        time.sleep(0.05)
+    assert not _group_alive(proc.pid)  # no live workers
+    assert _digest(earlier) == before  # the previous report intact
+    assert sorted(p.name for p in earlier.iterdir()) == ["r"]  # no debris
+
+
+LONG = "dls[restarts=10000,budget=1000000]"  # about 4 s on an unreachable target
+CASE = f"""[[case]]
+name = "long"
+chain = "rrr"
+target = [9.0, 9.0]
+expect_class = "unreachable"
+expect_branches = []
+solvers = ["{LONG}"]
+require_success = []
+"""
+
+
+@pytest.mark.parametrize(
+    "argv", [["bench", "rr", "rrr", "--targets", "200000"], ["cases", "CASE"],
+             ["solve", "rrr", "--target", "9,9", "--solvers", LONG]],
+    ids=["bench", "cases", "solve"],
+)  # fmt: skip
+def test_one_ctrl_c_ends_every_command(tmp_path: Path, argv: list[str]) -> None:
+    case = tmp_path / "long.toml"
+    case.write_text(CASE)
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "ikcompare", *(str(case) if a == "CASE" else a for a in argv)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        start_new_session=True,
+    )
+    time.sleep(1.5)
+    sent = time.monotonic()
+    os.killpg(proc.pid, signal.SIGINT)
+    try:
+        _, err = proc.communicate(timeout=10)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    assert proc.returncode == 130 and time.monotonic() - sent < 2.0
+    assert err.decode().endswith("ikcompare: interrupted\n") and b"Traceback" not in err
