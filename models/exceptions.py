@@ -108,6 +108,10 @@ class UnknownSolverError(SolverError, KeyError):
         return f"unknown {self.kind} {self.name!r}: expected one of {', '.join(self.choices)}"
 
 
+class PeerNotInstalledError(SolverError):
+    """A peer library is named (a solver spec, a report set) but not installed."""
+
+
 class CaseFileError(ChainFileError):
     """A joint-limit case file is malformed."""
 

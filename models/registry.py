@@ -24,7 +24,7 @@ def load_chain(
 
     Args:
         spec: Chain name or path.
-        tip: Tip frame, required for a ``.urdf`` path.
+        tip: Tip frame, required for a ``.urdf`` path and refused for anything else.
         limits: Joint limits replacing the chain's, one ``(lower, upper)`` per joint
             (a URDF's limit rules, and their warnings, then do not apply).
 
@@ -37,6 +37,13 @@ def load_chain(
             f"load_chain({spec!r}): expected a chain name or a path, as a string "
             f"(e.g. {', '.join(chain_names()[:3])})",
             value=spec,
+        )
+    if tip is not None and Path(spec).suffix.lower() != ".urdf":
+        kind = "a preset" if spec in PRESETS else "a robot" if spec in ROBOTS else "not a URDF"
+        raise ChainError(
+            f"tip {tip!r} given for chain {spec!r}, which is {kind}: a tip frame applies to a "
+            ".urdf chain only (a preset's or robot's tip is fixed); drop it",
+            value=tip,
         )
     if spec in PRESETS:
         chain = PRESETS[spec]()

@@ -8,12 +8,12 @@ can parse is refused the same way.
 
 from __future__ import annotations
 
-import math
 import tomllib
 from collections.abc import Iterable
 from typing import Any
 
 from ikcompare.models.exceptions import ChainFileError
+from ikcompare.models.numbers import FORMS, finite_number
 
 #: Largest TOML file read [bytes]: chain and case files are small.
 MAX_BYTES = 10_000_000
@@ -93,35 +93,30 @@ class Fields:
         """A finite number (None if absent)."""
         if key not in self.table:
             return None
-        v = self.table[key]
-        if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
-            raise self.fail(key, "a finite number")
-        return float(v)
+        v = finite_number(self.table[key])
+        if v is None:
+            raise self.fail(key, f"a finite number ({FORMS})")
+        return v
 
     def numbers(self, key: str, n: int | None = None) -> tuple[float, ...] | None:
         """A list of finite numbers (of length ``n`` if given; None if absent)."""
         if key not in self.table:
             return None
         v = self.table[key]
-        ok = isinstance(v, list) and all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v
-        )
-        if not ok or (n is not None and len(v) != n):
+        vals = [finite_number(x) for x in v] if isinstance(v, list) else [None]
+        if None in vals or (n is not None and len(vals) != n):
             raise self.fail(key, f"a list of {n or 'finite'} {'finite ' if n else ''}numbers")
-        return tuple(float(x) for x in v)
+        return tuple(float(x) for x in vals)  # type: ignore[arg-type]
 
     def pair(self, key: str) -> tuple[float, float] | None:
         """``[lower, upper]``: two finite numbers (None if absent)."""
         if key not in self.table:
             return None
         v = self.table[key]
-        ok = isinstance(v, list) and len(v) == 2
-        ok = ok and all(
-            isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x) for x in v
-        )
-        if not ok:
-            raise self.fail(key, "[lower, upper], two finite numbers")
-        return float(v[0]), float(v[1])
+        vals = [finite_number(x) for x in v] if isinstance(v, list) and len(v) == 2 else [None]
+        if None in vals:
+            raise self.fail(key, f"[lower, upper], two finite numbers ({FORMS})")
+        return float(vals[0]), float(vals[1])  # type: ignore[arg-type]
 
     def strings(self, key: str) -> tuple[str, ...] | None:
         """A list of strings (None if absent)."""
@@ -137,15 +132,8 @@ class Fields:
         if key not in self.table:
             return None
         v = self.table[key]
-        ok = isinstance(v, list) and all(
-            isinstance(p, list)
-            and len(p) == 2
-            and all(
-                isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)
-                for x in p
-            )
-            for p in v
-        )
-        if not ok:
-            raise self.fail(key, "a list of [lower, upper] pairs of numbers")
-        return tuple((float(p[0]), float(p[1])) for p in v)
+        ok = isinstance(v, list) and all(isinstance(p, list) and len(p) == 2 for p in v)
+        vals = [[finite_number(x) for x in p] for p in v] if ok else [[None]]
+        if any(None in p for p in vals):
+            raise self.fail(key, f"a list of [lower, upper] pairs of numbers ({FORMS})")
+        return tuple((float(p[0]), float(p[1])) for p in vals)  # type: ignore[arg-type]

@@ -83,6 +83,7 @@ class PeerInfo:
         on_failure: What it returns on failure.
         differs: Where it is configured unlike its defaults or unlike ikcompare, and why.
         make: ``make(model, settings) -> PeerCore`` (imports the library).
+        target_sizes: The target lengths the adapter takes: (2,) positions only.
     """
 
     name: str
@@ -97,6 +98,7 @@ class PeerInfo:
     on_failure: str
     differs: str
     make: Callable[[ChainModel, PeerSettings], PeerCore]
+    target_sizes: tuple[int, ...] = (2,)
 
     def to_dict(self) -> dict[str, Any]:
         """The adapter's documentation (``config.adapter`` in ``run.json``)."""

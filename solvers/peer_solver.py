@@ -15,7 +15,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-from ikcompare.models.exceptions import SolverError, UnknownSolverError
+from ikcompare.models.exceptions import PeerNotInstalledError, SolverError, UnknownSolverError
 from ikcompare.solvers.ik_result import FloatArray, IKResult, limit_violation
 from ikcompare.solvers.loop_options import LoopOptions
 from ikcompare.solvers.option_fields import check_value, parse_value, to_json_value
@@ -31,10 +31,6 @@ if TYPE_CHECKING:
 
 #: The options a peer spec accepts (LoopOptions' fields of the same name).
 PEER_KEYS = ("tol", "max_iterations")
-
-
-class PeerNotInstalledError(SolverError):
-    """A peer library is named but not installed."""
 
 
 @dataclass(frozen=True)
@@ -106,7 +102,7 @@ class PeerSolver(Solver):
             raise PeerNotInstalledError(why, value=config.spec)
         self.model = model
         self.config = config
-        self._sizes = (2,)  # peers take position targets
+        self._sizes = config.info.target_sizes
         self.core: PeerCore = config.info.make(model, config.options)
 
     @property

@@ -10,7 +10,9 @@ from __future__ import annotations
 
 import importlib.metadata
 import importlib.util
+from collections.abc import Sequence
 
+from ikcompare.models.exceptions import PeerNotInstalledError
 from ikcompare.solvers import peer_ikpy, peer_mink, peer_pink, peer_rtb
 from ikcompare.solvers.peer_info import PeerInfo
 
@@ -45,10 +47,7 @@ def missing(info: PeerInfo) -> str:
     """One line saying how to install ``info``'s library, or "" when it is installed."""
     if importlib.util.find_spec(info.module) is not None:
         return ""
-    return (
-        f"{PREFIX}{info.name} needs {info.distribution}, which is not installed: "
-        f"{INSTALL} (skipped)"
-    )
+    return f"{PREFIX}{info.name} needs {info.distribution}, which is not installed: {INSTALL}"
 
 
 def version(info: PeerInfo) -> str:
@@ -57,3 +56,20 @@ def version(info: PeerInfo) -> str:
         return importlib.metadata.version(info.distribution)
     except importlib.metadata.PackageNotFoundError:
         return ""
+
+
+def check_installed(specs: Sequence[str]) -> None:
+    """Refuse (:class:`PeerNotInstalledError`, with the install command) a named peer not installed.
+
+    A peer the user names is bad input when its library is missing, in every command,
+    before any work; only lists the tool makes itself (``bench``'s default solvers) leave
+    missing peers out, with one line each.
+    """
+    from ikcompare.solvers.solver_spec import parse_spec
+
+    for spec in specs:
+        name = parse_spec(spec).name
+        info = PEERS.get(name[len(PREFIX) :]) if is_peer(name) else None
+        why = missing(info) if info is not None else ""
+        if why:
+            raise PeerNotInstalledError(why, value=spec)

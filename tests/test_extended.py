@@ -12,11 +12,11 @@ import numpy as np
 import pytest
 
 from ikcompare.cli.main import main
-from ikcompare.cli.report_cmd import available
 from ikcompare.compare.seam import across_seam
 from ikcompare.models import load_chain, make_chain
+from ikcompare.models.exceptions import PeerNotInstalledError
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.peers import PEERS
+from ikcompare.solvers.peers import PEERS, check_installed
 
 SOLVERS = "qp,qp_qpsolvers[backend=osqp,defaults=true],peer:rtb_ik_LM"
 
@@ -64,14 +64,15 @@ def test_set_with_a_chain_is_bad_input(tmp_path: Path, capsys) -> None:
     assert len(err) == 1 and "--set extended" in err[0]
 
 
-def test_a_missing_peer_is_skipped_with_one_line(monkeypatch, capsys) -> None:
+def test_a_named_missing_peer_is_refused_with_the_install_command(monkeypatch) -> None:
     info = dataclasses.replace(PEERS["ikpy"], module="no_such_module_here")
     monkeypatch.setitem(PEERS, "ikpy", info)
-    assert available(("dls", "peer:ikpy", "peer:rtb_ik_LM")) == ("dls", "peer:rtb_ik_LM")
-    err = capsys.readouterr().err.strip().splitlines()
-    assert err == [
-        "peer:ikpy needs ikpy, which is not installed: pip install 'ikcompare[peers]' (skipped)"
-    ]
+    check_installed(("dls", "peer:rtb_ik_LM"))
+    with pytest.raises(PeerNotInstalledError) as caught:
+        check_installed(("dls", "peer:ikpy", "peer:rtb_ik_LM"))
+    assert str(caught.value) == (
+        "peer:ikpy needs ikpy, which is not installed: pip install 'ikcompare[peers]'"
+    )
 
 
 def test_seam_rule_on_a_full_circle_joint() -> None:

@@ -80,7 +80,7 @@ BAD_CHAINS = [
     ('urdf = "x.urdf"\ntip = "t"\nlimits = 5\n', "limits = 5"),
     ('urdf = "x.urdf"\ntip = 5\n', "tip = 5"),
     ("name = 5\n[[joint]]\nlength = 1.0\n[[joint]]\nlength = 1\n", "name = 5"),
-    ("[[joint]]\nlength = '1'\n[[joint]]\nlength = 1\n", "length = '1'"),
+    ("[[joint]]\nlength = 'one'\n[[joint]]\nlength = 1\n", "length = 'one'"),
     ("[[joint]]\nlength = nan\n[[joint]]\nlength = 1\n", "length = nan"),
     ("[[joint]]\nlength = 1\ntype = 'slider'\n[[joint]]\nlength = 1\n", "type = 'slider'"),
     ("[[joint]]\nlength = 1\nlimits = [0, 'a']\n[[joint]]\nlength = 1\n", "[lower, upper]"),

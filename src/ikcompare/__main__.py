@@ -1,7 +1,5 @@
 """``python -m ikcompare``: the command line."""
 
-import sys
+from ikcompare.cli.entry import run
 
-from ikcompare.cli.entry import main
-
-sys.exit(main())
+run()

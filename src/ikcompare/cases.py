@@ -17,6 +17,7 @@ unreachable case it must not claim success. On a feasible case, the solvers in
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.resources
 import math
 import warnings
@@ -178,6 +179,22 @@ def _chain(case: Case) -> Chain:
     return chain
 
 
+def in_radians(case: Case, revolute: list[bool]) -> Case:
+    """``case`` with its angles read in degrees (revolute limits, φ, revolute q0) in radians."""
+    rad = math.radians
+    limits = case.limits
+    if limits is not None and len(limits) == len(revolute):
+        limits = tuple(
+            (rad(lo), rad(hi)) if r else (lo, hi)
+            for (lo, hi), r in zip(limits, revolute, strict=True)
+        )
+    target = case.target if len(case.target) == 2 else (*case.target[:2], rad(case.target[2]))
+    q0 = case.q0
+    if q0 is not None and len(q0) == len(revolute):
+        q0 = tuple(rad(v) if r else v for v, r in zip(q0, revolute, strict=True))
+    return dataclasses.replace(case, limits=limits, target=target, q0=q0)
+
+
 @dataclass
 class PreparedCase:
     """A case ready to run: its chain built, its closed form solved, its solvers made.
@@ -198,15 +215,18 @@ class PreparedCase:
 
 
 def prepare_case(
-    case: Case, common: dict[str, Any] | None = None, scalar: bool = False
+    case: Case, common: dict[str, Any] | None = None, scalar: bool = False, deg: bool = False
 ) -> PreparedCase:
     """Set ``case`` up; anything that stops it (bad input) is :class:`CaseFileError`.
 
     An unknown chain, a missing file, limits or a target the chain refuses, a ``q0`` of
     the wrong arity, a bad solver spec or common option: each names the case and is
-    raised here, before any case runs, never recorded as a failed case.
+    raised here, before any case runs, never recorded as a failed case. ``deg``: the
+    case's angles are in degrees (:func:`in_radians`).
     """
     try:
+        if deg:
+            case = in_radians(case, _chain(dataclasses.replace(case, limits=None)).revolute)
         chain = _chain(case)
         model = chain.build()
         br = closed_form.solve(model, case.target)

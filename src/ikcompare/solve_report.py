@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -11,9 +12,11 @@ import numpy as np
 from ikcompare.compare.nearest_legal import nearest_legal
 from ikcompare.compare.verify import default_q0, verify
 from ikcompare.models import Chain
-from ikcompare.models.tolerances import Tolerances
+from ikcompare.models.exceptions import IKCompareWarning
+from ikcompare.models.tolerances import LIMIT_TOL, Tolerances
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.ik_result import FloatArray
+from ikcompare.solvers.ik_result import FloatArray, limit_violation
+from ikcompare.solvers.peers import check_installed
 from ikcompare.solvers.solver import make_solver
 
 
@@ -41,15 +44,33 @@ def solve_target(
     if br.target_class in ("unreachable", "limit_blocked"):
         doc["nearest_legal"] = nearest_legal(chain, model, br.target)
     start = default_q0(chain) if q0 is None else np.asarray(q0, dtype=np.float64)
+    doc["q0"] = [float(v) for v in start]
+    doc["q0_given"] = q0 is not None
+    outside = limit_violation(start, chain.lower, chain.upper)
+    if outside > LIMIT_TOL:
+        warnings.warn(
+            f"q0 = {[round(float(v), 6) for v in start]} is {outside:.3g} outside the limits; "
+            "limit-aware solvers start from it projected into them",
+            IKCompareWarning,
+            stacklevel=2,
+        )
     doc["tolerances"] = tol.to_dict()
-    results = []
+    check_installed(solvers)
+    results, skipped = [], []
     for spec in solvers:
         solver = make_solver(model, spec, common)
+        sizes = getattr(solver, "_sizes", (2, 3))
+        if len(br.target) not in sizes:
+            why = "takes position targets (x, y) only, and the target is a pose (x, y, phi)"
+            skipped.append({"solver": spec, "why": why})
+            continue
         res = solver.solve(br.target, start)
         entry = verify(model, br, res, br.target, start, tol).to_dict()
         entry["config"] = solver.config.to_dict()
         results.append(entry)
     doc["results"] = results
+    if skipped:
+        doc["skipped"] = skipped
     return doc
 
 
@@ -76,6 +97,22 @@ def format_solve(doc: dict[str, object], deg: bool = False) -> str:
         f"target {_target(doc['target'])}  class: {doc['target_class']}"
         + ("  (boundary: branches coincide)" if doc["boundary"] else ""),
     ]
+    joints = chain["joints"]  # type: ignore[index]
+
+    def _lim(v: float, rev: bool) -> str:
+        return f"{_ang(v) if rev else v:g}"
+
+    lengths = ", ".join(f"{j['length']:g}" for j in joints)
+    limits = ", ".join(
+        f"{_lim(j['lower'], rev)}:{_lim(j['upper'], rev)}"
+        for j, rev in zip(joints, revolute, strict=True)
+    )
+    lines.append(f"used   lengths [{lengths}] m; limits [{limits}] ({unit}; sliders in m)")
+    if "q0" in doc:
+        lines.append(
+            f"q0     {_fmt_q(doc['q0'])}"  # type: ignore[arg-type]
+            + ("" if doc.get("q0_given") else " (the fixed start: mid-range, off a singular pose)")
+        )
     if doc.get("note"):
         lines.append(f"note   {doc['note']}")
     near = doc.get("nearest_legal")

@@ -72,3 +72,15 @@ def test_good_cases_still_run(tmp_path: Path, capsys) -> None:
     file.write_text(GOOD)
     assert main(["cases", str(file)]) == 0
     assert "1 passed, 0 failed" in capsys.readouterr().out
+
+
+def test_cases_deg_reads_the_case_files_angles_in_degrees(tmp_path: Path, capsys) -> None:
+    file = tmp_path / "deg.toml"
+    file.write_text(
+        '[[case]]\nname = "deg"\nchain = "rrr"\nlimits = [[-150, 150], [-150, 150], [-150, 150]]\n'
+        'target = [1.2, 0.6, 30]\nexpect_class = "feasible"\n'
+        'expect_branches = ["elbow_down", "elbow_up"]\nq0 = [10, 20, 30]\n'
+    )
+    assert main(["cases", str(file), "--deg"]) == 0
+    assert "1 passed, 0 failed" in capsys.readouterr().out
+    assert main(["cases", str(file)]) == 2  # in radians the limits span more than 10 turns

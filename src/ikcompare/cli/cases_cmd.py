@@ -17,6 +17,11 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--builtin", action="store_true", help="run the built-in suite")
     p.add_argument("--json", action="store_true", help="print the outcomes as JSON")
     p.add_argument("--scalar", action="store_true", help="solve per target, never batched")
+    p.add_argument(
+        "--deg",
+        action="store_true",
+        help="the case files' angles in degrees: revolute limits, the target's phi, revolute q0",
+    )
     add_solver_args(p)
 
 
@@ -36,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     for name in sorted({parse_spec(n).name for c in cases for n in c.solvers} & set(PRESETS)):
         resolve(name, common)
     # every case set up before any runs: a bad flag or case is exit 2, not a failed case
-    ready = [prepare_case(c, common, args.scalar) for c in cases]
+    ready = [prepare_case(c, common, args.scalar, deg=args.deg) for c in cases]
     results = [run_case(c, tolerances=tolerances) for c in ready]
     if args.json:
         print(json.dumps([r.to_dict() for r in results]))

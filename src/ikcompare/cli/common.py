@@ -8,6 +8,7 @@ contradict a preset, see :mod:`ikcompare.solvers.solver_config`).
 from __future__ import annotations
 
 import argparse
+import math
 from typing import TYPE_CHECKING, Any
 
 from ikcompare.cli.values import ArgumentError, parse_limits, parse_list, parse_number
@@ -122,10 +123,21 @@ def solver_specs(text: str, common: dict[str, Any]) -> tuple[bool, list[str]]:
 
 
 def chain_from_args(spec: str, args: argparse.Namespace) -> Chain:
-    """The chain named ``spec`` with ``--lengths`` / ``--limits`` applied."""
+    """The chain named ``spec`` with ``--lengths`` / ``--limits`` applied.
+
+    With ``--deg`` (where the command has it) the limits of revolute joints are read in
+    degrees; a slider's in metres.
+    """
     from ikcompare.models import load_chain
 
     limits = parse_limits(args.limits) if args.limits is not None else None
+    if limits is not None and getattr(args, "deg", False):  # revolute limits in degrees
+        revolute = load_chain(spec, tip=args.tip).revolute
+        if len(limits) == len(revolute):
+            limits = [
+                (math.radians(lo), math.radians(hi)) if rev else (lo, hi)
+                for (lo, hi), rev in zip(limits, revolute, strict=True)
+            ]
     chain = load_chain(spec, tip=args.tip, limits=limits)
     if args.lengths is not None:
         chain = chain.with_lengths(parse_list(args.lengths, "--lengths"))

@@ -25,6 +25,7 @@ def interrupted() -> int:
     """
     if threading_is_main():
         signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C: no traceback
+    _end_children()
     print("ikcompare: interrupted", file=sys.stderr, flush=True)
     if sys.stderr is sys.__stderr__ and sys.stderr is not None:
         try:
@@ -34,6 +35,22 @@ def interrupted() -> int:
         except (OSError, ValueError):
             pass
     return EXIT_INTERRUPTED
+
+
+def _end_children() -> None:
+    """Kill and reap any worker process still alive (a pool caught between two states).
+
+    Without this, the interpreter's exit would wait for a pool's idle workers forever.
+    """
+    if "multiprocessing" not in sys.modules:
+        return
+    import multiprocessing
+
+    children = multiprocessing.active_children()
+    for child in children:
+        child.kill()
+    for child in children:
+        child.join(timeout=5)
 
 
 def caused_by_interrupt(exc: BaseException) -> bool:
@@ -57,10 +74,15 @@ def threading_is_main() -> bool:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Import the command line and run it; a Ctrl-C at any moment is exit 130."""
+    from ikcompare import interrupt
+
+    interrupt.install()
     try:
         from ikcompare.cli.main import main as run
 
-        return run(argv)
+        interrupt.checkpoint()  # a Ctrl-C during the imports that an import swallowed
+        code = run(argv)
+        return interrupted() if interrupt.received() else code
     except KeyboardInterrupt:
         return interrupted()
     except Exception as exc:  # an import interrupted inside a class body, say
@@ -69,5 +91,24 @@ def main(argv: Sequence[str] | None = None) -> int:
         raise
 
 
+def run() -> None:
+    """The executable: :func:`main`, and after an interrupt an exit that waits for nothing.
+
+    The workers are dead and the debris cleared by then; the interpreter's own exit
+    would still join a killed pool's feeder thread, which can block forever on a full
+    pipe, so an interrupted process leaves with ``os._exit``.
+    """
+    code = main()
+    if code == EXIT_INTERRUPTED:
+        for stream in (sys.stdout, sys.stderr):
+            try:
+                if stream is not None:
+                    stream.flush()
+            except (OSError, ValueError):
+                pass
+        os._exit(code)
+    sys.exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    run()

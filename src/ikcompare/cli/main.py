@@ -18,6 +18,7 @@ from ikcompare import __version__
 from ikcompare.cli import bench_cmd, cases_cmd, chains_cmd, report_cmd, solve_cmd
 from ikcompare.cli.entry import caused_by_interrupt, interrupted
 from ikcompare.cli.values import ArgumentError
+from ikcompare.interrupt import checkpoint
 from ikcompare.models.exceptions import IKCompareError, IKCompareWarning
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -108,6 +109,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         words = sys.argv[1:] if argv is None else argv
         args = parser.parse_args(join_negative_values(words, value_options(parser)))
         handler: Callable[[argparse.Namespace], int] = COMMANDS[args.command].run
+        checkpoint()
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             code = handler(args)

@@ -23,6 +23,9 @@ from ikcompare.cli.common import (
 )
 from ikcompare.cli.values import ArgumentError
 from ikcompare.folders import check_name, check_replaceable
+from ikcompare.interrupt import checkpoint
+from ikcompare.models.exceptions import PeerNotInstalledError
+from ikcompare.solvers.peers import check_installed
 
 #: Upper bounds of the sizes a user can ask for.
 MAX_TARGETS = 100_000
@@ -54,6 +57,9 @@ def add_parser(sub: Any) -> None:
     )
     p.add_argument("--solvers", help="comma list of solver specs NAME[key=value,...]")
     p.add_argument("--pose", action="store_true", help="pose targets (x, y, phi) for RRR chains")
+    p.add_argument(
+        "--deg", action="store_true", help="revolute --limits in degrees (the report is in rad)"
+    )
     p.add_argument("--workers", type=int, help="processes [all cores]")
     p.add_argument("--grid", type=int, help="side of the map grids (targets; basin starts) [200]")
     p.add_argument(
@@ -151,15 +157,20 @@ def run(args: argparse.Namespace) -> int:
             items.extend(default_specs(seed, common, tolerances))
         if which in ("extended", "all"):
             extended, lines = extended_set(seed, common, tolerances)
-            for line in lines:
-                print(line, file=sys.stderr)
+            if lines:  # the peer reports are what the set is for: bad input, not a thin report
+                raise PeerNotInstalledError(
+                    f"--set {which} runs the peer libraries (peers_rr, peers_rrr): {lines[0]}"
+                    + (f" (and {len(lines) - 1} more)" if len(lines) > 1 else ""),
+                    value=which,
+                )
             items.extend(extended)
         if solvers is not None:
             changes["solvers"] = solvers
 
     def adjust(spec: RunSpec) -> RunSpec:
         spec = dataclasses.replace(spec, **changes)
-        return dataclasses.replace(spec, solvers=available(spec.solvers))
+        check_installed(spec.solvers)  # a named peer that is missing: exit 2, before any work
+        return spec
 
     items = [
         dataclasses.replace(i, parts=tuple(adjust(p) for p in i.parts))
@@ -213,6 +224,7 @@ def _publish_all(items: list[Any], out: Path, workers: int | None) -> None:
                 parts = [(item, out / item.name)]
             futures = []
             for spec, folder in parts:
+                checkpoint()
                 print(
                     f"report {folder.relative_to(out)}: {spec.title or spec.chain.describe()}",
                     file=sys.stderr,
@@ -224,6 +236,7 @@ def _publish_all(items: list[Any], out: Path, workers: int | None) -> None:
             pending.append((item, futures))
         for item, futures in pending:
             for wall_s, future in futures:
+                checkpoint()
                 folder = future.result()
                 print(f"  wrote {folder} (run {wall_s:.1f} s)", file=sys.stderr)
             if isinstance(item, Suite):
@@ -307,23 +320,6 @@ def _run_one(spec: Any, workers: int | None) -> Any:
     from ikcompare.compare.run import run as run_comparison
 
     return run_comparison(spec, workers=workers)
-
-
-def available(specs: tuple[str, ...]) -> tuple[str, ...]:
-    """``specs`` without the peers that are not installed (one line each on stderr)."""
-    from ikcompare.solvers.peers import PEERS, PREFIX, is_peer, missing
-    from ikcompare.solvers.solver_spec import parse_spec
-
-    kept = []
-    for s in specs:
-        name = parse_spec(s).name
-        info = PEERS.get(name[len(PREFIX) :]) if is_peer(name) else None
-        why = missing(info) if info is not None else ""
-        if why:
-            print(why, file=sys.stderr)
-        else:
-            kept.append(s)
-    return tuple(kept)
 
 
 def _index(out: Path) -> str:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from typing import Any
 
 from ikcompare.cli.common import (
@@ -15,7 +16,7 @@ from ikcompare.cli.common import (
     solver_specs,
     tolerances_from_args,
 )
-from ikcompare.cli.values import ArgumentError, parse_limits, parse_list
+from ikcompare.cli.values import ArgumentError, parse_list
 
 DEFAULT_SOLVERS = "closed_form,dls,qp"
 #: Largest distance of a --world point off the chain's plane [m].
@@ -57,17 +58,7 @@ def run(args: argparse.Namespace) -> int:
 
     from ikcompare.solve_report import format_solve, solve_target
 
-    if args.deg and args.limits is not None:
-        from ikcompare.models import load_chain
-
-        revolute = load_chain(args.chain, tip=args.tip).revolute
-        pairs = parse_limits(args.limits)
-        if len(pairs) == len(revolute):
-            args.limits = ",".join(
-                f"{math.radians(lo)!r}:{math.radians(hi)!r}" if rev else f"{lo!r}:{hi!r}"
-                for (lo, hi), rev in zip(pairs, revolute, strict=True)
-            )
-    chain = chain_from_args(args.chain, args)
+    chain = chain_from_args(args.chain, args)  # with --deg, revolute limits in degrees
     if args.world is not None:
         point = parse_list(args.world, "--world")
         if len(point) != 3:
@@ -105,5 +96,7 @@ def run(args: argparse.Namespace) -> int:
             for r in doc["results"]  # type: ignore[attr-defined]
         ],
     }
+    for skip in doc.get("skipped", []):  # type: ignore[attr-defined]
+        print(f"ikcompare: {skip['solver']} skipped: it {skip['why']}", file=sys.stderr)
     print(json.dumps(doc) if args.json else format_solve(doc, deg=args.deg))
     return 0

@@ -7,11 +7,9 @@ Numbers may be written as floats or as multiples of π: ``pi``, ``-pi``,
 from __future__ import annotations
 
 import math
-import re
 
 from ikcompare.models.exceptions import IKCompareError
-
-_PI = re.compile(r"^([+-]?)(\d*\.?\d*)\*?pi(?:/(\d+(?:\.\d*)?))?$")
+from ikcompare.models.numbers import number_from_text
 
 
 class ArgumentError(IKCompareError, ValueError):
@@ -19,21 +17,11 @@ class ArgumentError(IKCompareError, ValueError):
 
 
 def parse_number(text: str, what: str) -> float:
-    """A float or a multiple of π; raise :class:`ArgumentError` naming ``what``."""
-    s = text.strip().lower()
+    """A float or a multiple of π (:mod:`ikcompare.models.numbers`); ArgumentError else."""
     try:
-        return float(s)
-    except ValueError:
-        pass
-    m = _PI.match(s)
-    if m:
-        sign = -1.0 if m.group(1) == "-" else 1.0
-        factor = float(m.group(2)) if m.group(2) not in ("", ".") else 1.0
-        div = float(m.group(3)) if m.group(3) else 1.0
-        if div == 0.0:
-            raise ArgumentError(f"{what}: {text!r} divides by zero (expected e.g. pi/2)")
-        return sign * factor * math.pi / div
-    raise ArgumentError(f"{what}: {text!r} is not a number (expected e.g. 1.2, -0.5, pi/2)")
+        return number_from_text(text)
+    except ValueError as exc:
+        raise ArgumentError(f"{what}: {exc}") from None
 
 
 def parse_list(text: str, what: str) -> list[float]:

@@ -43,7 +43,11 @@ class Pool(ProcessPoolExecutor):
     def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> bool | None:
         """Wait for the tasks on a normal exit; on an exception, end the workers now."""
         if exc_type is None:
-            return super().__exit__(exc_type, exc, tb)
+            try:
+                return super().__exit__(exc_type, exc, tb)
+            except BaseException:  # a Ctrl-C while the pool shuts down: end it now
+                stop_workers(self)
+                raise
         stop_workers(self)
         return None
 

@@ -22,6 +22,7 @@ from ikcompare.compare.pool import pool
 from ikcompare.compare.targets import Target, initial_guesses, make_targets
 from ikcompare.compare.verify import SINGULAR_FRACTION, default_q0, sigma_min, zero_q0
 from ikcompare.compare.worker import Task, target_rng, work
+from ikcompare.interrupt import checkpoint
 from ikcompare.models import Chain, ChainModel
 from ikcompare.results.map_data import MapData
 from ikcompare.results.rows import BranchRow, FamilyRow, IntervalRow, ResultRow, TraceRow
@@ -84,6 +85,7 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
     args = [(spec, t, plans, chunks) for t in tasks]
     if n_workers <= 1:
         for i, a in enumerate(args):
+            checkpoint()  # a Ctrl-C that something swallowed ends the run here
             key, out = work(a)
             results[key] = out
             if show:
@@ -91,6 +93,7 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
     else:
         with pool(n_workers) as executor:
             for i, (key, out) in enumerate(executor.map(work, args)):
+                checkpoint()
                 results[key] = out
                 if show:
                     _progress(i + 1, len(tasks), started)

@@ -1,0 +1,43 @@
+"""``ikcompare solve``: it echoes the chain and q0 it used, warns on an illegal q0, and skips
+a peer that cannot take the target."""
+
+from __future__ import annotations
+
+import json
+
+from ikcompare.cli.main import main
+
+
+def test_solve_echoes_the_effective_chain_and_q0(capsys) -> None:
+    assert main(["solve", "rr", "--target", "1.2,0.4", "--limits=-pi:pi,0.1:2.6",
+                 "--lengths", "1,0.7", "--q0", "0.8,1.0", "--solvers", "dls"]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    assert "used   lengths [1, 0.7] m; limits [-3.14159:3.14159, 0.1:2.6] (rad" in out
+    assert "q0     [ 0.800000,  1.000000]" in out
+    assert main(["solve", "rr", "--target", "1.2,0.4", "--solvers", "dls", "--deg",
+                 "--limits=-180:180,10:150"]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    assert "limits [-180:180, 10:150] (deg" in out and "(the fixed start" in out
+
+
+def test_solve_warns_on_one_line_when_q0_is_outside_the_limits(capsys) -> None:
+    argv = ["solve", "rr", "--target", "1.2,0.4", "--limits=-pi:pi,0.1:2.6", "--q0", "0,-1",
+            "--solvers", "dls", "--json"]  # fmt: skip
+    assert main(argv) == 0
+    out, err = capsys.readouterr()
+    warnings = [ln for ln in err.splitlines() if "warning" in ln]
+    assert len(warnings) == 1 and "q0 = [0.0, -1.0] is 1.1 outside the limits" in warnings[0]
+    doc = json.loads(out)
+    assert doc["q0"] == [0.0, -1.0] and doc["q0_given"] is True
+
+
+def test_a_pose_target_skips_a_position_only_peer_and_solves_the_rest(capsys) -> None:
+    argv = ["solve", "rrr", "--target", "1.2,0.6,0.5", "--solvers", "dls,peer:rtb_ik_LM,qp",
+            "--json"]  # fmt: skip
+    assert main(argv) == 0
+    out, err = capsys.readouterr()
+    doc = json.loads(out)
+    assert [r["solver"] for r in doc["results"]] == ["dls", "qp"]
+    assert doc["skipped"][0]["solver"] == "peer:rtb_ik_LM"
+    lines = [ln for ln in err.splitlines() if "skipped" in ln]
+    assert len(lines) == 1 and "takes position targets (x, y) only" in lines[0]
