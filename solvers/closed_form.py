@@ -161,24 +161,7 @@ def solve(
         TargetError: the target is malformed, or φ cannot be met by a 2-DoF chain.
         SolverError: ``model`` is not the model of ``chain``.
     """
-    if isinstance(chain, _ChainModel):
-        model, chain = chain, chain.chain
-    elif not isinstance(chain, _Chain):
-        raise SolverError(
-            f"chain = {type(chain).__name__}: expected a Chain (load_chain) or its ChainModel "
-            "(chain.build())",
-            value=chain,
-        )
-    elif model is not None and not isinstance(model, _ChainModel):
-        raise SolverError(
-            f"model = {type(model).__name__}: expected the chain's ChainModel (chain.build())",
-            value=model,
-        )
-    elif model is not None and model.chain is not chain and model.chain.joints != chain.joints:
-        raise SolverError(
-            f"model of chain {model.chain.name!r} given for chain {chain.name!r}: "
-            "pass the model built from this chain (chain.build())"
-        )
+    chain, model = _chain_and_model(chain, model)
     tgt = check_target(target)
     entry = CLOSED_FORMS[chain.compiled.topology]
     if len(tgt) == 2 and entry.position is None:
@@ -222,6 +205,31 @@ def solve(
     else:
         cls = LIMIT_BLOCKED
     return Branches(tgt, cls, kind == "boundary", tuple(branches), note)
+
+
+def _chain_and_model(
+    chain: Chain | ChainModel, model: ChainModel | None
+) -> tuple[Chain, ChainModel | None]:
+    """``(chain, model)`` of :func:`solve`'s arguments, checked; SolverError on misuse."""
+    if isinstance(chain, _ChainModel):
+        return chain.chain, chain
+    if not isinstance(chain, _Chain):
+        raise SolverError(
+            f"chain = {type(chain).__name__}: expected a Chain (load_chain) or its ChainModel "
+            "(chain.build())",
+            value=chain,
+        )
+    if model is not None and not isinstance(model, _ChainModel):
+        raise SolverError(
+            f"model = {type(model).__name__}: expected the chain's ChainModel (chain.build())",
+            value=model,
+        )
+    if model is not None and model.chain is not chain and model.chain.joints != chain.joints:
+        raise SolverError(
+            f"model of chain {model.chain.name!r} given for chain {chain.name!r}: "
+            "pass the model built from this chain (chain.build())"
+        )
+    return chain, model
 
 
 def _match_phi(

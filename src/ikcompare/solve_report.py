@@ -74,6 +74,42 @@ def solve_target(
     return doc
 
 
+def _header(
+    doc: dict[str, object],
+    revolute: list[bool],
+    unit: str,
+    target: Any,
+    ang: Any,
+    fmt_q: Any,
+) -> list[str]:
+    """The lines of ``solve``'s output before the branches: chain, target, what was used."""
+    chain: Any = doc["chain"]
+    lines = [
+        f"chain  {chain['name']} ({chain['topology']}); plane: {chain['plane']}",
+        f"target {target(doc['target'])}  class: {doc['target_class']}"
+        + ("  (boundary: branches coincide)" if doc["boundary"] else ""),
+    ]
+    joints = chain["joints"]
+
+    def _lim(v: float, rev: bool) -> str:
+        return f"{ang(v) if rev else v:g}"
+
+    lengths = ", ".join(f"{j['length']:g}" for j in joints)
+    limits = ", ".join(
+        f"{_lim(j['lower'], rev)}:{_lim(j['upper'], rev)}"
+        for j, rev in zip(joints, revolute, strict=True)
+    )
+    lines.append(f"used   lengths [{lengths}] m; limits [{limits}] ({unit}; sliders in m)")
+    if "q0" in doc:
+        lines.append(
+            f"q0     {fmt_q(doc['q0'])}"
+            + ("" if doc.get("q0_given") else " (the fixed start: mid-range, off a singular pose)")
+        )
+    if doc.get("note"):
+        lines.append(f"note   {doc['note']}")
+    return lines
+
+
 def format_solve(doc: dict[str, object], deg: bool = False) -> str:
     """Human-readable tables of a ``solve`` object (``deg``: angles in degrees)."""
     chain = doc["chain"]
@@ -92,29 +128,7 @@ def format_solve(doc: dict[str, object], deg: bool = False) -> str:
         vals = [math.degrees(v) if deg and rev else v for v, rev in zip(q, revolute, strict=True)]
         return "[" + ", ".join(f"{v: .6f}" for v in vals) + "]" + (" (deg, m)" if deg else "")
 
-    lines = [
-        f"chain  {chain['name']} ({chain['topology']}); plane: {chain['plane']}",  # type: ignore[index]
-        f"target {_target(doc['target'])}  class: {doc['target_class']}"
-        + ("  (boundary: branches coincide)" if doc["boundary"] else ""),
-    ]
-    joints = chain["joints"]  # type: ignore[index]
-
-    def _lim(v: float, rev: bool) -> str:
-        return f"{_ang(v) if rev else v:g}"
-
-    lengths = ", ".join(f"{j['length']:g}" for j in joints)
-    limits = ", ".join(
-        f"{_lim(j['lower'], rev)}:{_lim(j['upper'], rev)}"
-        for j, rev in zip(joints, revolute, strict=True)
-    )
-    lines.append(f"used   lengths [{lengths}] m; limits [{limits}] ({unit}; sliders in m)")
-    if "q0" in doc:
-        lines.append(
-            f"q0     {_fmt_q(doc['q0'])}"  # type: ignore[arg-type]
-            + ("" if doc.get("q0_given") else " (the fixed start: mid-range, off a singular pose)")
-        )
-    if doc.get("note"):
-        lines.append(f"note   {doc['note']}")
+    lines = _header(doc, revolute, unit, _target, _ang, _fmt_q)
     near = doc.get("nearest_legal")
     if isinstance(near, dict):
         r_in, r_out = near["workspace_radii"]

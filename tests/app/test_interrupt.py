@@ -44,6 +44,21 @@ def _group_alive(pgid: int) -> list[str]:
     return found
 
 
+def _interrupt(proc: subprocess.Popen[bytes], group: bool) -> tuple[bytes, float]:
+    """SIGINT to ``proc``'s group (a terminal's Ctrl-C) or to it alone; ``(stderr, seconds)``."""
+    sent = time.monotonic()
+    if group:
+        os.killpg(proc.pid, signal.SIGINT)
+    else:
+        os.kill(proc.pid, signal.SIGINT)
+    try:
+        _, err = proc.communicate(timeout=10)
+    finally:
+        if proc.poll() is None:
+            os.killpg(proc.pid, signal.SIGKILL)
+    return err, time.monotonic() - sent
+
+
 @pytest.fixture(scope="module")
 def earlier(tmp_path_factory) -> Path:
     """An output folder holding an earlier report of another run under the same name."""
@@ -64,17 +79,7 @@ def test_one_ctrl_c_ends_a_report_cleanly(earlier: Path, k: int) -> None:
         start_new_session=True,  # its own process group, as a terminal's foreground job
     )
     time.sleep(delay)
-    sent = time.monotonic()
-    if k % 2:
-        os.kill(proc.pid, signal.SIGINT)
-    else:
-        os.killpg(proc.pid, signal.SIGINT)
-    try:
-        _, err = proc.communicate(timeout=10)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-    took = time.monotonic() - sent
+    err, took = _interrupt(proc, group=k % 2 == 0)
     text = err.decode()
     assert proc.returncode == 130, f"signal at {delay:.2f} s: {text}"
     assert took < 2.0
@@ -114,12 +119,6 @@ def test_one_ctrl_c_ends_every_command(tmp_path: Path, argv: list[str]) -> None:
         start_new_session=True,
     )
     time.sleep(1.5)
-    sent = time.monotonic()
-    os.killpg(proc.pid, signal.SIGINT)
-    try:
-        _, err = proc.communicate(timeout=10)
-    finally:
-        if proc.poll() is None:
-            os.killpg(proc.pid, signal.SIGKILL)
-    assert proc.returncode == 130 and time.monotonic() - sent < 2.0
+    err, took = _interrupt(proc, group=True)
+    assert proc.returncode == 130 and took < 2.0
     assert err.decode().endswith("ikcompare: interrupted\n") and b"Traceback" not in err

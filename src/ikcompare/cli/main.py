@@ -16,9 +16,8 @@ from types import ModuleType
 
 from ikcompare import __version__
 from ikcompare.cli import bench_cmd, cases_cmd, chains_cmd, report_cmd, solve_cmd
-from ikcompare.cli.entry import caused_by_interrupt, interrupted
 from ikcompare.cli.values import ArgumentError
-from ikcompare.interrupt import checkpoint
+from ikcompare.interrupt import caused_by_interrupt, checkpoint, interrupted
 from ikcompare.models.exceptions import IKCompareError, IKCompareWarning
 
 EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
