@@ -24,7 +24,7 @@ from ikcompare.models.plane_map import FloatArray, PlaneMap
 
 if TYPE_CHECKING:
     from ikcompare.models.chain_model import ChainModel
-    from ikcompare.models.urdf_chain import UrdfSource
+    from ikcompare.models.urdf_model import UrdfSource
 
 TOPOLOGIES = ("RP", "RR", "RRR")
 

@@ -18,15 +18,18 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pinocchio as pin
 
-from ikcompare.models.chain import Chain
+from ikcompare.models.frames import EE_FRAME
 from ikcompare.models.plane_map import FloatArray, PlaneMap
 
+if TYPE_CHECKING:  # a chain builds its model (Chain.build): the runtime import goes one way
+    from ikcompare.models.chain import Chain
+
 #: The tip frame ikcompare adds to every model (a name no URDF is expected to use).
-EE_FRAME = "ikcompare_tip"
 
 
 @dataclass
@@ -51,7 +54,7 @@ class ChainModel:
     def from_chain(chain: Chain) -> ChainModel:
         """Build the model of a programmatic chain or load the URDF of a URDF chain."""
         if chain.urdf is not None:
-            from ikcompare.models.urdf_chain import load_urdf_model
+            from ikcompare.models.urdf_model import load_urdf_model
 
             model = load_urdf_model(chain.urdf)
         else:

@@ -2,9 +2,17 @@ r"""Angles modulo :math:`2\pi` and their representatives inside joint limits."""
 
 from __future__ import annotations
 
+import itertools
 import math
+from typing import TYPE_CHECKING
+
+import numpy as np
 
 from ikcompare.models.tolerances import LIMIT_TOL
+from ikcompare.solvers.ik_result import FloatArray
+
+if TYPE_CHECKING:
+    from ikcompare.models import Chain
 
 TWO_PI = 2.0 * math.pi
 
@@ -50,3 +58,24 @@ def nearest_representative(angle: float, candidates: list[float]) -> float:
     if len(candidates) == 1:
         return candidates[0]
     return min(candidates, key=lambda c: (abs(c - angle), c))
+
+
+def legal_representatives(chain: Chain, q: FloatArray) -> list[FloatArray]:
+    """Every joint-wise representative of ``q`` within the chain's limits."""
+    per_joint = []
+    for value, joint in zip(q, chain.joints, strict=True):
+        if joint.is_revolute:
+            per_joint.append(revolute_representatives(float(value), joint.lower, joint.upper))
+        else:
+            per_joint.append(prismatic_representatives(float(value), joint.lower, joint.upper))
+    return [np.array(combo) for combo in itertools.product(*per_joint)]
+
+
+def preferred_q(chain: Chain, q: FloatArray, reps: list[FloatArray]) -> FloatArray:
+    """The legal representative nearest the principal values ``q``, or ``q`` itself."""
+    if not reps:
+        return q
+    out = np.array(q, dtype=np.float64)
+    for i in range(chain.n):
+        out[i] = nearest_representative(float(q[i]), sorted({float(r[i]) for r in reps}))
+    return out

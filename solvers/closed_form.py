@@ -49,27 +49,6 @@ if TYPE_CHECKING:
     from ikcompare.models import Chain, ChainModel
 
 
-def legal_representatives(chain: Chain, q: FloatArray) -> list[FloatArray]:
-    """Every joint-wise representative of ``q`` within the chain's limits."""
-    per_joint = []
-    for value, joint in zip(q, chain.joints, strict=True):
-        if joint.is_revolute:
-            per_joint.append(revolute_representatives(float(value), joint.lower, joint.upper))
-        else:
-            per_joint.append(prismatic_representatives(float(value), joint.lower, joint.upper))
-    return [np.array(combo) for combo in itertools.product(*per_joint)]
-
-
-def preferred_q(chain: Chain, q: FloatArray, reps: list[FloatArray]) -> FloatArray:
-    """The legal representative nearest the principal values ``q``, or ``q`` itself."""
-    if not reps:
-        return q
-    out = np.array(q, dtype=np.float64)
-    for i in range(chain.n):
-        out[i] = nearest_representative(float(q[i]), sorted({float(r[i]) for r in reps}))
-    return out
-
-
 def fk_error(model: ChainModel, q: FloatArray, target: Sequence[float]) -> float:
     """Verified error of ``q``: max(position error [m], wrapped angle error [rad] if pose)."""
     x, y, phi = model.fk(q)

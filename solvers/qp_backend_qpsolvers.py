@@ -16,8 +16,8 @@ import qpsolvers
 
 from ikcompare.models.quiet import silenced
 from ikcompare.solvers.qp_backend import QPBackend
-from ikcompare.solvers.qp_backends import BackendSettings
 from ikcompare.solvers.qp_problem import QPStep
+from ikcompare.solvers.qp_settings import BackendSettings
 
 
 class QpsolversBackend(QPBackend):

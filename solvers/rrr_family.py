@@ -39,7 +39,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from ikcompare.solvers.angles import TWO_PI
+from ikcompare.solvers.angles import TWO_PI, legal_representatives, preferred_q
 from ikcompare.solvers.solution_set import (
     FEASIBLE,
     LIMIT_BLOCKED,
@@ -333,8 +333,6 @@ def solve_family(
     verify: bool = True,
 ) -> Family:
     """The self-motion family of an RRR position target (x, y) [m]."""
-    from ikcompare.solvers.closed_form import legal_representatives, preferred_q
-
     x, y = target[0], target[1]
     fi = family_intervals(chain, np.array([x]), np.array([y]))
     arcs = fi.exists(0)

@@ -25,6 +25,7 @@ from ikcompare.solvers.methods import METHODS
 from ikcompare.solvers.option_fields import check_value, field_types, parse_value, to_json_value
 from ikcompare.solvers.peers import is_peer, peer_names
 from ikcompare.solvers.qp_backends import resolve_interface
+from ikcompare.solvers.qp_settings import settings_entry
 from ikcompare.solvers.solver_presets import PRESETS
 from ikcompare.solvers.solver_spec import parse_spec
 
@@ -50,13 +51,20 @@ class SolverConfig:
     loop: LoopOptions
 
     def to_dict(self) -> dict[str, Any]:
-        """The resolved config, every option (``config`` in ``run.json`` and ``solve --json``)."""
-        return {
+        """The resolved config, every option (``config`` in ``run.json`` and ``solve --json``).
+
+        A QP solver also states its backend's settings and why (``backend_settings``).
+        """
+        out: dict[str, Any] = {
             "preset": self.preset,
             "method": self.method,
             "options": {k: to_json_value(v) for k, v in dataclasses.asdict(self.options).items()},
             "loop": {k: to_json_value(v) for k, v in dataclasses.asdict(self.loop).items()},
         }
+        opt = self.options
+        if hasattr(opt, "backend") and hasattr(opt, "interface"):
+            out["backend_settings"] = settings_entry(opt.backend, opt.interface, opt.defaults)
+        return out
 
     @property
     def summary(self) -> str:

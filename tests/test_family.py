@@ -12,7 +12,7 @@ from ikcompare.cli.main import main
 from ikcompare.compare.verify import verify
 from ikcompare.models import make_chain
 from ikcompare.solvers import closed_form, run_solver
-from ikcompare.solvers.closed_form import legal_representatives
+from ikcompare.solvers.angles import legal_representatives
 from ikcompare.solvers.rrr_family import FamilyEval
 from ikcompare.solvers.solution_set import elbow_label, joint_distance
 from tests.helpers import quiet_robot

@@ -93,7 +93,12 @@ def test_presets_are_configs_of_the_registered_methods() -> None:
         assert isinstance(config.options, METHODS[config.method].options)
         doc = config.to_dict()
         json.dumps(doc)  # every option is JSON-ready
-        assert set(doc) == {"preset", "method", "options", "loop"}
+        qp = config.method == "qp"  # a QP solver states its backend's settings and why
+        assert set(doc) == {"preset", "method", "options", "loop"} | (
+            {"backend_settings"} if qp else set()
+        )
+        if qp:
+            assert doc["backend_settings"]["reason"]
     assert resolve("dls_restarts").loop.restarts == 50
     assert resolve("dls_restarts").loop.budget == 2000
     assert resolve("dls_sigma").options.damping == "sigma"

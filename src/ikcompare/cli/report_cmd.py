@@ -82,13 +82,8 @@ def add_parser(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the comparisons and write the reports."""
-    from ikcompare.compare.default_set import (
-        BASE_SOLVERS,
-        Suite,
-        default_specs,
-        extended_set,
-    )
-    from ikcompare.compare.plan import RunSpec
+    from ikcompare.compare.default_set import Suite, default_specs, extended_set
+    from ikcompare.compare.plan import BASE_SOLVERS, RunSpec
     from ikcompare.compare.study import is_study, load_study
     from ikcompare.report.atomic import write_atomic
 
@@ -292,7 +287,7 @@ def report_name(given: str, chain: Any, solvers: tuple[str, ...], pose: bool) ->
     ``_pose`` for pose targets, and a short hash of the lengths, limits and solvers
     when they differ from the preset's (so no report overwrites another run's).
     """
-    from ikcompare.compare.default_set import BASE_SOLVERS
+    from ikcompare.compare.plan import BASE_SOLVERS
     from ikcompare.models import load_chain
 
     base = Path(given).stem if given.endswith((".toml", ".urdf")) else given

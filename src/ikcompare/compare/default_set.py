@@ -24,8 +24,6 @@ from ikcompare.solvers.solver_config import solver_names
 #: The report sets ``report --set`` accepts.
 SETS = ("default", "extended", "all")
 
-BASE_SOLVERS = ("dls", "dls_restarts", "dls_nolimits", "qp")
-
 
 def _chain(name: str) -> Chain:
     with warnings.catch_warnings():

@@ -22,6 +22,7 @@ from ikcompare.solvers import closed_form
 from ikcompare.solvers.solver_config import SolverConfig, resolve
 from ikcompare.solvers.solver_spec import check_spec_list
 
+BASE_SOLVERS = ("dls", "dls_restarts", "dls_nolimits", "qp")
 #: Targets per chunk (each with all its guesses; a batched call per solver).
 CHUNK = 100
 

@@ -36,7 +36,7 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from ikcompare.compare.plan import RunSpec
+from ikcompare.compare.plan import BASE_SOLVERS, RunSpec
 from ikcompare.folders import check_name
 from ikcompare.models import load_chain
 from ikcompare.models.exceptions import CaseFileError, IKCompareError
@@ -130,8 +130,6 @@ def parse_study(
         v = f.boolean(flag)
         if v is not None:
             kw[field] = v
-    from ikcompare.compare.default_set import BASE_SOLVERS
-
     spec = RunSpec(
         name=name,
         chain=chain,

@@ -4,7 +4,8 @@
 or the backend's own defaults), on each part's targets: success on feasible
 targets, runs outside the limits by more than the limit tolerance, the largest
 violation, QP failures and the median time per solve. Everything is read from
-the parts' ``summary.json`` and ``run.json``.
+the parts' ``summary.json`` and ``run.json`` (each QP solver's backend settings and
+their reason included): no solver module is imported here.
 """
 
 from __future__ import annotations
@@ -15,7 +16,6 @@ from typing import Any
 
 from ikcompare.report.atomic import write_atomic
 from ikcompare.report.document import Doc
-from ikcompare.solvers.qp_backends import backend_settings
 
 
 def _pct(v: Any) -> str:
@@ -24,20 +24,15 @@ def _pct(v: Any) -> str:
 
 def _settings(entry: dict[str, Any]) -> tuple[str, str, str]:
     """``(backend, interface, settings and why)`` of a QP solver's run.json entry."""
-    opt = entry["config"]["options"]
+    config = entry["config"]
+    opt = config["options"]
     backend, interface = str(opt.get("backend", "")), str(opt.get("interface", ""))
-    if opt.get("defaults"):
-        return backend, interface, "the backend's own defaults, steps taken unclipped"
-    if interface == "direct":
-        why = {
-            "exact": "ikcompare's exact box QP (faces of the box), no external solver",
-            "osqp": "OSQP set up once, warm started, eps_abs 1e-9, eps_rel 0",
-            "daqp": "daqp.solve on the dense QP",
-        }
-        return backend, interface, why.get(backend, "")
-    bs = backend_settings(backend)
-    text = ", ".join(f"{k}={v}" for k, v in bs.settings.items()) or "defaults"
-    return backend, interface, f"{text}{' (rescaled)' if bs.normalise else ''}: {bs.reason}"
+    bs = config.get("backend_settings") or {}
+    if opt.get("defaults") or interface == "direct":
+        return backend, interface, str(bs.get("reason", ""))
+    text = ", ".join(f"{k}={v}" for k, v in bs.get("settings", {}).items()) or "defaults"
+    rescaled = " (rescaled)" if bs.get("rescaled") else ""
+    return backend, interface, f"{text}{rescaled}: {bs.get('reason', '')}"
 
 
 def write_suite_page(folder: Path, title: str, kind: str, parts: list[str]) -> dict[str, Any]:
