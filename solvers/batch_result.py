@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
+from ikcompare.models.exceptions import SolverError
 from ikcompare.solvers.ik_result import CONVERGED, FloatArray, IKResult
+from ikcompare.solvers.targets import check_targets, real_array
 
 MODES = ("batch", "scalar")
 
@@ -72,3 +76,59 @@ def limit_violations(q: FloatArray, lower: FloatArray, upper: FloatArray) -> Flo
     """(N,) largest distance of each row of ``q`` outside ``[lower, upper]`` (0 inside)."""
     out: FloatArray = np.maximum(0.0, np.maximum(lower - q, q - upper).max(axis=1))
     return out
+
+
+class _OneAtATime(Protocol):
+    """What :func:`solve_each` needs of a solver."""
+
+    model: Any
+
+    @property
+    def spec(self) -> str: ...
+
+    def solve(self, target: Any, q0: Any) -> IKResult: ...
+
+
+def batch_inputs(
+    model: Any, sizes: tuple[int, ...], targets: Any, q0: Any, mode: str
+) -> tuple[FloatArray, FloatArray]:
+    """Validated ``(targets (N, r), q0 (N, n))`` of a ``solve_batch`` call (any solver).
+
+    Raises:
+        TargetError, SolverError: malformed targets, guesses or mode.
+    """
+    t = check_targets(targets, sizes)
+    q = real_array(q0, "q0", SolverError)
+    n = model.nq
+    if q.ndim == 1 and q.shape == (n,):
+        q = np.broadcast_to(q, (t.shape[0], n))
+    if q.shape != (t.shape[0], n):
+        raise SolverError(
+            f"q0 has shape {q.shape}; expected ({t.shape[0]}, {n}) or ({n},) "
+            f"(one value per joint of {model.chain.name!r})",
+            value=q.shape,
+        )
+    if not np.all(np.isfinite(q)):
+        raise SolverError("q0 must be finite", value=None)
+    if mode not in (*MODES, "auto"):
+        raise SolverError(f"mode = {mode!r}; expected auto, batch or scalar", value=mode)
+    return t, q
+
+
+def solve_each(solver: _OneAtATime, targets: FloatArray, q0: FloatArray) -> BatchResult:
+    """The ``scalar`` path of ``solve_batch``: one ``solver.solve`` per row."""
+    start = time.perf_counter()
+    results = [solver.solve(t, q) for t, q in zip(targets, q0, strict=True)]
+    m, n = len(results), solver.model.nq
+    return BatchResult(
+        solver.spec,
+        "scalar",
+        np.array([r.q for r in results]).reshape(m, n),
+        np.array([r.status for r in results], dtype=np.str_),
+        np.array([bool(r.claimed_success) for r in results], dtype=bool),
+        np.array([r.error for r in results], dtype=np.float64),
+        np.array([r.iterations for r in results], dtype=np.int64),
+        np.array([r.restarts for r in results], dtype=np.int64),
+        np.array([r.max_limit_violation for r in results], dtype=np.float64),
+        time.perf_counter() - start,
+    )

@@ -3,92 +3,38 @@
 ``make_solver(model, "peer:pink")`` gives a :class:`PeerSolver`: ``solve`` runs
 the library once and returns an :class:`IKResult` (its q as returned, a status,
 its claim, the limit violation of that q); ``solve_batch`` solves target by
-target. Only position targets; the keys a peer spec accepts are ``tol`` [m]
-and ``max_iterations`` (translated into each library's own terms).
+target. Only position targets (its config: :mod:`peer_config`).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import time
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
-from ikcompare.models.exceptions import PeerNotInstalledError, SolverError, UnknownSolverError
+from ikcompare.models.exceptions import PeerNotInstalledError, SolverError
+from ikcompare.solvers.batch_result import BatchResult, batch_inputs, solve_each
 from ikcompare.solvers.ik_result import FloatArray, IKResult, limit_violation
-from ikcompare.solvers.loop_options import LoopOptions
-from ikcompare.solvers.option_fields import check_value, parse_value, to_json_value
-from ikcompare.solvers.peer_info import PeerCore, PeerInfo, PeerSettings
-from ikcompare.solvers.peers import PEERS, PREFIX, missing, peer_names, version
-from ikcompare.solvers.solver import Solver
-from ikcompare.solvers.solver_config import SolverConfig
-from ikcompare.solvers.solver_spec import parse_spec
+from ikcompare.solvers.peer_config import PEER_KEYS, PeerConfig, resolve_peer
+from ikcompare.solvers.peer_info import PeerCore
+from ikcompare.solvers.peers import missing
 from ikcompare.solvers.targets import check_q0, check_target
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
 
-#: The options a peer spec accepts (LoopOptions' fields of the same name).
-PEER_KEYS = ("tol", "max_iterations")
+__all__ = ["PEER_KEYS", "PeerConfig", "PeerNotInstalledError", "PeerSolver", "resolve_peer"]
 
 
-@dataclass(frozen=True)
-class PeerConfig(SolverConfig):
-    """A peer's config: the adapter, its settings and the library's version."""
+class PeerSolver:
+    """A peer library prepared on one model (built once, reused for every solve).
 
-    info: PeerInfo | None = None
+    It implements the :class:`~ikcompare.solvers.solver_protocol.Solver` protocol, as
+    the iterative solver does: ``solve``, ``solve_batch`` (target by target),
+    ``spec``, ``config``, ``model``, ``target_sizes`` and ``batch_reason``.
+    """
 
-    @property
-    def summary(self) -> str:
-        """The adapter's one-line description, with the spec's own keys."""
-        assert self.info is not None
-        keys = parse_spec(self.spec).keys
-        text = self.info.summary
-        return text + (" — " + ", ".join(f"{k}={v}" for k, v in keys) if keys else "")
-
-    def to_dict(self) -> dict[str, Any]:
-        """``preset``, ``method`` (``peer``), ``options``, ``loop``, ``adapter``, ``version``."""
-        assert self.info is not None
-        loop = {k: to_json_value(v) for k, v in dataclasses.asdict(self.loop).items()}
-        return {
-            "preset": self.preset,
-            "method": "peer",
-            "options": {k: to_json_value(v) for k, v in dataclasses.asdict(self.options).items()},
-            "loop": loop,
-            "adapter": self.info.to_dict(),
-            "version": version(self.info),
-        }
-
-
-def resolve_peer(spec: str, common: Mapping[str, Any] | None = None) -> PeerConfig:
-    """The config of a ``peer:NAME[tol=...,max_iterations=...]`` spec."""
-    parsed = parse_spec(spec)
-    name = parsed.name[len(PREFIX) :]
-    if name not in PEERS:
-        raise UnknownSolverError(parsed.name, peer_names(), kind="peer library")
-    where = f"solver {parsed.text!r}"
-    values: dict[str, Any] = {}
-    for key, value in (common or {}).items():
-        if key in PEER_KEYS:
-            check_value(LoopOptions, key, value, f"option {key}")
-            values[key] = value
-    for key, text in parsed.keys:
-        if key not in PEER_KEYS:
-            raise SolverError(
-                f"{where}: unknown option {key!r}; a peer takes {', '.join(PEER_KEYS)}",
-                value=key,
-            )
-        values[key] = parse_value(LoopOptions, key, text, where)
-    loop = LoopOptions(**values)
-    settings = PeerSettings(tol=loop.tol, max_iterations=loop.max_iterations)
-    return PeerConfig(parsed.text, parsed.name, "peer", settings, loop, PEERS[name])
-
-
-class PeerSolver(Solver):
-    """A peer library prepared on one model (built once, reused for every solve)."""
-
-    def __init__(self, model: ChainModel, config: SolverConfig) -> None:
+    def __init__(self, model: ChainModel, config: PeerConfig) -> None:
         """Import the library and prepare it on ``model``'s chain."""
         from ikcompare.models import ChainModel
 
@@ -96,19 +42,37 @@ class PeerSolver(Solver):
             raise SolverError(
                 f"model = {type(model).__name__}: expected a ChainModel (chain.build())"
             )
-        assert isinstance(config, PeerConfig) and config.info is not None
+        if not isinstance(config, PeerConfig):
+            raise SolverError(f"config = {config!r}: expected a PeerConfig (resolve_peer)")
         why = missing(config.info)
         if why:
             raise PeerNotInstalledError(why, value=config.spec)
         self.model = model
         self.config = config
-        self._sizes = config.info.target_sizes
+        self.target_sizes = config.info.target_sizes
         self.core: PeerCore = config.info.make(model, config.options)
+
+    @property
+    def spec(self) -> str:
+        """The spec string as given."""
+        return self.config.spec
 
     @property
     def batch_reason(self) -> str:
         """Peers solve one target at a time."""
-        return "a peer library solves one target at a time"
+        return self.config.batch_reason
+
+    def solve_batch(
+        self,
+        targets: Sequence[Sequence[float]] | FloatArray,
+        q0: Sequence[Sequence[float]] | FloatArray,
+        mode: str = "auto",
+    ) -> BatchResult:
+        """Solve N targets one after another (``mode="batch"`` is refused)."""
+        t, q = batch_inputs(self.model, self.target_sizes, targets, q0, mode)
+        if mode == "batch":
+            raise SolverError(f"solver {self.spec!r} cannot run batched: {self.batch_reason}")
+        return solve_each(self, t, q)
 
     def solve(self, target: Sequence[float], q0: Sequence[float] | FloatArray) -> IKResult:
         """Run the library once for the position ``target`` from ``q0``."""

@@ -29,15 +29,23 @@ import numpy as np
 from ikcompare.models.exceptions import SolverError
 from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.solvers.batch_loop import run_batch
-from ikcompare.solvers.batch_result import MODES, BatchResult, limit_violations
+from ikcompare.solvers.batch_result import (
+    BatchResult,
+    batch_inputs,
+    limit_violations,
+    solve_each,
+)
 from ikcompare.solvers.dls_rr_kernel import applies, make_kernel
 from ikcompare.solvers.ik_loop import run
 from ikcompare.solvers.ik_problem import IKProblem, JointBox, Kinematics, pinocchio_kinematics
 from ikcompare.solvers.ik_result import CONVERGED, FloatArray, IKResult
 from ikcompare.solvers.methods import METHODS
+from ikcompare.solvers.peer_config import PeerConfig
+from ikcompare.solvers.peer_solver import PeerSolver
 from ikcompare.solvers.planar_kinematics import planar_kinematics
 from ikcompare.solvers.solver_config import SolverConfig, resolve
-from ikcompare.solvers.targets import check_targets, real_array, target_sizes
+from ikcompare.solvers.solver_protocol import AnySolver
+from ikcompare.solvers.targets import target_sizes
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -73,7 +81,7 @@ class Solver:
                 value=config,
             )
         self.model = model
-        self._sizes = target_sizes(model.chain.topology)
+        self.target_sizes = target_sizes(model.chain.topology)
         self.config = config
         self.method = METHODS[config.method].make(config.options, model, config.loop)
         self._limits = JointBox(model, config.loop.wrap_full_circle)
@@ -156,26 +164,12 @@ class Solver:
         Raises:
             TargetError, SolverError: malformed targets, guesses or mode.
         """
-        t = check_targets(targets, self._sizes)
-        q = real_array(q0, "q0", SolverError)
-        n = self.model.nq
-        if q.ndim == 1 and q.shape == (n,):
-            q = np.broadcast_to(q, (t.shape[0], n))
-        if q.shape != (t.shape[0], n):
-            raise SolverError(
-                f"q0 has shape {q.shape}; expected ({t.shape[0]}, {n}) or ({n},) "
-                f"(one value per joint of {self.model.chain.name!r})",
-                value=q.shape,
-            )
-        if not np.all(np.isfinite(q)):
-            raise SolverError("q0 must be finite", value=None)
-        if mode not in (*MODES, "auto"):
-            raise SolverError(f"mode = {mode!r}; expected auto, batch or scalar", value=mode)
+        t, q = batch_inputs(self.model, self.target_sizes, targets, q0, mode)
         reason = self.batch_reason
         if mode == "batch" and reason:
             raise SolverError(f"solver {self.spec!r} cannot run batched: {reason}", value=mode)
         if mode == "scalar" or reason:
-            return self._solve_each(t, q)
+            return solve_each(self, t, q)
         start = time.perf_counter()
         kin = planar_kinematics(self.model)
         out = run_batch(kin, self._limits, self.method, self.config.loop, t, q)
@@ -196,34 +190,15 @@ class Solver:
             time.perf_counter() - start,
         )
 
-    def _solve_each(self, targets: FloatArray, q0: FloatArray) -> BatchResult:
-        start = time.perf_counter()
-        results = [self.solve(t, q) for t, q in zip(targets, q0, strict=True)]
-        m, n = len(results), self.model.nq
-        return BatchResult(
-            self.spec,
-            "scalar",
-            np.array([r.q for r in results]).reshape(m, n),
-            np.array([r.status for r in results], dtype=np.str_),
-            np.array([bool(r.claimed_success) for r in results], dtype=bool),
-            np.array([r.error for r in results], dtype=np.float64),
-            np.array([r.iterations for r in results], dtype=np.int64),
-            np.array([r.restarts for r in results], dtype=np.int64),
-            np.array([r.max_limit_violation for r in results], dtype=np.float64),
-            time.perf_counter() - start,
-        )
 
-
-def make_solver(model: ChainModel, spec: str, common: Mapping[str, Any] | None = None) -> Solver:
+def make_solver(model: ChainModel, spec: str, common: Mapping[str, Any] | None = None) -> AnySolver:
     """A solver for ``spec`` (``NAME[key=value,...]``) with ``common`` options on ``model``.
 
     A ``peer:NAME`` spec gives a :class:`~ikcompare.solvers.peer_solver.PeerSolver`
     (another IK library behind the same interface).
     """
     config = resolve(spec, common)
-    if config.method == "peer":
-        from ikcompare.solvers.peer_solver import PeerSolver
-
+    if isinstance(config, PeerConfig):
         return PeerSolver(model, config)
     return Solver(model, config)
 
@@ -250,11 +225,10 @@ def run_solver(
         raise SolverError(f"spec = {spec!r}: expected a solver spec string NAME[key=value,...]")
     key = (spec, tuple(sorted((options or {}).items())))
     cache = model.solver_cache
-    solver = cache.get(key)
+    solver: AnySolver | None = cache.get(key)
     if solver is None:
         solver = make_solver(model, spec, options)
         if len(cache) >= _CACHE_SIZE:
             cache.pop(next(iter(cache)))
         cache[key] = solver
-    assert isinstance(solver, Solver)
     return solver.solve(target, q0)

@@ -23,6 +23,7 @@ from ikcompare.models.exceptions import SolverError, UnknownSolverError
 from ikcompare.solvers.loop_options import LoopOptions
 from ikcompare.solvers.methods import METHODS
 from ikcompare.solvers.option_fields import check_value, field_types, parse_value, to_json_value
+from ikcompare.solvers.peer_config import PeerConfig, resolve_peer
 from ikcompare.solvers.peers import is_peer, peer_names
 from ikcompare.solvers.qp_backends import resolve_interface
 from ikcompare.solvers.qp_settings import settings_entry
@@ -112,13 +113,11 @@ def check_common(common: object) -> None:
             )
 
 
-def resolve(spec: str, common: Mapping[str, Any] | None = None) -> SolverConfig:
+def resolve(spec: str, common: Mapping[str, Any] | None = None) -> SolverConfig | PeerConfig:
     """The config of ``spec`` with ``common`` options (see the module docstring)."""
     check_common(common)
     parsed = parse_spec(spec)
     if is_peer(parsed.name):
-        from ikcompare.solvers.peer_solver import resolve_peer
-
         return resolve_peer(spec, common)
     if parsed.name == CLOSED_FORM:
         raise SolverError(

@@ -59,8 +59,7 @@ def solve_target(
     results, skipped = [], []
     for spec in solvers:
         solver = make_solver(model, spec, common)
-        sizes = getattr(solver, "_sizes", (2, 3))
-        if len(br.target) not in sizes:
+        if len(br.target) not in solver.target_sizes:
             why = "takes position targets (x, y) only, and the target is a pose (x, y, phi)"
             skipped.append({"solver": spec, "why": why})
             continue
