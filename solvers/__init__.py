@@ -6,8 +6,7 @@
 """
 
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.ik_result import STATUSES, IKResult
-from ikcompare.solvers.solution_set import (
+from ikcompare.solvers.closed_form.solutions import (
     FEASIBLE,
     LIMIT_BLOCKED,
     SINGULAR,
@@ -19,8 +18,9 @@ from ikcompare.solvers.solution_set import (
     FamilyBranch,
     Solutions,
 )
+from ikcompare.solvers.config.resolve import CLOSED_FORM, SolverConfig, resolve, solver_names
+from ikcompare.solvers.core.result import STATUSES, IKResult
 from ikcompare.solvers.solver import Solver, make_solver, run_solver
-from ikcompare.solvers.solver_config import CLOSED_FORM, SolverConfig, resolve, solver_names
 
 __all__ = [
     "CLOSED_FORM",

@@ -28,24 +28,24 @@ import numpy as np
 
 from ikcompare.models.exceptions import SolverError
 from ikcompare.models.tolerances import LIMIT_TOL
-from ikcompare.solvers.batch_loop import run_batch
-from ikcompare.solvers.batch_result import (
+from ikcompare.solvers.batch.loop import run_batch
+from ikcompare.solvers.batch.result import (
     BatchResult,
     batch_inputs,
     limit_violations,
     solve_each,
 )
-from ikcompare.solvers.dls_rr_kernel import applies, make_kernel
-from ikcompare.solvers.ik_loop import run
-from ikcompare.solvers.ik_problem import IKProblem, JointBox, Kinematics, pinocchio_kinematics
-from ikcompare.solvers.ik_result import CONVERGED, FloatArray, IKResult
-from ikcompare.solvers.methods import METHODS
-from ikcompare.solvers.peer_config import PeerConfig
-from ikcompare.solvers.peer_solver import PeerSolver
-from ikcompare.solvers.planar_kinematics import planar_kinematics
-from ikcompare.solvers.solver_config import SolverConfig, resolve
+from ikcompare.solvers.config.resolve import SolverConfig, resolve
+from ikcompare.solvers.core.kinematics import planar_kinematics
+from ikcompare.solvers.core.loop import run
+from ikcompare.solvers.core.problem import IKProblem, JointBox, Kinematics, pinocchio_kinematics
+from ikcompare.solvers.core.result import CONVERGED, FloatArray, IKResult
+from ikcompare.solvers.core.targets import target_sizes
+from ikcompare.solvers.methods.registry import METHODS
+from ikcompare.solvers.methods.two_joint_kernel import applies, make_kernel
+from ikcompare.solvers.peers.config import PeerConfig
+from ikcompare.solvers.peers.solver import PeerSolver
 from ikcompare.solvers.solver_protocol import AnySolver
-from ikcompare.solvers.targets import target_sizes
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -194,7 +194,7 @@ class Solver:
 def make_solver(model: ChainModel, spec: str, common: Mapping[str, Any] | None = None) -> AnySolver:
     """A solver for ``spec`` (``NAME[key=value,...]``) with ``common`` options on ``model``.
 
-    A ``peer:NAME`` spec gives a :class:`~ikcompare.solvers.peer_solver.PeerSolver`
+    A ``peer:NAME`` spec gives a :class:`~ikcompare.solvers.peers.solver.PeerSolver`
     (another IK library behind the same interface).
     """
     config = resolve(spec, common)

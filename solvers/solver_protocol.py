@@ -1,7 +1,7 @@
 """What every solver offers, the iterative one and a peer library alike (a Protocol).
 
 :class:`~ikcompare.solvers.solver.Solver` (an iterative method under the loop) and
-:class:`~ikcompare.solvers.peer_solver.PeerSolver` (another IK library) both implement
+:class:`~ikcompare.solvers.peers.solver.PeerSolver` (another IK library) both implement
 it, without inheritance; :func:`~ikcompare.solvers.solver.make_solver` returns one of
 them, and the application uses nothing else.
 """
@@ -11,8 +11,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
-from ikcompare.solvers.batch_result import BatchResult
-from ikcompare.solvers.ik_result import FloatArray, IKResult
+from ikcompare.solvers.batch.result import BatchResult
+from ikcompare.solvers.core.result import FloatArray, IKResult
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel

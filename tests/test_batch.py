@@ -11,8 +11,8 @@ import qpsolvers
 from ikcompare.models import load_chain, make_chain
 from ikcompare.models.exceptions import SolverError, TargetError
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.box_qp import solve_box_qp, solve_box_qp_small
-from ikcompare.solvers.planar_kinematics import PlanarKinematics
+from ikcompare.solvers.core.kinematics import PlanarKinematics
+from ikcompare.solvers.qp.box_qp import solve_box_qp, solve_box_qp_small
 from ikcompare.solvers.solver import make_solver
 from tests.helpers import quiet_robot
 
@@ -238,8 +238,8 @@ KERNEL_SPECS = [
 @pytest.mark.parametrize("spec", KERNEL_SPECS)
 def test_two_joint_kernel_equals_the_general_loop(chain_name, spec) -> None:
     """The written-out RR kernel against the general loop: the same bits (status, q, error)."""
-    from ikcompare.solvers.ik_loop import run
-    from ikcompare.solvers.ik_problem import IKProblem
+    from ikcompare.solvers.core.loop import run
+    from ikcompare.solvers.core.problem import IKProblem
 
     chain = load_chain(chain_name) if chain_name.startswith("rr") else quiet_robot(chain_name)
     model, targets, q0 = work(chain, 80, seed=3)

@@ -12,7 +12,7 @@ from hypothesis import strategies as st
 from ikcompare.models import make_chain
 from ikcompare.models.exceptions import TargetError
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.angles import revolute_representatives
+from ikcompare.solvers.core.angles import revolute_representatives
 
 PI = math.pi
 

@@ -16,7 +16,7 @@ from ikcompare.compare.seam import across_seam
 from ikcompare.models import load_chain, make_chain
 from ikcompare.models.exceptions import PeerNotInstalledError
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.peers import PEERS, check_installed
+from ikcompare.solvers.peers.registry import PEERS, check_installed
 
 SOLVERS = "qp,qp_qpsolvers[backend=osqp,defaults=true],peer:rtb_ik_LM"
 

@@ -12,9 +12,9 @@ from ikcompare.cli.main import main
 from ikcompare.compare.verify import verify
 from ikcompare.models import make_chain
 from ikcompare.solvers import closed_form, run_solver
-from ikcompare.solvers.angles import legal_representatives
-from ikcompare.solvers.rrr_family import FamilyEval
-from ikcompare.solvers.solution_set import elbow_label, joint_distance
+from ikcompare.solvers.closed_form.family import FamilyEval
+from ikcompare.solvers.closed_form.solutions import elbow_label, joint_distance
+from ikcompare.solvers.core.angles import legal_representatives
 from tests.helpers import quiet_robot
 
 
@@ -160,8 +160,8 @@ FAMILY_LIMITS = [
 @pytest.mark.parametrize("limits", FAMILY_LIMITS, ids=["symmetric", "mixed", "across_pi", "narrow"])
 def test_exact_family_matches_dense_brute_force(limits) -> None:
     """1e5 φ samples per target, legality from the vectorised pose closed form (other code)."""
-    from ikcompare.solvers.closed_form_vectorized import rr_vectorized
-    from ikcompare.solvers.rrr_family import family_intervals
+    from ikcompare.solvers.closed_form.family import family_intervals
+    from ikcompare.solvers.closed_form.vectorized import rr_vectorized
 
     chain = make_chain("f", "RRR", [1.0, 0.7, 0.4], limits)
     rng = np.random.default_rng(17)
@@ -189,8 +189,8 @@ def test_exact_family_matches_dense_brute_force(limits) -> None:
 
 def test_exact_family_finds_a_legal_interval_the_grid_misses() -> None:
     """A joint range of 4e-4 rad: the legal φ interval is narrower than the grid's step."""
-    from ikcompare.solvers.rrr_family import family_intervals
-    from ikcompare.solvers.rrr_family_grid import grid_intervals
+    from ikcompare.solvers.closed_form.family import family_intervals
+    from ikcompare.solvers.closed_form.family_grid import grid_intervals
 
     chain = make_chain("f", "RRR", [1.0, 0.7, 0.4], [(-3.0, 3.0), (1.0, 1.0004), (-3.0, 3.0)])
     model = chain.build()

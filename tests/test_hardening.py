@@ -236,7 +236,7 @@ def test_a_branch_clipped_onto_its_limit_is_legal_and_within_the_stated_fk_bound
 
 def test_total_iterations_of_a_solve_are_bounded() -> None:
     from ikcompare.models.exceptions import SolverError
-    from ikcompare.solvers.solver_config import resolve
+    from ikcompare.solvers.config.resolve import resolve
 
     with pytest.raises(SolverError, match="iterations per solve"):
         resolve("dls[restarts=10000,max_iterations=100000]")
@@ -254,7 +254,7 @@ def test_full_circle_joints_are_judged_modulo_two_pi_and_box_joints_as_boxes() -
     reported normalised. On rr_limited q2 in [0.1, 2.6] is a box: past its limit is outside."""
     from ikcompare.compare.verify import verify, verify_many
     from ikcompare.models.tolerances import Tolerances
-    from ikcompare.solvers.ik_result import IKResult
+    from ikcompare.solvers.core.result import IKResult
 
     def result(q):
         return IKResult("x", np.array(q), "converged", True, 0.0, 1, 0.0, 0.0)

@@ -11,9 +11,9 @@ from ikcompare.compare.verify import verify
 from ikcompare.models import make_chain
 from ikcompare.models.exceptions import SolverError, TargetError, UnknownSolverError
 from ikcompare.solvers import closed_form, run_solver
-from ikcompare.solvers.ik_problem import IKProblem, JointBox
-from ikcompare.solvers.qp_backends import installed_backends
-from ikcompare.solvers.qp_problem import build_qp
+from ikcompare.solvers.core.problem import IKProblem, JointBox
+from ikcompare.solvers.qp.problem import build_qp
+from ikcompare.solvers.qp.registry import installed_backends
 from ikcompare.solvers.solver import make_solver
 
 LIMITED = [
@@ -204,7 +204,7 @@ def test_backends_print_nothing_to_stdout(rr_lim, capfd) -> None:
 
 
 def test_secondary_step_is_in_the_null_space(rrr) -> None:
-    from ikcompare.solvers.dls_method import DLSOptions, secondary_step
+    from ikcompare.solvers.methods.dls import DLSOptions, secondary_step
 
     model = rrr.build()
     q = np.array([0.4, 1.1, -0.7])
@@ -261,7 +261,7 @@ def test_gauss_newton_converges_near_a_branch_and_fails_at_the_singular_start(rr
 
 def test_qp_refuses_an_undamped_step() -> None:
     from ikcompare.models.exceptions import SolverError
-    from ikcompare.solvers.solver_config import resolve
+    from ikcompare.solvers.config.resolve import resolve
 
     with pytest.raises(SolverError, match="damping = 'none'"):
         resolve("qp[damping=none]")
@@ -340,8 +340,8 @@ def test_backend_defaults_leave_the_box_and_tight_settings_do_not() -> None:
 
 def test_highs_small_gradient_is_solved_in_rescaled_units() -> None:
     """HiGHS returns a zero step for a gradient below ~1e-6; the rescaled call does not."""
-    from ikcompare.solvers.qp_backends import make_backend
-    from ikcompare.solvers.qp_problem import QPStep
+    from ikcompare.solvers.qp.problem import QPStep
+    from ikcompare.solvers.qp.registry import make_backend
 
     if "highs" not in installed_backends():
         pytest.fail("the dev extra installs highspy: reinstall with ./run test")

@@ -14,8 +14,8 @@ from ikcompare.models import load_chain, make_chain
 from ikcompare.models.exceptions import ChainError, SolverError, UnknownSolverError
 from ikcompare.models.urdf_writer import TIP_LINK, chain_urdf
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.peer_solver import PeerNotInstalledError, PeerSolver, resolve_peer
-from ikcompare.solvers.peers import PEERS, missing, peer_names
+from ikcompare.solvers.peers.registry import PEERS, missing, peer_names
+from ikcompare.solvers.peers.solver import PeerNotInstalledError, PeerSolver, resolve_peer
 from ikcompare.solvers.solver import make_solver
 from tests.helpers import quiet_robot, random_q
 

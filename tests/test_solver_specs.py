@@ -12,8 +12,8 @@ from ikcompare.compare.verify import verify
 from ikcompare.models import make_chain
 from ikcompare.models.exceptions import SolverError, UnknownSolverError
 from ikcompare.solvers import closed_form, make_solver, resolve, run_solver, solver_names
-from ikcompare.solvers.methods import METHODS
-from ikcompare.solvers.solver_spec import parse_spec, split_specs
+from ikcompare.solvers.core.spec import parse_spec, split_specs
+from ikcompare.solvers.methods.registry import METHODS
 
 
 @pytest.fixture(scope="module")

@@ -9,8 +9,8 @@ import pytest
 
 from ikcompare.models import make_chain
 from ikcompare.solvers import closed_form
-from ikcompare.solvers import closed_form_vectorized as cv
-from ikcompare.solvers.solution_set import joint_distance
+from ikcompare.solvers.closed_form import vectorized as cv
+from ikcompare.solvers.closed_form.solutions import joint_distance
 
 
 @pytest.mark.parametrize(

@@ -30,7 +30,7 @@ from ikcompare.models import Chain, ChainModel, load_chain
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.provenance import provenance, provenance_lines
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.closed_form_vectorized import rr_vectorized
+from ikcompare.solvers.closed_form.vectorized import rr_vectorized
 from ikcompare.solvers.solver import make_solver
 
 DEFAULT_CHAINS = ("rr_limited", "rrr")
@@ -122,8 +122,8 @@ def closed_form_rows(
         us_b = _timed_batch(lambda: rr_vectorized(chain, targets[:, 0], targets[:, 1]), n)
         rows.append(_row(name, "batch", n, us_b, None))
     if family:
-        from ikcompare.solvers.rrr_family import family_intervals
-        from ikcompare.solvers.rrr_family_grid import grid_intervals
+        from ikcompare.solvers.closed_form.family import family_intervals
+        from ikcompare.solvers.closed_form.family_grid import grid_intervals
 
         us_b = _timed_batch(lambda: family_intervals(chain, targets[:, 0], targets[:, 1]), n)
         rows.append(_row(name, "batch", n, us_b, None))

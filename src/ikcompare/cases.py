@@ -33,10 +33,10 @@ from ikcompare.models.exceptions import CaseFileError, IKCompareError
 from ikcompare.models.tolerances import FAMILY_TOL, Tolerances, branch_fk_tol
 from ikcompare.models.toml_fields import Fields, parse_toml
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.solution_set import INFEASIBLE, TARGET_CLASSES, Family
+from ikcompare.solvers.closed_form.solutions import INFEASIBLE, TARGET_CLASSES, Family
+from ikcompare.solvers.core.spec import check_spec_list
+from ikcompare.solvers.core.targets import check_q0
 from ikcompare.solvers.solver import make_solver
-from ikcompare.solvers.solver_spec import check_spec_list
-from ikcompare.solvers.targets import check_q0
 
 DEFAULT_SOLVERS = ("dls", "dls_restarts", "qp", "qp_qpsolvers")
 KEYS = {

@@ -28,7 +28,7 @@ from ikcompare.results.rows import (
     TimingRow,
     TraceRow,
 )
-from ikcompare.solvers.option_fields import to_json_value
+from ikcompare.solvers.core.option_fields import to_json_value
 
 
 def _alive(pid: int) -> bool:

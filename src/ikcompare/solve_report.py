@@ -15,8 +15,8 @@ from ikcompare.models import Chain
 from ikcompare.models.exceptions import IKCompareWarning
 from ikcompare.models.tolerances import LIMIT_TOL, Tolerances
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.ik_result import FloatArray, limit_violation
-from ikcompare.solvers.peers import check_installed
+from ikcompare.solvers.core.result import FloatArray, limit_violation
+from ikcompare.solvers.peers.registry import check_installed
 from ikcompare.solvers.solver import make_solver
 
 

@@ -14,7 +14,7 @@ import pytest
 
 from ikcompare.compare.nearest_legal import nearest_legal
 from ikcompare.models import make_chain
-from ikcompare.solvers.planar_kinematics import planar_kinematics
+from ikcompare.solvers.core.kinematics import planar_kinematics
 
 SCAN = 501  # points per joint of the dense scan (two joints)
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from ikcompare.cli.main import main
-from ikcompare.solvers.peers import PEERS
+from ikcompare.solvers.peers.registry import PEERS
 
 
 @pytest.fixture

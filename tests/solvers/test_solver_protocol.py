@@ -9,11 +9,11 @@ import pytest
 
 from ikcompare.models import load_chain
 from ikcompare.models.exceptions import SolverError
-from ikcompare.solvers.peer_config import PeerConfig
-from ikcompare.solvers.peer_solver import PeerSolver
-from ikcompare.solvers.peers import PEERS, PREFIX, missing
+from ikcompare.solvers.config.resolve import SolverConfig, resolve
+from ikcompare.solvers.peers.config import PeerConfig
+from ikcompare.solvers.peers.registry import PEERS, PREFIX, missing
+from ikcompare.solvers.peers.solver import PeerSolver
 from ikcompare.solvers.solver import Solver, make_solver
-from ikcompare.solvers.solver_config import SolverConfig, resolve
 from ikcompare.solvers.solver_protocol import AnySolver
 
 MODEL = load_chain("rr_limited").build()

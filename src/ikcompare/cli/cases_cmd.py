@@ -34,8 +34,8 @@ def run(args: argparse.Namespace) -> int:
     cases = (builtin_cases() if args.builtin else []) + (load_cases(args.file) if args.file else [])
     common = common_from_args(args)
     tolerances = tolerances_from_args(args)
-    from ikcompare.solvers.solver_config import PRESETS, resolve
-    from ikcompare.solvers.solver_spec import parse_spec
+    from ikcompare.solvers.config.resolve import PRESETS, resolve
+    from ikcompare.solvers.core.spec import parse_spec
 
     # the flags on each preset the cases use: a bad flag names the flag, not a case
     for name in sorted({parse_spec(n).name for c in cases for n in c.solvers} & set(PRESETS)):

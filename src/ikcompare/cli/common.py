@@ -2,7 +2,7 @@
 
 Solver flags default to *unset*: only the flags a user gives become common
 options (applied to every solver they exist for, and an error where they
-contradict a preset, see :mod:`ikcompare.solvers.solver_config`).
+contradict a preset, see :mod:`ikcompare.solvers.config.resolve`).
 """
 
 from __future__ import annotations
@@ -13,8 +13,8 @@ from typing import TYPE_CHECKING, Any
 
 from ikcompare.cli.values import ArgumentError, parse_limits, parse_list, parse_number
 from ikcompare.models.tolerances import SUCCESS_TOL, Tolerances
-from ikcompare.solvers.solver_config import CLOSED_FORM, resolve
-from ikcompare.solvers.solver_spec import split_specs
+from ikcompare.solvers.config.resolve import CLOSED_FORM, resolve
+from ikcompare.solvers.core.spec import split_specs
 
 if TYPE_CHECKING:
     from ikcompare.models import Chain

@@ -25,7 +25,7 @@ from ikcompare.cli.values import ArgumentError
 from ikcompare.folders import check_name, check_replaceable
 from ikcompare.interrupt import checkpoint
 from ikcompare.models.exceptions import PeerNotInstalledError
-from ikcompare.solvers.peers import check_installed
+from ikcompare.solvers.peers.registry import check_installed
 
 #: Upper bounds of the sizes a user can ask for.
 MAX_TARGETS = 100_000

@@ -17,9 +17,9 @@ from typing import Any
 from ikcompare.compare.plan import RunSpec
 from ikcompare.models import Chain, load_chain
 from ikcompare.models.tolerances import Tolerances
-from ikcompare.solvers.peers import PEERS, PREFIX, missing
-from ikcompare.solvers.qp_backends import EXACT, installed_backends
-from ikcompare.solvers.solver_config import solver_names
+from ikcompare.solvers.config.resolve import solver_names
+from ikcompare.solvers.peers.registry import PEERS, PREFIX, missing
+from ikcompare.solvers.qp.registry import EXACT, installed_backends
 
 #: The report sets ``report --set`` accepts.
 SETS = ("default", "extended", "all")

@@ -34,7 +34,7 @@ from ikcompare.compare.verify import default_q0, verify_many
 from ikcompare.models import ChainModel
 from ikcompare.results.map_data import MapData
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.solution_set import FEASIBLE, FloatArray
+from ikcompare.solvers.closed_form.solutions import FEASIBLE, FloatArray
 from ikcompare.solvers.solver import Solver, make_solver
 
 #: Largest number of cells a per-target-only solver is mapped on.

@@ -39,7 +39,7 @@ from scipy.optimize import least_squares
 
 from ikcompare.models import Chain, ChainModel
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.planar_kinematics import planar_kinematics
+from ikcompare.solvers.core.kinematics import planar_kinematics
 
 #: Grid points per joint (two joints, three joints).
 GRID = {2: 241, 3: 61}

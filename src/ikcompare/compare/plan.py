@@ -19,8 +19,8 @@ from ikcompare.models import Chain, ChainModel
 from ikcompare.models.exceptions import ChainError
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.solver_config import SolverConfig, resolve
-from ikcompare.solvers.solver_spec import check_spec_list
+from ikcompare.solvers.config.resolve import SolverConfig, resolve
+from ikcompare.solvers.core.spec import check_spec_list
 
 BASE_SOLVERS = ("dls", "dls_restarts", "dls_nolimits", "qp")
 #: Targets per chunk (each with all its guesses; a batched call per solver).

@@ -27,8 +27,8 @@ from ikcompare.models import Chain, ChainModel
 from ikcompare.results.map_data import MapData
 from ikcompare.results.rows import BranchRow, FamilyRow, IntervalRow, ResultRow, TraceRow
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.option_fields import to_json_value
-from ikcompare.solvers.solution_set import FloatArray
+from ikcompare.solvers.closed_form.solutions import FloatArray
+from ikcompare.solvers.core.option_fields import to_json_value
 from ikcompare.solvers.solver import make_solver
 
 
@@ -162,7 +162,7 @@ def family_samples(
     """For family targets (RRR, position): q(φ) of both elbows on example targets, sampled."""
     if closed_form.CLOSED_FORMS[spec.chain.topology].position is not None or spec.pose:
         return []
-    from ikcompare.solvers.rrr_family import ELBOWS, FamilyEval
+    from ikcompare.solvers.closed_form.family import ELBOWS, FamilyEval
 
     rows: list[FamilyRow] = []
     for t in example_targets(targets, 2):

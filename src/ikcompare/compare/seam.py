@@ -18,7 +18,7 @@ import numpy as np
 
 from ikcompare.compare.verify import normalise
 from ikcompare.models import Chain
-from ikcompare.solvers.solution_set import Branches, FloatArray, Solutions
+from ikcompare.solvers.closed_form.solutions import Branches, FloatArray, Solutions
 
 
 def across_seam(chain: Chain, sol: Solutions, q0: FloatArray) -> bool:

@@ -42,7 +42,7 @@ from ikcompare.models import load_chain
 from ikcompare.models.exceptions import CaseFileError, IKCompareError
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.models.toml_fields import Fields, parse_toml
-from ikcompare.solvers.solver_spec import check_spec_list
+from ikcompare.solvers.core.spec import check_spec_list
 
 #: Bounds of the sizes a study may ask for (as on the command line).
 MAX_TARGETS = 100_000

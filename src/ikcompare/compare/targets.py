@@ -28,7 +28,7 @@ import numpy as np
 
 from ikcompare.compare.verify import default_q0, zero_q0
 from ikcompare.models import Chain, ChainModel
-from ikcompare.solvers.solution_set import FloatArray, Solutions
+from ikcompare.solvers.closed_form.solutions import FloatArray, Solutions
 
 NEAR_NOISE = 0.05  # [rad] or [m]
 

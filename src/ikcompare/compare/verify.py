@@ -21,10 +21,10 @@ import numpy as np
 
 from ikcompare.models import Chain, ChainModel
 from ikcompare.models.tolerances import FAMILY_TOL, Tolerances
-from ikcompare.solvers.batch_result import limit_violations
-from ikcompare.solvers.closed_form import fk_error
-from ikcompare.solvers.ik_result import FloatArray, IKResult, limit_violation
-from ikcompare.solvers.solution_set import Family, Solutions
+from ikcompare.solvers.batch.result import limit_violations
+from ikcompare.solvers.closed_form.exact import fk_error
+from ikcompare.solvers.closed_form.solutions import Family, Solutions
+from ikcompare.solvers.core.result import FloatArray, IKResult, limit_violation
 
 
 @dataclass(frozen=True)

@@ -17,8 +17,8 @@ from ikcompare.compare.verify import default_q0, verify
 from ikcompare.models import ChainModel
 from ikcompare.results.rows import BranchRow, IntervalRow, ResultRow
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.ik_result import IKResult
-from ikcompare.solvers.solution_set import Branches, FloatArray, Solutions
+from ikcompare.solvers.closed_form.solutions import Branches, FloatArray, Solutions
+from ikcompare.solvers.core.result import IKResult
 from ikcompare.solvers.solver import Solver, make_solver
 
 ChunkOutput = tuple[list[ResultRow], list[float], list[BranchRow], list[IntervalRow]]

@@ -1,0 +1,292 @@
+r"""The iteration loop of :mod:`ik_loop`, over arrays of targets (the batched engine).
+
+Same starts, step, ``step_max`` scaling, projection, step acceptance, stall
+rule, iteration cap, budget, restarts and statuses as the per-target loop, for
+M problems at once with numpy: every iteration evaluates the planar FK and
+Jacobian (:class:`PlanarKinematics`) of the working set, the method's batched
+step, and removes the problems that stopped. Random restarts use the
+sequence of ``default_rng(seed)`` draws, which is the per-target loop's for
+every target. Work is cut into blocks of :data:`BLOCK` targets, so memory
+stays bounded whatever N is.
+
+Not batched (the per-target loop runs instead): a time limit or a trace.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ikcompare.models.tolerances import LIMIT_TOL
+from ikcompare.solvers.batch.result import limit_violations
+from ikcompare.solvers.core.kinematics import PlanarKinematics
+from ikcompare.solvers.core.loop_options import LoopOptions
+from ikcompare.solvers.core.method import IKMethod
+from ikcompare.solvers.core.problem import TWO_PI, JointBox
+from ikcompare.solvers.core.result import (
+    BUDGET,
+    CONVERGED,
+    MAX_ITERATIONS,
+    NON_FINITE,
+    QP_FAILED,
+    STALLED,
+    STATUSES,
+    FloatArray,
+)
+from ikcompare.solvers.core.small_linalg import dot_rows
+
+#: Targets per block.
+BLOCK = 32768
+
+_CODE = {s: i for i, s in enumerate(STATUSES)}
+_CONV, _MAXIT, _STALL = _CODE[CONVERGED], _CODE[MAX_ITERATIONS], _CODE[STALLED]
+_QPF, _NONF, _BUDGET = _CODE[QP_FAILED], _CODE[NON_FINITE], _CODE[BUDGET]
+_STATUS_NAMES = np.array(STATUSES)
+
+
+class BatchOutput:
+    """Arrays of one batched solve (see :class:`BatchResult`)."""
+
+    def __init__(self, n_targets: int, n: int) -> None:
+        self.q = np.empty((n_targets, n))
+        self.code = np.empty(n_targets, dtype=np.int64)
+        self.error = np.empty(n_targets)
+        self.iterations = np.zeros(n_targets, dtype=np.int64)
+        self.restarts = np.zeros(n_targets, dtype=np.int64)
+
+    def status(self) -> np.ndarray:
+        """(N,) status names."""
+        return _STATUS_NAMES[self.code]
+
+
+def residual(
+    kin: PlanarKinematics, targets: FloatArray, q: FloatArray
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    r"""Task errors (r, M), Jacobians (r, n, M) and :math:`\|e\|_{task}` (M,) at ``q`` (n, M).
+
+    ``targets`` (r, M); the batch axis is last throughout the engine.
+    """
+    rows = targets.shape[0]
+    fk, jac = kin.fk_jacobian_t(q, rows)
+    e = targets - fk
+    err = np.sqrt(e[0] * e[0] + e[1] * e[1])  # the per-target loop's arithmetic, bit for bit
+    if rows == 3:
+        d = e[2]
+        e[2] = d - TWO_PI * np.round(d / TWO_PI)
+        err = np.maximum(err, np.abs(e[2]))
+    return e, jac, err
+
+
+def run_batch(
+    kin: PlanarKinematics,
+    limits: JointBox,
+    method: IKMethod,
+    loop: LoopOptions,
+    targets: FloatArray,
+    q0: FloatArray,
+) -> BatchOutput:
+    """Solve every row of ``targets`` (N, r) from ``q0`` (N, n); never raises on failure."""
+    out = BatchOutput(targets.shape[0], q0.shape[1])
+    for s in range(0, targets.shape[0], BLOCK):
+        e = min(targets.shape[0], s + BLOCK)
+        t = np.ascontiguousarray(targets[s:e].T)
+        q = np.ascontiguousarray(q0[s:e].T)
+        _run_block(kin, limits, method, loop, t, q, out, s)
+    return out
+
+
+def _run_block(
+    kin: PlanarKinematics,
+    limits: JointBox,
+    method: IKMethod,
+    loop: LoopOptions,
+    targets: FloatArray,
+    q0: FloatArray,
+    out: BatchOutput,
+    offset: int,
+) -> None:
+    m = targets.shape[1]
+    limited = method.limited
+    start = limits.project_columns(q0) if limited else q0.copy()
+    best_q = start.copy()
+    best_err = np.full(m, np.inf)
+    best_code = np.full(m, _MAXIT)
+    total = np.zeros(m, dtype=np.int64)
+    restarts = np.zeros(m, dtype=np.int64)
+    done = np.zeros(m, dtype=bool)
+    rng: np.random.Generator | None = None
+    lim_lo, lim_hi = limits.lower, limits.upper
+    for attempt in range(loop.restarts + 1):
+        idx = np.nonzero(~done)[0]
+        if idx.size == 0:
+            break
+        cap = np.full(idx.size, loop.max_iterations, dtype=np.int64)
+        if loop.budget:
+            cap = np.minimum(cap, loop.budget - total[idx])
+        method.batch_begin(idx.size)
+        q, code, err, its = _batch_start(
+            kin, limits, method, loop, targets[:, idx], start[:, idx], q0[:, idx], cap
+        )
+        total[idx] += its
+        inside = limit_violations(q.T, lim_lo, lim_hi) <= LIMIT_TOL
+        ok = (code == _CONV) & (inside if limited else True)
+        better = ok | (err < best_err[idx]) | (attempt == 0)
+        sel = idx[better]
+        best_q[:, sel] = q[:, better]
+        best_err[sel] = err[better]
+        best_code[sel] = code[better]
+        done[idx[ok]] = True
+        if loop.budget:
+            spent = ~ok & (total[idx] >= loop.budget)
+            gone = idx[spent]
+            if attempt < loop.restarts:
+                best_code[gone] = np.where(best_code[gone] == _CONV, _CONV, _BUDGET)
+            done[gone] = True
+        if attempt < loop.restarts:
+            left = idx[~done[idx]]
+            restarts[left] += 1
+            if rng is None:
+                rng = np.random.default_rng(loop.seed)
+            start = start.copy()
+            start[:, left] = limits.random_legal(rng)[:, None]
+    sl = slice(offset, offset + m)
+    out.q[sl] = best_q.T
+    out.code[sl] = best_code
+    out.error[sl] = best_err
+    out.iterations[sl] = total
+    out.restarts[sl] = restarts
+
+
+#: The working set is compacted when fewer than this share of its columns still iterate.
+COMPACT = 0.6
+
+
+def _batch_start(
+    kin: PlanarKinematics,
+    limits: JointBox,
+    method: IKMethod,
+    loop: LoopOptions,
+    targets: FloatArray,
+    q: FloatArray,
+    q0: FloatArray,
+    cap: np.ndarray,
+) -> tuple[FloatArray, np.ndarray, FloatArray, np.ndarray]:
+    """One start of every problem; ``(q (n, M), status code, error, iterations)``.
+
+    ``q0`` is each problem's initial guess (the method's reference, e.g. of a
+    null-space objective); ``q`` where this start begins. A problem that stops
+    is recorded at once and no longer counts; its column leaves the arrays at
+    the next compaction (when fewer than :data:`COMPACT` of them still iterate).
+    """
+    m = targets.shape[1]
+    q_out = np.empty_like(q)
+    code_out = np.empty(m, dtype=np.int64)
+    err_out = np.empty(m)
+    its_out = np.empty(m, dtype=np.int64)
+    window, ratio, tol, step_max = loop.stall_window, loop.stall_ratio, loop.tol, loop.step_max
+    slots = window + 1
+    e, jac, err = residual(kin, targets, q)
+    w = _Working(np.arange(m), q, e, jac, err, targets, q0, cap, np.empty((slots, m)))
+    alive = np.ones(m, dtype=bool)
+    it = 0
+    with np.errstate(all="ignore"):  # columns that stopped may overflow; they are ignored
+        while True:
+            stop = np.full(w.ids.size, -1, dtype=np.int64)
+            if window:  # priorities as in the per-target loop: later assignments win
+                w.hist[it % slots] = w.err
+                if it >= window:
+                    stop[w.err > (1.0 - ratio) * w.hist[(it - window) % slots]] = _STALL
+            stop[w.cap == it] = _MAXIT
+            stop[w.err <= tol] = _CONV
+            stop[~np.isfinite(w.err)] = _NONF
+            stop[~alive] = -1
+            alive = w.record(stop, it, alive, q_out, code_out, err_out, its_out)
+            if not alive.any():
+                break
+            dq, failed = method.batch_step(limits, w.q, w.e, w.jac, w.err, w.q0)
+            norm = np.sqrt(dot_rows(dq, dq))  # the per-target loop's sum, in order
+            stop = np.full(w.ids.size, -1, dtype=np.int64)
+            stop[norm <= 1e-15] = _STALL
+            stop[~np.isfinite(norm)] = _NONF
+            stop[failed] = _QPF
+            stop[~alive] = -1
+            alive = w.record(stop, it, alive, q_out, code_out, err_out, its_out)
+            if not alive.any():
+                break
+            if alive.sum() < COMPACT * alive.size:
+                w, dq, norm = w.select(alive, method), dq[:, alive], norm[alive]
+                alive = np.ones(w.ids.size, dtype=bool)
+            if math.isfinite(step_max):
+                scale = np.where(norm > step_max, step_max / norm, 1.0)
+                q_new = w.q + scale * dq
+            else:
+                q_new = w.q + dq
+            if method.limited:
+                q_new = limits.project_columns(q_new)
+            e_new, jac_new, err_new = residual(kin, w.targets, q_new)
+            acc = method.batch_accept(w.err, err_new)
+            if acc.all():
+                w.q, w.e, w.jac, w.err = q_new, e_new, jac_new, err_new
+            else:
+                w.q = np.where(acc, q_new, w.q)
+                w.e = np.where(acc, e_new, w.e)
+                w.jac = np.where(acc, jac_new, w.jac)
+                w.err = np.where(acc, err_new, w.err)
+            it += 1
+    return q_out, code_out, err_out, its_out
+
+
+class _Working:
+    """The columns of one start still in the arrays (aligned with ``ids``)."""
+
+    def __init__(
+        self,
+        ids: np.ndarray,
+        q: FloatArray,
+        e: FloatArray,
+        jac: FloatArray,
+        err: FloatArray,
+        targets: FloatArray,
+        q0: FloatArray,
+        cap: np.ndarray,
+        hist: FloatArray,
+    ) -> None:
+        self.ids, self.q, self.e, self.jac, self.err = ids, q, e, jac, err
+        self.targets, self.q0, self.cap, self.hist = targets, q0, cap, hist
+
+    def record(
+        self,
+        stop: np.ndarray,
+        it: int,
+        alive: np.ndarray,
+        q_out: FloatArray,
+        code_out: np.ndarray,
+        err_out: FloatArray,
+        its_out: np.ndarray,
+    ) -> np.ndarray:
+        """Record the columns with a stop code (``>= 0``); the new ``alive`` mask."""
+        ended = stop >= 0
+        if not ended.any():
+            return alive
+        gone = self.ids[ended]
+        q_out[:, gone] = self.q[:, ended]
+        code_out[gone] = stop[ended]
+        err_out[gone] = self.err[ended]
+        its_out[gone] = it
+        return alive & ~ended
+
+    def select(self, keep: np.ndarray, method: IKMethod) -> _Working:
+        """The working set without the columns where ``keep`` is false."""
+        method.batch_select(keep)
+        return _Working(
+            self.ids[keep],
+            self.q[:, keep],
+            self.e[:, keep],
+            self.jac[..., keep],
+            self.err[keep],
+            self.targets[:, keep],
+            self.q0[:, keep],
+            self.cap[keep],
+            self.hist[:, keep],
+        )

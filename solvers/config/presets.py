@@ -1,0 +1,96 @@
+"""Named solvers: presets of a method and the options they fix.
+
+A preset is a method plus option values, never a code path of its own. The
+options a preset fixes cannot be contradicted by a command-line flag (that is
+an error); a spec string's own keys (``dls_restarts[restarts=5]``) override them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass(frozen=True)
+class Preset:
+    """A named solver.
+
+    Attributes:
+        method: Method name (a key of :data:`~ikcompare.solvers.methods.registry.METHODS`).
+        fixed: Options this preset sets (method or loop options).
+        summary: One line for help texts and reports.
+    """
+
+    method: str
+    fixed: dict[str, Any] = field(default_factory=dict)
+    summary: str = ""
+
+
+PRESETS: dict[str, Preset] = {
+    "dls": Preset("dls", {}, "DLS, error-dependent damping (Sugihara), projected onto the limits"),
+    "dls_fixed": Preset("dls", {"damping": "fixed"}, "DLS, fixed damping λ = 0.05, projected"),
+    "dls_sigma": Preset(
+        "dls",
+        {"damping": "sigma"},
+        "DLS, damping from the smallest singular value (Nakamura & Hanafusa), projected",
+    ),
+    "gn": Preset(
+        "dls",
+        {"damping": "none"},
+        "undamped Gauss-Newton (DLS with λ = 0), projected; fails where J is singular",
+    ),
+    "lm": Preset(
+        "lm",
+        {},
+        "Levenberg-Marquardt, Sugihara's rule (E + w), steps kept only if the error falls",
+    ),
+    "lm_chan": Preset(
+        "lm",
+        {"rule": "chan"},
+        "Levenberg-Marquardt, Chan & Lawrence's error-damped rule (E), step acceptance",
+    ),
+    "lsq": Preset(
+        "lsq",
+        {},
+        "bounded least squares: scipy.optimize.least_squares (TRF), limits as bounds, "
+        "analytic Jacobian",
+    ),
+    "dls_restarts": Preset(
+        "dls",
+        {"restarts": 50, "budget": 2000},
+        "DLS with up to 50 seeded random restarts (2000 iterations in all)",
+    ),
+    "dls_nolimits": Preset(
+        "dls", {"limits": "ignore"}, "DLS that ignores the joint limits (limit-unaware)"
+    ),
+    "dls_midrange": Preset(
+        "dls",
+        {"secondary": "mid_range", "secondary_gain": 0.3},
+        "DLS with a null-space pull to mid-range (redundant targets; Liégeois 1977)",
+    ),
+    "dls_box": Preset(
+        "dls",
+        {"wrap_full_circle": False},
+        "DLS, projected, full-circle joints kept in their box (no wrapping across ±π)",
+    ),
+    "qp": Preset(
+        "qp",
+        {},
+        "QP IK, the box QP solved exactly (faces of the box), unconstrained-minimiser shortcut",
+    ),
+    "qp_osqp": Preset(
+        "qp",
+        {"backend": "osqp", "shortcut": False},
+        "QP IK, OSQP fast path on every iteration (no shortcut)",
+    ),
+    "qp_box": Preset(
+        "qp",
+        {"wrap_full_circle": False},
+        "QP IK, full-circle joints kept in their box (no wrapping across ±π)",
+    ),
+    "qp_qpsolvers": Preset(
+        "qp",
+        {"interface": "qpsolvers", "shortcut": False},
+        "QP IK through qpsolvers.solve_problem on every iteration (backend=NAME, default osqp)",
+    ),
+}

@@ -1,0 +1,140 @@
+r"""One IK problem: a prepared model's limits, a target, an initial guess.
+
+Task error of a configuration :math:`q` for a target :math:`t`:
+
+.. math::
+
+    e(q) = \begin{bmatrix} t_x - x(q) \\ t_y - y(q) \\ \operatorname{wrap}(t_\varphi - \varphi(q))
+    \end{bmatrix}, \qquad \|e\|_{task} = \max(\|e_{xy}\|_2 [m],\ |e_\varphi| [rad])
+
+(the angle row only for pose targets) with :math:`x, y, \varphi` and the
+Jacobian from the chain's planar form (:class:`PlanarKinematics`) or from
+Pinocchio (:meth:`ChainModel.fk_jacobian_lists`).
+
+Limits: a box joint is clipped to :math:`[l, u]`; a full-circle joint (range
+:math:`\ge 2\pi`, with ``wrap_full_circle``) is wrapped into :math:`[l, l + 2\pi)`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ikcompare.solvers.core.result import FloatArray
+from ikcompare.solvers.core.targets import check_q0, check_target, target_sizes
+
+if TYPE_CHECKING:
+    from ikcompare.models import ChainModel
+
+TWO_PI = 2.0 * math.pi
+
+
+class JointBox:
+    """A model's joint limits as the solvers use them, computed once per solver.
+
+    Attributes:
+        lower, upper: Limits [rad] or [m].
+        circle: Per joint, whether it is wrapped (full circle and wrapping on).
+        box: ``~circle``.
+        mid: Middle of each range.
+    """
+
+    def __init__(self, model: ChainModel, wrap_full_circle: bool) -> None:
+        """Limits of ``model``; full-circle joints wrapped if ``wrap_full_circle``."""
+        self.lower = model.lower
+        self.upper = model.upper
+        circle = model.full_circle
+        self.circle = circle if wrap_full_circle else np.zeros_like(circle)
+        self.box = ~self.circle
+        self.mid = 0.5 * (self.lower + self.upper)
+        self.lo = self.lower.tolist()
+        self.hi = self.upper.tolist()
+        self.circ = self.circle.tolist()
+
+    def project_list(self, q: list[float]) -> list[float]:
+        """Clip box joints to their limits; wrap full-circle joints into [l, l + 2π)."""
+        out = []
+        for v, lo, hi, circ in zip(q, self.lo, self.hi, self.circ, strict=True):
+            if circ:
+                out.append(lo + (v - lo) % TWO_PI)
+            else:
+                out.append(lo if v < lo else hi if v > hi else v)
+        return out
+
+    def wrap_list(self, q: list[float]) -> list[float]:
+        """Wrap full-circle joints into [l, l + 2π); leave box joints as they are."""
+        return [
+            lo + (v - lo) % TWO_PI if circ else v
+            for v, lo, circ in zip(q, self.lo, self.circ, strict=True)
+        ]
+
+    def project_columns(self, q: FloatArray) -> FloatArray:
+        """:meth:`project_list` on configurations ``q`` (n, M), the batch axis last."""
+        out = np.empty_like(q)
+        for k, (lo, hi, circ) in enumerate(zip(self.lo, self.hi, self.circ, strict=True)):
+            if circ:
+                out[k] = lo + np.remainder(q[k] - lo, TWO_PI)
+            else:
+                np.clip(q[k], lo, hi, out=out[k])
+        return out
+
+    def project(self, q: FloatArray) -> FloatArray:
+        """:meth:`project_list` on an array."""
+        return np.array(self.project_list(q.tolist()))
+
+    def random_legal(self, rng: np.random.Generator) -> FloatArray:
+        """A uniformly random configuration within the limits."""
+        hi = np.where(self.circle, self.lower + TWO_PI, self.upper)
+        return self.lower + rng.random(self.lower.size) * (hi - self.lower)
+
+
+Kinematics = Callable[[list[float]], tuple[list[float], list[list[float]]]]
+
+
+def pinocchio_kinematics(model: ChainModel) -> Kinematics:
+    """FK and Jacobian rows of a list ``q`` through Pinocchio."""
+
+    def kin(q: list[float]) -> tuple[list[float], list[list[float]]]:
+        return model.fk_jacobian_lists(np.array(q))
+
+    return kin
+
+
+class IKProblem:
+    """One IK problem: model, limits, validated target and initial guess."""
+
+    def __init__(
+        self,
+        model: ChainModel,
+        limits: JointBox,
+        target: Sequence[float],
+        q0: Sequence[float] | FloatArray,
+        kinematics: Kinematics | None = None,
+    ) -> None:
+        """Validate the target and ``q0``; raise a project exception on misuse.
+
+        ``kinematics``: FK and Jacobian rows of a list ``q`` (default: Pinocchio's).
+        """
+        self.model = model
+        self.kinematics = kinematics or pinocchio_kinematics(model)
+        self.limits = limits
+        self.target = check_target(target, target_sizes(model.chain.topology))
+        q0_arr = check_q0(q0, model.nq, model.chain.name)
+        self.q0 = q0_arr
+        self.rows = 3 if len(self.target) == 3 else 2
+
+    def residual(self, q: list[float]) -> tuple[list[float], list[list[float]], float]:
+        """Task error ``e`` (rows), Jacobian ``J`` (rows × n, lists) and ``‖e‖_task`` at ``q``."""
+        fk, jac = self.kinematics(q)
+        ex = self.target[0] - fk[0]
+        ey = self.target[1] - fk[1]
+        err = math.sqrt(ex * ex + ey * ey)  # the batched engine's arithmetic, bit for bit
+        if self.rows == 3:
+            d = self.target[2] - fk[2]
+            ephi = d - TWO_PI * float(round(d / TWO_PI))
+            err = max(err, abs(ephi))
+            return [ex, ey, ephi], jac, err
+        return [ex, ey], jac[:2], err

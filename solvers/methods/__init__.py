@@ -1,0 +1,1 @@
+"""The iterative methods (DLS, LM, bounded least squares, QP IK) and their registry."""

@@ -1,0 +1,182 @@
+r"""Damped least squares (DLS) IK on Pinocchio's FK and frame Jacobian.
+
+Each iteration takes the step
+
+.. math:: \Delta q = J^T (J J^T + \lambda^2 I)^{-1} e
+
+(Wampler 1986; Nakamura & Hanafusa 1986), with :math:`\lambda^2` from the
+damping scheme (:mod:`damping`: fixed, error-dependent after Sugihara 2011, or
+singular-value-dependent after Nakamura & Hanafusa). With ``limits = project``
+(default) the loop projects the configuration onto the joint limits after each
+step (full-circle joints wrapped); with ``ignore`` the limits are ignored, as a
+limit-unaware solver does. For a redundant target (RRR, position only) the
+step is the damped minimum-norm step, so the solver stays near its start on the
+self-motion family; ``secondary`` adds a null-space step towards the middle of
+the joint ranges (Liégeois 1977) or the initial guess.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ikcompare.solvers.core.damping import DampingOptions, damping_lam2, damping_lam2_batch
+from ikcompare.solvers.core.method import IKMethod
+from ikcompare.solvers.core.option_fields import validate
+from ikcompare.solvers.core.small_linalg import (
+    gram,
+    gram_entries,
+    j_entries,
+    j_times,
+    jt_entries,
+    jt_times,
+    solve_spd,
+    sym_solve,
+)
+
+if TYPE_CHECKING:
+    from ikcompare.models import ChainModel
+    from ikcompare.solvers.core.problem import IKProblem, JointBox
+    from ikcompare.solvers.core.result import FloatArray
+
+LIMIT_MODES = ("project", "ignore")
+SECONDARY_OBJECTIVES = ("none", "mid_range", "initial")
+
+
+@dataclass(frozen=True)
+class DLSOptions(DampingOptions):
+    r"""Options of the DLS method (with those of :class:`DampingOptions`).
+
+    Attributes:
+        limits: ``project`` (onto the limits after each step) or ``ignore``.
+        secondary: Null-space objective on a redundant task: ``none``,
+            ``mid_range`` or ``initial``.
+        secondary_gain: Gain :math:`k` of the secondary step
+            :math:`(I - J^+ J)\,k\,(q_{ref} - q)`.
+    """
+
+    limits: str = field(default="project", metadata={"choices": LIMIT_MODES})
+    secondary: str = field(default="none", metadata={"choices": SECONDARY_OBJECTIVES})
+    secondary_gain: float = field(default=0.1, metadata={"min": 0.0, "inf": False})
+
+    def __post_init__(self) -> None:
+        """Validate every field; :class:`SolverError` names the bad one."""
+        validate(self, "dls options")
+
+
+def dls_step(e: list[float], jac: list[list[float]], lam2: float) -> list[float]:
+    r"""The DLS step :math:`J^T (J J^T + \lambda^2 I)^{-1} e` (2 or 3 task rows).
+
+    The arithmetic of :func:`dls_step_batch`, on floats (:mod:`small_linalg`). A
+    singular, undamped system gives NaN (status ``non_finite``).
+    """
+    if len(jac) == 2:  # sym_solve's and jt_entries' arithmetic, written out (the hot path)
+        j0, j1 = jac
+        a00 = a11 = a01 = 0.0
+        for u, v in zip(j0, j1, strict=True):
+            a00 += u * u
+            a11 += v * v
+            a01 += u * v
+        a00 += lam2
+        a11 += lam2
+        det = a00 * a11 - a01 * a01
+        if det == 0.0:  # singular and undamped: no step (status non_finite)
+            return [math.nan] * len(j0)
+        w0 = (a11 * e[0] - a01 * e[1]) / det
+        w1 = (a00 * e[1] - a01 * e[0]) / det
+        return [u * w0 + v * w1 for u, v in zip(j0, j1, strict=True)]
+    try:
+        return jt_entries(jac, sym_solve(gram_entries(jac, lam2), e))
+    except ZeroDivisionError:  # singular and undamped: no step
+        return [math.nan] * len(jac[0])
+
+
+def dls_step_batch(e: FloatArray, jac: FloatArray, lam2: FloatArray) -> FloatArray:
+    """:func:`dls_step` for ``e`` (r, M), ``jac`` (r, n, M) and ``lam2`` (M,): (n, M)."""
+    return jt_times(jac, solve_spd(gram(jac, lam2), e))
+
+
+def secondary_step_batch(
+    limits: JointBox,
+    opt: DLSOptions,
+    q: FloatArray,
+    q0: FloatArray,
+    jac: FloatArray,
+    lam2: FloatArray,
+) -> FloatArray:
+    """:func:`secondary_step` for iterates ``q`` (n, M) (``q0``: the initial guesses)."""
+    rows, n = jac.shape[0], jac.shape[1]
+    if rows >= n:
+        return np.zeros_like(q)
+    ref = limits.mid[:, None] if opt.secondary == "mid_range" else q0
+    z = opt.secondary_gain * (ref - q)
+    if opt.secondary == "mid_range":
+        z = np.where(limits.circle[:, None], 0.0, z)
+    out: FloatArray = z - jt_times(jac, solve_spd(gram(jac, lam2), j_times(jac, z)))
+    return out
+
+
+def secondary_step(
+    problem: IKProblem, opt: DLSOptions, q: list[float], jac: list[list[float]], lam2: float
+) -> list[float]:
+    r"""Null-space step :math:`(I - J^+ J)\,k\,(q_{ref} - q)` with the damped pseudo-inverse.
+
+    :math:`J^+ = J^T (J J^T + \lambda^2 I)^{-1}`; :math:`q_{ref}` is the middle of
+    the joint ranges (``mid_range``) or the initial guess (``initial``). Zero on a
+    task that is not redundant, and on full-circle joints for ``mid_range``. The
+    arithmetic of :func:`secondary_step_batch`, on floats.
+    """
+    rows, n = len(jac), len(q)
+    if rows >= n:
+        return [0.0] * n
+    limits = problem.limits
+    ref = limits.mid if opt.secondary == "mid_range" else problem.q0
+    z = [opt.secondary_gain * (float(r) - v) for r, v in zip(ref, q, strict=True)]
+    if opt.secondary == "mid_range":  # full-circle joints have no middle to return to
+        z = [0.0 if c else v for v, c in zip(z, limits.circ, strict=True)]
+    try:
+        back = jt_entries(jac, sym_solve(gram_entries(jac, lam2), j_entries(jac, z)))
+    except ZeroDivisionError:  # singular and undamped
+        return [math.nan] * n
+    return [a - b for a, b in zip(z, back, strict=True)]
+
+
+class DLSMethod(IKMethod):
+    """The DLS step under :class:`DLSOptions`."""
+
+    def __init__(self, options: DLSOptions, model: ChainModel) -> None:
+        """A DLS method for ``model`` (no per-model state)."""
+        self.options = options
+        self.limited = options.limits == "project"
+
+    def step(
+        self, problem: IKProblem, q: list[float], e: list[float], jac: list[list[float]], err: float
+    ) -> list[float]:
+        """The damped step, plus the secondary null-space step if configured."""
+        opt = self.options
+        lam2 = damping_lam2(opt, e, jac)
+        primary = dls_step(e, jac, lam2)
+        if opt.secondary == "none" or not math.isfinite(primary[0]):
+            return primary
+        extra = secondary_step(problem, opt, q, jac, lam2)
+        return [a + b for a, b in zip(primary, extra, strict=True)]
+
+    def batch_step(
+        self,
+        limits: JointBox,
+        q: FloatArray,
+        e: FloatArray,
+        jac: FloatArray,
+        err: FloatArray,
+        q0: FloatArray,
+    ) -> tuple[FloatArray, np.ndarray]:
+        """:meth:`step` for M iterates (never fails)."""
+        opt = self.options
+        lam2 = damping_lam2_batch(opt, e, jac)
+        dq = dls_step_batch(e, jac, lam2)
+        if opt.secondary != "none":
+            dq = dq + secondary_step_batch(limits, opt, q, q0, jac, lam2)
+        return dq, np.zeros(q.shape[1], dtype=bool)

@@ -1,0 +1,226 @@
+r"""The per-target DLS and LM loop of a two-joint revolute chain, written out in plain floats.
+
+The same algorithm, options and statuses as :func:`ik_loop.run` with
+:class:`DLSMethod` or :class:`LMMethod` and the planar kinematics, for the case
+that dominates single solves: two revolute joints, a position target, DLS with
+``error`` or ``fixed`` damping and no secondary objective, or LM with any rule;
+no trace and no time limit. LM keeps a step only if it reduces the error and
+adapts its multiplier :math:`\mu` (:mod:`lm_method`).
+With :math:`\theta_1 = s_1 q_1 + o_1`, :math:`\theta_{12} = \theta_1 + s_2 q_2 + o_2`:
+
+.. math::
+
+    p = l_1 u(\theta_1) + l_2 u(\theta_{12}), \quad
+    J = \begin{bmatrix} -s_1 p_y & -s_2 l_2 \sin\theta_{12} \\
+                         s_1 p_x &  s_2 l_2 \cos\theta_{12} \end{bmatrix}, \quad
+    \Delta q = J^T (J J^T + \lambda^2 I)^{-1} e .
+
+Nothing is allocated per iteration and no call leaves the function but
+``cos``, ``sin`` and ``sqrt``: a solve takes a few microseconds per iteration.
+Tests check it against the general loop, configuration by configuration.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ikcompare.models.tolerances import LIMIT_TOL
+from ikcompare.solvers.core.result import (
+    BUDGET,
+    CONVERGED,
+    MAX_ITERATIONS,
+    NON_FINITE,
+    STALLED,
+    IKResult,
+)
+
+if TYPE_CHECKING:
+    from collections.abc import Callable
+
+    from ikcompare.solvers.core.kinematics import PlanarKinematics
+    from ikcompare.solvers.core.loop_options import LoopOptions
+    from ikcompare.solvers.core.problem import JointBox
+    from ikcompare.solvers.methods.dls import DLSOptions
+    from ikcompare.solvers.methods.lm import LMOptions
+
+TWO_PI = 2.0 * math.pi
+
+
+def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
+    """Whether the kernel implements this configuration exactly."""
+    from ikcompare.solvers.methods.dls import DLSOptions
+    from ikcompare.solvers.methods.lm import LMOptions
+
+    if isinstance(opt, DLSOptions):
+        method_ok = opt.damping in ("error", "fixed") and opt.secondary == "none"
+    else:
+        method_ok = isinstance(opt, LMOptions)
+    return (
+        method_ok
+        and kin.n == 2
+        and all(kin.revolute)
+        and not loop.trace
+        and loop.time_limit_ms == 0.0
+        and loop.kinematics == "planar"
+    )
+
+
+def make_kernel(
+    kin: PlanarKinematics,
+    limits: JointBox,
+    opt: DLSOptions | LMOptions,
+    loop: LoopOptions,
+    name: str,
+) -> Callable[[float, float, float, float], IKResult]:
+    """``solve(x, y, q1, q2) -> IKResult`` for this chain and configuration."""
+    from ikcompare.solvers.methods.lm import LMOptions
+
+    l1, l2 = float(kin.lengths[0]), float(kin.lengths[1])
+    s1, s2 = float(kin.signs[0]), float(kin.signs[1])
+    o1, o2 = float(kin.offsets[0]), float(kin.offsets[1])
+    lo1, lo2 = float(limits.lower[0]), float(limits.lower[1])
+    hi1, hi2 = float(limits.upper[0]), float(limits.upper[1])
+    c1w, c2w = bool(limits.circle[0]), bool(limits.circle[1])
+    limited = opt.limits == "project"
+    lm = isinstance(opt, LMOptions)
+    if isinstance(opt, LMOptions):
+        rule = opt.rule
+        fixed = rule == "levenberg"
+        bias = opt.damping_bias if rule == "sugihara" else 0.0
+        mu_init, mu_up, mu_down, mu_min = opt.mu_init, opt.mu_up, opt.mu_down, opt.mu_min
+    else:
+        fixed = opt.damping == "fixed"
+        bias = opt.damping_bias
+        mu_init = mu_up = mu_down = mu_min = 1.0
+    lam_fixed = opt.damping_value**2
+    tol, window, ratio, step_max = loop.tol, loop.stall_window, loop.stall_ratio, loop.step_max
+    bounded = math.isfinite(step_max)
+    max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
+    cos, sin, sqrt, isfinite = math.cos, math.sin, math.sqrt, math.isfinite
+
+    def clip(a: float, b: float) -> tuple[float, float]:
+        if c1w:
+            a = lo1 + (a - lo1) % TWO_PI
+        else:
+            a = lo1 if a < lo1 else hi1 if a > hi1 else a
+        if c2w:
+            b = lo2 + (b - lo2) % TWO_PI
+        else:
+            b = lo2 if b < lo2 else hi2 if b > hi2 else b
+        return a, b
+
+    def start(
+        tx: float, ty: float, a: float, b: float, cap: int
+    ) -> tuple[float, float, str, float, int]:
+        hist: list[float] = []
+        mu = mu_init
+        t1 = s1 * a + o1
+        t12 = t1 + (s2 * b + o2)  # the planar kinematics' sum, in its order
+        c1, n1 = cos(t1), sin(t1)
+        px = l1 * c1 + l2 * cos(t12)
+        py = l1 * n1 + l2 * sin(t12)
+        ex, ey = tx - px, ty - py
+        err = sqrt(ex * ex + ey * ey)
+        it = 0
+        while True:
+            if not isfinite(err):
+                return a, b, NON_FINITE, err, it
+            if err <= tol:
+                return a, b, CONVERGED, err, it
+            if it == cap:
+                return a, b, MAX_ITERATIONS, err, it
+            hist.append(err)
+            if window and it >= window and err > (1.0 - ratio) * hist[it - window]:
+                return a, b, STALLED, err, it
+            # Jacobian rows as the planar kinematics computes them (axis of joint 2 at l1 u(θ1))
+            j00, j01 = -s1 * py, -s2 * (py - l1 * n1)
+            j10, j11 = s1 * px, s2 * (px - l1 * c1)
+            lam2 = lam_fixed if fixed else 0.5 * (ex * ex + ey * ey) + bias
+            if lm:
+                lam2 = mu * lam2
+            a00 = j00 * j00 + j01 * j01 + lam2
+            a11 = j10 * j10 + j11 * j11 + lam2
+            a01 = j00 * j10 + j01 * j11
+            det = a00 * a11 - a01 * a01
+            if det == 0.0:  # singular and undamped (LM, Chan's rule): no step
+                return a, b, NON_FINITE, err, it
+            w0 = (a11 * ex - a01 * ey) / det
+            w1 = (a00 * ey - a01 * ex) / det
+            d0 = j00 * w0 + j10 * w1
+            d1 = j01 * w0 + j11 * w1
+            norm = sqrt(d0 * d0 + d1 * d1)
+            if not isfinite(norm):
+                return a, b, NON_FINITE, err, it
+            if norm <= 1e-15:
+                return a, b, STALLED, err, it
+            if bounded and norm > step_max:
+                k = step_max / norm
+                na, nb = a + k * d0, b + k * d1
+            else:
+                na, nb = a + d0, b + d1
+            if limited:
+                na, nb = clip(na, nb)
+            u1 = s1 * na + o1
+            u12 = u1 + (s2 * nb + o2)
+            k1, m1 = cos(u1), sin(u1)
+            qx = l1 * k1 + l2 * cos(u12)
+            qy = l1 * m1 + l2 * sin(u12)
+            fx, fy = tx - qx, ty - qy
+            err_new = sqrt(fx * fx + fy * fy)
+            if not lm or err_new < err:
+                if lm:
+                    mu = max(mu * mu_down, mu_min)
+                a, b, c1, n1, px, py, ex, ey, err = na, nb, k1, m1, qx, qy, fx, fy, err_new
+            else:
+                mu *= mu_up
+            it += 1
+
+    def violation(a: float, b: float) -> float:
+        return max(0.0, lo1 - a, a - hi1, lo2 - b, b - hi2)
+
+    def solve(tx: float, ty: float, a: float, b: float) -> IKResult:
+        t0 = time.perf_counter()
+        if limited:
+            a, b = clip(a, b)
+        total = restarts = 0
+        best: tuple[float, float, float, str] | None = None
+        rng: np.random.Generator | None = None
+        for attempt in range(n_restarts + 1):
+            cap = min(max_it, budget - total) if budget else max_it
+            qa, qb, status, err, its = start(tx, ty, a, b, cap)
+            total += its
+            inside = (not limited) or violation(qa, qb) <= LIMIT_TOL
+            ok = status == CONVERGED and inside
+            if best is None or ok or err < best[0]:
+                best = (err, qa, qb, status)
+            if ok:
+                break
+            if budget and total >= budget:
+                if attempt < n_restarts and best[3] != CONVERGED:
+                    best = (best[0], best[1], best[2], BUDGET)
+                break
+            if attempt < n_restarts:
+                restarts += 1
+                if rng is None:
+                    rng = np.random.default_rng(seed)
+                a, b = (float(v) for v in limits.random_legal(rng))
+        assert best is not None
+        err, qa, qb, status = best
+        viol = violation(qa, qb)
+        return IKResult(
+            solver=name,
+            q=np.array((qa, qb)),
+            status=status,
+            claimed_success=status == CONVERGED and (viol <= LIMIT_TOL or not limited),
+            error=err,
+            iterations=total,
+            time_s=time.perf_counter() - t0,
+            max_limit_violation=viol,
+            restarts=restarts,
+        )
+
+    return solve

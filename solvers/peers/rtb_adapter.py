@@ -1,0 +1,114 @@
+r"""Adapter for roboticstoolbox-python: the C++ Levenberg–Marquardt ``ETS.ik_LM``.
+
+The chain's URDF is parsed by roboticstoolbox (``URDF_file``) into a robot and
+its ETS to the tip link. ``ik_LM(Tep, q0, ilimit=max_iterations, slimit=S,
+tol=½·tol², mask=[1, 1, 0, 0, 0, 0], joint_limits=True)``: position only (x,
+y; z is 0 for a planar chain); the stop test is on :math:`E = \tfrac12 e^T W e`,
+so ``tol = ½ tol²`` is :math:`\|e\| \le` tol. With joint limits, a search that
+converges outside them is rejected and a new one starts from a random q,
+up to ``slimit`` searches: S = 1 is one search (``rtb_ik_LM``), S = 100 is
+roboticstoolbox's default (``rtb_ik_LM_restarts``, its own restarts). On
+failure the C++ solver returns a random q, not its last iterate.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ikcompare.solvers.core.result import CONVERGED, MAX_ITERATIONS
+from ikcompare.solvers.peers.info import PeerInfo, PeerOutcome, PeerSettings
+
+if TYPE_CHECKING:
+    from ikcompare.models import ChainModel
+    from ikcompare.solvers.core.result import FloatArray
+
+#: roboticstoolbox's own default number of searches.
+RTB_SLIMIT = 100
+MASK = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
+
+
+class RtbCore:
+    """roboticstoolbox's ETS of one chain, with ``slimit`` searches per solve."""
+
+    def __init__(self, model: ChainModel, settings: PeerSettings, slimit: int = 1) -> None:
+        """Parse the chain's URDF and build its ETS to the tip link."""
+        import roboticstoolbox as rtb
+        from roboticstoolbox.models.URDF.URDFRobot import URDF_file
+
+        from ikcompare.models.urdf_writer import TIP_LINK, chain_urdf
+
+        links, name, _ = URDF_file(io.StringIO(chain_urdf(model.chain)))
+        self.ets = rtb.Robot(links, name=name).ets(end=TIP_LINK)
+        self.settings = settings
+        self.slimit = slimit
+
+    def solve(self, target: tuple[float, ...], q0: FloatArray) -> PeerOutcome:
+        """One ``ik_LM`` call from ``q0``."""
+        tep = np.eye(4)
+        tep[0, 3], tep[1, 3] = float(target[0]), float(target[1])
+        s = self.settings
+        sol = self.ets.ik_LM(
+            tep,
+            q0=np.asarray(q0, dtype=np.float64),
+            ilimit=s.max_iterations,
+            slimit=self.slimit,
+            tol=0.5 * s.tol**2,
+            mask=MASK,
+            joint_limits=True,
+        )
+        q = np.array(sol.q, dtype=np.float64)
+        ok = bool(sol.success)
+        # its residual is E = 1/2 e^T W e: |e| = sqrt(2E), by its own FK (on failure, of the
+        # last iterate, not of the random q it returns: then take its own FK of that q)
+        err = math.sqrt(2.0 * max(float(sol.residual), 0.0))
+        if not ok:
+            p = self.ets.eval(q)[:3, 3]
+            err = float(math.hypot(p[0] - tep[0, 3], p[1] - tep[1, 3]))
+        return PeerOutcome(
+            q,
+            CONVERGED if ok else MAX_ITERATIONS,
+            ok,
+            ok,
+            err,
+            int(sol.iterations),
+            max(0, int(sol.searches) - 1),
+            {"reason": str(sol.reason)},
+        )
+
+
+def _info(name: str, slimit: int, summary: str) -> PeerInfo:
+    return PeerInfo(
+        name=name,
+        library="roboticstoolbox ETS.ik_LM (C++)",
+        distribution="roboticstoolbox-python",
+        module="roboticstoolbox",
+        summary=summary,
+        limits="joint_limits=True: the URDF limits; a search converging outside them is "
+        "rejected (angles wrapped first), never projected during the search",
+        stop="E = 1/2 e^T W e <= 1/2 tol^2 with mask [1, 1, 0, 0, 0, 0] (|e| <= tol [m]); "
+        "method 'chan', k = 1 (roboticstoolbox's defaults)",
+        iteration_cap=f"ilimit = max_iterations per search, slimit = {slimit} search"
+        + ("es" if slimit > 1 else ""),
+        failure_signal="IKSolution.success = False (and a reason)",
+        on_failure="a random q (its last random restart), not the last iterate",
+        differs=(
+            "ilimit = max_iterations (100) instead of roboticstoolbox's 30, as every solver "
+            "here; slimit = 1 for a one-start comparison"
+            if slimit == 1
+            else "ilimit = max_iterations (100) instead of roboticstoolbox's 30; slimit left "
+            "at its default 100 (its own random restarts)"
+        ),
+        make=lambda m, st: RtbCore(m, st, slimit),
+    )
+
+
+INFO = _info("rtb_ik_LM", 1, "roboticstoolbox ik_LM (C++ LM, Chan's rule), one search")
+INFO_RESTARTS = _info(
+    "rtb_ik_LM_restarts",
+    RTB_SLIMIT,
+    "roboticstoolbox ik_LM with its own random restarts (up to 100 searches)",
+)

@@ -1,0 +1,101 @@
+"""A peer library behind the solver interface: the same calls, results and verdict.
+
+``make_solver(model, "peer:pink")`` gives a :class:`PeerSolver`: ``solve`` runs
+the library once and returns an :class:`IKResult` (its q as returned, a status,
+its claim, the limit violation of that q); ``solve_batch`` solves target by
+target. Only position targets (its config: :mod:`peer_config`).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+from ikcompare.models.exceptions import PeerNotInstalledError, SolverError
+from ikcompare.solvers.batch.result import BatchResult, batch_inputs, solve_each
+from ikcompare.solvers.core.result import FloatArray, IKResult, limit_violation
+from ikcompare.solvers.core.targets import check_q0, check_target
+from ikcompare.solvers.peers.config import PEER_KEYS, PeerConfig, resolve_peer
+from ikcompare.solvers.peers.info import PeerCore
+from ikcompare.solvers.peers.registry import missing
+
+if TYPE_CHECKING:
+    from ikcompare.models import ChainModel
+
+__all__ = ["PEER_KEYS", "PeerConfig", "PeerNotInstalledError", "PeerSolver", "resolve_peer"]
+
+
+class PeerSolver:
+    """A peer library prepared on one model (built once, reused for every solve).
+
+    It implements the :class:`~ikcompare.solvers.solver_protocol.Solver` protocol, as
+    the iterative solver does: ``solve``, ``solve_batch`` (target by target),
+    ``spec``, ``config``, ``model``, ``target_sizes`` and ``batch_reason``.
+    """
+
+    def __init__(self, model: ChainModel, config: PeerConfig) -> None:
+        """Import the library and prepare it on ``model``'s chain."""
+        from ikcompare.models import ChainModel
+
+        if not isinstance(model, ChainModel):
+            raise SolverError(
+                f"model = {type(model).__name__}: expected a ChainModel (chain.build())"
+            )
+        if not isinstance(config, PeerConfig):
+            raise SolverError(f"config = {config!r}: expected a PeerConfig (resolve_peer)")
+        why = missing(config.info)
+        if why:
+            raise PeerNotInstalledError(why, value=config.spec)
+        self.model = model
+        self.config = config
+        self.target_sizes = config.info.target_sizes
+        self.core: PeerCore = config.info.make(model, config.options)
+
+    @property
+    def spec(self) -> str:
+        """The spec string as given."""
+        return self.config.spec
+
+    @property
+    def batch_reason(self) -> str:
+        """Peers solve one target at a time."""
+        return self.config.batch_reason
+
+    def solve_batch(
+        self,
+        targets: Sequence[Sequence[float]] | FloatArray,
+        q0: Sequence[Sequence[float]] | FloatArray,
+        mode: str = "auto",
+    ) -> BatchResult:
+        """Solve N targets one after another (``mode="batch"`` is refused)."""
+        t, q = batch_inputs(self.model, self.target_sizes, targets, q0, mode)
+        if mode == "batch":
+            raise SolverError(f"solver {self.spec!r} cannot run batched: {self.batch_reason}")
+        return solve_each(self, t, q)
+
+    def solve(self, target: Sequence[float], q0: Sequence[float] | FloatArray) -> IKResult:
+        """Run the library once for the position ``target`` from ``q0``."""
+        t = check_target(target)
+        if len(t) != 2:
+            raise SolverError(
+                f"target {list(t)}: {self.spec} takes position targets (x, y) only", value=t
+            )
+        q = check_q0(q0, self.model.nq, self.model.chain.name)
+        start = time.perf_counter()
+        out = self.core.solve(t, q)
+        elapsed = time.perf_counter() - start
+        viol = limit_violation(out.q, self.model.lower, self.model.upper)
+        extras: dict[str, object] = {"own_flag": out.own_flag, **out.extras}
+        return IKResult(
+            solver=self.spec,
+            q=out.q,
+            status=out.status,
+            claimed_success=out.claimed_success,
+            error=out.error,
+            iterations=out.iterations,
+            time_s=elapsed,
+            max_limit_violation=viol,
+            restarts=out.restarts,
+            extras=extras,
+        )

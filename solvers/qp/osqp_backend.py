@@ -1,0 +1,101 @@
+r"""OSQP, set up once and updated each iteration (the fast path).
+
+An ``osqp.OSQP`` object per problem size is set up with the full upper-triangular
+pattern of :math:`P` and :math:`A = I`; each iteration only updates
+:math:`P_x, q, l, u` and solves, warm started from the previous solution. This
+skips qpsolvers' per-call rebuild of the sparse matrices (≈ 27 µs against
+≈ 500 µs here). The QP is scaled so that :math:`\|c\| = 1`: OSQP's absolute
+tolerance then bounds the step's *relative* error. The C solver object is
+called directly when the wrapper exposes it (same calls, less bookkeeping).
+
+Determinism: OSQP keeps state between solves (warm start, factorisation), so
+results depend on the order of solves at the 1e-15 level; a backend belongs to
+one solver, and a comparison chunk owns its solvers.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import osqp
+import scipy.sparse as sp
+
+from ikcompare.solvers.qp.backend import QPBackend
+from ikcompare.solvers.qp.problem import QPStep
+
+#: Warm-started, so a tight absolute tolerance converges in a few ADMM
+#: iterations (eps_rel = 0, eps_abs <= 1e-5 matched an exact QP solver); no
+#: polishing: OSQP 1.x prints "Polishing not needed" to stdout from C.
+SETTINGS: dict[str, object] = {
+    "eps_abs": 1e-9,
+    "eps_rel": 0.0,
+    "max_iter": 20000,
+    "polishing": False,
+    "verbose": False,
+    "warm_starting": True,
+}
+_OK = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE)
+_INFTY = 1e30  # OSQP_INFTY: bounds beyond it are infinite
+
+
+class OsqpBackend(QPBackend):
+    """OSQP problems kept set up, one per problem size, warm started."""
+
+    name = "osqp (direct, warm)"
+
+    def __init__(self) -> None:
+        """No problem is set up until the first solve."""
+        self._solvers: dict[int, osqp.OSQP] = {}
+
+    def _solver(self, n: int) -> osqp.OSQP:
+        if n not in self._solvers:
+            rows, cols = np.triu_indices(n)
+            pattern = sp.csc_matrix((np.ones(rows.size), (rows, cols)), shape=(n, n))
+            solver = osqp.OSQP()
+            solver.setup(
+                P=pattern,
+                q=np.zeros(n),
+                A=sp.csc_matrix(np.eye(n)),
+                l=-np.ones(n),
+                u=np.ones(n),
+                **SETTINGS,
+            )
+            self._solvers[n] = solver
+        return self._solvers[n]
+
+    def _ext(self, n: int) -> Any:
+        """The C solver object behind :meth:`_solver` (None if this OSQP hides it)."""
+        ext = getattr(self._solver(n), "_solver", None)
+        needed = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
+        return ext if ext is not None and all(hasattr(ext, a) for a in needed) else None
+
+    def solve(self, qp: QPStep) -> list[float] | None:
+        """Solve the scaled QP; None unless OSQP reports it solved."""
+        n = len(qp.c)
+        s = math.sqrt(sum(v * v for v in qp.c))
+        if s == 0.0:
+            return [0.0] * n
+        if not math.isfinite(s):  # overflow: the loop ends the start as non-finite
+            return [math.nan] * n
+        inv = 1.0 / s
+        px = np.array([qp.P[r][c] for c in range(n) for r in range(c + 1)])
+        cvec = np.array(qp.c) * inv
+        lvec = np.maximum(np.array(qp.lb) * inv, -_INFTY)
+        uvec = np.minimum(np.array(qp.ub) * inv, _INFTY)
+        ext = self._ext(n)
+        if ext is not None:
+            ext.update_data_vec(q=cvec, l=lvec, u=uvec)
+            ext.update_data_mat(P_x=px, P_i=None, A_x=None, A_i=None)
+            ext.solve()
+            status = ext.info.status_val
+            x = ext.solution.x
+        else:  # pragma: no cover - an OSQP build without the C object
+            solver = self._solver(n)
+            solver.update(Px=px, q=cvec, l=lvec, u=uvec)
+            res = solver.solve(raise_error=False)
+            status, x = res.info.status_val, res.x
+        if status not in _OK or x is None or not np.all(np.isfinite(x)):
+            return None
+        return [float(v) * s for v in x]
