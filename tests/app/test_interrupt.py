@@ -81,8 +81,9 @@ def test_one_ctrl_c_ends_a_report_cleanly(earlier: Path, k: int) -> None:
     time.sleep(delay)
     err, took = _interrupt(proc, group=k % 2 == 0)
     text = err.decode()
-    assert proc.returncode == 130, f"signal at {delay:.2f} s: {text}"
-    assert took < 2.0
+    why = f"signal at {delay:.2f} s, exit {proc.returncode} after {took:.2f} s: {text}"
+    assert proc.returncode == 130, why
+    assert took < 2.0, why
     assert text.endswith("ikcompare: interrupted\n") and "Traceback" not in text
     deadline = time.monotonic() + 2.0
     while _group_alive(proc.pid) and time.monotonic() < deadline:

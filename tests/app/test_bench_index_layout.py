@@ -16,7 +16,7 @@ from ikcompare.models import load_chain
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.report.index import index
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_bench_rows_json_and_success_tolerance() -> None:

@@ -188,5 +188,5 @@ def test_the_default_set_is_the_package_study_files() -> None:
     assert names == [
         "rp", "rr", "rr_limited", "double_pendulum_simple", "rrr_pose", "rrr_position", "ur5",
     ]  # fmt: skip
-    committed = Path(__file__).parent.parent / "reports" / "README.md"
+    committed = Path(__file__).parents[2] / "reports" / "README.md"
     assert all(f"[{n}]({n}/report.md)" in committed.read_text() for n in names)
