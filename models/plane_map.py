@@ -23,9 +23,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import NDArray
 
-FloatArray = NDArray[np.float64]
+from ikcompare.models.arrays import FloatArray
 
 
 def _vec(values: tuple[float, ...] | list[float] | FloatArray) -> FloatArray:

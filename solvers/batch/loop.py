@@ -35,6 +35,7 @@ from ikcompare.solvers.core.result import (
     FloatArray,
 )
 from ikcompare.solvers.core.small_linalg import dot_rows
+from ikcompare.solvers.core.stop_rule import VANISH, stalled
 
 #: Targets per block.
 BLOCK = 32768
@@ -196,7 +197,7 @@ def _batch_start(
             if window:  # priorities as in the per-target loop: later assignments win
                 w.hist[it % slots] = w.err
                 if it >= window:
-                    stop[w.err > (1.0 - ratio) * w.hist[(it - window) % slots]] = _STALL
+                    stop[stalled(w.err, w.hist[(it - window) % slots], ratio)] = _STALL
             stop[w.cap == it] = _MAXIT
             stop[w.err <= tol] = _CONV
             stop[~np.isfinite(w.err)] = _NONF
@@ -207,7 +208,7 @@ def _batch_start(
             dq, failed = method.batch_step(limits, w.q, w.e, w.jac, w.err, w.q0)
             norm = np.sqrt(dot_rows(dq, dq))  # the per-target loop's sum, in order
             stop = np.full(w.ids.size, -1, dtype=np.int64)
-            stop[norm <= 1e-15] = _STALL
+            stop[norm <= VANISH] = _STALL
             stop[~np.isfinite(norm)] = _NONF
             stop[failed] = _QPF
             stop[~alive] = -1

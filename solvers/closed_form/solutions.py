@@ -24,14 +24,13 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from numpy.typing import NDArray
 
+from ikcompare.models.arrays import FloatArray
 from ikcompare.solvers.core.angles import TWO_PI, angle_distance
 
 if TYPE_CHECKING:
     from ikcompare.models import Chain
 
-FloatArray = NDArray[np.float64]
 Interval = tuple[float, float]
 
 FEASIBLE = "feasible"

@@ -9,19 +9,17 @@ scalar :func:`closed_form.solve` remains the reference (the tests compare them).
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ikcompare.models.arrays import TWO_PI
 from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.solvers.closed_form.solutions import FloatArray
 
 if TYPE_CHECKING:
     from ikcompare.models import Chain
-
-TWO_PI = 2.0 * math.pi
 
 
 @dataclass(frozen=True)

@@ -8,13 +8,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ikcompare.models.arrays import TWO_PI
 from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.solvers.core.result import FloatArray
 
 if TYPE_CHECKING:
     from ikcompare.models import Chain
-
-TWO_PI = 2.0 * math.pi
 
 
 def wrap(angle: float) -> float:

@@ -31,10 +31,10 @@ import math
 import numpy as np
 
 from ikcompare.models import ChainModel
+from ikcompare.models.arrays import TWO_PI
 from ikcompare.models.exceptions import SolverError
 from ikcompare.solvers.core.result import FloatArray
 
-TWO_PI = 2.0 * math.pi
 #: Largest disagreement with Pinocchio accepted at construction [m], [rad].
 CHECK_TOL = 1e-9
 #: Configurations at which the derivation is checked.

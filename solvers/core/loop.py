@@ -39,6 +39,7 @@ from ikcompare.solvers.core.result import (
     IKResult,
     limit_violation,
 )
+from ikcompare.solvers.core.stop_rule import VANISH, stalled
 
 
 def run(problem: IKProblem, method: IKMethod, loop: LoopOptions, name: str) -> IKResult:
@@ -137,7 +138,7 @@ def _single_start(
         if it == cap:
             return np.array(q), MAX_ITERATIONS, err, it
         history.append(err)
-        if window and it >= window and err > (1.0 - ratio) * history[it - window]:
+        if window and it >= window and stalled(err, history[it - window], ratio):
             return np.array(q), STALLED, err, it
         if timed and time.perf_counter() > deadline:
             return np.array(q), TIME_LIMIT, err, it
@@ -147,7 +148,7 @@ def _single_start(
         norm = math.sqrt(sum([v * v for v in dq]))
         if not math.isfinite(norm):  # e.g. a target so far away that e² overflows
             return np.array(q), NON_FINITE, err, it
-        if norm <= 1e-15:
+        if norm <= VANISH:
             return np.array(q), STALLED, err, it
         if norm > step_max:
             scale = step_max / norm

@@ -23,13 +23,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ikcompare.models.arrays import TWO_PI
 from ikcompare.solvers.core.result import FloatArray
 from ikcompare.solvers.core.targets import check_q0, check_target, target_sizes
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
-
-TWO_PI = 2.0 * math.pi
 
 
 class JointBox:

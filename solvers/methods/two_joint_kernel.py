@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ikcompare.models.arrays import TWO_PI
 from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.solvers.core.result import (
     BUDGET,
@@ -37,6 +38,7 @@ from ikcompare.solvers.core.result import (
     STALLED,
     IKResult,
 )
+from ikcompare.solvers.core.stop_rule import VANISH
 
 if TYPE_CHECKING:
     from collections.abc import Callable
@@ -46,8 +48,6 @@ if TYPE_CHECKING:
     from ikcompare.solvers.core.problem import JointBox
     from ikcompare.solvers.methods.dls import DLSOptions
     from ikcompare.solvers.methods.lm import LMOptions
-
-TWO_PI = 2.0 * math.pi
 
 
 def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
@@ -98,6 +98,7 @@ def make_kernel(
         mu_init = mu_up = mu_down = mu_min = 1.0
     lam_fixed = opt.damping_value**2
     tol, window, ratio, step_max = loop.tol, loop.stall_window, loop.stall_ratio, loop.step_max
+    keep = 1.0 - ratio  # inlined stop_rule.stalled: no call in the hot loop, the same bits
     bounded = math.isfinite(step_max)
     max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
     cos, sin, sqrt, isfinite = math.cos, math.sin, math.sqrt, math.isfinite
@@ -134,7 +135,7 @@ def make_kernel(
             if it == cap:
                 return a, b, MAX_ITERATIONS, err, it
             hist.append(err)
-            if window and it >= window and err > (1.0 - ratio) * hist[it - window]:
+            if window and it >= window and err > keep * hist[it - window]:  # stop_rule.stalled
                 return a, b, STALLED, err, it
             # Jacobian rows as the planar kinematics computes them (axis of joint 2 at l1 u(θ1))
             j00, j01 = -s1 * py, -s2 * (py - l1 * n1)
@@ -155,7 +156,7 @@ def make_kernel(
             norm = sqrt(d0 * d0 + d1 * d1)
             if not isfinite(norm):
                 return a, b, NON_FINITE, err, it
-            if norm <= 1e-15:
+            if norm <= VANISH:
                 return a, b, STALLED, err, it
             if bounded and norm > step_max:
                 k = step_max / norm
