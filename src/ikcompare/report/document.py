@@ -12,6 +12,7 @@ import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 
 @dataclass
@@ -125,3 +126,8 @@ def _inline(text: str) -> str:
     out = _CODE.sub(lambda m: f"<code>{m.group(1)}</code>", out)
     out = _BOLD.sub(lambda m: f"<strong>{m.group(1)}</strong>", out)
     return _LINK.sub(lambda m: f'<a href="{html.escape(m.group(2))}">{m.group(1)}</a>', out)
+
+
+def pct(v: Any) -> str:
+    """A share as a percentage with one decimal (``93.1 %``), or ``–`` for none."""
+    return "–" if v is None else f"{100 * float(v):.1f} %"

@@ -32,6 +32,7 @@ from typing import Any
 
 from ikcompare.models.joint import FULL_CIRCLE
 from ikcompare.models.tolerances import LIMIT_TOL
+from ikcompare.report.document import pct
 from ikcompare.results.rows import ResultRow
 
 #: How far below the best one-start success a solver is called out [fraction].
@@ -86,10 +87,6 @@ def failure_causes(
     return out
 
 
-def _pct(v: float | None) -> str:
-    return "–" if v is None else f"{100 * v:.1f} %"
-
-
 def _multi_start(entry: dict[str, Any]) -> bool:
     loop = entry["config"].get("loop", {})
     return bool(loop.get("restarts", 0)) or "restarts" in str(entry["solver"])
@@ -121,7 +118,7 @@ def findings(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) -> list
         best = max(one, key=lambda e: (rate(e), -speed(e)))
         s = best["solver"]
         out.append(
-            f"Best one-start success: `{s}`, {_pct(rate(best))} of {per[s]['feasible_runs']} "
+            f"Best one-start success: `{s}`, {pct(rate(best))} of {per[s]['feasible_runs']} "
             f"runs on feasible targets {cite(s, 'success_rate_feasible')}."
         )
         close = [e for e in one if rate(e) >= rate(best) - MARGIN]
@@ -130,13 +127,13 @@ def findings(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) -> list
         out.append(
             f"Fastest within {100 * MARGIN:.0f} points of that success: `{f}`, "
             f"{per[f]['time_shgeom_us']:.1f} µs per target (shifted geometric mean), "
-            f"{_pct(rate(fast))} success {cite(f, 'time_shgeom_us')}."
+            f"{pct(rate(fast))} success {cite(f, 'time_shgeom_us')}."
         )
     if multi:
         bm = max(multi, key=lambda e: (rate(e), -speed(e)))
         m = bm["solver"]
         out.append(
-            f"Best with restarts: `{m}`, {_pct(rate(bm))}, at "
+            f"Best with restarts: `{m}`, {pct(rate(bm))}, at "
             f"{per[m]['time_shgeom_us']:.1f} µs per target {cite(m, 'success_rate_feasible')}."
         )
     rej = [e for e in entries if per[e["solver"]]["correct_rejection_rate"] is not None]
@@ -147,10 +144,10 @@ def findings(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) -> list
         w = worst["solver"]
         text = (
             f"Correct rejection of limit-blocked and unreachable targets: best `{r}`, "
-            f"{_pct(per[r]['correct_rejection_rate'])} of {per[r]['infeasible_runs']} runs"
+            f"{pct(per[r]['correct_rejection_rate'])} of {per[r]['infeasible_runs']} runs"
         )
         if per[w]["correct_rejection_rate"] < per[r]["correct_rejection_rate"]:
-            text += f"; worst `{w}`, {_pct(per[w]['correct_rejection_rate'])}"
+            text += f"; worst `{w}`, {pct(per[w]['correct_rejection_rate'])}"
         out.append(text + f" {cite(r, 'correct_rejection_rate')}.")
     if best is not None:
         for e in one:
@@ -163,12 +160,12 @@ def findings(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) -> list
                 cause, n = max(causes.items(), key=lambda kv: (kv[1], -CAUSES.index(kv[0])))
                 why = (
                     f"its dominant failure cause is {cause} "
-                    f"({n} of {total} failures, {_pct(n / total)})"
+                    f"({n} of {total} failures, {pct(n / total)})"
                 )
             else:
                 why = "no failure cause recorded"
             out.append(
-                f"`{s}` succeeds on {_pct(rate(e))}, {100 * (rate(best) - rate(e)):.1f} points "
+                f"`{s}` succeeds on {pct(rate(e))}, {100 * (rate(best) - rate(e)):.1f} points "
                 f"below `{best['solver']}`: {why} {cite(s, 'failure_causes')}."
             )
     for e in entries:

@@ -5,9 +5,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
-
-def _pct(v: Any) -> str:
-    return "–" if v is None else f"{100 * float(v):.1f} %"
+from ikcompare.report.document import pct
 
 
 def index(entries: Sequence[tuple[str, str, dict[str, Any]]]) -> str:
@@ -31,6 +29,6 @@ def index(entries: Sequence[tuple[str, str, dict[str, Any]]]) -> str:
             lines.append(f"| [{name}]({name}/report.md) | {title} | parts: {parts} |")
             continue
         per = summary.get("solvers", {})
-        head = ", ".join(f"{s} {_pct(v['success_rate_feasible'])}" for s, v in per.items())
+        head = ", ".join(f"{s} {pct(v['success_rate_feasible'])}" for s, v in per.items())
         lines.append(f"| [{name}]({name}/report.md) | {title} | {head} |")
     return "\n".join(lines) + "\n"

@@ -22,7 +22,7 @@ from ikcompare.models.tolerances import Tolerances
 from ikcompare.provenance import provenance_lines
 from ikcompare.report import plots
 from ikcompare.report.atomic import write_atomic
-from ikcompare.report.document import Doc
+from ikcompare.report.document import Doc, pct
 from ikcompare.report.findings import failure_causes, findings
 from ikcompare.report.summary import MAIN_SETS, random_starts, summarise
 from ikcompare.results.csv_io import read_csv
@@ -46,10 +46,6 @@ def _f(v: Any, fmt: str = ".3g") -> str:
     if v is None:
         return "–"
     return format(float(v), fmt)
-
-
-def _pct(v: Any) -> str:
-    return "–" if v is None else f"{100 * float(v):.1f} %"
 
 
 def e_mode(run: dict[str, Any], solver: str) -> str:
@@ -86,7 +82,7 @@ def _start_and_failure_tables(doc: Doc, per: dict[str, Any], solvers: list[str])
             rows.append(
                 [f"`{s}`"]
                 + [
-                    f"{_pct(by[k]['success_rate'])} ({by[k]['runs']})" if k in by else "–"
+                    f"{pct(by[k]['success_rate'])} ({by[k]['runs']})" if k in by else "–"
                     for k in kinds
                 ]
             )
@@ -279,9 +275,9 @@ def render(folder: Path) -> dict[str, Any]:
         table.append(
             [
                 f"`{s}`",
-                f"{_pct(v['success_rate_feasible'])} of {v['feasible_runs']}",
-                f"{_pct(v['correct_rejection_rate'])} of {v['infeasible_runs']}",
-                _pct(v["limit_violation_rate"]),
+                f"{pct(v['success_rate_feasible'])} of {v['feasible_runs']}",
+                f"{pct(v['correct_rejection_rate'])} of {v['infeasible_runs']}",
+                pct(v["limit_violation_rate"]),
                 str(v["false_successes"]),
                 f"{_f(e['p50'], '.1e')} / {_f(e['p95'], '.1e')} / {_f(e['max'], '.1e')}",
                 f"{_f(it['p50'], '.0f')} / {_f(it['p95'], '.0f')} / {_f(it['max'], '.0f')}",
@@ -316,10 +312,10 @@ def render(folder: Path) -> dict[str, Any]:
                     f"`{s}`",
                     str(v.get("targets", rs["targets"])),
                     str(v.get("starts", rs["starts"])),
-                    _pct(v["mean_success"]),
-                    _pct(v["p10_success"]),
-                    _pct(v["all_starts"]),
-                    _pct(v["no_start"]),
+                    pct(v["mean_success"]),
+                    pct(v["p10_success"]),
+                    pct(v["all_starts"]),
+                    pct(v["no_start"]),
                 ]
                 for s, v in rs["solvers"].items()
             ],
@@ -345,11 +341,11 @@ def render(folder: Path) -> dict[str, Any]:
             [
                 f"`{s}`",
                 str(per[s]["two_legal_runs"]),
-                _pct(per[s]["nearest_branch_rate"]),
+                pct(per[s]["nearest_branch_rate"]),
                 str(per[s]["one_legal_runs"]),
-                _pct(per[s]["one_legal_success_rate"]),
-                _pct(per[s]["one_legal_illegal_branch_rate"]),
-                _pct(per[s]["one_legal_fail_rate"]),
+                pct(per[s]["one_legal_success_rate"]),
+                pct(per[s]["one_legal_illegal_branch_rate"]),
+                pct(per[s]["one_legal_fail_rate"]),
                 ", ".join(f"{k}: {n}" for k, n in per[s]["successes_per_branch"].items()) or "–",
             ]
             for s in solvers

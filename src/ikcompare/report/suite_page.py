@@ -15,11 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from ikcompare.report.atomic import write_atomic
-from ikcompare.report.document import Doc
-
-
-def _pct(v: Any) -> str:
-    return "–" if v is None else f"{100 * float(v):.1f} %"
+from ikcompare.report.document import Doc, pct
 
 
 def _settings(entry: dict[str, Any]) -> tuple[str, str, str]:
@@ -59,7 +55,7 @@ def write_suite_page(folder: Path, title: str, kind: str, parts: list[str]) -> d
                     f"`{entry['solver']}`",
                     backend,
                     interface,
-                    f"{_pct(v['success_rate_feasible'])} of {v['feasible_runs']}",
+                    f"{pct(v['success_rate_feasible'])} of {v['feasible_runs']}",
                     str(v["violations_above_tol"]),
                     f"{float(v['max_limit_violation']):.1e}",
                     str(v["statuses"].get("qp_failed", 0)),
