@@ -82,9 +82,6 @@ def add_parser(sub: Any) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Run the comparisons and write the reports."""
-    from ikcompare.compare.default_set import Suite, default_specs, extended_set
-    from ikcompare.compare.plan import BASE_SOLVERS, RunSpec
-    from ikcompare.compare.study import is_study, load_study
     from ikcompare.report.atomic import write_atomic
 
     common = common_from_args(args)
@@ -93,6 +90,28 @@ def run(args: argparse.Namespace) -> int:
     solvers: tuple[str, ...] | None = None
     if args.solvers is not None:  # "closed_form" alone: the closed form only
         solvers = tuple(solver_specs(args.solvers, common)[1])
+    changes = _check_flags(args)
+    if args.chains:
+        items = _chain_items(args, common, tolerances, seed, solvers)
+    else:
+        items = _set_items(args.report_set or "default", common, tolerances, seed)
+        if solvers is not None:
+            changes["solvers"] = solvers
+    items = _adjusted(items, changes)
+    out = Path(args.out or ("ikcompare-reports" if args.chains else "reports"))
+    for line in check_folders(out, items):
+        print(line, file=sys.stderr)
+    out.mkdir(parents=True, exist_ok=True)  # fail before any work if it cannot be made
+    started = time.perf_counter()
+    _publish_cleanly(items, out, args.workers)
+    if not args.chains:
+        write_atomic(out / "README.md", _index(out))
+    print(f"{len(items)} report(s) in {time.perf_counter() - started:.1f} s", file=sys.stderr)
+    return 0
+
+
+def _check_flags(args: argparse.Namespace) -> dict[str, Any]:
+    """Refuse flags that do not fit together or exceed their bounds; the RunSpec changes."""
     if args.workers is not None:
         positive(args.workers, "--workers", MAX_WORKERS)
     if args.name is not None and len(args.chains) != 1:
@@ -114,94 +133,110 @@ def run(args: argparse.Namespace) -> int:
         changes["scalar"] = True
     if args.zero_start:
         changes["zero_start"] = True
-    items: list[RunSpec | Suite] = []
-    if args.chains:
-        for name in args.chains:
-            if is_study(name):
-                if args.lengths or args.limits or args.tip or args.pose:
-                    raise ArgumentError(
-                        f"{name} is a study file: its chain, lengths, limits and pose are in "
-                        "it; --lengths, --limits, --tip and --pose do not apply"
-                    )
-                study = load_study(name, common, tolerances)
-                if solvers is not None:
-                    study = dataclasses.replace(study, solvers=solvers)
-                if args.name:
-                    study = dataclasses.replace(study, name=args.name)
-                items.append(study if args.seed is None else dataclasses.replace(study, seed=seed))
-                continue
-            chain = chain_from_args(name, args)
-            chosen = solvers if solvers is not None else BASE_SOLVERS
-            label = args.name or report_name(name, chain, chosen, args.pose)
-            items.append(
-                RunSpec(
-                    name=label,
-                    chain=chain,
-                    solvers=chosen,
-                    common=common,
-                    tolerances=tolerances,
-                    pose=args.pose,
-                    seed=seed,
-                    title=f"{chain.describe()}{', pose targets' if args.pose else ''}; "
-                    f"solvers {', '.join(chosen) or 'none (closed form only)'}",
-                )
-            )
-    else:
-        which = args.report_set or "default"
-        if which in ("default", "all"):
-            items.extend(default_specs(seed, common, tolerances))
-        if which in ("extended", "all"):
-            extended, lines = extended_set(seed, common, tolerances)
-            if lines:  # the peer reports are what the set is for: bad input, not a thin report
-                raise PeerNotInstalledError(
-                    f"--set {which} runs the peer libraries (peers_rr, peers_rrr): {lines[0]}"
-                    + (f" (and {len(lines) - 1} more)" if len(lines) > 1 else ""),
-                    value=which,
-                )
-            items.extend(extended)
-        if solvers is not None:
-            changes["solvers"] = solvers
+    return changes
 
-    def adjust(spec: RunSpec) -> RunSpec:
+
+def _chain_items(
+    args: argparse.Namespace,
+    common: dict[str, Any],
+    tolerances: Any,
+    seed: int,
+    solvers: tuple[str, ...] | None,
+) -> list[Any]:
+    """The reports of the CHAIN arguments: study files, or chains with the chain flags."""
+    from ikcompare.compare.plan import BASE_SOLVERS, RunSpec
+    from ikcompare.compare.study import is_study, load_study
+
+    items: list[Any] = []
+    for name in args.chains:
+        if is_study(name):
+            if args.lengths or args.limits or args.tip or args.pose:
+                raise ArgumentError(
+                    f"{name} is a study file: its chain, lengths, limits and pose are in "
+                    "it; --lengths, --limits, --tip and --pose do not apply"
+                )
+            study = load_study(name, common, tolerances)
+            if solvers is not None:
+                study = dataclasses.replace(study, solvers=solvers)
+            if args.name:
+                study = dataclasses.replace(study, name=args.name)
+            items.append(study if args.seed is None else dataclasses.replace(study, seed=seed))
+            continue
+        chain = chain_from_args(name, args)
+        chosen = solvers if solvers is not None else BASE_SOLVERS
+        items.append(
+            RunSpec(
+                name=args.name or report_name(name, chain, chosen, args.pose),
+                chain=chain,
+                solvers=chosen,
+                common=common,
+                tolerances=tolerances,
+                pose=args.pose,
+                seed=seed,
+                title=f"{chain.describe()}{', pose targets' if args.pose else ''}; "
+                f"solvers {', '.join(chosen) or 'none (closed form only)'}",
+            )
+        )
+    return items
+
+
+def _set_items(which: str, common: dict[str, Any], tolerances: Any, seed: int) -> list[Any]:
+    """The committed reports of ``--set`` (default, extended or all)."""
+    from ikcompare.compare.default_set import default_specs, extended_set
+
+    items: list[Any] = []
+    if which in ("default", "all"):
+        items.extend(default_specs(seed, common, tolerances))
+    if which in ("extended", "all"):
+        extended, lines = extended_set(seed, common, tolerances)
+        if lines:  # the peer reports are what the set is for: bad input, not a thin report
+            raise PeerNotInstalledError(
+                f"--set {which} runs the peer libraries (peers_rr, peers_rrr): {lines[0]}"
+                + (f" (and {len(lines) - 1} more)" if len(lines) > 1 else ""),
+                value=which,
+            )
+        items.extend(extended)
+    return items
+
+
+def _adjusted(items: list[Any], changes: dict[str, Any]) -> list[Any]:
+    """``items`` with the flags' changes, every solver resolved and every size checked."""
+    from ikcompare.compare.default_set import Suite
+
+    def adjust(spec: Any) -> Any:
         spec = dataclasses.replace(spec, **changes)
         check_installed(spec.solvers)  # a named peer that is missing: exit 2, before any work
+        spec.configs()  # every solver of every report resolved before any work
+        rows = estimated_rows(spec)
+        if rows > MAX_ROWS:
+            raise ArgumentError(
+                f"report {spec.name}: about {rows} result rows ({spec.n_legal + spec.n_disc} "
+                f"targets × up to {3 + spec.n_random} guesses × {len(spec.solvers)} solvers); "
+                f"expected at most {MAX_ROWS}: lower --targets or the number of solvers"
+            )
         return spec
 
-    items = [
+    return [
         dataclasses.replace(i, parts=tuple(adjust(p) for p in i.parts))
         if isinstance(i, Suite)
         else adjust(i)
         for i in items
     ]
-    for item in items:
-        for s in item.parts if isinstance(item, Suite) else (item,):
-            s.configs()  # every solver of every report resolved before any work
-            rows = estimated_rows(s)
-            if rows > MAX_ROWS:
-                raise ArgumentError(
-                    f"report {s.name}: about {rows} result rows ({s.n_legal + s.n_disc} targets "
-                    f"× up to {3 + s.n_random} guesses × {len(s.solvers)} solvers); expected at "
-                    f"most {MAX_ROWS}: lower --targets or the number of solvers"
-                )
-    out = Path(args.out or ("ikcompare-reports" if args.chains else "reports"))
-    for line in check_folders(out, items):
-        print(line, file=sys.stderr)
-    out.mkdir(parents=True, exist_ok=True)  # fail before any work if it cannot be made
-    started = time.perf_counter()
-    try:
-        _publish_all(items, out, args.workers)
-    except BaseException:  # a Ctrl-C or an error: the publisher is dead, clear what it left
-        from ikcompare.publish import clean_stale
 
+
+def _publish_cleanly(items: list[Any], out: Path, workers: int | None) -> None:
+    """:func:`_publish_all`; on a Ctrl-C or an error, clear what a killed publisher left."""
+    from ikcompare.compare.default_set import Suite
+    from ikcompare.publish import clean_stale
+
+    try:
+        _publish_all(items, out, workers)
+    except BaseException:
         for item in items:
             names = [f"{item.name}/{p.name}" for p in item.parts] if isinstance(item, Suite) else []
             for folder in [out / item.name, *(out / n for n in names)]:
                 clean_stale(folder)
         raise
-    if not args.chains:
-        write_atomic(out / "README.md", _index(out))
-    print(f"{len(items)} report(s) in {time.perf_counter() - started:.1f} s", file=sys.stderr)
-    return 0
 
 
 def _publish_all(items: list[Any], out: Path, workers: int | None) -> None:
