@@ -13,7 +13,7 @@ import tempfile
 from pathlib import Path
 
 from ikcompare.compare.plan import RunSpec
-from ikcompare.compare.run import RunOutput, map_file, run_description
+from ikcompare.compare.run import RunOutput, map_file, run_description, run_identity
 from ikcompare.folders import check_name, check_replaceable
 from ikcompare.provenance import provenance
 from ikcompare.report.atomic import umask_mode
@@ -28,7 +28,6 @@ from ikcompare.results.rows import (
     TimingRow,
     TraceRow,
 )
-from ikcompare.solvers.core.option_fields import to_json_value
 
 
 def _alive(pid: int) -> bool:
@@ -91,9 +90,7 @@ def keep_unchanged(new: Path, old: Path) -> int:
     return kept
 
 
-#: The ``run.json`` keys that say what a run did (not when, where or how fast).
-RUN_KEYS = ("chain", "pose_targets", "common_options", "tolerances", "seed", "scalar")
-#: The ``targets`` keys among them.
+#: The ``targets`` keys of ``run.json`` that say what a run did.
 TARGET_KEYS = ("legal", "disc", "grid", "random_guesses", "basin_grid")
 
 
@@ -105,15 +102,8 @@ def replaced_run(spec: RunSpec, folder: Path) -> list[str]:
         return []
     if not isinstance(old, dict):
         return []
-    new = {
-        "chain": spec.chain.to_dict(),
-        "pose_targets": spec.pose,
-        "common_options": {k: to_json_value(v) for k, v in sorted(spec.common.items())},
-        "tolerances": spec.tolerances.to_dict(),
-        "seed": spec.seed,
-        "scalar": spec.scalar,
-    }
-    differs = [k for k in RUN_KEYS if json.dumps(old.get(k)) != json.dumps(new[k])]
+    new = run_identity(spec)
+    differs = [k for k, v in new.items() if json.dumps(old.get(k)) != json.dumps(v)]
     old_solvers = [e.get("solver") for e in old.get("solvers", []) if isinstance(e, dict)]
     if old_solvers != list(spec.solvers):
         differs.append("solvers")

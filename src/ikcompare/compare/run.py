@@ -209,14 +209,31 @@ def singular(chain: Chain, q: FloatArray) -> bool:
     return sigma_min(chain.build(), q) < SINGULAR_FRACTION * chain.reach
 
 
+def run_identity(spec: RunSpec) -> dict[str, Any]:
+    """What a run does, as ``run.json`` states it (not when, where or how fast).
+
+    Two runs with the same identity write the same ``results.csv``; a report that
+    replaces an earlier one of another identity says so (:func:`~ikcompare.publish.replaced_run`).
+    """
+    return {
+        "chain": spec.chain.to_dict(),
+        "pose_targets": spec.pose,
+        "common_options": {k: to_json_value(v) for k, v in sorted(spec.common.items())},
+        "tolerances": spec.tolerances.to_dict(),
+        "seed": spec.seed,
+        "scalar": spec.scalar,
+    }
+
+
 def run_description(spec: RunSpec, output: RunOutput) -> dict[str, Any]:
     """The ``run.json`` document, but for provenance (added by the writer)."""
     chain = spec.chain
     examples = example_targets(output.targets, 1)
+    who = run_identity(spec)
     return {
         "name": spec.name,
         "title": spec.title or f"{chain.name}: closed form vs numerical IK",
-        "chain": chain.to_dict(),
+        "chain": who["chain"],
         "plane": {
             "signs": list(chain.plane.signs),
             "offsets": list(chain.plane.offsets),
@@ -224,10 +241,10 @@ def run_description(spec: RunSpec, output: RunOutput) -> dict[str, Any]:
         },
         "chain_notes": list(chain.notes),
         "reach": chain.reach,
-        "pose_targets": spec.pose,
+        "pose_targets": who["pose_targets"],
         "solvers": output.solvers,
-        "common_options": {k: to_json_value(v) for k, v in sorted(spec.common.items())},
-        "tolerances": spec.tolerances.to_dict(),
+        "common_options": who["common_options"],
+        "tolerances": who["tolerances"],
         "targets": {
             "legal": spec.n_legal,
             "disc": spec.n_disc,
@@ -240,8 +257,8 @@ def run_description(spec: RunSpec, output: RunOutput) -> dict[str, Any]:
             "zero_guess_singular": singular(chain, zero_q0(chain)) if spec.zero_start else None,
         },
         "maps": [map_entry(m) for m in output.maps],
-        "scalar": spec.scalar,
-        "seed": spec.seed,
+        "scalar": who["scalar"],
+        "seed": who["seed"],
         "example_target": examples[0].id if examples else None,
         "wall_s": round(output.wall_s, 2),
     }
