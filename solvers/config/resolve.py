@@ -32,8 +32,7 @@ from ikcompare.solvers.core.spec import parse_spec
 from ikcompare.solvers.methods.registry import METHODS
 from ikcompare.solvers.peers.config import PeerConfig, resolve_peer
 from ikcompare.solvers.peers.registry import is_peer, peer_names
-from ikcompare.solvers.qp.registry import resolve_interface
-from ikcompare.solvers.qp.settings import settings_entry
+from ikcompare.solvers.qp.registry import resolve_interface, settings_entry
 
 CLOSED_FORM = "closed_form"
 
@@ -173,7 +172,8 @@ def resolve(spec: str, common: Mapping[str, Any] | None = None) -> SolverConfig 
         backend = method_values.get("backend", "osqp" if interface == "qpsolvers" else "exact")
         check_value(method_cls, "backend", backend, where)
         method_values["backend"] = backend
-        method_values["interface"] = resolve_interface(backend, interface)
+        defaults = bool(method_values.get("defaults", False))
+        method_values["interface"] = resolve_interface(backend, interface, defaults)
     options = method_cls(**method_values)
     loop = LoopOptions(**{k: v for k, v in values.items() if k not in method_keys})
     return SolverConfig(parsed.text, parsed.name, preset.method, options, loop)

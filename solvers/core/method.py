@@ -19,11 +19,14 @@ set, reset by :meth:`batch_begin` and narrowed by :meth:`batch_select`.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 if TYPE_CHECKING:
+    from ikcompare.models import ChainModel
     from ikcompare.solvers.core.loop_options import LoopOptions
     from ikcompare.solvers.core.problem import IKProblem, JointBox
     from ikcompare.solvers.core.result import FloatArray
@@ -112,3 +115,20 @@ class IKMethod:
     def batch_accept(self, err: FloatArray, err_new: FloatArray) -> np.ndarray:
         """(M,) whether to keep each step (batched :meth:`accept`)."""
         return np.ones(err.shape, dtype=bool)
+
+
+@dataclass(frozen=True)
+class MethodEntry:
+    """A method's registry entry, declared beside its implementation (``METHOD``).
+
+    Attributes:
+        name: Method name (``config.method``).
+        options: Its options dataclass.
+        make: ``make(options, model, loop) -> IKMethod`` (a new instance per solver).
+        summary: One line for help texts.
+    """
+
+    name: str
+    options: type
+    make: Callable[[Any, ChainModel, LoopOptions], IKMethod]
+    summary: str

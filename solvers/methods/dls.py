@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ikcompare.solvers.core.damping import DampingOptions, damping_lam2, damping_lam2_batch
-from ikcompare.solvers.core.method import IKMethod
+from ikcompare.solvers.core.method import IKMethod, MethodEntry
 from ikcompare.solvers.core.option_fields import validate
 from ikcompare.solvers.core.small_linalg import (
     gram,
@@ -180,3 +180,12 @@ class DLSMethod(IKMethod):
         if opt.secondary != "none":
             dq = dq + secondary_step_batch(limits, opt, q, q0, jac, lam2)
         return dq, np.zeros(q.shape[1], dtype=bool)
+
+
+#: This method's registry entry (gathered by :mod:`~ikcompare.solvers.methods.registry`).
+METHOD = MethodEntry(
+    "dls",
+    DLSOptions,
+    lambda o, m, loop: DLSMethod(o, m),
+    "damped least squares",
+)

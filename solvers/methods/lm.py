@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
-from ikcompare.solvers.core.method import IKMethod
+from ikcompare.solvers.core.method import IKMethod, MethodEntry
 from ikcompare.solvers.core.option_fields import validate
 from ikcompare.solvers.core.small_linalg import dot
 from ikcompare.solvers.methods.dls import LIMIT_MODES, dls_step, dls_step_batch
@@ -151,3 +151,12 @@ class LMMethod(IKMethod):
             acc, np.maximum(self._mus * opt.mu_down, opt.mu_min), self._mus * opt.mu_up
         )
         return acc
+
+
+#: This method's registry entry (gathered by :mod:`~ikcompare.solvers.methods.registry`).
+METHOD = MethodEntry(
+    "lm",
+    LMOptions,
+    lambda o, m, loop: LMMethod(o, m),
+    "Levenberg-Marquardt: damped steps kept only if they reduce the error, adaptive damping",
+)

@@ -25,7 +25,7 @@ import numpy as np
 
 from ikcompare.models.exceptions import SolverError
 from ikcompare.solvers.core.damping import DampingOptions, damping_lam2, damping_lam2_batch
-from ikcompare.solvers.core.method import IKMethod
+from ikcompare.solvers.core.method import IKMethod, MethodEntry
 from ikcompare.solvers.core.option_fields import validate
 from ikcompare.solvers.core.small_linalg import jt_times, normal
 from ikcompare.solvers.methods.dls import dls_step, dls_step_batch
@@ -154,3 +154,12 @@ def _inside(
         if not circ and not (lo <= v + dv <= hi):
             return False
     return True
+
+
+#: This method's registry entry (gathered by :mod:`~ikcompare.solvers.methods.registry`).
+METHOD = MethodEntry(
+    "qp",
+    QPOptions,
+    lambda o, m, loop: QPMethod(o, m, loop.step_max),
+    "QP IK: damped least squares with the joint limits as bounds",
+)

@@ -9,6 +9,8 @@ a backend never raises for a QP it cannot solve and never prints to stdout.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass
 
 from ikcompare.solvers.qp.problem import QPStep
 
@@ -25,3 +27,18 @@ class QPBackend(ABC):
     @abstractmethod
     def solve(self, qp: QPStep) -> list[float] | None:
         """The minimiser of ``qp``, or None if the backend failed."""
+
+
+@dataclass(frozen=True)
+class BackendEntry:
+    """A direct backend's registry entry, declared beside its implementation (``BACKEND``).
+
+    Attributes:
+        name: The ``backend`` option's value.
+        make: ``make() -> QPBackend`` (a new object, its own warm state, per solver).
+        why: How it is called and why (``config.backend_settings.reason`` in ``run.json``).
+    """
+
+    name: str
+    make: Callable[[], QPBackend]
+    why: str

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ikcompare.solvers.qp.backend import QPBackend
+from ikcompare.solvers.qp.backend import BackendEntry, QPBackend
 from ikcompare.solvers.qp.problem import QPStep
 
 _INFTY = 1e30
@@ -44,3 +44,7 @@ class DaqpBackend(QPBackend):
         if flag != 1 or x is None or not np.all(np.isfinite(x)):
             return None
         return [float(v) for v in x]
+
+
+#: This backend's registry entry (gathered by :mod:`~ikcompare.solvers.qp.registry`).
+BACKEND = BackendEntry("daqp", DaqpBackend, "daqp.solve on the dense QP")

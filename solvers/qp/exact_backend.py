@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from ikcompare.solvers.qp.backend import QPBackend
+from ikcompare.solvers.qp.backend import BackendEntry, QPBackend
 from ikcompare.solvers.qp.box_qp import solve_box_qp_small
 from ikcompare.solvers.qp.problem import QPStep
 
@@ -22,3 +22,9 @@ class ExactBackend(QPBackend):
         if x is None or not all(map(math.isfinite, x)):
             return None
         return x
+
+
+#: This backend's registry entry (gathered by :mod:`~ikcompare.solvers.qp.registry`).
+BACKEND = BackendEntry(
+    "exact", ExactBackend, "ikcompare's exact box QP (faces of the box), no external solver"
+)

@@ -22,7 +22,7 @@ import numpy as np
 import osqp
 import scipy.sparse as sp
 
-from ikcompare.solvers.qp.backend import QPBackend
+from ikcompare.solvers.qp.backend import BackendEntry, QPBackend
 from ikcompare.solvers.qp.problem import QPStep
 
 #: Warm-started, so a tight absolute tolerance converges in a few ADMM
@@ -99,3 +99,9 @@ class OsqpBackend(QPBackend):
         if status not in _OK or x is None or not np.all(np.isfinite(x)):
             return None
         return [float(v) * s for v in x]
+
+
+#: This backend's registry entry (gathered by :mod:`~ikcompare.solvers.qp.registry`).
+BACKEND = BackendEntry(
+    "osqp", OsqpBackend, "OSQP set up once, warm started, eps_abs 1e-9, eps_rel 0"
+)

@@ -20,17 +20,24 @@ own defaults are asked for (``defaults = true``, to show the difference).
 
 from __future__ import annotations
 
+from typing import Any
+
 import qpsolvers
 
 from ikcompare.models.exceptions import UnknownSolverError
-from ikcompare.solvers.qp.backend import QPBackend
+from ikcompare.solvers.qp import daqp_backend, exact_backend, osqp_backend
+from ikcompare.solvers.qp.backend import BackendEntry, QPBackend
+from ikcompare.solvers.qp.qpsolvers_backend import QpsolversBackend
 from ikcompare.solvers.qp.settings import BACKEND_SETTINGS, BackendSettings, backend_settings
 
 __all__ = ["BACKEND_SETTINGS", "BackendSettings", "backend_settings"]  # and the names below
 
 INTERFACES = ("auto", "direct", "qpsolvers")
-#: Backends with a direct interface.
-DIRECT = ("exact", "osqp", "daqp")
+#: The backends with a direct interface, one entry per backend file.
+DIRECT_BACKENDS: dict[str, BackendEntry] = {
+    b.name: b for b in (exact_backend.BACKEND, osqp_backend.BACKEND, daqp_backend.BACKEND)
+}
+DIRECT = tuple(DIRECT_BACKENDS)
 #: The backend that is ours, not qpsolvers'.
 EXACT = "exact"
 
@@ -47,8 +54,20 @@ def check_backend(name: str) -> str:
     return name
 
 
-def resolve_interface(backend: str, interface: str) -> str:
-    """The concrete interface (``direct`` or ``qpsolvers``) of ``backend``."""
+def resolve_interface(backend: str, interface: str, defaults: bool = False) -> str:
+    """The concrete interface (``direct`` or ``qpsolvers``) of ``backend``.
+
+    A backend's own defaults are those qpsolvers passes (``defaults`` with ``auto``
+    gives ``qpsolvers``); the direct calls and the exact QP have no defaults to use.
+    """
+    if defaults:
+        if backend == EXACT or interface == "direct":
+            raise UnknownSolverError(
+                f"{backend} with defaults=true and interface={interface}",
+                ["a qpsolvers backend with interface=auto or qpsolvers"],
+                kind="QP backend (a backend's own defaults are qpsolvers')",
+            )
+        return "qpsolvers"
     if interface == "auto":
         return "direct" if backend in DIRECT else "qpsolvers"
     if backend == EXACT and interface == "qpsolvers":
@@ -63,23 +82,24 @@ def resolve_interface(backend: str, interface: str) -> str:
 
 
 def make_backend(backend: str, interface: str, defaults: bool = False) -> QPBackend:
-    """A new backend object (its own warm state) for one solver."""
+    """A new backend object (its own warm state) for one solver.
+
+    ``direct``: the backend file's own entry; ``qpsolvers``: ``qpsolvers.solve_problem``
+    with ikcompare's settings, or the backend's defaults. An unknown name is an error.
+    """
     check_backend(backend)
-    interface = resolve_interface(backend, interface)
-    if backend == EXACT:
-        from ikcompare.solvers.qp.exact_backend import ExactBackend
+    interface = resolve_interface(backend, interface, defaults)
+    if interface == "direct":
+        return DIRECT_BACKENDS[backend].make()
+    settings = BackendSettings({}, "the backend's own defaults") if defaults else None
+    return QpsolversBackend(backend, settings or backend_settings(backend))
 
-        return ExactBackend()
-    if interface == "direct" and not defaults:
-        if backend == "osqp":
-            from ikcompare.solvers.qp.osqp_backend import OsqpBackend
 
-            return OsqpBackend()
-        from ikcompare.solvers.qp.daqp_backend import DaqpBackend
-
-        return DaqpBackend()
-    from ikcompare.solvers.qp.qpsolvers_backend import QpsolversBackend
-
+def settings_entry(backend: str, interface: str, defaults: bool) -> dict[str, Any]:
+    """What ``run.json`` states of a QP solver's backend: its settings and why."""
     if defaults:
-        return QpsolversBackend(backend, BackendSettings({}, "the backend's own defaults"))
-    return QpsolversBackend(backend, backend_settings(backend))
+        return {"settings": {}, "reason": "the backend's own defaults, steps taken unclipped"}
+    if interface == "direct":
+        return {"settings": {}, "reason": DIRECT_BACKENDS[backend].why}
+    bs = backend_settings(backend)
+    return {"settings": dict(bs.settings), "reason": bs.reason, "rescaled": bs.normalise}

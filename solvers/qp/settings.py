@@ -74,18 +74,3 @@ BACKEND_SETTINGS: dict[str, BackendSettings] = {
 def backend_settings(name: str) -> BackendSettings:
     """How backend ``name`` is called through qpsolvers (its defaults if none are declared)."""
     return BACKEND_SETTINGS.get(name, BackendSettings({}, "defaults (none declared)"))
-
-
-def settings_entry(backend: str, interface: str, defaults: bool) -> dict[str, Any]:
-    """What ``run.json`` states of a QP solver's backend: its settings and why."""
-    if defaults:
-        return {"settings": {}, "reason": "the backend's own defaults, steps taken unclipped"}
-    if interface == "direct":
-        why = {
-            "exact": "ikcompare's exact box QP (faces of the box), no external solver",
-            "osqp": "OSQP set up once, warm started, eps_abs 1e-9, eps_rel 0",
-            "daqp": "daqp.solve on the dense QP",
-        }
-        return {"settings": {}, "reason": why.get(backend, "")}
-    bs = backend_settings(backend)
-    return {"settings": dict(bs.settings), "reason": bs.reason, "rescaled": bs.normalise}
