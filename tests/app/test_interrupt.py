@@ -123,3 +123,14 @@ def test_one_ctrl_c_ends_every_command(tmp_path: Path, argv: list[str]) -> None:
     err, took = _interrupt(proc, group=True)
     assert proc.returncode == 130 and took < 2.0
     assert err.decode().endswith("ikcompare: interrupted\n") and b"Traceback" not in err
+
+
+def test_a_failed_pool_leaves_the_callers_sigint_handler_as_it_was() -> None:
+    """An API user's session keeps its Ctrl-C after a run that failed inside a pool."""
+    from ikcompare.compare.pool import pool
+
+    before = signal.getsignal(signal.SIGINT)
+    with pytest.raises(ZeroDivisionError), pool(2) as executor:
+        list(executor.map(abs, [1, 2]))
+        raise ZeroDivisionError
+    assert signal.getsignal(signal.SIGINT) is before

@@ -53,16 +53,24 @@ class Pool(ProcessPoolExecutor):
 
 
 def stop_workers(executor: ProcessPoolExecutor) -> None:
-    """Kill ``executor``'s workers and reap them; SIGINT is ignored from here on."""
-    if threading.current_thread() is threading.main_thread():
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # the run is ending: no second traceback
-    processes = list(getattr(executor, "_processes", {}).values())
-    for p in processes:
-        if p.is_alive():
-            p.kill()
-    executor.shutdown(wait=False, cancel_futures=True)
-    for p in processes:
-        p.join(timeout=5)
+    """Kill ``executor``'s workers and reap them, with SIGINT ignored while it does.
+
+    The previous SIGINT handler is restored afterwards: a Python session that used the
+    API keeps its Ctrl-C (the command line ignores SIGINT once it is exiting).
+    """
+    main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    try:
+        processes = list(getattr(executor, "_processes", {}).values())
+        for p in processes:
+            if p.is_alive():
+                p.kill()
+        executor.shutdown(wait=False, cancel_futures=True)
+        for p in processes:
+            p.join(timeout=5)
+    finally:
+        if main:
+            signal.signal(signal.SIGINT, previous)
 
 
 def pool(workers: int) -> Pool:
