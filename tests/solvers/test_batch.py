@@ -11,30 +11,21 @@ import qpsolvers
 from ikcompare.models import load_chain, make_chain
 from ikcompare.models.exceptions import SolverError, TargetError
 from ikcompare.solvers import closed_form
+from ikcompare.solvers.config.presets import PRESETS
 from ikcompare.solvers.core.kinematics import PlanarKinematics
 from ikcompare.solvers.qp.box_qp import solve_box_qp, solve_box_qp_small
 from ikcompare.solvers.solver import make_solver
 from tests.helpers import quiet_robot
 
-#: Every preset with a batched step, and option variants of the loop and methods.
-BATCHED = [
-    "dls",
-    "dls_fixed",
-    "dls_sigma",
-    "gn",
-    "dls_restarts",
-    "dls_nolimits",
-    "dls_box",
-    "dls_midrange",
+#: Every preset that runs batched (from the registry: a new one is tested by default), and
+#: option variants of the loop and methods.
+_RR = load_chain("rr").build()
+BATCHED = [p for p in PRESETS if not make_solver(_RR, p).batch_reason] + [
     "dls[secondary=initial]",
     "dls[step_max=0.2,stall_window=5]",
     "dls_restarts[restarts=3,budget=40]",
-    "lm",
-    "lm_chan",
     "lm[rule=levenberg,mu_up=3]",
     "lm[restarts=3,budget=60,limits=ignore]",
-    "qp",
-    "qp_box",
     "qp[shortcut=false]",
     "qp[damping=sigma,step_max=0.3]",
 ]

@@ -11,25 +11,20 @@ from ikcompare.compare.verify import verify
 from ikcompare.models import make_chain
 from ikcompare.models.exceptions import SolverError, TargetError, UnknownSolverError
 from ikcompare.solvers import closed_form, run_solver
+from ikcompare.solvers.config.presets import PRESETS
 from ikcompare.solvers.core.problem import IKProblem, JointBox
 from ikcompare.solvers.qp.problem import build_qp
 from ikcompare.solvers.qp.registry import installed_backends
 from ikcompare.solvers.solver import make_solver
 
-LIMITED = [
-    "dls",
-    "dls_fixed",
-    "dls_restarts",
-    "gn",
-    "lm",
-    "lm_chan",
-    "lm[rule=levenberg]",
-    "lsq",
-    "lsq[algorithm=dogbox]",
-    "qp",
-    "qp_osqp",
-    "qp_qpsolvers",
-]
+#: Presets this test body does not hold for, each with the reason (every other preset,
+#: a new one included, is tested here by default).
+EXEMPT = {
+    "dls_nolimits": "ignores the limits on purpose (a baseline): it lands outside them",
+}
+#: Option variants tested beside the presets.
+VARIANTS = ["lm[rule=levenberg]", "lsq[algorithm=dogbox]"]
+LIMITED = [p for p in PRESETS if p not in EXEMPT] + VARIANTS
 #: (solver, qp backend) pairs: every limit-aware solver at its own backend ("" for
 #: DLS), qp on each direct backend, and qp_qpsolvers on every qpsolvers backend.
 SOLVER_CASES = (
