@@ -40,6 +40,10 @@ class ChainFileError(IKCompareError, ValueError):
         self.path = path
 
 
+class ResultsFileError(ChainFileError):
+    """A results file of a report is missing or does not match its row type."""
+
+
 class NotPlanarError(IKCompareError, ValueError):
     """A URDF chain cannot be reduced to a planar chain (the reason is in the message)."""
 

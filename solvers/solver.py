@@ -39,7 +39,7 @@ from ikcompare.solvers.config.resolve import SolverConfig, resolve
 from ikcompare.solvers.core.kinematics import planar_kinematics
 from ikcompare.solvers.core.loop import run
 from ikcompare.solvers.core.problem import IKProblem, JointBox, Kinematics, pinocchio_kinematics
-from ikcompare.solvers.core.result import CONVERGED, FloatArray, IKResult
+from ikcompare.solvers.core.result import CONVERGED, STATUS_CODES, FloatArray, IKResult
 from ikcompare.solvers.core.targets import target_sizes
 from ikcompare.solvers.methods.registry import METHODS
 from ikcompare.solvers.methods.two_joint_kernel import applies, make_kernel
@@ -143,6 +143,19 @@ class Solver:
             return f"kinematics={loop.kinematics} runs per target"
         return ""
 
+    def _tail(
+        self, targets: FloatArray, q0: FloatArray
+    ) -> tuple[FloatArray, np.ndarray, FloatArray, np.ndarray, np.ndarray]:
+        """The per-target solves of a batch's last problems (``batch.loop.TAIL``)."""
+        results = [self.solve(t, q) for t, q in zip(targets.tolist(), q0.tolist(), strict=True)]
+        return (
+            np.array([r.q for r in results], dtype=np.float64).reshape(len(results), -1),
+            np.array([STATUS_CODES[r.status] for r in results], dtype=np.int64),
+            np.array([r.error for r in results], dtype=np.float64),
+            np.array([r.iterations for r in results], dtype=np.int64),
+            np.array([r.restarts for r in results], dtype=np.int64),
+        )
+
     def solve_batch(
         self,
         targets: Sequence[Sequence[float]] | FloatArray,
@@ -172,7 +185,7 @@ class Solver:
             return solve_each(self, t, q)
         start = time.perf_counter()
         kin = planar_kinematics(self.model)
-        out = run_batch(kin, self._limits, self.method, self.config.loop, t, q)
+        out = run_batch(kin, self._limits, self.method, self.config.loop, t, q, self._tail)
         viol = limit_violations(out.q, self.model.lower, self.model.upper)
         status = out.status()
         limited = self.method.limited

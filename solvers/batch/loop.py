@@ -10,11 +10,20 @@ every target. Work is cut into blocks of :data:`BLOCK` targets, so memory
 stays bounded whatever N is.
 
 Not batched (the per-target loop runs instead): a time limit or a trace.
+
+**The tail.** A block pays numpy's per-call overhead on every iteration, however
+few of its problems still iterate: two problems that run to the iteration cap
+would keep a block of thousands going for a thousand more iterations. When at
+most :data:`TAIL` problems of a start still iterate, they leave the block and are
+solved again, whole (every start), by the per-target solver given as ``tail``.
+The per-target path gives the batched path's answer bit for bit (tested), so the
+rows do not change; only the time does.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -31,6 +40,7 @@ from ikcompare.solvers.core.result import (
     NON_FINITE,
     QP_FAILED,
     STALLED,
+    STATUS_CODES,
     STATUSES,
     FloatArray,
 )
@@ -39,8 +49,19 @@ from ikcompare.solvers.core.stop_rule import VANISH, stalled
 
 #: Targets per block.
 BLOCK = 32768
+#: At most this many problems still iterating in a start: they go to the per-target
+#: solver (``tail``). Measured with ``ikcompare bench --tail`` (see ``docs/DECISIONS.md``).
+TAIL = 16
+#: Code of a problem handed to the per-target solver (not a status).
+_HANDED = -2
 
-_CODE = {s: i for i, s in enumerate(STATUSES)}
+#: ``tail(targets (k, r), q0 (k, n))`` → ``(q (k, n), status codes, errors, iterations,
+#: restarts)``: the per-target solves of ``k`` problems, whole.
+Tail = Callable[
+    [FloatArray, FloatArray], tuple[FloatArray, np.ndarray, FloatArray, np.ndarray, np.ndarray]
+]
+
+_CODE = STATUS_CODES
 _CONV, _MAXIT, _STALL = _CODE[CONVERGED], _CODE[MAX_ITERATIONS], _CODE[STALLED]
 _QPF, _NONF, _BUDGET = _CODE[QP_FAILED], _CODE[NON_FINITE], _CODE[BUDGET]
 _STATUS_NAMES = np.array(STATUSES)
@@ -86,14 +107,18 @@ def run_batch(
     loop: LoopOptions,
     targets: FloatArray,
     q0: FloatArray,
+    tail: Tail | None = None,
 ) -> BatchOutput:
-    """Solve every row of ``targets`` (N, r) from ``q0`` (N, n); never raises on failure."""
+    """Solve every row of ``targets`` (N, r) from ``q0`` (N, n); never raises on failure.
+
+    ``tail``: the per-target solver that finishes a block's last problems (see the module).
+    """
     out = BatchOutput(targets.shape[0], q0.shape[1])
     for s in range(0, targets.shape[0], BLOCK):
         e = min(targets.shape[0], s + BLOCK)
         t = np.ascontiguousarray(targets[s:e].T)
         q = np.ascontiguousarray(q0[s:e].T)
-        _run_block(kin, limits, method, loop, t, q, out, s)
+        _run_block(kin, limits, method, loop, t, q, out, s, tail)
     return out
 
 
@@ -106,6 +131,7 @@ def _run_block(
     q0: FloatArray,
     out: BatchOutput,
     offset: int,
+    tail: Tail | None,
 ) -> None:
     m = targets.shape[1]
     limited = method.limited
@@ -116,6 +142,7 @@ def _run_block(
     total = np.zeros(m, dtype=np.int64)
     restarts = np.zeros(m, dtype=np.int64)
     done = np.zeros(m, dtype=bool)
+    handed = np.zeros(m, dtype=bool)
     rng: np.random.Generator | None = None
     lim_lo, lim_hi = limits.lower, limits.upper
     for attempt in range(loop.restarts + 1):
@@ -127,8 +154,14 @@ def _run_block(
             cap = np.minimum(cap, loop.budget - total[idx])
         method.batch_begin(idx.size)
         q, code, err, its = _batch_start(
-            kin, limits, method, loop, targets[:, idx], start[:, idx], q0[:, idx], cap
-        )
+            kin, limits, method, loop, targets[:, idx], start[:, idx], q0[:, idx], cap,
+            TAIL if tail is not None else -1,
+        )  # fmt: skip
+        gone_tail = code == _HANDED
+        if gone_tail.any():
+            handed[idx[gone_tail]] = done[idx[gone_tail]] = True
+            keep = ~gone_tail
+            idx, q, code, err, its = idx[keep], q[:, keep], code[keep], err[keep], its[keep]
         total[idx] += its
         inside = limit_violations(q.T, lim_lo, lim_hi) <= LIMIT_TOL
         ok = (code == _CONV) & (inside if limited else True)
@@ -157,6 +190,12 @@ def _run_block(
     out.error[sl] = best_err
     out.iterations[sl] = total
     out.restarts[sl] = restarts
+    if tail is not None and handed.any():
+        rows = np.flatnonzero(handed)
+        at = offset + rows
+        tq, tcode, terr, tits, trest = tail(targets[:, rows].T, q0[:, rows].T)
+        out.q[at], out.code[at], out.error[at] = tq, tcode, terr
+        out.iterations[at], out.restarts[at] = tits, trest
 
 
 #: The working set is compacted when fewer than this share of its columns still iterate.
@@ -172,6 +211,7 @@ def _batch_start(
     q: FloatArray,
     q0: FloatArray,
     cap: np.ndarray,
+    tail_at: int = -1,
 ) -> tuple[FloatArray, np.ndarray, FloatArray, np.ndarray]:
     """One start of every problem; ``(q (n, M), status code, error, iterations)``.
 
@@ -179,6 +219,8 @@ def _batch_start(
     null-space objective); ``q`` where this start begins. A problem that stops
     is recorded at once and no longer counts; its column leaves the arrays at
     the next compaction (when fewer than :data:`COMPACT` of them still iterate).
+    When at most ``tail_at`` problems still iterate, they stop with the code
+    ``_HANDED`` (for the per-target solver; see the module).
     """
     m = targets.shape[1]
     q_out = np.empty_like(q)
@@ -215,7 +257,12 @@ def _batch_start(
             alive = w.record(stop, it, alive, q_out, code_out, err_out, its_out)
             if not alive.any():
                 break
-            if alive.sum() < COMPACT * alive.size:
+            left = int(alive.sum())
+            if left <= tail_at:
+                stop = np.where(alive, _HANDED, -1)
+                w.record(stop, it, alive, q_out, code_out, err_out, its_out)
+                break
+            if left < COMPACT * alive.size:
                 w, dq, norm = w.select(alive, method), dq[:, alive], norm[alive]
                 alive = np.ones(w.ids.size, dtype=bool)
             if math.isfinite(step_max):
@@ -266,8 +313,8 @@ class _Working:
         err_out: FloatArray,
         its_out: np.ndarray,
     ) -> np.ndarray:
-        """Record the columns with a stop code (``>= 0``); the new ``alive`` mask."""
-        ended = stop >= 0
+        """Record the columns with a stop code (not ``-1``); the new ``alive`` mask."""
+        ended = stop != -1
         if not ended.any():
             return alive
         gone = self.ids[ended]

@@ -119,16 +119,21 @@ def solve_each(solver: _OneAtATime, targets: FloatArray, q0: FloatArray) -> Batc
     """The ``scalar`` path of ``solve_batch``: one ``solver.solve`` per row."""
     start = time.perf_counter()
     results = [solver.solve(t, q) for t, q in zip(targets, q0, strict=True)]
-    m, n = len(results), solver.model.nq
+    return gather(solver.spec, solver.model.nq, results, time.perf_counter() - start)
+
+
+def gather(spec: str, n: int, results: list[IKResult], time_s: float) -> BatchResult:
+    """The per-target ``results`` of ``spec`` as one ``scalar`` :class:`BatchResult`."""
+    m = len(results)
     return BatchResult(
-        solver.spec,
+        spec,
         "scalar",
-        np.array([r.q for r in results]).reshape(m, n),
+        np.array([r.q for r in results], dtype=np.float64).reshape(m, n),
         np.array([r.status for r in results], dtype=np.str_),
         np.array([bool(r.claimed_success) for r in results], dtype=bool),
         np.array([r.error for r in results], dtype=np.float64),
         np.array([r.iterations for r in results], dtype=np.int64),
         np.array([r.restarts for r in results], dtype=np.int64),
         np.array([r.max_limit_violation for r in results], dtype=np.float64),
-        time.perf_counter() - start,
+        time_s,
     )

@@ -43,9 +43,14 @@ INFEASIBLE = (LIMIT_BLOCKED, UNREACHABLE)
 
 def joint_distance(chain: Chain, a: FloatArray, b: FloatArray) -> float:
     """Euclidean joint distance [rad or m], revolute joints compared modulo 2π."""
+    return _distance(chain.revolute, [float(v) for v in a], [float(v) for v in b])
+
+
+def _distance(revolute: tuple[bool, ...], a: list[float], b: list[float]) -> float:
+    """:func:`joint_distance` of plain floats (the same arithmetic, in the same order)."""
     total = 0.0
-    for i, rev in enumerate(chain.revolute):
-        d = angle_distance(float(a[i]), float(b[i])) if rev else abs(float(a[i]) - float(b[i]))
+    for rev, x, y in zip(revolute, a, b, strict=True):
+        d = angle_distance(x, y) if rev else abs(x - y)
         total += d * d
     return math.sqrt(total)
 
@@ -191,8 +196,10 @@ class Branches:
     def nearest(self, chain: Chain, q: FloatArray) -> tuple[str | None, float]:
         """Label of, and joint distance to, the branch nearest ``q`` (None if none)."""
         best: tuple[str | None, float] = (None, math.inf)
+        rev = chain.revolute
+        qa = [float(v) for v in q]
         for b in self.branches:
-            d = joint_distance(chain, q, b.q)
+            d = _distance(rev, qa, b.q.tolist())
             if d < best[1]:
                 best = (b.label, d)
         return best

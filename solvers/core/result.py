@@ -16,6 +16,8 @@ BUDGET = "budget_exhausted"
 NON_FINITE = "non_finite"
 TIME_LIMIT = "time_limit"
 STATUSES = (CONVERGED, MAX_ITERATIONS, STALLED, QP_FAILED, BUDGET, NON_FINITE, TIME_LIMIT)
+#: Each status's code in the batched engine's arrays (its place in :data:`STATUSES`).
+STATUS_CODES = {s: i for i, s in enumerate(STATUSES)}
 
 
 @dataclass

@@ -180,6 +180,18 @@ def make_kernel(
                 mu *= mu_up
             it += 1
 
+    draws: list[tuple[float, float]] = []
+    rng: list[np.random.Generator] = []
+
+    def restart_start(attempt: int) -> tuple[float, float]:
+        # every solve draws the same sequence from default_rng(seed): drawn once, kept
+        while len(draws) <= attempt:
+            if not rng:
+                rng.append(np.random.default_rng(seed))
+            a, b = limits.random_legal(rng[0]).tolist()
+            draws.append((a, b))
+        return draws[attempt]
+
     def violation(a: float, b: float) -> float:
         return max(0.0, lo1 - a, a - hi1, lo2 - b, b - hi2)
 
@@ -189,7 +201,6 @@ def make_kernel(
             a, b = clip(a, b)
         total = restarts = 0
         best: tuple[float, float, float, str] | None = None
-        rng: np.random.Generator | None = None
         for attempt in range(n_restarts + 1):
             cap = min(max_it, budget - total) if budget else max_it
             qa, qb, status, err, its = start(tx, ty, a, b, cap)
@@ -206,9 +217,7 @@ def make_kernel(
                 break
             if attempt < n_restarts:
                 restarts += 1
-                if rng is None:
-                    rng = np.random.default_rng(seed)
-                a, b = (float(v) for v in limits.random_legal(rng))
+                a, b = restart_start(attempt)
         assert best is not None
         err, qa, qb, status = best
         viol = violation(qa, qb)

@@ -12,22 +12,25 @@ import shutil
 import tempfile
 from pathlib import Path
 
+import numpy as np
+
 from ikcompare.compare.plan import RunSpec
 from ikcompare.compare.run import RunOutput, map_file, run_description, run_identity
 from ikcompare.folders import check_name, check_replaceable
+from ikcompare.models.arrays import FloatArray
 from ikcompare.provenance import provenance
 from ikcompare.report.atomic import umask_mode
 from ikcompare.report.render import render
-from ikcompare.results.csv_io import to_csv
+from ikcompare.results.csv_io import to_csv, write_table
 from ikcompare.results.map_io import map_bytes
 from ikcompare.results.rows import (
     BranchRow,
     FamilyRow,
     IntervalRow,
-    ResultRow,
     TimingRow,
     TraceRow,
 )
+from ikcompare.results.table import Table
 
 
 def _alive(pid: int) -> bool:
@@ -116,6 +119,14 @@ def replaced_run(spec: RunSpec, folder: Path) -> list[str]:
     return differs
 
 
+def timing_table(times_us: FloatArray, n: int) -> Table[TimingRow]:
+    """``timings.csv``: row number and wall time [µs], rounded to 1 ns."""
+    times = [round(t, 3) for t in np.asarray(times_us, dtype=np.float64).tolist()]
+    return Table(
+        TimingRow, n, {"row": np.arange(len(times), dtype=np.int64), "time_us": np.array(times)}
+    )
+
+
 def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) -> Path:
     """Write the results files of ``output`` and render the report into ``out_dir``.
 
@@ -131,9 +142,8 @@ def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) ->
     tmp = Path(tempfile.mkdtemp(dir=out_dir.parent, prefix=f".{out_dir.name}.tmp-{os.getpid()}-"))
     try:
         os.chmod(tmp, umask_mode(0o777))  # mkdtemp makes it private
-        (tmp / "results.csv").write_text(to_csv(output.rows, ResultRow, n, index="row"))
-        timings = [TimingRow(i, round(t, 3)) for i, t in enumerate(output.timings)]
-        (tmp / "timings.csv").write_text(to_csv(timings, TimingRow, n))
+        (tmp / "results.csv").write_text(write_table(output.rows, index="row"))
+        (tmp / "timings.csv").write_text(write_table(timing_table(output.timings, n)))
         for name, data, cls in (
             ("branches.csv", output.branches, BranchRow),
             ("traces.csv", output.traces, TraceRow),

@@ -11,6 +11,7 @@ import qpsolvers
 from ikcompare.models import load_chain, make_chain
 from ikcompare.models.exceptions import SolverError, TargetError
 from ikcompare.solvers import closed_form
+from ikcompare.solvers.batch import loop as batch_loop
 from ikcompare.solvers.config.presets import PRESETS
 from ikcompare.solvers.core.kinematics import PlanarKinematics
 from ikcompare.solvers.qp.box_qp import solve_box_qp, solve_box_qp_small
@@ -82,7 +83,7 @@ CASES = [
 
 
 @pytest.mark.parametrize(("chain_name", "pose", "spec"), CASES)
-def test_batched_and_per_target_paths_agree(chain_name, pose, spec) -> None:
+def test_batched_and_per_target_paths_agree(chain_name, pose, spec, monkeypatch) -> None:
     """Row i of a batch is ``solve(i)``: the same status, iterations, restarts and q, bit for bit.
 
     Both paths compute with the same arithmetic in the same order (``small_linalg``),
@@ -97,6 +98,7 @@ def test_batched_and_per_target_paths_agree(chain_name, pose, spec) -> None:
     )
     model, targets, q0 = work(chain, 160, seed=5, pose=pose)
     solver = make_solver(model, spec)
+    monkeypatch.setattr(batch_loop, "TAIL", -1)  # the engine alone: no row leaves for the tail
     batch = solver.solve_batch(targets, q0, mode="batch")
     scalar = solver.solve_batch(targets, q0, mode="scalar")
     assert batch.mode == "batch" and scalar.mode == "scalar"
@@ -111,6 +113,31 @@ def test_batched_and_per_target_paths_agree(chain_name, pose, spec) -> None:
         assert one.status[0] == scalar.status[i] and np.array_equal(one.q[0], scalar.q[i])
     classes = {closed_form.solve(model, t).target_class for t in targets}
     assert "feasible" in classes and classes & {"unreachable", "limit_blocked"}
+
+
+@pytest.mark.parametrize(
+    ("chain_name", "spec"),
+    [("rr_limited", "dls"), ("rr_limited", "dls_restarts"), ("rrr", "lm"), ("rrr", "qp")],
+)
+def test_the_tail_hands_the_last_rows_to_the_per_target_solver(chain_name, spec) -> None:
+    """With the tail on, a block's last rows are solved per target, and no row changes."""
+    model, targets, q0 = work(load_chain(chain_name), 160, seed=7)
+    solver = make_solver(model, spec)
+    handed: list[int] = []
+    tail = solver._tail
+
+    def spy(t, q):
+        handed.append(len(t))
+        return tail(t, q)
+
+    solver._tail = spy  # type: ignore[method-assign]
+    batch = solver.solve_batch(targets, q0, mode="batch")
+    scalar = solver.solve_batch(targets, q0, mode="scalar")
+    assert handed and 0 < sum(handed) < len(targets)
+    assert batch.status.tolist() == scalar.status.tolist()
+    assert batch.iterations.tolist() == scalar.iterations.tolist()
+    assert batch.restarts.tolist() == scalar.restarts.tolist()
+    assert np.array_equal(batch.q, scalar.q) and np.array_equal(batch.error, scalar.error)
 
 
 def test_batched_results_verify_with_pinocchio_and_respect_limits() -> None:

@@ -26,6 +26,7 @@ from ikcompare.interrupt import checkpoint
 from ikcompare.models import Chain, ChainModel
 from ikcompare.results.map_data import MapData
 from ikcompare.results.rows import BranchRow, FamilyRow, IntervalRow, ResultRow, TraceRow
+from ikcompare.results.table import Table
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.closed_form.solutions import FloatArray
 from ikcompare.solvers.core.option_fields import to_json_value
@@ -36,8 +37,8 @@ from ikcompare.solvers.solver import make_solver
 class RunOutput:
     """Everything a run produced, in a fixed order."""
 
-    rows: list[ResultRow]
-    timings: list[float]
+    rows: Table[ResultRow]
+    timings: FloatArray
     branches: list[BranchRow]
     intervals: list[IntervalRow]
     family: list[FamilyRow]
@@ -97,13 +98,18 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
                 results[key] = out
                 if show:
                     _progress(i + 1, len(tasks), started)
-    output = RunOutput([], [], [], [], [], [], [], targets)
-    for c in chunks:
-        rows, times, brows, ivs = results[("chunk", c.index, "", 0)]
-        output.rows.extend(rows)
-        output.timings.extend(times)
-        output.branches.extend(brows)
-        output.intervals.extend(ivs)
+    n = spec.chain.n
+    outs = [results[("chunk", c.index, "", 0)] for c in chunks]
+    output = RunOutput(
+        Table.concat(ResultRow, [o[0] for o in outs], n),
+        np.concatenate([o[1] for o in outs]) if outs else np.empty(0),
+        [b for o in outs for b in o[2]],
+        [i for o in outs for i in o[3]],
+        [],
+        [],
+        [],
+        targets,
+    )
     for i, plan in enumerate(plans):
         solves: list[MapSolve] = [
             merge([results[("map", i, s, b)] for b in range(blocks[(i, s)])]) for s in spec.solvers

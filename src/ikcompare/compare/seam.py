@@ -13,6 +13,7 @@ a box-bound solver must then cross ±π, which it cannot.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -23,18 +24,28 @@ from ikcompare.solvers.closed_form.solutions import Branches, FloatArray, Soluti
 
 def across_seam(chain: Chain, sol: Solutions, q0: FloatArray) -> bool:
     """Whether every legal solution of ``sol`` is across ±π from ``q0`` (see the module)."""
+    return seam_test(chain, sol)(q0)
+
+
+def seam_test(chain: Chain, sol: Solutions) -> Callable[[FloatArray], bool]:
+    """:func:`across_seam` of ``sol`` as a function of the start (the solutions wrapped once)."""
     circle = np.array(chain.full_circle, dtype=bool)
     if not circle.any():
-        return False
+        return _never
     if isinstance(sol, Branches):
         legal = [r for b in sol.legal for r in (b.representatives or (b.q,))]
     else:
         legal = [r for fam in sol.family for r in fam.representatives]
     if not legal:
-        return False
-    start = normalise(chain, np.asarray(q0, dtype=np.float64))
-    for q in legal:
-        wrapped = normalise(chain, np.asarray(q, dtype=np.float64))
-        if not np.any(circle & (np.abs(wrapped - start) > math.pi)):
-            return False
-    return True
+        return _never
+    wrapped = [normalise(chain, np.asarray(q, dtype=np.float64)) for q in legal]
+
+    def test(q0: FloatArray) -> bool:
+        start = normalise(chain, np.asarray(q0, dtype=np.float64))
+        return all(np.any(circle & (np.abs(w - start) > math.pi)) for w in wrapped)
+
+    return test
+
+
+def _never(q0: FloatArray) -> bool:
+    return False

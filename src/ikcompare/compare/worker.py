@@ -9,19 +9,20 @@ from __future__ import annotations
 
 import numpy as np
 
+from ikcompare.compare.chunk_rows import Item, chunk_table, interleave
 from ikcompare.compare.maps import MapPlan, MapSolve, solve_map
 from ikcompare.compare.plan import Chunk, RunSpec
-from ikcompare.compare.seam import across_seam
 from ikcompare.compare.targets import Target, initial_guesses
-from ikcompare.compare.verify import default_q0, verify
+from ikcompare.compare.verify import default_q0
 from ikcompare.models import ChainModel
 from ikcompare.results.rows import BranchRow, IntervalRow, ResultRow
+from ikcompare.results.table import Table
 from ikcompare.solvers import closed_form
+from ikcompare.solvers.batch.result import BatchResult, gather
 from ikcompare.solvers.closed_form.solutions import Branches, FloatArray, Solutions
-from ikcompare.solvers.core.result import IKResult
 from ikcompare.solvers.solver import Solver, make_solver
 
-ChunkOutput = tuple[list[ResultRow], list[float], list[BranchRow], list[IntervalRow]]
+ChunkOutput = tuple[Table[ResultRow], FloatArray, list[BranchRow], list[IntervalRow]]
 
 _MODELS: dict[tuple[object, ...], ChainModel] = {}
 
@@ -49,50 +50,6 @@ def target_rng(seed: int, target_id: int) -> np.random.Generator:
     return np.random.default_rng([seed, target_id])
 
 
-def make_row(
-    spec: RunSpec,
-    target: Target,
-    sol: Solutions,
-    guess: str,
-    q0: FloatArray,
-    res: IKResult,
-    model: ChainModel,
-) -> ResultRow:
-    """Verify and classify one (target, guess) result of one solver."""
-    chain = spec.chain
-    v = verify(model, sol, res, target.values, q0, spec.tolerances)
-    return ResultRow(
-        target_id=target.id,
-        target_set=target.set,
-        x=target.values[0],
-        y=target.values[1],
-        phi_target=target.values[2] if len(target.values) == 3 else None,
-        target_class=sol.target_class,
-        boundary=sol.boundary,
-        legal_branches=";".join(sol.legal_labels),
-        n_branches=sol.count,
-        guess=guess,
-        guess_branch=sol.nearest(chain, q0)[0] or "",
-        across_seam=across_seam(chain, sol, q0),
-        q0=tuple(float(v) for v in q0),
-        solver=res.solver,
-        status=v.status,
-        claimed_success=v.claimed_success,
-        converged=v.converged,
-        within_limits=v.within_limits,
-        success=v.success,
-        false_success=v.false_success,
-        error=v.error,
-        max_limit_violation=v.max_limit_violation,
-        iterations=v.iterations,
-        restarts=v.restarts,
-        branch=v.branch,
-        phi=v.phi,
-        on_legal_family=v.on_legal_family,
-        q=tuple(float(x) for x in v.q),
-    )
-
-
 def solution_rows(target: Target, sol: Solutions) -> tuple[list[BranchRow], list[IntervalRow]]:
     """The ``branches.csv`` rows (or ``intervals.csv`` rows of a family) of one target."""
     if isinstance(sol, Branches):
@@ -118,14 +75,12 @@ def solution_rows(target: Target, sol: Solutions) -> tuple[list[BranchRow], list
 
 
 def run_chunk(spec: RunSpec, chunk: Chunk) -> ChunkOutput:
-    """Rows, timings, branch rows and interval rows of one chunk."""
+    """Rows, timings [µs], branch rows and interval rows of one chunk."""
     model = chunk_model(spec)
     solvers = [make_solver(model, s, spec.common) for s in spec.solvers]
-    rows: list[ResultRow] = []
-    times: list[float] = []
     brows: list[BranchRow] = []
     ivs: list[IntervalRow] = []
-    items: list[tuple[Target, Solutions, str, FloatArray]] = []
+    items: list[Item] = []
     for target in chunk.targets:
         sol = closed_form.solve(model, target.values)
         b_rows, i_rows = solution_rows(target, sol)
@@ -137,32 +92,26 @@ def run_chunk(spec: RunSpec, chunk: Chunk) -> ChunkOutput:
         else:
             guesses = initial_guesses(spec.chain, sol, spec.n_random, rng, spec.zero_start)
         items.extend((target, sol, guess, q0) for guess, q0 in guesses)
-    per_solver = [solve_items(spec, solver, items) for solver in solvers]
-    for k, (target, sol, guess, q0) in enumerate(items):
-        for results, times_us in per_solver:
-            row = make_row(spec, target, sol, guess, q0, results[k], model)
-            rows.append(row)
-            times.append(times_us[k])
-    return rows, times, brows, ivs
+    solved = [solve_items(spec, solver, items) for solver in solvers]
+    table = chunk_table(model, items, [b for b, _ in solved], spec.tolerances)
+    times = interleave([t for _, t in solved]) if solved and items else np.empty(0)
+    return table, times, brows, ivs
 
 
-def solve_items(
-    spec: RunSpec, solver: Solver, items: list[tuple[Target, Solutions, str, FloatArray]]
-) -> tuple[list[IKResult], list[float]]:
+def solve_items(spec: RunSpec, solver: Solver, items: list[Item]) -> tuple[BatchResult, FloatArray]:
     """Every item's result and time [µs]: one batched call, or one solve per item.
 
     A batched call's time is shared equally: the time per target.
     """
-    if not items:
-        return [], []
-    if spec.scalar or solver.batch_reason:
+    if spec.scalar or solver.batch_reason or not items:
         results = [solver.solve(t.values, q0) for t, _, _, q0 in items]
-        return results, [r.time_s * 1e6 for r in results]
+        batch = gather(solver.spec, spec.chain.n, results, sum(r.time_s for r in results))
+        return batch, np.array([r.time_s * 1e6 for r in results], dtype=np.float64)
     targets = np.array([t.values for t, _, _, _ in items])
     q0s = np.array([q0 for _, _, _, q0 in items])
     batch = solver.solve_batch(targets, q0s, mode="batch")
     per = batch.time_s * 1e6 / len(items)
-    return [batch.result(i) for i in range(len(items))], [per] * len(items)
+    return batch, np.full(len(items), per)
 
 
 #: A unit of work: ``("chunk", chunk index, "", 0)`` or ``("map", map index, solver spec, block)``.

@@ -30,10 +30,13 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
+
 from ikcompare.models.joint import FULL_CIRCLE
 from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.report.document import pct
 from ikcompare.results.rows import ResultRow
+from ikcompare.results.table import Table
 
 #: How far below the best one-start success a solver is called out [fraction].
 MARGIN = 0.05
@@ -65,7 +68,7 @@ def failure_cause(
 
 
 def failure_causes(
-    rows: Sequence[ResultRow], run: dict[str, Any], main_sets: Sequence[str]
+    rows: Table[ResultRow], run: dict[str, Any], main_sets: Sequence[str]
 ) -> dict[str, dict[str, int]]:
     """Per solver, the count of each failure cause over its failed feasible runs."""
     joints = run["chain"]["joints"]
@@ -77,12 +80,15 @@ def failure_causes(
     ]
     t = run["targets"]
     singular = [k for k in ("fixed", "zero") if t.get(f"{k}_guess_singular")]
+    failed = (
+        np.isin(rows["target_set"], list(main_sets))
+        & (rows["target_class"] == "feasible")
+        & ~rows["success"]
+    )
     out: dict[str, dict[str, int]] = {}
-    for r in rows:
-        if r.target_set not in main_sets or r.target_class != "feasible" or r.success:
-            continue
-        cause = failure_cause(r, lower, upper, box, singular)
-        per = out.setdefault(str(r.solver), {})
+    for k in np.flatnonzero(failed).tolist():
+        cause = failure_cause(rows.row(k), lower, upper, box, singular)
+        per = out.setdefault(str(rows["solver"][k]), {})
         per[cause] = per.get(cause, 0) + 1
     return out
 

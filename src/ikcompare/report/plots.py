@@ -1,6 +1,7 @@
 """Plots of a comparison report, drawn from the results files alone (matplotlib, Agg).
 
-Every function takes rows (dicts from the CSV files) and the run description,
+Every function takes rows (typed rows or the results table read from the CSV
+files) and the run description,
 writes one PNG and returns its file name.
 """
 
@@ -19,10 +20,11 @@ import numpy as np
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
+from ikcompare.models.arrays import FloatArray
 from ikcompare.results.map_data import MapData
 from ikcompare.results.rows import BranchRow, FamilyRow, IntervalRow, ResultRow, TraceRow
+from ikcompare.results.table import Table
 
-Row = ResultRow
 DPI = 90
 CLASS_COLOURS = {
     "unreachable": "#d9d9d9",
@@ -220,7 +222,7 @@ def _arm_points(run: dict, q: Sequence[float]) -> tuple[list[float], list[float]
 
 
 def arm_drawings(
-    branches: Sequence[BranchRow], rows: Sequence[Row], run: dict, out: Path
+    branches: Sequence[BranchRow], rows: Table[ResultRow], run: dict, out: Path
 ) -> str | None:
     """Each branch of an example target drawn as an arm, with the joint limits."""
     example = run.get("example_target")
@@ -231,7 +233,8 @@ def arm_drawings(
         return None
     n = len(run["chain"]["joints"])
     fig, ax = plt.subplots(figsize=(5.5, 5))
-    target = next((r for r in rows if r.target_id == example), None)
+    at = np.flatnonzero(rows["target_id"] == example)
+    target = rows.row(int(at[0])) if at.size else None
     handles = []
     for b in sel:
         q = [float(b.q[i]) for i in range(n)]
@@ -301,21 +304,26 @@ OVERLAY_MAX = 6
 
 
 def _histograms(
-    values: dict[str, list[float]],
+    values: dict[str, FloatArray],
     bins: Sequence[float],
     xlabel: str,
     out: Path,
     name: str,
     marker: float | None = None,
 ) -> str:
-    """Step histograms per solver: overlaid for a few, small multiples for many."""
+    """Step histograms per solver: overlaid for a few, small multiples for many.
+
+    Counted by ``numpy.histogram`` and drawn as one ``stairs`` artist per solver
+    (a patch per bar costs seconds on a million rows).
+    """
     solvers = list(values)
+    edges = np.asarray(bins, dtype=np.float64)
+    counts = {s: np.histogram(v, bins=edges)[0] for s, v in values.items()}
     if len(solvers) <= OVERLAY_MAX:
         fig, ax = plt.subplots(figsize=(6.5, 3.6))
         for k, s in enumerate(solvers):
-            if values[s]:
-                ax.hist(values[s], bins=list(bins), histtype="step", lw=1.3, label=s,
-                        **solver_style(k))  # fmt: skip
+            if len(values[s]):
+                ax.stairs(counts[s], edges, lw=1.3, label=s, **solver_style(k))
         if marker is not None:
             ax.axvline(marker, color="k", ls="--", lw=0.8)
         ax.set_xlabel(xlabel)
@@ -328,8 +336,8 @@ def _histograms(
         rows, cols, figsize=(3.0 * cols, 1.9 * rows + 0.6), sharex=True, squeeze=False
     )
     for k, (ax, s) in enumerate(zip(axes.flat, solvers, strict=False)):
-        if values[s]:
-            ax.hist(values[s], bins=list(bins), color=solver_style(k)["color"], alpha=0.8)
+        if len(values[s]):
+            ax.stairs(counts[s], edges, fill=True, color=solver_style(k)["color"], alpha=0.8)
         if marker is not None:
             ax.axvline(marker, color="k", ls="--", lw=0.8)
         ax.set_title(s, fontsize=8)
@@ -345,21 +353,19 @@ def _histograms(
 
 
 def distributions(
-    rows: Sequence[Row],
-    timings: Sequence[float],
+    rows: Table[ResultRow],
+    timings: FloatArray,
     solvers: Sequence[str],
     out: Path,
     success_tol: float = 1e-6,
 ) -> list[str]:
     """Histograms of the verified error (feasible targets) and of the time per target."""
-    main = [(r, t) for r, t in zip(rows, timings, strict=True) if r.target_set != "grid"]
+    main = rows["target_set"] != "grid"
+    feasible = main & (rows["target_class"] == "feasible")
+    timings = np.asarray(timings, dtype=np.float64)
+    solver = rows["solver"]
     errors = {
-        s: [
-            math.log10(max(float(r.error), 1e-17))
-            for r, _ in main
-            if r.solver == s and r.target_class == "feasible"
-        ]
-        for s in solvers
+        s: np.log10(np.maximum(rows["error"][feasible & (solver == s)], 1e-17)) for s in solvers
     }
     e = _histograms(
         errors,
@@ -369,9 +375,9 @@ def distributions(
         "errors.png",
         math.log10(success_tol),
     )
-    times = {s: [math.log10(t) for r, t in main if r.solver == s and t > 0] for s in solvers}
-    all_t = [v for ts in times.values() for v in ts]
-    lo, hi = (min(all_t), max(all_t) + 1e-9) if all_t else (0.0, 1.0)
+    times = {s: np.log10(timings[main & (solver == s) & (timings > 0)]) for s in solvers}
+    all_t = np.concatenate(list(times.values())) if times else np.empty(0)
+    lo, hi = (float(all_t.min()), float(all_t.max()) + 1e-9) if all_t.size else (0.0, 1.0)
     t = _histograms(
         times,
         np.linspace(lo, hi, 40).tolist(),
@@ -422,7 +428,7 @@ def traces(
 def family_plot(
     family: Sequence[FamilyRow],
     intervals: Sequence[IntervalRow],
-    rows: Sequence[Row],
+    rows: Table[ResultRow],
     solvers: Sequence[str],
     out: Path,
 ) -> list[str]:
@@ -454,13 +460,13 @@ def family_plot(
                 for a, b in _wrapped_spans(lo, hi):
                     for ax in axes:
                         ax.axvspan(a, b, color=colour, alpha=0.07)
-        res = [r for r in rows if r.target_id == tid and r.converged]
+        res = (rows["target_id"] == tid) & rows["converged"]
         for k, s in enumerate(solvers):
-            sel = [r for r in res if r.solver == s]
+            sel = res & (rows["solver"] == s)
             for j, ax in enumerate(axes):
                 ax.scatter(
-                    [_wrap(float(r.phi)) for r in sel],
-                    [float(r.q[j]) for r in sel],
+                    [_wrap(p) for p in rows["phi"][sel].tolist()],
+                    rows["q"][sel, j],
                     marker=markers[k % len(markers)],
                     s=28,
                     facecolors="none",

@@ -25,7 +25,7 @@ from ikcompare.report.atomic import write_atomic
 from ikcompare.report.document import Doc, pct
 from ikcompare.report.findings import failure_causes, findings
 from ikcompare.report.summary import MAIN_SETS, random_starts, summarise
-from ikcompare.results.csv_io import read_csv
+from ikcompare.results.csv_io import read_csv, read_table
 from ikcompare.results.map_io import read_map
 from ikcompare.results.rows import (
     BranchRow,
@@ -158,13 +158,13 @@ def render(folder: Path) -> dict[str, Any]:
     if not run_path.is_file():
         raise ChainFileError(f"{str(run_path)!r} does not exist: not a report folder")
     run = json.loads(run_path.read_text())
-    rows: list[ResultRow] = read_csv(folder / "results.csv", ResultRow, index="row")[0]
-    timing_rows: list[TimingRow] = read_csv(folder / "timings.csv", TimingRow)[0]
+    rows = read_table(folder / "results.csv", ResultRow, index="row")
+    timing_rows = read_table(folder / "timings.csv", TimingRow)
     if len(timing_rows) != len(rows):
         raise ChainFileError(
             f"{folder}: timings.csv has {len(timing_rows)} rows, results.csv {len(rows)}"
         )
-    timings = [t.time_us for t in timing_rows]
+    timings = timing_rows["time_us"]
     branches = _load(folder, "branches.csv", BranchRow)
     maps = {e["file"]: (e, read_map(folder / e["file"], e["kind"])) for e in run.get("maps", [])}
     trace_rows = _load(folder, "traces.csv", TraceRow)

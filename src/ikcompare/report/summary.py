@@ -29,15 +29,18 @@ from typing import Any
 
 import numpy as np
 
+from ikcompare.models.arrays import FloatArray
 from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.results.rows import ResultRow
+from ikcompare.results.table import Table
 
 SHIFT_US = 10.0
 MAIN_SETS = ("legal", "disc", "special")
+INFEASIBLE_CLASSES = ("limit_blocked", "unreachable")
 
 
-def _pct(values: Sequence[float]) -> dict[str, float | None]:
-    if not values:
+def _pct(values: Sequence[float] | FloatArray) -> dict[str, float | None]:
+    if len(values) == 0:
         return {"p50": None, "p95": None, "max": None}
     arr = np.asarray(values, dtype=np.float64)
     return {
@@ -51,81 +54,96 @@ def _rate(num: int, den: int) -> float | None:
     return num / den if den else None
 
 
-def shifted_geomean(values: Sequence[float], shift: float = SHIFT_US) -> float:
+def shifted_geomean(values: Sequence[float] | FloatArray, shift: float = SHIFT_US) -> float:
     """Shifted geometric mean of positive ``values``."""
     arr = np.asarray(values, dtype=np.float64)
     return float(np.exp(np.mean(np.log(arr + shift))) - shift)
 
 
+def _legal_counts(legal_branches: np.ndarray) -> np.ndarray:
+    """(N,) number of legal branch labels of each row (``;``-separated, "" for none)."""
+    return np.array([t.count(";") + 1 if t else 0 for t in legal_branches.tolist()], dtype=int)
+
+
+def _branch_is_legal(rows: Table[ResultRow]) -> np.ndarray:
+    """(N,) whether each row's branch is one of its target's legal branches."""
+    pairs = zip(rows["branch"].tolist(), rows["legal_branches"].tolist(), strict=True)
+    return np.array([b is not None and bool(lb) and b in lb.split(";") for b, lb in pairs], bool)
+
+
+def _solver_summary(rows: Table[ResultRow], times: FloatArray, cols: dict[str, Any]) -> dict:
+    """The summary entry of one solver's main-set rows (``rows``, ``times`` [µs])."""
+    n = len(rows)
+    feas = rows["target_class"] == "feasible"
+    infeasible = np.isin(rows["target_class"], INFEASIBLE_CLASSES)
+    success, converged, within = rows["success"], rows["converged"], rows["within_limits"]
+    claimed = rows["claimed_success"]
+    one_legal = feas & (cols["legal"] == 1)
+    two_legal = feas & (cols["legal"] == 2)
+    two_success = two_legal & success
+    illegal_landing = one_legal & converged & (~within | ~cols["branch_legal"])
+    branch = rows["branch"]
+    landed = branch[feas & success].tolist()
+    per_branch = _counts(str(b) for b in landed if b)
+    failed = feas & ~success
+    kinds = cols["kind"][feas].tolist()
+    ok = success[feas].tolist()
+    by_guess: dict[str, list[bool]] = {}
+    for k, v in zip(kinds, ok, strict=True):
+        by_guess.setdefault(k, []).append(bool(v))
+    viol = rows["max_limit_violation"]
+    same_branch = (branch == rows["guess_branch"]) & two_success
+    return {
+        "runs": n,
+        "feasible_runs": int(feas.sum()),
+        "success_rate_feasible": _rate(int((success & feas).sum()), int(feas.sum())),
+        "infeasible_runs": int(infeasible.sum()),
+        "correct_rejection_rate": _rate(int((~claimed & infeasible).sum()), int(infeasible.sum())),
+        "limit_violation_rate": _rate(int((~within).sum()), n),
+        "false_successes": int(rows["false_success"].sum()),
+        "unclaimed_successes": int((success & ~claimed).sum()),
+        "max_limit_violation": float(viol.max()) if n else 0.0,
+        "violations_above_tol": int((viol > LIMIT_TOL).sum()),
+        "success_by_guess": {
+            k: {"runs": len(v), "success_rate": _rate(sum(v), len(v))}
+            for k, v in sorted(by_guess.items())
+        },
+        "feasible_failures": int(failed.sum()),
+        "seam_failures": int((rows["across_seam"] & failed).sum()),
+        "error_feasible": _pct(rows["error"][feas]),
+        "iterations": _pct(rows["iterations"].astype(np.float64)),
+        "time_us": _pct(times),
+        "time_shgeom_us": shifted_geomean(times) if n else None,
+        "two_legal_runs": int(two_legal.sum()),
+        "nearest_branch_rate": _rate(int(same_branch.sum()), int(two_success.sum())),
+        "one_legal_runs": int(one_legal.sum()),
+        "one_legal_success_rate": _rate(int((success & one_legal).sum()), int(one_legal.sum())),
+        "one_legal_illegal_branch_rate": _rate(int(illegal_landing.sum()), int(one_legal.sum())),
+        "one_legal_fail_rate": _rate(int((~converged & one_legal).sum()), int(one_legal.sum())),
+        "successes_per_branch": per_branch,
+        "statuses": _counts(rows["status"].tolist()),
+    }
+
+
 def summarise(
-    rows: Sequence[ResultRow], timings: Sequence[float], solvers: Sequence[str]
+    rows: Table[ResultRow], timings: Sequence[float] | FloatArray, solvers: Sequence[str]
 ) -> dict[str, Any]:
-    """The summary dictionary (written as ``summary.json``)."""
-    main = [(r, t) for r, t in zip(rows, timings, strict=True) if r.target_set in MAIN_SETS]
-    targets: dict[int, ResultRow] = {}
-    for r, _ in main:
-        targets.setdefault(int(r.target_id), r)
-    classes: dict[str, int] = {}
-    for r in targets.values():
-        c = str(r.target_class)
-        classes[c] = classes.get(c, 0) + 1
+    """The summary dictionary (written as ``summary.json``), from the rows' columns."""
+    main_mask = np.isin(rows["target_set"], MAIN_SETS)
+    main = rows.take(main_mask)
+    times = np.asarray(timings, dtype=np.float64)[main_mask]
+    ids, first = np.unique(main["target_id"], return_index=True)
+    classes = _counts(main["target_class"][first].tolist())
+    cols = {
+        "legal": _legal_counts(main["legal_branches"]),
+        "branch_legal": _branch_is_legal(main),
+        "kind": np.array([guess_kind(g) for g in main["guess"].tolist()], dtype=object),
+    }
     per_solver: dict[str, dict[str, Any]] = {}
     for s in solvers:
-        runs = [(r, t) for r, t in main if r.solver == s]
-        feas = [r for r, _ in runs if r.target_class == "feasible"]
-        infeasible = [r for r, _ in runs if r.target_class in ("limit_blocked", "unreachable")]
-        one_legal = [r for r in feas if len(r.legal) == 1]
-        two_legal = [r for r in feas if len(r.legal) == 2]
-        two_success = [r for r in two_legal if r.success]
-        illegal_landing = [
-            r for r in one_legal if r.converged and (not r.within_limits or r.branch not in r.legal)
-        ]
-        per_branch: dict[str, int] = {}
-        for r in feas:
-            if r.success and r.branch:
-                per_branch[str(r.branch)] = per_branch.get(str(r.branch), 0) + 1
-        failed = [r for r in feas if not r.success]
-        by_guess: dict[str, list[bool]] = {}
-        for r in feas:
-            by_guess.setdefault(guess_kind(str(r.guess)), []).append(bool(r.success))
-        per_solver[s] = {
-            "runs": len(runs),
-            "feasible_runs": len(feas),
-            "success_rate_feasible": _rate(sum(bool(r.success) for r in feas), len(feas)),
-            "infeasible_runs": len(infeasible),
-            "correct_rejection_rate": _rate(
-                sum(not r.claimed_success for r in infeasible), len(infeasible)
-            ),
-            "limit_violation_rate": _rate(sum(not r.within_limits for r, _ in runs), len(runs)),
-            "false_successes": sum(bool(r.false_success) for r, _ in runs),
-            "unclaimed_successes": sum(bool(r.success and not r.claimed_success) for r, _ in runs),
-            "max_limit_violation": max(
-                (float(r.max_limit_violation) for r, _ in runs), default=0.0
-            ),
-            "violations_above_tol": sum(float(r.max_limit_violation) > LIMIT_TOL for r, _ in runs),
-            "success_by_guess": {
-                k: {"runs": len(v), "success_rate": _rate(sum(v), len(v))}
-                for k, v in sorted(by_guess.items())
-            },
-            "feasible_failures": len(failed),
-            "seam_failures": sum(bool(r.across_seam) for r in failed),
-            "error_feasible": _pct([float(r.error) for r in feas]),
-            "iterations": _pct([float(r.iterations) for r, _ in runs]),
-            "time_us": _pct([t for _, t in runs]),
-            "time_shgeom_us": shifted_geomean([t for _, t in runs]) if runs else None,
-            "two_legal_runs": len(two_legal),
-            "nearest_branch_rate": _rate(
-                sum(r.branch == r.guess_branch for r in two_success), len(two_success)
-            ),
-            "one_legal_runs": len(one_legal),
-            "one_legal_success_rate": _rate(
-                sum(bool(r.success) for r in one_legal), len(one_legal)
-            ),
-            "one_legal_illegal_branch_rate": _rate(len(illegal_landing), len(one_legal)),
-            "one_legal_fail_rate": _rate(sum(not r.converged for r in one_legal), len(one_legal)),
-            "successes_per_branch": dict(sorted(per_branch.items())),
-            "statuses": _counts(str(r.status) for r, _ in runs),
-        }
+        mine = main["solver"] == s
+        sub = {k: v[mine] for k, v in cols.items()}
+        per_solver[s] = _solver_summary(main.take(mine), times[mine], sub)
     fastest = min(
         (
             float(v["time_shgeom_us"])
@@ -140,8 +158,8 @@ def summarise(
             float(sg) / fastest if sg is not None and fastest > 0 else None
         )
     return {
-        "targets": len(targets),
-        "target_classes": dict(sorted(classes.items())),
+        "targets": int(ids.size),
+        "target_classes": classes,
         "runs": len(main),
         "solvers": per_solver,
     }

@@ -1,89 +1,93 @@
-"""Typed rows ↔ CSV: deterministic writing, validated reading.
+"""Typed tables ↔ CSV: deterministic writing, validated reading, column by column.
 
 Floats are written with ``repr`` (the shortest string that round-trips), NaN as
 ``nan``, booleans as ``true``/``false``, a missing value as an empty field. The
 same rows give the same bytes. Reading checks the header against the row type
 (and, with ``index``, that the index column counts 0, 1, …) and every value
-against its column's type; :class:`ResultsFileError` names the file, line and column.
+against its column's type; :class:`ResultsFileError` names the file, line and
+column of the first bad value.
+
+Both directions work on whole columns (:class:`~ikcompare.results.table.Table`):
+a value is formatted or parsed by one list comprehension or one numpy call per
+column, never through a Python object per row.
 """
 
 from __future__ import annotations
 
 import csv
-import dataclasses
 import io
-import math
 import re
 from collections.abc import Sequence
-from functools import cache
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
-from ikcompare.models.exceptions import ChainFileError
+import numpy as np
 
-_VECTOR = "tuple[float, ...]"
-_SCALARS = ("int", "float", "str", "bool")
+from ikcompare.models.exceptions import ResultsFileError
+from ikcompare.results.table import VECTOR, Table, column_array, fields
 
+R = TypeVar("R")
 
-class ResultsFileError(ChainFileError):
-    """A results file is missing or does not match its row type."""
-
-
-@cache
-def _fields(cls: Any) -> tuple[tuple[str, str], ...]:
-    """``(name, type text)`` of each field of row type ``cls``."""
-    out = []
-    for f in dataclasses.fields(cls):
-        typ = str(f.type)
-        base = typ.removesuffix(" | None")
-        if base not in _SCALARS and typ != _VECTOR:
-            raise TypeError(f"{cls.__name__}.{f.name}: unsupported column type {typ}")
-        out.append((f.name, typ))
-    return tuple(out)
+__all__ = ["ResultsFileError", "columns", "read_csv", "read_table", "to_csv", "write_table"]
 
 
 def columns(cls: type, n: int) -> list[str]:
     """The CSV columns of row type ``cls`` for ``n`` joints."""
     out: list[str] = []
-    for name, typ in _fields(cls):
-        if typ == _VECTOR:
+    for name, typ in fields(cls):
+        if typ == VECTOR:
             out.extend(f"{name}_{i + 1}" for i in range(n))
         else:
             out.append(name)
     return out
 
 
-def _fmt(value: object) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return "nan" if math.isnan(value) else repr(value)
-    return str(value)
+def _floats(values: list[float]) -> list[str]:
+    return [repr(v) for v in values]  # repr(nan) is "nan", repr(inf) "inf"
 
 
-def to_csv(rows: Sequence[Any], cls: type, n: int, index: str | None = None) -> str:
-    """CSV text of ``rows`` (instances of ``cls``), optionally with an index column first."""
+def _texts(typ: str, col: np.ndarray) -> list[str]:
+    """The CSV fields of one column."""
+    base = typ.removesuffix(" | None")
+    values = col.tolist()
+    if typ == "float":
+        return _floats(values)
+    if typ == "int":
+        return [str(v) for v in values]
+    if typ == "bool":
+        return ["true" if v else "false" for v in values]
+    if base == "str":
+        return ["" if v is None else v for v in values]
+    if base == "bool":
+        return ["" if v is None else "true" if v else "false" for v in values]
+    if base == "float":
+        return ["" if v is None else repr(float(v)) for v in values]
+    return ["" if v is None else str(int(v)) for v in values]
+
+
+def write_table(table: Table[Any], index: str | None = None) -> str:
+    """CSV text of ``table``, optionally with an index column (0, 1, …) first."""
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(([index] if index else []) + columns(cls, n))
-    fields = _fields(cls)
-    for i, row in enumerate(rows):
-        out = [str(i)] if index else []
-        for name, typ in fields:
-            value = getattr(row, name)
-            if typ == _VECTOR:
-                if len(value) != n:
-                    raise ValueError(f"{cls.__name__}.{name} has {len(value)} values, not {n}")
-                out.extend(_fmt(float(v)) for v in value)
-            else:
-                out.append(_fmt(value))
-        writer.writerow(out)
+    writer.writerow(([index] if index else []) + columns(table.cls, table.n))
+    cols: list[list[str]] = [[str(i) for i in range(len(table))]] if index else []
+    for name, typ in fields(table.cls):
+        col = table.columns[name]
+        if typ == VECTOR:
+            cols.extend(_floats(col[:, j].tolist()) for j in range(table.n))
+        else:
+            cols.append(_texts(typ, col))
+    writer.writerows(zip(*cols, strict=True))
     return buf.getvalue()
 
 
-def _parse(typ: str, text: str) -> object:
+def to_csv(rows: Sequence[Any], cls: type, n: int, index: str | None = None) -> str:
+    """CSV text of ``rows`` (instances of ``cls``): :func:`write_table` of their table."""
+    return write_table(Table.from_rows(cls, rows, n), index)
+
+
+def _parse_one(typ: str, text: str) -> object:
+    """One field's value (raises ValueError when it is not of type ``typ``)."""
     optional = typ.endswith(" | None")
     base = typ.removesuffix(" | None")
     if text == "":
@@ -101,62 +105,108 @@ def _parse(typ: str, text: str) -> object:
     return text
 
 
-def read_csv(path: Path, cls: Any, index: str | None = None) -> tuple[list[Any], int]:
-    """The rows of a CSV file of row type ``cls`` and the number of joints it has."""
-    path = Path(path)
-    if not path.is_file():
-        raise ResultsFileError(f"results file {str(path)!r} does not exist", path=str(path))
+def _parse_column(typ: str, texts: Sequence[str]) -> np.ndarray:
+    """One column's values (raises ValueError at the first bad field)."""
+    if typ == "float" or typ == VECTOR:
+        if "" in texts:
+            raise ValueError("empty")
+        return np.array(texts, dtype=np.float64)
+    if typ == "int":
+        return np.array([int(t) for t in texts], dtype=np.int64)
+    if typ == "bool":
+        arr = np.array(texts, dtype=object)
+        true = arr == "true"
+        if not np.all(true | (arr == "false")):
+            raise ValueError("not a boolean")
+        return true
+    if typ == "str":
+        return column_array(typ, texts)
+    return column_array(typ, [_parse_one(typ, t) for t in texts])
+
+
+def _first_bad(typ: str, texts: Sequence[str]) -> int:
+    """The position of the first field of ``texts`` that is not of type ``typ``."""
+    one = "float" if typ == VECTOR else typ
+    for k, t in enumerate(texts):
+        try:
+            _parse_one(one, t)
+        except ValueError:
+            return k
+    return 0
+
+
+def _records(path: Path, cls: Any, index: str | None) -> tuple[list[list[str]], list[str], int]:
+    """The header-checked records of a CSV file, its header and its number of joints."""
     where = str(path)
+    if not path.is_file():
+        raise ResultsFileError(f"results file {where!r} does not exist", path=where)
     try:
         with path.open(newline="", encoding="utf-8") as f:
             reader = csv.reader(f)
             header = next(reader, None)
             if header is None:
                 raise ResultsFileError(f"{where}: empty file (no header)", path=where)
-            vec = [name for name, typ in _fields(cls) if typ == _VECTOR]
-            n = 0
-            if vec:
-                pat = re.compile(rf"^{re.escape(vec[0])}_(\d+)$")
-                n = sum(1 for h in header if pat.match(h))
-            expected = ([index] if index else []) + columns(cls, n)
-            if header != expected:
-                raise ResultsFileError(
-                    f"{where}: columns {header} do not match {cls.__name__} ({expected})",
-                    path=where,
-                )
-            rows = []
-            fields = _fields(cls)
-            for line, rec in enumerate(reader, start=2):
-                if len(rec) != len(header):
-                    raise ResultsFileError(
-                        f"{where}, line {line}: {len(rec)} fields, expected {len(header)}",
-                        path=where,
-                    )
-                k = 0
-                if index:
-                    if rec[0] != str(line - 2):
-                        raise ResultsFileError(
-                            f"{where}, line {line}: {index} = {rec[0]!r}, expected {line - 2}",
-                            path=where,
-                        )
-                    k = 1
-                values: dict[str, object] = {}
-                for name, typ in fields:
-                    try:
-                        if typ == _VECTOR:
-                            values[name] = tuple(float(v) for v in rec[k : k + n])
-                            k += n
-                        else:
-                            values[name] = _parse(typ, rec[k])
-                            k += 1
-                    except ValueError:
-                        col = header[min(k, len(header) - 1)]
-                        raise ResultsFileError(
-                            f"{where}, line {line}: column {col!r} = {rec[min(k, len(rec) - 1)]!r} "
-                            f"is not {typ}",
-                            path=where,
-                        ) from None
-                rows.append(cls(**values))
+            records = list(reader)
     except (UnicodeDecodeError, csv.Error) as exc:
         raise ResultsFileError(f"{where}: not a CSV file ({exc})", path=where) from exc
-    return rows, n
+    vec = [name for name, typ in fields(cls) if typ == VECTOR]
+    n = 0
+    if vec:
+        pat = re.compile(rf"^{re.escape(vec[0])}_(\d+)$")
+        n = sum(1 for h in header if pat.match(h))
+    expected = ([index] if index else []) + columns(cls, n)
+    if header != expected:
+        raise ResultsFileError(
+            f"{where}: columns {header} do not match {cls.__name__} ({expected})", path=where
+        )
+    for line, rec in enumerate(records, start=2):
+        if len(rec) != len(header):
+            raise ResultsFileError(
+                f"{where}, line {line}: {len(rec)} fields, expected {len(header)}", path=where
+            )
+    return records, header, n
+
+
+def read_table(path: Path, cls: type[R], index: str | None = None) -> Table[R]:
+    """The rows of a CSV file of row type ``cls`` as a table (its ``n`` from the header)."""
+    path = Path(path)
+    where = str(path)
+    records, header, n = _records(path, cls, index)
+    texts: list[Sequence[str]] = list(zip(*records, strict=True)) if records else [()] * len(header)
+    k = 0
+    if index:
+        want = [str(i) for i in range(len(records))]
+        if list(texts[0]) != want:
+            bad = next(i for i, (a, b) in enumerate(zip(texts[0], want, strict=True)) if a != b)
+            raise ResultsFileError(
+                f"{where}, line {bad + 2}: {index} = {texts[0][bad]!r}, expected {bad}", path=where
+            )
+        k = 1
+    cols: dict[str, np.ndarray] = {}
+    errors: list[tuple[int, int, str]] = []  # (line, column, type): the first bad field of each
+    for name, typ in fields(cls):
+        width = n if typ == VECTOR else 1
+        parts = []
+        for j in range(k, k + width):
+            try:
+                parts.append(_parse_column(typ, texts[j]))
+            except ValueError:
+                errors.append((_first_bad(typ, texts[j]) + 2, j, typ))
+        if typ == VECTOR and len(parts) == width:
+            cols[name] = np.stack(parts, axis=1) if width else np.empty((len(records), 0))
+        elif parts:
+            cols[name] = parts[0]
+        k += width
+    if errors:
+        line, j, typ = min(errors)
+        raise ResultsFileError(
+            f"{where}, line {line}: column {header[j]!r} = {records[line - 2][j]!r} is not {typ}",
+            path=where,
+        )
+    return Table(cls, n, cols)
+
+
+def read_csv(path: Path, cls: Any, index: str | None = None) -> tuple[list[Any], int]:
+    """The rows of a CSV file of row type ``cls`` as typed rows, and its number of joints."""
+    table = read_table(path, cls, index)
+    return list(table.rows()), table.n

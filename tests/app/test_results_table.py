@@ -1,0 +1,83 @@
+"""The column table of the results files and its CSV reader and writer."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from ikcompare.models.exceptions import ResultsFileError
+from ikcompare.results.csv_io import read_table, to_csv, write_table
+from ikcompare.results.rows import BranchRow, ResultRow
+from ikcompare.results.table import Table
+
+
+def _row(k: int, **changes) -> ResultRow:
+    base = dict(
+        target_id=k, target_set="legal", x=0.1 * k, y=-1 / 3, phi_target=None,
+        target_class="feasible", boundary=False, legal_branches="elbow_down;elbow_up",
+        n_branches=2, guess="random", guess_branch="elbow_up", across_seam=k % 2 == 1,
+        q0=(0.5, math.pi), solver="qp[backend=osqp,defaults=true]", status="converged",
+        claimed_success=True, converged=True, within_limits=True, success=True,
+        false_success=False, error=1e-17 * k, max_limit_violation=0.0, iterations=k,
+        restarts=0, branch=None if k % 3 == 0 else "elbow_up", phi=math.nan,
+        on_legal_family=None if k % 2 else k % 4 == 0, q=(-0.0, 1e300),
+    )  # fmt: skip
+    base.update(changes)
+    return ResultRow(**base)  # type: ignore[arg-type]
+
+
+def test_a_table_round_trips_through_csv_bit_for_bit(tmp_path: Path) -> None:
+    """Rows → table → CSV → table → rows gives the rows back; quoting, None, NaN, -0.0 kept."""
+    rows = [_row(k) for k in range(7)] + [_row(7, phi_target=0.25, x=2.0)]
+    text = write_table(Table.from_rows(ResultRow, rows, 2), index="row")
+    assert '"qp[backend=osqp,defaults=true]"' in text  # the comma is quoted
+    path = tmp_path / "results.csv"
+    path.write_text(text)
+    table = read_table(path, ResultRow, index="row")
+    back = list(table.rows())
+    for a, b in zip(rows, back, strict=True):
+        assert repr(a) == repr(b)  # repr: NaN and -0.0 compared as written
+    assert write_table(table, index="row") == text
+    assert to_csv(rows, ResultRow, 2, index="row") == text
+
+
+def test_take_and_concat_keep_rows_in_order() -> None:
+    rows = [_row(k) for k in range(6)]
+    table = Table.from_rows(ResultRow, rows, 2)
+    odd = table.take(table["across_seam"])
+    assert [r.target_id for r in odd.rows()] == [1, 3, 5]
+    both = Table.concat(ResultRow, [odd, table.take(np.array([0]))], 2)
+    assert both["target_id"].tolist() == [1, 3, 5, 0]
+    assert len(Table.concat(ResultRow, [], 2)) == 0
+
+
+@pytest.mark.parametrize(
+    ("edit", "match"),
+    [
+        (lambda lines: [*lines[:1], lines[1].replace(",7,", ",seven,", 1), *lines[2:]], "line 2"),
+        (lambda lines: [lines[0].replace("target_id", "target"), *lines[1:]], "do not match"),
+        (lambda lines: [*lines[:2], lines[2] + ",1", *lines[3:]], "line 3: 9 fields, expected 8"),
+        (lambda lines: [*lines[:2], "5" + lines[2][1:], *lines[3:]], "target = '5', expected 1"),
+        (lambda lines: [*lines[:3], lines[3].replace("true", "yes", 1), *lines[4:]], "line 4"),
+        (lambda lines: [*lines[:2], lines[2].replace("0.5", "", 1), *lines[3:]], "line 3"),
+    ],
+)
+def test_a_malformed_results_file_names_its_line_and_column(tmp_path, edit, match) -> None:
+    rows = [BranchRow(7 + k, "elbow_up", True, 0.5, 1, (0.5, 1.5)) for k in range(3)]
+    text = to_csv(rows, BranchRow, 2, index="target")
+    lines = text.splitlines()
+    path = tmp_path / "branches.csv"
+    path.write_text("\n".join(edit(lines)) + "\n")
+    with pytest.raises(ResultsFileError, match=match):
+        read_table(path, BranchRow, index="target")
+
+
+def test_a_missing_or_empty_file_is_a_results_file_error(tmp_path: Path) -> None:
+    with pytest.raises(ResultsFileError, match="does not exist"):
+        read_table(tmp_path / "none.csv", BranchRow)
+    (tmp_path / "empty.csv").write_text("")
+    with pytest.raises(ResultsFileError, match="empty file"):
+        read_table(tmp_path / "empty.csv", BranchRow)
