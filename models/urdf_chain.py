@@ -53,31 +53,10 @@ def _plane_axes(normal: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]
     return e1, e2, np.cross(e1, e2)
 
 
-def urdf_chain(
-    path: str,
-    tip: str,
-    name: str | None = None,
-    active: tuple[str, ...] | None = None,
-    locked: tuple[tuple[str, float], ...] = (),
-    limits: list[tuple[float, float]] | None = None,
-) -> Chain:
-    """Derive the planar chain of a URDF (see the module docstring for the rules).
-
-    Raises:
-        ChainFileError: the file is missing or malformed, or the tip frame is unknown.
-        NotPlanarError: the chain is not a planar RR or RRR chain.
-    """
-    src = UrdfSource(str(path), tip, active, tuple(locked))
-    model, names = reduce_urdf(src)
-    if len(names) not in (2, 3):
-        raise NotPlanarError(
-            f"URDF {path!r}: {len(names)} active joints {names}; a closed form exists for "
-            "2 or 3 revolute joints (choose them with active joints)"
-        )
-    data = model.createData()
-    q0 = np.zeros(model.nq)
-    pin.computeJointJacobians(model, data, q0)
-    pin.updateFramePlacements(model, data)
+def _joint_axes(
+    path: str, model: pin.Model, data: pin.Data, names: list[str]
+) -> tuple[list[FloatArray], list[FloatArray]]:
+    """Each active joint's world axis and point at q = 0; refused unless revolute and parallel."""
     axes, points = [], []
     for jid in range(1, model.njoints):
         jac = pin.getJointJacobian(model, data, jid, pin.WORLD)
@@ -106,10 +85,11 @@ def urdf_chain(
                 f"(angle {math.degrees(math.asin(min(1.0, sine))):.3g} deg); "
                 "the chain is not planar"
             )
-    e1, e2, normal = _plane_axes(normal0)
-    origin = points[0]
-    ee = data.oMf[model.getFrameId(EE_FRAME)]
-    pts2 = [np.array([e1 @ (p - origin), e2 @ (p - origin)]) for p in [*points, ee.translation]]
+    return axes, points
+
+
+def _links(path: str, names: list[str], pts2: list[FloatArray]) -> tuple[list[float], list[float]]:
+    """In-plane link lengths [m] and angles [rad] between consecutive joint points and the tip."""
     lengths, angles = [], []
     for i in range(len(names)):
         vec = pts2[i + 1] - pts2[i]
@@ -121,30 +101,27 @@ def urdf_chain(
             )
         lengths.append(length)
         angles.append(math.atan2(vec[1], vec[0]))
-    offsets = [angles[0]] + [angles[i] - angles[i - 1] for i in range(1, len(angles))]
-    offsets = [math.remainder(o, 2 * math.pi) for o in offsets]
-    signs = [1.0 if a @ normal > 0 else -1.0 for a in axes]
-    notes: list[str] = []
-    for nm in continuous_joints(str(path)):
-        if nm in names:
-            notes.append(
-                f"URDF {Path(path).name}: joint {nm!r} is continuous: read as a full-circle "
-                "revolute joint [-π, π] (one coordinate, wrapped; judged modulo 2π)"
-            )
-    joints = []
+    return lengths, angles
+
+
+def _joint_limits(
+    path: str, model: pin.Model, names: list[str], given: bool, notes: list[str]
+) -> list[tuple[float, float]]:
+    """Each joint's limits from the URDF, by the limit rule (a note for each rule applied)."""
+    out = []
     for i, nm in enumerate(names):
         lo = float(model.lowerPositionLimit[i])
         hi = float(model.upperPositionLimit[i])
-        if limits is None and not lo < hi:
+        if not given and not lo < hi:
             msg = (
                 f"URDF {Path(path).name}: joint {nm!r} has an empty range [{lo:g}, {hi:g}]; "
                 f"using [{EMPTY_RANGE_RULE[0]:.6g}, {EMPTY_RANGE_RULE[1]:.6g}] instead "
                 "(override with --limits)"
             )
-            warnings.warn(msg, IKCompareWarning, stacklevel=2)
+            warnings.warn(msg, IKCompareWarning, stacklevel=3)
             notes.append(msg)
             lo, hi = EMPTY_RANGE_RULE
-        if limits is None and (
+        if not given and (
             not (math.isfinite(lo) and math.isfinite(hi)) or abs(lo) > 1e6 or abs(hi) > 1e6
         ):
             msg = (
@@ -152,13 +129,59 @@ def urdf_chain(
                 f"±1e6 rad (no real limit); using [{EMPTY_RANGE_RULE[0]:.6g}, "
                 f"{EMPTY_RANGE_RULE[1]:.6g}], a full circle, instead (override with --limits)"
             )
-            warnings.warn(msg, IKCompareWarning, stacklevel=2)
+            warnings.warn(msg, IKCompareWarning, stacklevel=3)
             notes.append(msg)
             lo, hi = EMPTY_RANGE_RULE
-        elif limits is not None:
-            lo, hi = EMPTY_RANGE_RULE  # replaced below by the given limits
-        joints.append(Joint(nm, REVOLUTE, lengths[i], lo, hi))
-    rot0 = ee.rotation
+        elif given:
+            lo, hi = EMPTY_RANGE_RULE  # replaced by the given limits
+        out.append((lo, hi))
+    return out
+
+
+def urdf_chain(
+    path: str,
+    tip: str,
+    name: str | None = None,
+    active: tuple[str, ...] | None = None,
+    locked: tuple[tuple[str, float], ...] = (),
+    limits: list[tuple[float, float]] | None = None,
+) -> Chain:
+    """Derive the planar chain of a URDF (see the module docstring for the rules).
+
+    Raises:
+        ChainFileError: the file is missing or malformed, or the tip frame is unknown.
+        NotPlanarError: the chain is not a planar RR or RRR chain.
+    """
+    src = UrdfSource(str(path), tip, active, tuple(locked))
+    model, names = reduce_urdf(src)
+    if len(names) not in (2, 3):
+        raise NotPlanarError(
+            f"URDF {path!r}: {len(names)} active joints {names}; a closed form exists for "
+            "2 or 3 revolute joints (choose them with active joints)"
+        )
+    data = model.createData()
+    pin.computeJointJacobians(model, data, np.zeros(model.nq))
+    pin.updateFramePlacements(model, data)
+    axes, points = _joint_axes(path, model, data, names)
+    e1, e2, normal = _plane_axes(axes[0])
+    origin = points[0]
+    ee = data.oMf[model.getFrameId(EE_FRAME)]
+    pts2 = [np.array([e1 @ (p - origin), e2 @ (p - origin)]) for p in [*points, ee.translation]]
+    lengths, angles = _links(path, names, pts2)
+    offsets = [angles[0]] + [angles[i] - angles[i - 1] for i in range(1, len(angles))]
+    offsets = [math.remainder(o, 2 * math.pi) for o in offsets]
+    signs = [1.0 if a @ normal > 0 else -1.0 for a in axes]
+    notes: list[str] = [
+        f"URDF {Path(path).name}: joint {nm!r} is continuous: read as a full-circle "
+        "revolute joint [-π, π] (one coordinate, wrapped; judged modulo 2π)"
+        for nm in continuous_joints(str(path))
+        if nm in names
+    ]
+    ranges = _joint_limits(path, model, names, limits is not None, notes)
+    joints = [
+        Joint(nm, REVOLUTE, lengths[i], lo, hi)
+        for i, (nm, (lo, hi)) in enumerate(zip(names, ranges, strict=True))
+    ]
     plane = PlaneMap(
         origin=origin,
         e1=e1,
@@ -166,7 +189,7 @@ def urdf_chain(
         normal=normal,
         signs=tuple(signs),
         offsets=tuple(offsets),
-        tip_axis=rot0.T @ e1,
+        tip_axis=ee.rotation.T @ e1,
         tip_angle=angles[-1],
         description=(
             f"plane through {np.round(origin, 6).tolist()} "

@@ -38,6 +38,7 @@ from ikcompare.solvers.batch.result import (
 from ikcompare.solvers.config.resolve import SolverConfig, resolve
 from ikcompare.solvers.core.kinematics import planar_kinematics
 from ikcompare.solvers.core.loop import run
+from ikcompare.solvers.core.method import BatchStepper
 from ikcompare.solvers.core.problem import IKProblem, JointBox, Kinematics, pinocchio_kinematics
 from ikcompare.solvers.core.result import CONVERGED, STATUS_CODES, FloatArray, IKResult
 from ikcompare.solvers.core.targets import target_sizes
@@ -132,16 +133,7 @@ class Solver:
     @property
     def batch_reason(self) -> str:
         """Why this solver cannot run batched, or "" when it can."""
-        loop = self.config.loop
-        if not self.method.batched:
-            return f"method {self.config.method!r} with these options has no batched step"
-        if loop.time_limit_ms > 0.0:
-            return "a time limit is per solve"
-        if loop.trace:
-            return "a trace is per solve"
-        if loop.kinematics != "planar":
-            return f"kinematics={loop.kinematics} runs per target"
-        return ""
+        return self.config.batch_reason
 
     def _tail(
         self, targets: FloatArray, q0: FloatArray
@@ -181,11 +173,12 @@ class Solver:
         reason = self.batch_reason
         if mode == "batch" and reason:
             raise SolverError(f"solver {self.spec!r} cannot run batched: {reason}", value=mode)
-        if mode == "scalar" or reason:
+        method = self.method
+        if mode == "scalar" or reason or not isinstance(method, BatchStepper):
             return solve_each(self, t, q)
         start = time.perf_counter()
         kin = planar_kinematics(self.model)
-        out = run_batch(kin, self._limits, self.method, self.config.loop, t, q, self._tail)
+        out = run_batch(kin, self._limits, method, self.config.loop, t, q, self._tail)
         viol = limit_violations(out.q, self.model.lower, self.model.upper)
         status = out.status()
         limited = self.method.limited
@@ -210,7 +203,11 @@ def make_solver(model: ChainModel, spec: str, common: Mapping[str, Any] | None =
     A ``peer:NAME`` spec gives a :class:`~ikcompare.solvers.peers.solver.PeerSolver`
     (another IK library behind the same interface).
     """
-    config = resolve(spec, common)
+    return build_solver(model, resolve(spec, common))
+
+
+def build_solver(model: ChainModel, config: SolverConfig | PeerConfig) -> AnySolver:
+    """The solver of a resolved ``config`` on ``model`` (a report resolves each spec once)."""
     if isinstance(config, PeerConfig):
         return PeerSolver(model, config)
     return Solver(model, config)

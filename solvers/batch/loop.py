@@ -31,7 +31,7 @@ from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.solvers.batch.result import limit_violations
 from ikcompare.solvers.core.kinematics import PlanarKinematics
 from ikcompare.solvers.core.loop_options import LoopOptions
-from ikcompare.solvers.core.method import IKMethod
+from ikcompare.solvers.core.method import BatchStepper
 from ikcompare.solvers.core.problem import TWO_PI, JointBox
 from ikcompare.solvers.core.result import (
     BUDGET,
@@ -103,7 +103,7 @@ def residual(
 def run_batch(
     kin: PlanarKinematics,
     limits: JointBox,
-    method: IKMethod,
+    method: BatchStepper,
     loop: LoopOptions,
     targets: FloatArray,
     q0: FloatArray,
@@ -125,7 +125,7 @@ def run_batch(
 def _run_block(
     kin: PlanarKinematics,
     limits: JointBox,
-    method: IKMethod,
+    method: BatchStepper,
     loop: LoopOptions,
     targets: FloatArray,
     q0: FloatArray,
@@ -205,7 +205,7 @@ COMPACT = 0.6
 def _batch_start(
     kin: PlanarKinematics,
     limits: JointBox,
-    method: IKMethod,
+    method: BatchStepper,
     loop: LoopOptions,
     targets: FloatArray,
     q: FloatArray,
@@ -265,11 +265,7 @@ def _batch_start(
             if left < COMPACT * alive.size:
                 w, dq, norm = w.select(alive, method), dq[:, alive], norm[alive]
                 alive = np.ones(w.ids.size, dtype=bool)
-            if math.isfinite(step_max):
-                scale = np.where(norm > step_max, step_max / norm, 1.0)
-                q_new = w.q + scale * dq
-            else:
-                q_new = w.q + dq
+            q_new = _step(w.q, dq, norm, step_max)
             if method.limited:
                 q_new = limits.project_columns(q_new)
             e_new, jac_new, err_new = residual(kin, w.targets, q_new)
@@ -283,6 +279,15 @@ def _batch_start(
                 w.err = np.where(acc, err_new, w.err)
             it += 1
     return q_out, code_out, err_out, its_out
+
+
+def _step(q: FloatArray, dq: FloatArray, norm: FloatArray, step_max: float) -> FloatArray:
+    """``q + dq``, each step scaled down to ``step_max`` when longer (as the per-target loop)."""
+    if math.isfinite(step_max):
+        scale = np.where(norm > step_max, step_max / norm, 1.0)
+        out: FloatArray = q + scale * dq
+        return out
+    return q + dq
 
 
 class _Working:
@@ -324,7 +329,7 @@ class _Working:
         its_out[gone] = it
         return alive & ~ended
 
-    def select(self, keep: np.ndarray, method: IKMethod) -> _Working:
+    def select(self, keep: np.ndarray, method: BatchStepper) -> _Working:
         """The working set without the columns where ``keep`` is false."""
         method.batch_select(keep)
         return _Working(

@@ -72,6 +72,20 @@ class SolverConfig:
         return out
 
     @property
+    def batch_reason(self) -> str:
+        """Why this config cannot run batched, or "" when it can (no solver is built to ask)."""
+        loop = self.loop
+        if not METHODS[self.method].batched(self.options):
+            return f"method {self.method!r} with these options has no batched step"
+        if loop.time_limit_ms > 0.0:
+            return "a time limit is per solve"
+        if loop.trace:
+            return "a trace is per solve"
+        if loop.kinematics != "planar":
+            return f"kinematics={loop.kinematics} runs per target"
+        return ""
+
+    @property
     def summary(self) -> str:
         """The preset's one-line description, with the spec's own keys."""
         text = PRESETS[self.preset].summary

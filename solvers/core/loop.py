@@ -25,7 +25,7 @@ import numpy as np
 
 from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.solvers.core.loop_options import LoopOptions
-from ikcompare.solvers.core.method import IKMethod
+from ikcompare.solvers.core.method import IKMethod, StartRunner
 from ikcompare.solvers.core.problem import IKProblem
 from ikcompare.solvers.core.result import (
     BUDGET,
@@ -55,14 +55,14 @@ def run(problem: IKProblem, method: IKMethod, loop: LoopOptions, name: str) -> I
     best: tuple[float, FloatArray, str] | None = None
     restarts = 0
     qp_failures = 0
-    own = method.owns_start
+    runner = method if isinstance(method, StartRunner) else None
     for attempt in range(loop.restarts + 1):
         cap = loop.max_iterations
         if loop.budget:
             cap = min(cap, loop.budget - total)
         method.begin(problem)
-        if own:
-            q, status, err, its = method.run_start(problem, loop, q_start, cap, deadline, trace)
+        if runner is not None:
+            q, status, err, its = runner.run_start(problem, loop, q_start, cap, deadline, trace)
         else:
             q, status, err, its = _single_start(
                 problem, method, loop, q_start, cap, deadline, trace

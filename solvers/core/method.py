@@ -7,21 +7,27 @@ the method whether to accept it. DLS and QP always accept; a method with step
 control (Levenberg–Marquardt) may reject a step that does not reduce the error
 and adapt its own state (its damping) before the next proposal.
 
-A method with an algorithm of its own for a whole start (bounded least
-squares through SciPy) implements :meth:`IKMethod.run_start` instead of
-:meth:`IKMethod.step`; the loop still runs its starts, restarts and budget.
+Capabilities are protocols, checked with ``isinstance``, never found by
+looking for overridden methods:
 
-A method that also implements :meth:`IKMethod.batch_step` runs in the batched
-engine (:mod:`batch_loop`): the same step for M problems at once, as arrays.
-A method with per-problem state keeps it in arrays aligned with the working
-set, reset by :meth:`batch_begin` and narrowed by :meth:`batch_select`.
+* :class:`StartRunner`: a method with an algorithm of its own for a whole start
+  (bounded least squares through SciPy) implements ``run_start`` instead of
+  ``step``; the loop still runs its starts, restarts and budget.
+* :class:`BatchStepper`: a method that also implements ``batch_step`` runs in the
+  batched engine (:mod:`~ikcompare.solvers.batch.loop`): the same step for M
+  problems at once, as arrays. A method with per-problem state keeps it in
+  arrays aligned with the working set, reset by ``batch_begin`` and narrowed by
+  ``batch_select`` (:class:`BatchDefaults` gives the stateless ones).
+
+Whether a configuration batches is known from its options alone
+(:attr:`MethodEntry.batched`), so nobody builds a solver to ask.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -59,10 +65,14 @@ class IKMethod:
         """
         raise NotImplementedError(f"{type(self).__name__} runs whole starts (run_start)")
 
-    @property
-    def owns_start(self) -> bool:
-        """Whether this method runs whole starts itself (:meth:`run_start`)."""
-        return type(self).run_start is not IKMethod.run_start
+    def accept(self, err: float, err_new: float) -> bool:
+        """Whether to keep a step that takes the error from ``err`` to ``err_new``."""
+        return True
+
+
+@runtime_checkable
+class StartRunner(Protocol):
+    """A method that runs whole starts itself (instead of :meth:`IKMethod.step`)."""
 
     def run_start(
         self,
@@ -78,16 +88,14 @@ class IKMethod:
         Returns the final q, its status, task error and the iterations used; appends the
         task error of every iterate to ``trace`` when given.
         """
-        raise NotImplementedError(f"{type(self).__name__} steps (step)")
+        ...
 
-    def accept(self, err: float, err_new: float) -> bool:
-        """Whether to keep a step that takes the error from ``err`` to ``err_new``."""
-        return True
 
-    @property
-    def batched(self) -> bool:
-        """Whether this method implements :meth:`batch_step`."""
-        return type(self).batch_step is not IKMethod.batch_step
+@runtime_checkable
+class BatchStepper(Protocol):
+    """A method with a batched step (the batched engine runs it)."""
+
+    limited: bool
 
     def batch_step(
         self,
@@ -102,19 +110,45 @@ class IKMethod:
 
         The batch axis is last: ``q`` (n, M), ``e`` (r, M), ``jac`` (r, n, M),
         ``err`` (M,), ``q0`` the problems' initial guesses (n, M). Same step as
-        :meth:`step`, column by column.
+        :meth:`IKMethod.step`, column by column.
         """
-        raise NotImplementedError(f"{type(self).__name__} has no batched step")
+        ...
 
     def batch_begin(self, m: int) -> None:
         """Called before each batched start of ``m`` problems."""
+        ...
 
     def batch_select(self, keep: np.ndarray) -> None:
         """The working set keeps the columns where ``keep`` is true."""
+        ...
 
     def batch_accept(self, err: FloatArray, err_new: FloatArray) -> np.ndarray:
-        """(M,) whether to keep each step (batched :meth:`accept`)."""
+        """(M,) whether to keep each step (batched :meth:`IKMethod.accept`)."""
+        ...
+
+
+class BatchDefaults:
+    """``batch_begin``, ``batch_select`` and ``batch_accept`` of a method without state."""
+
+    def batch_begin(self, m: int) -> None:
+        """Called before each batched start of ``m`` problems (no state to reset)."""
+
+    def batch_select(self, keep: np.ndarray) -> None:
+        """The working set keeps the columns where ``keep`` is true (no state to narrow)."""
+
+    def batch_accept(self, err: FloatArray, err_new: FloatArray) -> np.ndarray:
+        """(M,) every step kept."""
         return np.ones(err.shape, dtype=bool)
+
+
+def always(options: Any) -> bool:
+    """:attr:`MethodEntry.batched` of a method that batches with every option."""
+    return True
+
+
+def never(options: Any) -> bool:
+    """:attr:`MethodEntry.batched` of a method that never batches."""
+    return False
 
 
 @dataclass(frozen=True)
@@ -126,9 +160,12 @@ class MethodEntry:
         options: Its options dataclass.
         make: ``make(options, model, loop) -> IKMethod`` (a new instance per solver).
         summary: One line for help texts.
+        batched: ``batched(options)``: whether ``make`` gives a :class:`BatchStepper`
+            for these options (tested against what ``make`` gives).
     """
 
     name: str
     options: type
     make: Callable[[Any, ChainModel, LoopOptions], IKMethod]
     summary: str
+    batched: Callable[[Any], bool]

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ikcompare.solvers.core.damping import DampingOptions, damping_lam2, damping_lam2_batch
-from ikcompare.solvers.core.method import IKMethod, MethodEntry
+from ikcompare.solvers.core.method import BatchDefaults, IKMethod, MethodEntry, always
 from ikcompare.solvers.core.option_fields import validate
 from ikcompare.solvers.core.small_linalg import (
     gram,
@@ -144,7 +144,7 @@ def secondary_step(
     return [a - b for a, b in zip(z, back, strict=True)]
 
 
-class DLSMethod(IKMethod):
+class DLSMethod(BatchDefaults, IKMethod):
     """The DLS step under :class:`DLSOptions`."""
 
     def __init__(self, options: DLSOptions, model: ChainModel) -> None:
@@ -188,4 +188,5 @@ METHOD = MethodEntry(
     DLSOptions,
     lambda o, m, loop: DLSMethod(o, m),
     "damped least squares",
+    always,
 )

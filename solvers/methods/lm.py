@@ -38,7 +38,7 @@ from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
-from ikcompare.solvers.core.method import IKMethod, MethodEntry
+from ikcompare.solvers.core.method import IKMethod, MethodEntry, always
 from ikcompare.solvers.core.option_fields import validate
 from ikcompare.solvers.core.small_linalg import dot
 from ikcompare.solvers.methods.dls import LIMIT_MODES, dls_step, dls_step_batch
@@ -159,4 +159,5 @@ METHOD = MethodEntry(
     LMOptions,
     lambda o, m, loop: LMMethod(o, m),
     "Levenberg-Marquardt: damped steps kept only if they reduce the error, adaptive damping",
+    always,
 )

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.optimize import least_squares
 
-from ikcompare.solvers.core.method import IKMethod, MethodEntry
+from ikcompare.solvers.core.method import IKMethod, MethodEntry, never
 from ikcompare.solvers.core.option_fields import validate
 from ikcompare.solvers.core.result import CONVERGED, MAX_ITERATIONS, NON_FINITE, STALLED, TIME_LIMIT
 from ikcompare.solvers.methods.dls import LIMIT_MODES
@@ -173,4 +173,5 @@ METHOD = MethodEntry(
     LSQOptions,
     lambda o, m, loop: LSQMethod(o, m),
     "bounded nonlinear least squares (scipy.optimize.least_squares, TRF)",
+    never,
 )

@@ -25,7 +25,7 @@ import numpy as np
 
 from ikcompare.models.exceptions import SolverError
 from ikcompare.solvers.core.damping import DampingOptions, damping_lam2, damping_lam2_batch
-from ikcompare.solvers.core.method import IKMethod, MethodEntry
+from ikcompare.solvers.core.method import BatchDefaults, IKMethod, MethodEntry
 from ikcompare.solvers.core.option_fields import validate
 from ikcompare.solvers.core.small_linalg import jt_times, normal
 from ikcompare.solvers.methods.dls import dls_step, dls_step_batch
@@ -101,10 +101,13 @@ class QPMethod(IKMethod):
                 return x
         return self.backend.solve(build_qp(limits, q, e, jac, lam2, self.step_max))
 
-    @property
-    def batched(self) -> bool:
-        """Batched with the ``exact`` backend only (the others are per-target)."""
-        return self.options.backend == EXACT
+
+class ExactQPMethod(BatchDefaults, QPMethod):
+    """:class:`QPMethod` with the ``exact`` backend: the only QP method with a batched step.
+
+    Every box QP of the batch is solved exactly (:mod:`~ikcompare.solvers.qp.box_qp`);
+    the other backends solve one QP per call and run per target.
+    """
 
     def batch_step(
         self,
@@ -139,6 +142,11 @@ class QPMethod(IKMethod):
         return dq, failed
 
 
+def batches(options: QPOptions) -> bool:
+    """Whether a QP configuration has a batched step: the ``exact`` backend only."""
+    return bool(options.backend == EXACT)
+
+
 def _inside(
     lower: list[float],
     upper: list[float],
@@ -160,6 +168,7 @@ def _inside(
 METHOD = MethodEntry(
     "qp",
     QPOptions,
-    lambda o, m, loop: QPMethod(o, m, loop.step_max),
+    lambda o, m, loop: (ExactQPMethod if batches(o) else QPMethod)(o, m, loop.step_max),
     "QP IK: damped least squares with the joint limits as bounds",
+    batches,
 )

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -41,8 +42,6 @@ from ikcompare.solvers.core.result import (
 from ikcompare.solvers.core.stop_rule import VANISH
 
 if TYPE_CHECKING:
-    from collections.abc import Callable
-
     from ikcompare.solvers.core.kinematics import PlanarKinematics
     from ikcompare.solvers.core.loop_options import LoopOptions
     from ikcompare.solvers.core.problem import JointBox
@@ -77,31 +76,15 @@ def make_kernel(
     name: str,
 ) -> Callable[[float, float, float, float], IKResult]:
     """``solve(x, y, q1, q2) -> IKResult`` for this chain and configuration."""
-    from ikcompare.solvers.methods.lm import LMOptions
+    start = _start_function(kin, limits, opt, loop)
+    return _solve_function(start, _clipper(limits), limits, opt.limits == "project", loop, name)
 
-    l1, l2 = float(kin.lengths[0]), float(kin.lengths[1])
-    s1, s2 = float(kin.signs[0]), float(kin.signs[1])
-    o1, o2 = float(kin.offsets[0]), float(kin.offsets[1])
+
+def _clipper(limits: JointBox) -> Callable[[float, float], tuple[float, float]]:
+    """The loop's projection onto the joint box (full-circle joints wrapped), in plain floats."""
     lo1, lo2 = float(limits.lower[0]), float(limits.lower[1])
     hi1, hi2 = float(limits.upper[0]), float(limits.upper[1])
     c1w, c2w = bool(limits.circle[0]), bool(limits.circle[1])
-    limited = opt.limits == "project"
-    lm = isinstance(opt, LMOptions)
-    if isinstance(opt, LMOptions):
-        rule = opt.rule
-        fixed = rule == "levenberg"
-        bias = opt.damping_bias if rule == "sugihara" else 0.0
-        mu_init, mu_up, mu_down, mu_min = opt.mu_init, opt.mu_up, opt.mu_down, opt.mu_min
-    else:
-        fixed = opt.damping == "fixed"
-        bias = opt.damping_bias
-        mu_init = mu_up = mu_down = mu_min = 1.0
-    lam_fixed = opt.damping_value**2
-    tol, window, ratio, step_max = loop.tol, loop.stall_window, loop.stall_ratio, loop.step_max
-    keep = 1.0 - ratio  # inlined stop_rule.stalled: no call in the hot loop, the same bits
-    bounded = math.isfinite(step_max)
-    max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
-    cos, sin, sqrt, isfinite = math.cos, math.sin, math.sqrt, math.isfinite
 
     def clip(a: float, b: float) -> tuple[float, float]:
         if c1w:
@@ -113,6 +96,39 @@ def make_kernel(
         else:
             b = lo2 if b < lo2 else hi2 if b > hi2 else b
         return a, b
+
+    return clip
+
+
+def _damping_rule(
+    opt: DLSOptions | LMOptions,
+) -> tuple[bool, bool, float, float, tuple[float, ...]]:
+    """``(lm, fixed, bias [m²], λ₀² [m²], (μ₀, μ_up, μ_down, μ_min))`` of the options."""
+    from ikcompare.solvers.methods.lm import LMOptions
+
+    if isinstance(opt, LMOptions):
+        rule = opt.rule
+        mu = (opt.mu_init, opt.mu_up, opt.mu_down, opt.mu_min)
+        bias = opt.damping_bias if rule == "sugihara" else 0.0
+        return True, rule == "levenberg", bias, opt.damping_value**2, mu
+    return False, opt.damping == "fixed", opt.damping_bias, opt.damping_value**2, (1.0,) * 4
+
+
+#: ``start(x, y, q1, q2, cap) -> (q1, q2, status, error, iterations)``.
+Start = Callable[[float, float, float, float, int], tuple[float, float, str, float, int]]
+
+
+def _start_function(
+    kin: PlanarKinematics, limits: JointBox, opt: DLSOptions | LMOptions, loop: LoopOptions
+) -> Start:
+    """``start(x, y, q1, q2, cap) -> (q1, q2, status, error, iterations)``: one start."""
+    (l1, l2), (s1, s2), (o1, o2) = (kin.lengths.tolist(), kin.signs.tolist(), kin.offsets.tolist())
+    limited, clip = opt.limits == "project", _clipper(limits)
+    lm, fixed, bias, lam_fixed, (mu_init, mu_up, mu_down, mu_min) = _damping_rule(opt)
+    tol, window, ratio, step_max = loop.tol, loop.stall_window, loop.stall_ratio, loop.step_max
+    keep = 1.0 - ratio  # inlined stop_rule.stalled: no call in the hot loop, the same bits
+    bounded = math.isfinite(step_max)
+    cos, sin, sqrt, isfinite = math.cos, math.sin, math.sqrt, math.isfinite
 
     def start(
         tx: float, ty: float, a: float, b: float, cap: int
@@ -180,6 +196,21 @@ def make_kernel(
                 mu *= mu_up
             it += 1
 
+    return start
+
+
+def _solve_function(
+    start: Start,
+    clip: Callable[[float, float], tuple[float, float]],
+    limits: JointBox,
+    limited: bool,
+    loop: LoopOptions,
+    name: str,
+) -> Callable[[float, float, float, float], IKResult]:
+    """``solve(x, y, q1, q2)``: the starts, restarts and budget of the loop around ``start``."""
+    lo1, lo2 = float(limits.lower[0]), float(limits.lower[1])
+    hi1, hi2 = float(limits.upper[0]), float(limits.upper[1])
+    max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
     draws: list[tuple[float, float]] = []
     rng: list[np.random.Generator] = []
 

@@ -13,9 +13,10 @@ failure the C++ solver returns a random q, not its last iterate.
 
 from __future__ import annotations
 
+import functools
 import io
 import math
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -80,6 +81,11 @@ class RtbCore:
         )
 
 
+def _rtb_core(slimit: int, model: Any, settings: Any) -> RtbCore:
+    """An :class:`RtbCore` of ``slimit`` searches (``PeerInfo.make``)."""
+    return RtbCore(model, settings, slimit)
+
+
 def _info(name: str, slimit: int, summary: str) -> PeerInfo:
     return PeerInfo(
         name=name,
@@ -102,7 +108,7 @@ def _info(name: str, slimit: int, summary: str) -> PeerInfo:
             else "ilimit = max_iterations (100) instead of roboticstoolbox's 30; slimit left "
             "at its default 100 (its own random restarts)"
         ),
-        make=lambda m, st: RtbCore(m, st, slimit),
+        make=functools.partial(_rtb_core, slimit),  # picklable: configs go to workers
     )
 
 

@@ -31,22 +31,19 @@ from ikcompare.models.tolerances import Tolerances
 from ikcompare.provenance import provenance, provenance_lines
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.closed_form.vectorized import rr_vectorized
+from ikcompare.solvers.config.presets import PRESETS
+from ikcompare.solvers.qp.registry import DIRECT_BACKENDS, EXACT
 from ikcompare.solvers.solver import make_solver
 
 DEFAULT_CHAINS = ("rr_limited", "rrr")
+#: The default solvers, from the registries (a new preset or direct backend is benchmarked
+#: without a list to edit): every preset, ``dls`` with Pinocchio's FK and Jacobian in its
+#: loop (per target only), and ``qp`` on every direct backend; the installed peer libraries
+#: are appended by :func:`bench_solvers`.
 BENCH_SOLVERS = (
-    "dls",
-    # the same solver with Pinocchio's FK and Jacobian in its loop, per target only
+    *PRESETS,
     "dls[kinematics=pinocchio]",
-    "dls_restarts",
-    "qp",
-    "qp[backend=osqp]",
-    "qp[backend=daqp]",
-    "qp_qpsolvers",
-    "gn",
-    "lm",
-    "lsq",
-    # the peer libraries that are installed are appended (``bench_solvers``)
+    *(f"qp[backend={b}]" for b in DIRECT_BACKENDS if b != EXACT),
 )
 #: A per-target solver slower than SLOW_US per solve (median of its first PROBE solves)
 #: runs on SLOW_FRACTION of the scalar targets (qpsolvers rebuilds its matrices on every

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -109,6 +109,77 @@ def _header(
     return lines
 
 
+def _solution_lines(
+    doc: dict[str, object],
+    unit: str,
+    _ang: Callable[[float], float],
+    _fmt_q: Callable[[Sequence[float]], str],
+) -> list[str]:
+    """The exact branches (or the self-motion family) of a ``solve`` object."""
+    lines: list[str] = []
+    if "branches" in doc:
+        lines.append("")
+        lines.append(f"{'branch':<12} {'within limits':<14} {'fk error':>10}  q")
+        for b in doc["branches"]:  # type: ignore[attr-defined]
+            lines.append(
+                f"{b['label']:<12} {'yes' if b['within_limits'] else 'no':<14} "
+                f"{b['fk_error']:>10.2e}  {_fmt_q(b['q'])}"
+            )
+        if not doc["branches"]:
+            lines.append("(no exact solution)")
+    else:
+        lines.append("")
+        for f in doc["family"]:  # type: ignore[attr-defined]
+            ex = ", ".join(f"[{_ang(a):.4f}, {_ang(b):.4f}]" for a, b in f["phi_exists"])
+            lg = ", ".join(f"[{_ang(a):.4f}, {_ang(b):.4f}]" for a, b in f["phi_legal"])
+            lines.append(
+                f"{f['elbow']:<11} phi [{unit}] exists on {ex or 'none'}; "
+                f"within limits on {lg or 'none'}"
+            )
+            for rep in f["representatives"]:
+                lines.append(f"{'':<11} phi = {_ang(rep['phi']): .4f}: q = {_fmt_q(rep['q'])}")
+    return lines
+
+
+def _result_lines(
+    doc: dict[str, object],
+    world: object,
+    unit: str,
+    _ang: Callable[[float], float],
+    _fmt_q: Callable[[Sequence[float]], str],
+) -> list[str]:
+    """One line per numerical solver's verified result."""
+    lines: list[str] = []
+    results: list[Any] = list(doc.get("results") or [])  # type: ignore[call-overload]
+    if results:
+        lines.append("")
+        lines.append(
+            f"{'solver':<20} {'status':<15} {'claimed':<8} {'success':<8} {'error':>9} "
+            f"{'viol':>8} {'iters':>5} {'time us':>9}  branch"
+        )
+        tips = world["results"] if isinstance(world, dict) else [None] * len(results)
+        for r, tip in zip(results, tips, strict=True):
+            err = r["error"]
+            lines.append(
+                f"{r['solver']:<20} {r['status']:<15} {r['claimed_success']!s:<8} "
+                f"{r['success']!s:<8} {err:>9.2e} {r['max_limit_violation']:>8.1e} "
+                f"{r['iterations']:>5} {r['time_us']:>9.1f}  {r['branch'] or '-'}"
+                + (f"  q = {_fmt_q(r['q'])}" if not math.isnan(err) else "")
+                + (
+                    f"  phi = {_ang(r['phi']): .4f} {unit}"
+                    + ("" if r.get("on_legal_family") else " (not on a legal interval)")
+                    if "phi" in r and r["branch"]
+                    else ""
+                )
+                + (
+                    f"  tip (world) ({tip[0]:.6g}, {tip[1]:.6g}, {tip[2]:.6g}) m"
+                    if tip is not None and not math.isnan(err)
+                    else ""
+                )
+            )
+    return lines
+
+
 def format_solve(doc: dict[str, object], deg: bool = False) -> str:
     """Human-readable tables of a ``solve`` object (``deg``: angles in degrees)."""
     chain = doc["chain"]
@@ -137,56 +208,10 @@ def format_solve(doc: dict[str, object], deg: bool = False) -> str:
             f"is {near['closest_legal_distance']:.6g} m away: q = {_fmt_q(near['closest_legal_q'])}"
             f", tip ({near['closest_legal_tip'][0]:.6g}, {near['closest_legal_tip'][1]:.6g})"
         )
-    if "branches" in doc:
-        lines.append("")
-        lines.append(f"{'branch':<12} {'within limits':<14} {'fk error':>10}  q")
-        for b in doc["branches"]:  # type: ignore[attr-defined]
-            lines.append(
-                f"{b['label']:<12} {'yes' if b['within_limits'] else 'no':<14} "
-                f"{b['fk_error']:>10.2e}  {_fmt_q(b['q'])}"
-            )
-        if not doc["branches"]:
-            lines.append("(no exact solution)")
-    else:
-        lines.append("")
-        for f in doc["family"]:  # type: ignore[attr-defined]
-            ex = ", ".join(f"[{_ang(a):.4f}, {_ang(b):.4f}]" for a, b in f["phi_exists"])
-            lg = ", ".join(f"[{_ang(a):.4f}, {_ang(b):.4f}]" for a, b in f["phi_legal"])
-            lines.append(
-                f"{f['elbow']:<11} phi [{unit}] exists on {ex or 'none'}; "
-                f"within limits on {lg or 'none'}"
-            )
-            for rep in f["representatives"]:
-                lines.append(f"{'':<11} phi = {_ang(rep['phi']): .4f}: q = {_fmt_q(rep['q'])}")
+    lines += _solution_lines(doc, unit, _ang, _fmt_q)
     world = doc.get("world")
     if isinstance(world, dict):
         w = world["target"]
         lines.append(f"world  target ({w[0]:.6g}, {w[1]:.6g}, {w[2]:.6g}) m")
-    results: list[Any] = list(doc.get("results") or [])  # type: ignore[call-overload]
-    if results:
-        lines.append("")
-        lines.append(
-            f"{'solver':<20} {'status':<15} {'claimed':<8} {'success':<8} {'error':>9} "
-            f"{'viol':>8} {'iters':>5} {'time us':>9}  branch"
-        )
-        tips = world["results"] if isinstance(world, dict) else [None] * len(results)
-        for r, tip in zip(results, tips, strict=True):
-            err = r["error"]
-            lines.append(
-                f"{r['solver']:<20} {r['status']:<15} {r['claimed_success']!s:<8} "
-                f"{r['success']!s:<8} {err:>9.2e} {r['max_limit_violation']:>8.1e} "
-                f"{r['iterations']:>5} {r['time_us']:>9.1f}  {r['branch'] or '-'}"
-                + (f"  q = {_fmt_q(r['q'])}" if not math.isnan(err) else "")
-                + (
-                    f"  phi = {_ang(r['phi']): .4f} {unit}"
-                    + ("" if r.get("on_legal_family") else " (not on a legal interval)")
-                    if "phi" in r and r["branch"]
-                    else ""
-                )
-                + (
-                    f"  tip (world) ({tip[0]:.6g}, {tip[1]:.6g}, {tip[2]:.6g}) m"
-                    if tip is not None and not math.isnan(err)
-                    else ""
-                )
-            )
+    lines += _result_lines(doc, world, unit, _ang, _fmt_q)
     return "\n".join(lines)

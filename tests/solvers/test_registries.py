@@ -38,3 +38,29 @@ def test_a_backends_own_defaults_run_through_qpsolvers_and_say_so() -> None:
     for spec in ("qp[defaults=true]", "qp[backend=daqp,interface=direct,defaults=true]"):
         with pytest.raises(SolverError, match="own defaults are qpsolvers'"):
             resolve(spec)
+
+
+def _capability_specs() -> list[str]:
+    from ikcompare.solvers.config.presets import PRESETS
+    from ikcompare.solvers.qp.registry import installed_backends
+
+    return list(PRESETS) + [f"qp[backend={b}]" for b in installed_backends()]
+
+
+@pytest.mark.parametrize("spec", _capability_specs())
+def test_a_configs_batch_capability_is_what_its_method_is(spec) -> None:
+    """``batch_reason`` is read from the config alone, and agrees with the method ``make`` gives.
+
+    Capabilities are protocols checked with ``isinstance``: a batched method is a
+    ``BatchStepper``, a method that runs whole starts a ``StartRunner`` (and not a stepper).
+    """
+    from ikcompare.models import load_chain
+    from ikcompare.solvers.core.method import BatchStepper, StartRunner
+    from ikcompare.solvers.solver import make_solver
+
+    config = resolve(spec)
+    solver = make_solver(load_chain("rr").build(), spec)
+    batched = METHODS[config.method].batched(config.options)
+    assert isinstance(solver.method, BatchStepper) == batched
+    assert (config.batch_reason == "") == batched == (solver.batch_reason == "")
+    assert isinstance(solver.method, StartRunner) == (config.method == "lsq")

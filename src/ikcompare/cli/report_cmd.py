@@ -206,7 +206,7 @@ def _adjusted(items: list[Any], changes: dict[str, Any]) -> list[Any]:
     def adjust(spec: Any) -> Any:
         spec = dataclasses.replace(spec, **changes)
         check_installed(spec.solvers)  # a named peer that is missing: exit 2, before any work
-        spec.configs()  # every solver of every report resolved before any work
+        _ = spec.configs  # every solver of every report resolved before any work
         rows = estimated_rows(spec)
         if rows > MAX_ROWS:
             raise ArgumentError(

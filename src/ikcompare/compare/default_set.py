@@ -19,7 +19,7 @@ from ikcompare.models import Chain, load_chain
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.solvers.config.resolve import solver_names
 from ikcompare.solvers.peers.registry import PEERS, PREFIX, missing
-from ikcompare.solvers.qp.registry import EXACT, installed_backends
+from ikcompare.solvers.qp.registry import DIRECT_BACKENDS, EXACT, installed_backends
 
 #: The report sets ``report --set`` accepts.
 SETS = ("default", "extended", "all")
@@ -87,10 +87,10 @@ def backend_solvers() -> tuple[str, ...]:
     at ikcompare's settings and at the backend's defaults.
     """
     qpsolvers = [b for b in installed_backends() if b != EXACT]
+    direct = [f"qp[backend={b}]" for b in DIRECT_BACKENDS if b != EXACT]  # registry order
     return (
         "qp",
-        "qp[backend=osqp]",
-        "qp[backend=daqp]",
+        *direct,
         *(f"qp_qpsolvers[backend={b}]" for b in qpsolvers),
         *(f"qp_qpsolvers[backend={b},defaults=true]" for b in qpsolvers),
     )

@@ -34,8 +34,9 @@ from ikcompare.compare.verify import default_q0, verify_many
 from ikcompare.models import ChainModel
 from ikcompare.results.map_data import MapData
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.closed_form.solutions import FEASIBLE, FloatArray
-from ikcompare.solvers.solver import Solver, make_solver
+from ikcompare.solvers.closed_form.solutions import FEASIBLE, FloatArray, Solutions
+from ikcompare.solvers.config.resolve import SolverConfig
+from ikcompare.solvers.peers.config import PeerConfig
 
 #: Largest number of cells a per-target-only solver is mapped on.
 SCALAR_CELLS = 121
@@ -53,6 +54,8 @@ class MapPlan:
 
     ``starts``: ``side`` random legal starts for each of ``targets`` (id, values),
     seeded by ``(seed, target id, 1)``; cell ``(ix, iy)`` is start ``ix`` of target ``iy``.
+    ``solutions``: the exact solutions of the basin target, or of each of ``targets``
+    (solved once per run, by the plan).
     """
 
     kind: str
@@ -60,6 +63,7 @@ class MapPlan:
     target_id: int = -1
     target: tuple[float, ...] = ()
     targets: tuple[tuple[int, tuple[float, ...]], ...] = ()
+    solutions: tuple[Solutions, ...] = ()
 
     def shape(self) -> tuple[int, int]:
         """``(columns, rows)`` of the cell grid."""
@@ -118,13 +122,13 @@ def _stride(cells_side: int) -> int:
     return max(1, math.ceil(cells_side / math.isqrt(SCALAR_CELLS)))
 
 
-def map_cells(spec: RunSpec, plan: MapPlan, solver: Solver) -> np.ndarray:
+def map_cells(spec: RunSpec, plan: MapPlan, config: SolverConfig | PeerConfig) -> np.ndarray:
     """The cells a solver runs on: all, or a sub-grid if it runs per target only."""
     side = plan.side
     cols, rows = plan.shape()
     # a multi-start solver pays up to restarts + 1 starts on every infeasible success-map cell
-    coarse = plan.kind == "success" and solver.config.loop.restarts > 0
-    if not spec.scalar and not solver.batch_reason and not coarse:
+    coarse = plan.kind == "success" and config.loop.restarts > 0
+    if not spec.scalar and not config.batch_reason and not coarse:
         return np.arange(cols * rows)
     if plan.kind == "starts":
         ix = np.tile(np.arange(cols), rows)
@@ -134,9 +138,9 @@ def map_cells(spec: RunSpec, plan: MapPlan, solver: Solver) -> np.ndarray:
     return np.array([iy * side + ix for iy in range(0, side, k) for ix in range(0, side, k)])
 
 
-def map_blocks(spec: RunSpec, plan: MapPlan, solver_spec: str, model: ChainModel) -> int:
+def map_blocks(spec: RunSpec, plan: MapPlan, solver_spec: str) -> int:
     """Number of blocks of :data:`MAP_BLOCK` cells a solver's map task is cut into."""
-    n = map_cells(spec, plan, make_solver(model, solver_spec, spec.common)).size
+    n = map_cells(spec, plan, spec.configs[solver_spec]).size
     return max(1, math.ceil(n / MAP_BLOCK))
 
 
@@ -145,20 +149,20 @@ def solve_map(
 ) -> MapSolve:
     """Run one solver on block ``block`` of its cells of ``plan`` (see :func:`map_cells`)."""
     targets, q0, _, _ = plan.cells(spec)
-    solver = make_solver(model, solver_spec, spec.common)
-    idx = map_cells(spec, plan, solver)[block * MAP_BLOCK : (block + 1) * MAP_BLOCK]
+    solver = spec.solver(model, solver_spec)
+    idx = map_cells(spec, plan, spec.configs[solver_spec])[
+        block * MAP_BLOCK : (block + 1) * MAP_BLOCK
+    ]
     mode = "scalar" if spec.scalar or solver.batch_reason else "batch"
     res = solver.solve_batch(targets[idx], q0[idx], mode=mode)
     conv, within = verify_many(model, res.q, targets[idx], spec.tolerances)
     labels = np.full(idx.size, "", dtype=object)
     if plan.kind == "basin":
-        sol = closed_form.solve(model, plan.target, verify=False)
-        labels = sol.nearest_labels(spec.chain, res.q)
+        labels = plan.solutions[0].nearest_labels(spec.chain, res.q)
     if plan.kind == "starts":
-        for k, (_, target) in enumerate(plan.targets):
+        for k, sol in enumerate(plan.solutions):
             mine = (idx // plan.side) == k
             if mine.any():
-                sol = closed_form.solve(model, target, verify=False)
                 labels[mine] = sol.nearest_labels(spec.chain, res.q[mine])
     return MapSolve(solver_spec, idx, conv, within, labels)
 
@@ -201,7 +205,7 @@ def assemble(spec: RunSpec, model: ChainModel, plan: MapPlan, solves: list[MapSo
         return MapData("success", ix, iy, u, v, fixed, outcomes)
     legal_text = ""
     if plan.kind == "basin":
-        legal_text = ";".join(closed_form.solve(model, plan.target, verify=False).legal_labels)
+        legal_text = ";".join(plan.solutions[0].legal_labels)
     for ms in solves:
         out = [""] * n
         for cell, conv, within, label in zip(

@@ -9,8 +9,10 @@ but the chunk, so any number of workers gives the same rows.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+import dataclasses
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 from ikcompare.compare.targets import Target
@@ -19,8 +21,12 @@ from ikcompare.models import Chain, ChainModel
 from ikcompare.models.exceptions import ChainError
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.solvers import closed_form
+from ikcompare.solvers.closed_form.solutions import Solutions
 from ikcompare.solvers.config.resolve import SolverConfig, resolve
 from ikcompare.solvers.core.spec import check_spec_list
+from ikcompare.solvers.peers.config import PeerConfig
+from ikcompare.solvers.solver import build_solver
+from ikcompare.solvers.solver_protocol import AnySolver
 
 BASE_SOLVERS = ("dls", "dls_restarts", "dls_nolimits", "qp")
 #: Targets per chunk (each with all its guesses; a batched call per solver).
@@ -83,9 +89,21 @@ class RunSpec:
                 value=self.chain.topology,
             )
 
-    def configs(self) -> dict[str, SolverConfig]:
-        """Each solver spec's resolved config (raises on a bad spec or a conflict)."""
+    @cached_property
+    def configs(self) -> dict[str, SolverConfig | PeerConfig]:
+        """Each solver spec's resolved config (raises on a bad spec or a conflict).
+
+        Resolved once per spec object, on first use, and carried with it to the
+        workers (pickled with the spec): a run resolves each solver once.
+        """
         return {s: resolve(s, self.common) for s in self.solvers}
+
+    def solver(self, model: ChainModel, spec: str, trace: bool = False) -> AnySolver:
+        """The solver of ``spec`` on ``model``, from its resolved config (``trace``: traced)."""
+        config = self.configs[spec]
+        if trace and isinstance(config, SolverConfig):
+            config = dataclasses.replace(config, loop=dataclasses.replace(config.loop, trace=True))
+        return build_solver(model, config)
 
 
 @dataclass(frozen=True)
@@ -94,16 +112,19 @@ class Chunk:
 
     index: int
     targets: tuple[Target, ...]
+    solutions: tuple[Solutions, ...]
 
 
-def basin_targets(spec: RunSpec, targets: Sequence[Target], model: ChainModel) -> list[Target]:
+def basin_targets(
+    spec: RunSpec, targets: Sequence[Target], exact: Mapping[int, Solutions]
+) -> list[Target]:
     """Targets for basin maps: prefer ones with two legal branches, then one legal branch."""
     picks: list[Target] = []
     by_legal: dict[int, list[Target]] = {}
     for t in targets:
         if t.set != "legal":
             continue
-        n_legal = len(closed_form.solve(model, t.values).legal_labels)
+        n_legal = len(exact[t.id].legal_labels)
         by_legal.setdefault(n_legal, []).append(t)
         if len(by_legal.get(2, [])) >= 1 and len(by_legal.get(1, [])) >= 1:
             break
@@ -116,8 +137,17 @@ def basin_targets(spec: RunSpec, targets: Sequence[Target], model: ChainModel) -
     return picks[: spec.basin_targets]
 
 
-def make_chunks(spec: RunSpec, targets: Sequence[Target]) -> list[Chunk]:
-    """The run's chunks of targets, in output order."""
-    return [
-        Chunk(k, tuple(targets[s : s + CHUNK])) for k, s in enumerate(range(0, len(targets), CHUNK))
-    ]
+def make_chunks(
+    spec: RunSpec, targets: Sequence[Target], exact: Mapping[int, Solutions]
+) -> list[Chunk]:
+    """The run's chunks of targets with their exact solutions, in output order."""
+    chunks = []
+    for k, s in enumerate(range(0, len(targets), CHUNK)):
+        part = tuple(targets[s : s + CHUNK])
+        chunks.append(Chunk(k, part, tuple(exact[t.id] for t in part)))
+    return chunks
+
+
+def exact_solutions(model: ChainModel, targets: Sequence[Target]) -> dict[int, Solutions]:
+    """Every target's exact solutions (the closed form), solved once per run, by target id."""
+    return {t.id: closed_form.solve(model, t.values) for t in targets}

@@ -10,14 +10,14 @@ import math
 import os
 import sys
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
 from ikcompare.compare.maps import MapPlan, MapSolve, assemble, map_blocks, merge
-from ikcompare.compare.plan import RunSpec, basin_targets, make_chunks
+from ikcompare.compare.plan import RunSpec, basin_targets, exact_solutions, make_chunks
 from ikcompare.compare.pool import pool
 from ikcompare.compare.targets import Target, initial_guesses, make_targets
 from ikcompare.compare.verify import SINGULAR_FRACTION, default_q0, sigma_min, zero_q0
@@ -28,9 +28,8 @@ from ikcompare.results.map_data import MapData
 from ikcompare.results.rows import BranchRow, FamilyRow, IntervalRow, ResultRow, TraceRow
 from ikcompare.results.table import Table
 from ikcompare.solvers import closed_form
-from ikcompare.solvers.closed_form.solutions import FloatArray
+from ikcompare.solvers.closed_form.solutions import FloatArray, Solutions
 from ikcompare.solvers.core.option_fields import to_json_value
-from ikcompare.solvers.solver import make_solver
 
 
 @dataclass
@@ -65,17 +64,16 @@ def _progress(done: int, total: int, started: float, stream: Any = sys.stderr) -
 
 def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None) -> RunOutput:
     """Run a comparison; ``workers`` processes (default: the machine's cores)."""
-    configs = spec.configs()  # every spec resolved before any work
+    configs = spec.configs  # every spec resolved before any work (once per spec)
     started = time.perf_counter()
     model = spec.chain.build()
     targets = make_targets(spec.chain, model, spec.n_legal, spec.n_disc, 0, spec.pose, spec.seed)
-    plans = map_plans(spec, targets, model)
-    chunks = make_chunks(spec, targets)
+    exact = exact_solutions(model, targets)  # the closed form once per target, shared by all
+    plans = map_plans(spec, targets, exact)
+    chunks = make_chunks(spec, targets, exact)
     # the long map tasks first, so that workers finish together
     blocks = {
-        (i, s): map_blocks(spec, plan, s, model)
-        for i, plan in enumerate(plans)
-        for s in spec.solvers
+        (i, s): map_blocks(spec, plan, s) for i, plan in enumerate(plans) for s in spec.solvers
     }
     tasks: list[Task] = [("map", i, s, b) for (i, s), nb in blocks.items() for b in range(nb)]
     tasks += [("chunk", c.index, "", 0) for c in chunks]
@@ -115,12 +113,9 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
             merge([results[("map", i, s, b)] for b in range(blocks[(i, s)])]) for s in spec.solvers
         ]
         output.maps.append(assemble(spec, model, plan, solves))
-    output.traces = example_traces(spec, targets, model)
+    output.traces = example_traces(spec, targets, model, exact)
     output.family = family_samples(spec, targets, model)
-    modes = {
-        s: ("scalar" if spec.scalar or make_solver(model, s, spec.common).batch_reason else "batch")
-        for s in spec.solvers
-    }
+    modes = {s: "scalar" if spec.scalar or c.batch_reason else "batch" for s, c in configs.items()}
     output.solvers = [
         {"solver": s, "summary": c.summary, "mode": modes[s], "config": c.to_dict()}
         for s, c in configs.items()
@@ -129,16 +124,25 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
     return output
 
 
-def map_plans(spec: RunSpec, targets: Sequence[Target], model: ChainModel) -> list[MapPlan]:
+def map_plans(
+    spec: RunSpec, targets: Sequence[Target], exact: Mapping[int, Solutions]
+) -> list[MapPlan]:
     """The run's dense maps: the success map (``grid`` side), then the basin maps."""
     plans = [MapPlan("success", spec.grid)] if spec.grid else []
     if spec.basin_grid:
-        for t in basin_targets(spec, targets, model):
-            plans.append(MapPlan("basin", spec.basin_grid, t.id, t.values))
+        for t in basin_targets(spec, targets, exact):
+            plans.append(MapPlan("basin", spec.basin_grid, t.id, t.values, (), (exact[t.id],)))
     if spec.starts and spec.start_targets:
-        legal = [(t.id, t.values) for t in targets if t.set == "legal"][: spec.start_targets]
+        legal = [t for t in targets if t.set == "legal"][: spec.start_targets]
         if legal:
-            plans.append(MapPlan("starts", spec.starts, targets=tuple(legal)))
+            plans.append(
+                MapPlan(
+                    "starts",
+                    spec.starts,
+                    targets=tuple((t.id, t.values) for t in legal),
+                    solutions=tuple(exact[t.id] for t in legal),
+                )
+            )
     return plans
 
 
@@ -147,13 +151,14 @@ def example_targets(targets: Sequence[Target], k: int = 3) -> list[Target]:
     return [t for t in targets if t.set == "legal"][:k]
 
 
-def example_traces(spec: RunSpec, targets: Sequence[Target], model: ChainModel) -> list[TraceRow]:
+def example_traces(
+    spec: RunSpec, targets: Sequence[Target], model: ChainModel, exact: Mapping[int, Solutions]
+) -> list[TraceRow]:
     """Convergence traces of every solver on the example targets, from the fixed guess."""
     rows: list[TraceRow] = []
-    common = {**spec.common, "trace": True}
-    solvers = [make_solver(model, s, common) for s in spec.solvers]
+    solvers = [spec.solver(model, s, trace=True) for s in spec.solvers]
     for t in example_targets(targets):
-        sol = closed_form.solve(model, t.values)
+        sol = exact[t.id]
         q0 = initial_guesses(spec.chain, sol, 0, target_rng(spec.seed, t.id))[0][1]
         for solver in solvers:
             res = solver.solve(t.values, q0)

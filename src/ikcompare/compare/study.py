@@ -139,7 +139,7 @@ def parse_study(
         title=f.string("title", default=""),
         **kw,
     )
-    spec.configs()  # every solver spec resolved now: a bad one names this file
+    _ = spec.configs  # every solver spec resolved now: a bad one names this file
     return spec
 
 

@@ -17,10 +17,9 @@ from ikcompare.compare.verify import default_q0
 from ikcompare.models import ChainModel
 from ikcompare.results.rows import BranchRow, IntervalRow, ResultRow
 from ikcompare.results.table import Table
-from ikcompare.solvers import closed_form
 from ikcompare.solvers.batch.result import BatchResult, gather
 from ikcompare.solvers.closed_form.solutions import Branches, FloatArray, Solutions
-from ikcompare.solvers.solver import Solver, make_solver
+from ikcompare.solvers.solver_protocol import AnySolver
 
 ChunkOutput = tuple[Table[ResultRow], FloatArray, list[BranchRow], list[IntervalRow]]
 
@@ -40,7 +39,7 @@ def chunk_model(spec: RunSpec) -> ChainModel:
         q = default_q0(spec.chain)
         target = model.fk(q)
         for s in spec.solvers:
-            make_solver(model, s, spec.common).solve(target if spec.pose else target[:2], q)
+            spec.solver(model, s).solve(target if spec.pose else target[:2], q)
         _MODELS[key] = model
     return _MODELS[key]
 
@@ -77,12 +76,11 @@ def solution_rows(target: Target, sol: Solutions) -> tuple[list[BranchRow], list
 def run_chunk(spec: RunSpec, chunk: Chunk) -> ChunkOutput:
     """Rows, timings [µs], branch rows and interval rows of one chunk."""
     model = chunk_model(spec)
-    solvers = [make_solver(model, s, spec.common) for s in spec.solvers]
+    solvers = [spec.solver(model, s) for s in spec.solvers]
     brows: list[BranchRow] = []
     ivs: list[IntervalRow] = []
     items: list[Item] = []
-    for target in chunk.targets:
-        sol = closed_form.solve(model, target.values)
+    for target, sol in zip(chunk.targets, chunk.solutions, strict=True):
         b_rows, i_rows = solution_rows(target, sol)
         brows.extend(b_rows)
         ivs.extend(i_rows)
@@ -98,7 +96,9 @@ def run_chunk(spec: RunSpec, chunk: Chunk) -> ChunkOutput:
     return table, times, brows, ivs
 
 
-def solve_items(spec: RunSpec, solver: Solver, items: list[Item]) -> tuple[BatchResult, FloatArray]:
+def solve_items(
+    spec: RunSpec, solver: AnySolver, items: list[Item]
+) -> tuple[BatchResult, FloatArray]:
     """Every item's result and time [µs]: one batched call, or one solve per item.
 
     A batched call's time is shared equally: the time per target.

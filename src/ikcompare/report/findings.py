@@ -98,82 +98,96 @@ def _multi_start(entry: dict[str, Any]) -> bool:
     return bool(loop.get("restarts", 0)) or "restarts" in str(entry["solver"])
 
 
-def findings(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) -> list[str]:
-    """The findings, each one sentence citing its sources (see the module for the rules)."""
-    per = summary["solvers"]
-    entries = [e for e in run_solvers if e["solver"] in per]
-    rated = [e for e in entries if per[e["solver"]]["success_rate_feasible"] is not None]
-    if not rated:
-        return ["No solver ran on a feasible target: nothing to compare."]
+def _rate(per: dict[str, Any], e: dict[str, Any]) -> float:
+    return float(per[e["solver"]]["success_rate_feasible"])
+
+
+def _speed(per: dict[str, Any], e: dict[str, Any]) -> float:
+    t = per[e["solver"]]["time_shgeom_us"]
+    return float(t) if t is not None else float("inf")
+
+
+def _cite(s: str, field: str) -> str:
+    return f"(`summary.json` solvers.{s}.{field}; `results.csv` rows of `{s}`)"
+
+
+def _best_lines(per: dict[str, Any], one: list[dict], multi: list[dict]) -> list[str]:
+    """The best one-start solver, the fastest close to it, and the best with restarts."""
     out: list[str] = []
-
-    def rate(e: dict[str, Any]) -> float:
-        return float(per[e["solver"]]["success_rate_feasible"])
-
-    def speed(e: dict[str, Any]) -> float:
-        t = per[e["solver"]]["time_shgeom_us"]
-        return float(t) if t is not None else float("inf")
-
-    def cite(s: str, field: str) -> str:
-        return f"(`summary.json` solvers.{s}.{field}; `results.csv` rows of `{s}`)"
-
-    one = [e for e in rated if not _multi_start(e)]
-    multi = [e for e in rated if _multi_start(e)]
-    best = None
     if one:
-        best = max(one, key=lambda e: (rate(e), -speed(e)))
+        best = max(one, key=lambda e: (_rate(per, e), -_speed(per, e)))
         s = best["solver"]
         out.append(
-            f"Best one-start success: `{s}`, {pct(rate(best))} of {per[s]['feasible_runs']} "
-            f"runs on feasible targets {cite(s, 'success_rate_feasible')}."
+            f"Best one-start success: `{s}`, {pct(_rate(per, best))} of "
+            f"{per[s]['feasible_runs']} runs on feasible targets "
+            f"{_cite(s, 'success_rate_feasible')}."
         )
-        close = [e for e in one if rate(e) >= rate(best) - MARGIN]
-        fast = min(close, key=speed)
+        close = [e for e in one if _rate(per, e) >= _rate(per, best) - MARGIN]
+        fast = min(close, key=lambda e: _speed(per, e))
         f = fast["solver"]
         out.append(
             f"Fastest within {100 * MARGIN:.0f} points of that success: `{f}`, "
             f"{per[f]['time_shgeom_us']:.1f} µs per target (shifted geometric mean), "
-            f"{pct(rate(fast))} success {cite(f, 'time_shgeom_us')}."
+            f"{pct(_rate(per, fast))} success {_cite(f, 'time_shgeom_us')}."
         )
     if multi:
-        bm = max(multi, key=lambda e: (rate(e), -speed(e)))
+        bm = max(multi, key=lambda e: (_rate(per, e), -_speed(per, e)))
         m = bm["solver"]
         out.append(
-            f"Best with restarts: `{m}`, {pct(rate(bm))}, at "
-            f"{per[m]['time_shgeom_us']:.1f} µs per target {cite(m, 'success_rate_feasible')}."
+            f"Best with restarts: `{m}`, {pct(_rate(per, bm))}, at "
+            f"{per[m]['time_shgeom_us']:.1f} µs per target {_cite(m, 'success_rate_feasible')}."
         )
+    return out
+
+
+def _rejection_lines(per: dict[str, Any], entries: list[dict]) -> list[str]:
+    """The best (and a worse worst) correct rejection of infeasible targets."""
     rej = [e for e in entries if per[e["solver"]]["correct_rejection_rate"] is not None]
-    if rej:
-        br = max(rej, key=lambda e: (per[e["solver"]]["correct_rejection_rate"], -speed(e)))
-        r = br["solver"]
-        worst = min(rej, key=lambda e: per[e["solver"]]["correct_rejection_rate"])
-        w = worst["solver"]
-        text = (
-            f"Correct rejection of limit-blocked and unreachable targets: best `{r}`, "
-            f"{pct(per[r]['correct_rejection_rate'])} of {per[r]['infeasible_runs']} runs"
-        )
-        if per[w]["correct_rejection_rate"] < per[r]["correct_rejection_rate"]:
-            text += f"; worst `{w}`, {pct(per[w]['correct_rejection_rate'])}"
-        out.append(text + f" {cite(r, 'correct_rejection_rate')}.")
-    if best is not None:
-        for e in one:
-            s = e["solver"]
-            if rate(e) >= rate(best) - MARGIN:
-                continue
-            causes = per[s].get("failure_causes", {})
-            total = sum(causes.values())
-            if total:
-                cause, n = max(causes.items(), key=lambda kv: (kv[1], -CAUSES.index(kv[0])))
-                why = (
-                    f"its dominant failure cause is {cause} "
-                    f"({n} of {total} failures, {pct(n / total)})"
-                )
-            else:
-                why = "no failure cause recorded"
-            out.append(
-                f"`{s}` succeeds on {pct(rate(e))}, {100 * (rate(best) - rate(e)):.1f} points "
-                f"below `{best['solver']}`: {why} {cite(s, 'failure_causes')}."
+    if not rej:
+        return []
+    br = max(rej, key=lambda e: (per[e["solver"]]["correct_rejection_rate"], -_speed(per, e)))
+    r = br["solver"]
+    worst = min(rej, key=lambda e: per[e["solver"]]["correct_rejection_rate"])
+    w = worst["solver"]
+    text = (
+        f"Correct rejection of limit-blocked and unreachable targets: best `{r}`, "
+        f"{pct(per[r]['correct_rejection_rate'])} of {per[r]['infeasible_runs']} runs"
+    )
+    if per[w]["correct_rejection_rate"] < per[r]["correct_rejection_rate"]:
+        text += f"; worst `{w}`, {pct(per[w]['correct_rejection_rate'])}"
+    return [text + f" {_cite(r, 'correct_rejection_rate')}."]
+
+
+def _below_best_lines(per: dict[str, Any], one: list[dict]) -> list[str]:
+    """Every one-start solver more than :data:`MARGIN` below the best, with its main cause."""
+    if not one:
+        return []
+    best = max(one, key=lambda e: (_rate(per, e), -_speed(per, e)))
+    out = []
+    for e in one:
+        s = e["solver"]
+        if _rate(per, e) >= _rate(per, best) - MARGIN:
+            continue
+        causes = per[s].get("failure_causes", {})
+        total = sum(causes.values())
+        if total:
+            cause, n = max(causes.items(), key=lambda kv: (kv[1], -CAUSES.index(kv[0])))
+            why = (
+                f"its dominant failure cause is {cause} ({n} of {total} failures, {pct(n / total)})"
             )
+        else:
+            why = "no failure cause recorded"
+        out.append(
+            f"`{s}` succeeds on {pct(_rate(per, e))}, "
+            f"{100 * (_rate(per, best) - _rate(per, e)):.1f} points below `{best['solver']}`: "
+            f"{why} {_cite(s, 'failure_causes')}."
+        )
+    return out
+
+
+def _violation_lines(per: dict[str, Any], entries: list[dict]) -> list[str]:
+    """Every false success or run outside the limits; or that there was none."""
+    out = []
     for e in entries:
         s = e["solver"]
         fs, out_lim = per[s]["false_successes"], per[s].get("violations_above_tol", 0)
@@ -181,11 +195,28 @@ def findings(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) -> list
             out.append(
                 f"`{s}`: {fs} false successes (claimed, not verified) and {out_lim} runs outside "
                 f"the limits, largest violation {per[s].get('max_limit_violation', 0.0):.1e} "
-                f"{cite(s, 'false_successes')}."
+                f"{_cite(s, 'false_successes')}."
             )
-    if not any("false successes" in f for f in out):
+    if not out:
         out.append(
             "No solver claimed a success that Pinocchio's FK and the limits do not confirm, "
             "and none left the limits (`summary.json` false_successes, violations_above_tol)."
         )
     return out
+
+
+def findings(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) -> list[str]:
+    """The findings, each one sentence citing its sources (see the module for the rules)."""
+    per = summary["solvers"]
+    entries = [e for e in run_solvers if e["solver"] in per]
+    rated = [e for e in entries if per[e["solver"]]["success_rate_feasible"] is not None]
+    if not rated:
+        return ["No solver ran on a feasible target: nothing to compare."]
+    one = [e for e in rated if not _multi_start(e)]
+    multi = [e for e in rated if _multi_start(e)]
+    return [
+        *_best_lines(per, one, multi),
+        *_rejection_lines(per, entries),
+        *_below_best_lines(per, one),
+        *_violation_lines(per, entries),
+    ]

@@ -14,9 +14,11 @@ The verdict's tolerances and the solvers' configs are read from ``run.json``.
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from ikcompare.models.arrays import FloatArray
 from ikcompare.models.exceptions import ChainFileError
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.provenance import provenance_lines
@@ -26,6 +28,7 @@ from ikcompare.report.document import Doc, pct
 from ikcompare.report.findings import failure_causes, findings
 from ikcompare.report.summary import MAIN_SETS, random_starts, summarise
 from ikcompare.results.csv_io import read_csv, read_table
+from ikcompare.results.map_data import MapData
 from ikcompare.results.map_io import read_map
 from ikcompare.results.rows import (
     BranchRow,
@@ -35,6 +38,7 @@ from ikcompare.results.rows import (
     TimingRow,
     TraceRow,
 )
+from ikcompare.results.table import Table
 
 
 def _load(folder: Path, name: str, cls: type[Any]) -> list[Any]:
@@ -151,50 +155,9 @@ def _peer_section(doc: Doc, run: dict[str, Any], per: dict[str, Any]) -> None:
     )
 
 
-def render(folder: Path) -> dict[str, Any]:
-    """Render ``summary.json``, ``report.md``, ``report.html`` and plots from the files."""
-    folder = Path(folder)
-    run_path = folder / "run.json"
-    if not run_path.is_file():
-        raise ChainFileError(f"{str(run_path)!r} does not exist: not a report folder")
-    run = json.loads(run_path.read_text())
-    rows = read_table(folder / "results.csv", ResultRow, index="row")
-    timing_rows = read_table(folder / "timings.csv", TimingRow)
-    if len(timing_rows) != len(rows):
-        raise ChainFileError(
-            f"{folder}: timings.csv has {len(timing_rows)} rows, results.csv {len(rows)}"
-        )
-    timings = timing_rows["time_us"]
-    branches = _load(folder, "branches.csv", BranchRow)
-    maps = {e["file"]: (e, read_map(folder / e["file"], e["kind"])) for e in run.get("maps", [])}
-    trace_rows = _load(folder, "traces.csv", TraceRow)
-    intervals = _load(folder, "intervals.csv", IntervalRow)
-    family = _load(folder, "family.csv", FamilyRow)
-    solvers = [entry["solver"] for entry in run["solvers"]]
-    summaries = {entry["solver"]: entry["summary"] for entry in run["solvers"]}
-    tol = Tolerances.from_dict(run.get("tolerances"))
-    summary = summarise(rows, timings, solvers)
-    causes = failure_causes(rows, run, MAIN_SETS)
-    for s in solvers:
-        summary["solvers"][s]["failure_causes"] = dict(sorted(causes.get(s, {}).items()))
-    starts = next((m for e, m in maps.values() if e["kind"] == "starts"), None)
-    if starts is not None:
-        summary["random_starts"] = random_starts(starts, solvers)
-    summary["tolerances"] = tol.to_dict()
-    summary["name"] = run["name"]
-    summary["chain"] = run["chain"]["name"]
-    summary["seed"] = run["seed"]
-    summary["provenance"] = run["provenance"]
-    write_atomic(folder / "summary.json", json.dumps(summary, indent=2) + "\n")
-
-    doc = Doc()
-    doc.h(1, run["title"])
-    doc.bullets(
-        [
-            *provenance_lines(run["provenance"]),
-            f"seed {run['seed']}; wall time of the run {run['wall_s']} s",
-        ]
-    )
+def _findings_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
+    """The findings section."""
+    run = f.run
     doc.h(2, "Findings")
     doc.p(
         "Generated from the summary by stated rules (`ikcompare.report.findings`): the best "
@@ -202,6 +165,11 @@ def render(folder: Path) -> dict[str, Any]:
         "its dominant failure cause, and every false success or limit violation."
     )
     doc.bullets(findings(summary, run["solvers"]))
+
+
+def _chain_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
+    """The chain section."""
+    run = f.run
     chain = run["chain"]
     doc.h(2, "Chain")
     doc.p(
@@ -216,6 +184,11 @@ def render(folder: Path) -> dict[str, Any]:
     )
     for note in run.get("chain_notes", []):
         doc.p(f"Note: {note}")
+
+
+def _targets_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
+    """The targets section."""
+    run = f.run
     doc.h(2, "Targets")
     t = run["targets"]
     kind = "pose targets (x, y, φ)" if run["pose_targets"] else "position targets (x, y)"
@@ -243,6 +216,12 @@ def render(folder: Path) -> dict[str, Any]:
         ["class", "targets"],
         [[k, str(v)] for k, v in summary["target_classes"].items()],
     )
+
+
+def _headline_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
+    """The headline section."""
+    solvers = f.solvers
+    tol = f.tol
     per = summary["solvers"]
     doc.h(2, "Headline")
     doc.p(
@@ -287,6 +266,10 @@ def render(folder: Path) -> dict[str, Any]:
         )
     doc.table(head, table)
     _start_and_failure_tables(doc, per, solvers)
+
+
+def _random_starts_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
+    """The random starts section."""
     if "random_starts" in summary:
         rs = summary["random_starts"]
         doc.h(3, "Success from random starts, target by target")
@@ -320,6 +303,12 @@ def render(folder: Path) -> dict[str, Any]:
                 for s, v in rs["solvers"].items()
             ],
         )
+
+
+def _branches_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
+    """The branches section."""
+    solvers = f.solvers
+    per = summary["solvers"]
     doc.h(2, "Branches")
     doc.p(
         "Where both branches are legal: the share of successes landing on the branch nearest the "
@@ -357,6 +346,13 @@ def render(folder: Path) -> dict[str, Any]:
         ["solver", *statuses],
         [[f"`{s}`", *(str(per[s]["statuses"].get(k, 0)) for k in statuses)] for s in solvers],
     )
+
+
+def _solvers_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
+    """The solvers section."""
+    run = f.run
+    summaries = f.summaries
+    per = summary["solvers"]
     doc.h(2, "Solvers")
     doc.p(
         "Each solver is a preset of a method and its options; the full resolved config of "
@@ -378,8 +374,10 @@ def render(folder: Path) -> dict[str, Any]:
         numeric=False,
     )
     _peer_section(doc, run, per)
-    doc.h(2, "Plots")
-    success = next((m for e, m in maps.values() if e["kind"] == "success"), None)
+
+
+def _map_notes(run: dict[str, Any], solvers: list[str]) -> tuple[str, str]:
+    """The captions' notes on solvers mapped on a sub-grid: (basin maps, success map)."""
     coarse = [s for s in solvers if e_mode(run, s) == "scalar"]
     coarse_note = (
         f" Solvers run per target ({', '.join(f'`{s}`' for s in coarse)}) are mapped on a "
@@ -398,6 +396,25 @@ def render(folder: Path) -> dict[str, Any]:
         if multi
         else ""
     )
+    return coarse_note, success_note
+
+
+def _plots_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
+    """The plots section."""
+    run = f.run
+    solvers = f.solvers
+    tol = f.tol
+    maps = f.maps
+    folder = f.folder
+    branches = f.branches
+    rows = f.rows
+    timings = f.timings
+    trace_rows = f.traces
+    intervals = f.intervals
+    family = f.family
+    doc.h(2, "Plots")
+    success = next((m for e, m in maps.values() if e["kind"] == "success"), None)
+    coarse_note, success_note = _map_notes(run, solvers)
     figs: list[tuple[str | None, str]] = [
         (
             plots.workspace_map(success, folder, float(run["reach"])),
@@ -453,6 +470,11 @@ def render(folder: Path) -> dict[str, Any]:
     for fig_name, caption in figs:
         if fig_name:
             doc.image(fig_name, caption)
+
+
+def _files_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
+    """The files section."""
+    folder = f.folder
     doc.h(2, "Files")
     files = sorted(
         p.name for p in folder.iterdir() if p.suffix in (".csv", ".json") or p.name.endswith(".gz")
@@ -460,6 +482,125 @@ def render(folder: Path) -> dict[str, Any]:
     doc.bullets(
         [f"[{f}]({f})" for f in files if f != "summary.json"] + ["[summary.json](summary.json)"]
     )
-    write_atomic(folder / "report.md", doc.markdown())
-    write_atomic(folder / "report.html", doc.html(folder, run["title"]))
+
+
+@dataclass(frozen=True)
+class ReportFiles:
+    """A report folder's files, read (what every section draws from).
+
+    Attributes:
+        folder: The report folder.
+        run: ``run.json``.
+        rows: ``results.csv`` as columns.
+        timings: ``timings.csv``: wall time per row [µs].
+        branches, traces, intervals, family: the other results files (typed rows).
+        maps: ``file → (run.json entry, map data)``.
+    """
+
+    folder: Path
+    run: dict[str, Any]
+    rows: Table[ResultRow]
+    timings: FloatArray
+    branches: list[BranchRow]
+    traces: list[TraceRow]
+    intervals: list[IntervalRow]
+    family: list[FamilyRow]
+    maps: dict[str, tuple[dict[str, Any], MapData]]
+
+    @property
+    def solvers(self) -> list[str]:
+        """The solver specs, in run order."""
+        return [entry["solver"] for entry in self.run["solvers"]]
+
+    @property
+    def summaries(self) -> dict[str, str]:
+        """Each solver's one-line description."""
+        return {entry["solver"]: entry["summary"] for entry in self.run["solvers"]}
+
+    @property
+    def tol(self) -> Tolerances:
+        """The verdict's tolerances."""
+        return Tolerances.from_dict(self.run.get("tolerances"))
+
+
+def read_files(folder: Path) -> ReportFiles:
+    """Read a report folder's files (``ChainFileError`` when it is not one, or they disagree)."""
+    folder = Path(folder)
+    run_path = folder / "run.json"
+    if not run_path.is_file():
+        raise ChainFileError(f"{str(run_path)!r} does not exist: not a report folder")
+    run = json.loads(run_path.read_text())
+    rows = read_table(folder / "results.csv", ResultRow, index="row")
+    timing_rows = read_table(folder / "timings.csv", TimingRow)
+    if len(timing_rows) != len(rows):
+        raise ChainFileError(
+            f"{folder}: timings.csv has {len(timing_rows)} rows, results.csv {len(rows)}"
+        )
+    maps = {e["file"]: (e, read_map(folder / e["file"], e["kind"])) for e in run.get("maps", [])}
+    return ReportFiles(
+        folder,
+        run,
+        rows,
+        timing_rows["time_us"],
+        _load(folder, "branches.csv", BranchRow),
+        _load(folder, "traces.csv", TraceRow),
+        _load(folder, "intervals.csv", IntervalRow),
+        _load(folder, "family.csv", FamilyRow),
+        maps,
+    )
+
+
+def report_summary(f: ReportFiles) -> dict[str, Any]:
+    """``summary.json``: the metrics of the rows, the failure causes and the random starts."""
+    run, solvers = f.run, f.solvers
+    summary = summarise(f.rows, f.timings, solvers)
+    causes = failure_causes(f.rows, run, MAIN_SETS)
+    for s in solvers:
+        summary["solvers"][s]["failure_causes"] = dict(sorted(causes.get(s, {}).items()))
+    starts = next((m for e, m in f.maps.values() if e["kind"] == "starts"), None)
+    if starts is not None:
+        summary["random_starts"] = random_starts(starts, solvers)
+    summary["tolerances"] = f.tol.to_dict()
+    summary["name"] = run["name"]
+    summary["chain"] = run["chain"]["name"]
+    summary["seed"] = run["seed"]
+    summary["provenance"] = run["provenance"]
+    return summary
+
+
+#: The report's sections, in order (each writes its part of the document).
+SECTIONS = (
+    _findings_section,
+    _chain_section,
+    _targets_section,
+    _headline_section,
+    _random_starts_section,
+    _branches_section,
+    _solvers_section,
+    _plots_section,
+    _files_section,
+)
+
+
+def render(folder: Path) -> dict[str, Any]:
+    """Render ``summary.json``, ``report.md``, ``report.html`` and plots from the files alone.
+
+    Read the files, summarise, write each section, write the documents.
+    """
+    f = read_files(folder)
+    summary = report_summary(f)
+    write_atomic(f.folder / "summary.json", json.dumps(summary, indent=2) + "\n")
+    run = f.run
+    doc = Doc()
+    doc.h(1, run["title"])
+    doc.bullets(
+        [
+            *provenance_lines(run["provenance"]),
+            f"seed {run['seed']}; wall time of the run {run['wall_s']} s",
+        ]
+    )
+    for section in SECTIONS:
+        section(doc, f, summary)
+    write_atomic(f.folder / "report.md", doc.markdown())
+    write_atomic(f.folder / "report.html", doc.html(f.folder, run["title"]))
     return summary
