@@ -17,8 +17,8 @@ frame Jacobian projected on :math:`e_1, e_2` (linear) and :math:`n` (angular).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pinocchio as pin
@@ -49,6 +49,26 @@ class ChainModel:
     data: pin.Data
     frame_id: int
     plane: PlaneMap
+    #: The chain's limits [rad] or [m] and full-circle joints as arrays, read in every
+    #: solve (``chain.lower`` builds a new array on each call).
+    lower: FloatArray = field(init=False, repr=False, compare=False)
+    upper: FloatArray = field(init=False, repr=False, compare=False)
+    full_circle: np.ndarray = field(init=False, repr=False, compare=False)
+    #: Solvers prepared by :func:`ikcompare.solvers.solver.run_solver` on this model, by
+    #: (spec, options); they live as long as the model.
+    solver_cache: dict[tuple[str, tuple[tuple[str, Any], ...]], Any] = field(
+        init=False, repr=False, compare=False
+    )
+    #: Objects the solvers derive once from this model, by name (its planar kinematics).
+    derived: dict[str, Any] = field(init=False, repr=False, compare=False)
+    # the plane as floats and the Jacobian projector, for the per-call FK
+    _proj: FloatArray = field(init=False, repr=False, compare=False)
+    _xy: bool = field(init=False, repr=False, compare=False)
+    _e1: list[float] = field(init=False, repr=False, compare=False)
+    _e2: list[float] = field(init=False, repr=False, compare=False)
+    _n: list[float] = field(init=False, repr=False, compare=False)
+    _o: list[float] = field(init=False, repr=False, compare=False)
+    _u: list[float] = field(init=False, repr=False, compare=False)
 
     @staticmethod
     def from_chain(chain: Chain) -> ChainModel:
@@ -162,10 +182,8 @@ class ChainModel:
         self.lower = self.chain.lower
         self.upper = self.chain.upper
         self.full_circle = np.array(self.chain.full_circle, dtype=bool)
-        #: Solvers prepared by :func:`ikcompare.solvers.solver.run_solver` on this model.
-        self.solver_cache: dict[object, object] = {}
-        #: Objects derived once from the model by the solvers (e.g. its planar kinematics).
-        self.derived: dict[str, object] = {}
+        self.solver_cache = {}
+        self.derived = {}
 
 
 def _build_programmatic(chain: Chain) -> pin.Model:

@@ -46,6 +46,7 @@ from ikcompare.solvers.core.result import (
 )
 from ikcompare.solvers.core.small_linalg import dot_rows
 from ikcompare.solvers.core.stop_rule import VANISH, stalled
+from ikcompare.solvers.core.task_space import TASK_SPACES
 
 #: Targets per block.
 BLOCK = 32768
@@ -93,7 +94,7 @@ def residual(
     fk, jac = kin.fk_jacobian_t(q, rows)
     e = targets - fk
     err = np.sqrt(e[0] * e[0] + e[1] * e[1])  # the per-target loop's arithmetic, bit for bit
-    if rows == 3:
+    if TASK_SPACES[rows].has_angle:
         d = e[2]
         e[2] = d - TWO_PI * np.round(d / TWO_PI)
         err = np.maximum(err, np.abs(e[2]))

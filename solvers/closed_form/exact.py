@@ -12,7 +12,6 @@ on an RRR chain give the self-motion family (:mod:`rrr_family`).
 from __future__ import annotations
 
 import itertools
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -44,18 +43,15 @@ from ikcompare.solvers.core.angles import (
     wrap,
 )
 from ikcompare.solvers.core.targets import check_target
+from ikcompare.solvers.core.task_space import task_space_of
 
 if TYPE_CHECKING:
     from ikcompare.models import Chain, ChainModel
 
 
 def fk_error(model: ChainModel, q: FloatArray, target: Sequence[float]) -> float:
-    """Verified error of ``q``: max(position error [m], wrapped angle error [rad] if pose)."""
-    x, y, phi = model.fk(q)
-    err = math.hypot(x - target[0], y - target[1])
-    if len(target) == 3:
-        err = max(err, angle_distance(phi, target[2]))
-    return err
+    """Verified error of ``q``: the task space's error (max(position [m], wrapped angle [rad]))."""
+    return task_space_of(target).error(target, model.fk(q))
 
 
 #: Standard-coordinate solutions: ``(kind, [(label, θ per joint), ...])`` with kind
@@ -142,15 +138,16 @@ def solve(
     """
     chain, model = _chain_and_model(chain, model)
     tgt = check_target(target)
+    pose = task_space_of(tgt).has_angle
     entry = CLOSED_FORMS[chain.compiled.topology]
-    if len(tgt) == 2 and entry.position is None:
+    if not pose and entry.position is None:
         from ikcompare.solvers.closed_form.family import solve_family
 
         return solve_family(chain, tgt, model=model, verify=verify)
     if verify and model is None:
         model = chain.build()
     lengths = chain.compiled.lengths
-    pose_fn = entry.pose if len(tgt) == 3 else None
+    pose_fn = entry.pose if pose else None
     fn = pose_fn or entry.position
     assert fn is not None
     kind, std = fn(lengths, tgt)
@@ -171,7 +168,7 @@ def solve(
         err = fk_error(model, q_arr, tgt) if verify and model is not None else float("nan")
         branches.append(Branch(label, q_arr, legal, err, reps_arr))
     note = ""
-    if len(tgt) == 3 and entry.pose is None:
+    if pose and entry.pose is None:
         branches, note = _match_phi(chain, tgt, branches)
     if kind == "unreachable":
         cls = UNREACHABLE

@@ -26,6 +26,7 @@ import numpy as np
 from ikcompare.models.arrays import TWO_PI
 from ikcompare.solvers.core.result import FloatArray
 from ikcompare.solvers.core.targets import check_q0, check_target, target_sizes
+from ikcompare.solvers.core.task_space import task_space_of
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -123,7 +124,8 @@ class IKProblem:
         self.target = check_target(target, target_sizes(model.chain.topology))
         q0_arr = check_q0(q0, model.nq, model.chain.name)
         self.q0 = q0_arr
-        self.rows = 3 if len(self.target) == 3 else 2
+        self.space = task_space_of(self.target)
+        self.rows = self.space.dim
 
     def residual(self, q: list[float]) -> tuple[list[float], list[list[float]], float]:
         """Task error ``e`` (rows), Jacobian ``J`` (rows × n, lists) and ``‖e‖_task`` at ``q``."""
@@ -131,7 +133,7 @@ class IKProblem:
         ex = self.target[0] - fk[0]
         ey = self.target[1] - fk[1]
         err = math.sqrt(ex * ex + ey * ey)  # the batched engine's arithmetic, bit for bit
-        if self.rows == 3:
+        if self.space.has_angle:
             d = self.target[2] - fk[2]
             ephi = d - TWO_PI * float(round(d / TWO_PI))
             err = max(err, abs(ephi))

@@ -16,6 +16,7 @@ from ikcompare.models.exceptions import IKCompareWarning
 from ikcompare.models.tolerances import LIMIT_TOL, Tolerances
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.core.result import FloatArray, limit_violation
+from ikcompare.solvers.core.task_space import task_space_of
 from ikcompare.solvers.peers.registry import check_installed
 from ikcompare.solvers.solver import make_solver
 
@@ -188,8 +189,7 @@ def format_solve(doc: dict[str, object], deg: bool = False) -> str:
 
     def _target(t: Any) -> str:
         vals = [float(v) for v in t]
-        text = ", ".join(f"{v:g}" for v in vals[:2]) + " m"
-        return "(" + text + (f", phi {_ang(vals[2]):g} {unit}" if len(vals) == 3 else "") + ")"
+        return task_space_of(vals).format(vals, deg)
 
     def _ang(v: float) -> float:
         return math.degrees(v) if deg else v

@@ -17,6 +17,7 @@ from ikcompare.cli.common import (
     tolerances_from_args,
 )
 from ikcompare.cli.values import ArgumentError, parse_list
+from ikcompare.solvers.core.task_space import TASK_SPACES
 
 DEFAULT_SOLVERS = "closed_form,dls,qp"
 #: Largest distance of a --world point off the chain's plane [m].
@@ -73,7 +74,8 @@ def run(args: argparse.Namespace) -> int:
         target = [x, y]
     else:
         target = parse_list(args.target, "--target")
-    if args.deg and len(target) == 3:
+    space = TASK_SPACES.get(len(target))  # a wrong length is refused below, with the chain
+    if args.deg and space is not None and space.has_angle:
         target[2] = math.radians(target[2])
     common = common_from_args(args)
     _, numerical = solver_specs(args.solvers, common)

@@ -12,7 +12,6 @@ and the task error are per row: a vectorised dot or ``hypot`` rounds differently
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -26,7 +25,7 @@ from ikcompare.results.rows import ResultRow
 from ikcompare.results.table import Table, column_array
 from ikcompare.solvers.batch.result import BatchResult, limit_violations
 from ikcompare.solvers.closed_form.solutions import Family, FloatArray, Solutions
-from ikcompare.solvers.core.angles import angle_distance
+from ikcompare.solvers.core.task_space import task_space_of
 
 #: One (target, its exact solutions, guess kind, initial guess) of a chunk.
 Item = tuple[Target, Solutions, str, FloatArray]
@@ -42,9 +41,7 @@ def item_columns(model: ChainModel, items: Sequence[Item]) -> dict[str, np.ndarr
         "target_set": column_array("str", [t.set for t, _, _, _ in items]),
         "x": column_array("float", [float(v[0]) for v in values]),
         "y": column_array("float", [float(v[1]) for v in values]),
-        "phi_target": column_array(
-            "float | None", [float(v[2]) if len(v) == 3 else None for v in values]
-        ),
+        "phi_target": column_array("float | None", [task_space_of(v).angle(v) for v in values]),
         "target_class": column_array("str", [s.target_class for s in sols]),
         "boundary": column_array("bool", [bool(s.boundary) for s in sols]),
         "legal_branches": column_array("str", [";".join(s.legal_labels) for s in sols]),
@@ -80,13 +77,9 @@ def verdict_columns(
     q = normalise(chain, np.asarray(batch.q, dtype=np.float64))
     errors, phis = [], []
     for (target, _, _, _), qi in zip(items, q, strict=True):
-        x, y, phi = model.fk(qi)  # as fk_error and verify: the same scalar arithmetic
-        t = target.values
-        err = math.hypot(x - t[0], y - t[1])
-        if len(t) == 3:
-            err = max(err, angle_distance(phi, t[2]))
-        errors.append(err)
-        phis.append(phi)
+        tip = model.fk(qi)  # as fk_error and verify: the same scalar arithmetic
+        errors.append(task_space_of(target.values).error(target.values, tip))
+        phis.append(tip[2])
     error = np.array(errors, dtype=np.float64)
     viol = limit_violations(q, chain.lower, chain.upper)
     converged = error <= tolerances.success

@@ -25,6 +25,7 @@ from ikcompare.solvers.batch.result import limit_violations
 from ikcompare.solvers.closed_form.exact import fk_error
 from ikcompare.solvers.closed_form.solutions import Family, Solutions
 from ikcompare.solvers.core.result import FloatArray, IKResult, limit_violation
+from ikcompare.solvers.core.task_space import TASK_SPACES
 
 
 @dataclass(frozen=True)
@@ -165,11 +166,7 @@ def verify_many(
     (:meth:`ChainModel.fk_many`), task error max(position [m], wrapped angle [rad]).
     """
     q = normalise(model.chain, q)
-    fk = model.fk_many(q)
-    err = np.hypot(fk[:, 0] - targets[:, 0], fk[:, 1] - targets[:, 1])
-    if targets.shape[1] == 3:
-        dphi = np.abs(np.remainder(targets[:, 2] - fk[:, 2] + math.pi, 2 * math.pi) - math.pi)
-        err = np.maximum(err, dphi)
+    err = TASK_SPACES[targets.shape[1]].errors(targets, model.fk_many(q))
     within = limit_violations(q, model.lower, model.upper) <= tolerances.limit
     return err <= tolerances.success, within
 

@@ -39,7 +39,7 @@ MAIN_SETS = ("legal", "disc", "special")
 INFEASIBLE_CLASSES = ("limit_blocked", "unreachable")
 
 
-def _pct(values: Sequence[float] | FloatArray) -> dict[str, float | None]:
+def _percentiles(values: Sequence[float] | FloatArray) -> dict[str, float | None]:
     if len(values) == 0:
         return {"p50": None, "p95": None, "max": None}
     arr = np.asarray(values, dtype=np.float64)
@@ -110,9 +110,9 @@ def _solver_summary(rows: Table[ResultRow], times: FloatArray, cols: dict[str, A
         },
         "feasible_failures": int(failed.sum()),
         "seam_failures": int((rows["across_seam"] & failed).sum()),
-        "error_feasible": _pct(rows["error"][feas]),
-        "iterations": _pct(rows["iterations"].astype(np.float64)),
-        "time_us": _pct(times),
+        "error_feasible": _percentiles(rows["error"][feas]),
+        "iterations": _percentiles(rows["iterations"].astype(np.float64)),
+        "time_us": _percentiles(times),
         "time_shgeom_us": shifted_geomean(times) if n else None,
         "two_legal_runs": int(two_legal.sum()),
         "nearest_branch_rate": _rate(int(same_branch.sum()), int(two_success.sum())),
