@@ -30,7 +30,6 @@ from ikcompare.solvers.core.problem import IKProblem
 from ikcompare.solvers.core.result import (
     BUDGET,
     CONVERGED,
-    MAX_ITERATIONS,
     NON_FINITE,
     QP_FAILED,
     STALLED,
@@ -39,7 +38,7 @@ from ikcompare.solvers.core.result import (
     IKResult,
     limit_violation,
 )
-from ikcompare.solvers.core.stop_rule import VANISH, stalled
+from ikcompare.solvers.core.stop_rule import VANISH, error_status
 
 
 def run(problem: IKProblem, method: IKMethod, loop: LoopOptions, name: str) -> IKResult:
@@ -129,17 +128,11 @@ def _single_start(
     e, jac, err = problem.residual(q)
     timed = deadline < math.inf
     for it in range(max(cap, 0) + 1):
-        if not math.isfinite(err):
-            return np.array(q), NON_FINITE, err, it
-        if trace is not None:
+        if trace is not None and math.isfinite(err):
             trace.append(err)
-        if err <= tol:
-            return np.array(q), CONVERGED, err, it
-        if it == cap:
-            return np.array(q), MAX_ITERATIONS, err, it
-        history.append(err)
-        if window and it >= window and stalled(err, history[it - window], ratio):
-            return np.array(q), STALLED, err, it
+        status = error_status(err, it, cap, history, window, ratio, tol)
+        if status is not None:
+            return np.array(q), status, err, it
         if timed and time.perf_counter() > deadline:
             return np.array(q), TIME_LIMIT, err, it
         dq = method.step(problem, q, e, jac, err)
