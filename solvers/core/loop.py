@@ -18,6 +18,7 @@ first success, else the start with the smallest error.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 
@@ -41,6 +42,15 @@ from ikcompare.solvers.core.result import (
 from ikcompare.solvers.core.stop_rule import VANISH, error_status
 
 
+@functools.cache
+def runs_starts(cls: type) -> bool:
+    """Whether methods of class ``cls`` are :class:`StartRunner` s, checked once per class.
+
+    An ``isinstance`` against a protocol costs about 13 µs; one RR solve about 12.
+    """
+    return issubclass(cls, StartRunner)
+
+
 def run(problem: IKProblem, method: IKMethod, loop: LoopOptions, name: str) -> IKResult:
     """Run the starts of ``problem`` with ``method`` under ``loop``; never raises on failure."""
     t0 = time.perf_counter()
@@ -54,7 +64,7 @@ def run(problem: IKProblem, method: IKMethod, loop: LoopOptions, name: str) -> I
     best: tuple[float, FloatArray, str] | None = None
     restarts = 0
     qp_failures = 0
-    runner = method if isinstance(method, StartRunner) else None
+    runner = method if runs_starts(type(method)) else None
     for attempt in range(loop.restarts + 1):
         cap = loop.max_iterations
         if loop.budget:

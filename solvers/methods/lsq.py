@@ -28,7 +28,6 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.optimize import least_squares
 
 from ikcompare.solvers.core.method import IKMethod, MethodEntry, never
 from ikcompare.solvers.core.option_fields import validate
@@ -131,6 +130,8 @@ class LSQMethod(IKMethod):
 
         if cap < 1:
             return q, MAX_ITERATIONS, problem.residual(q.tolist())[2], 0
+        from scipy.optimize import least_squares  # 0.4 s to import: only when lsq runs
+
         try:
             err0 = evaluate(q)[2]
             if trace is not None:

@@ -106,7 +106,7 @@ def _parse_one(typ: str, text: str) -> object:
 
 
 def _parse_column(typ: str, texts: Sequence[str]) -> np.ndarray:
-    """One column's values (raises ValueError at the first bad field)."""
+    """One column's values (raises ValueError or KeyError at a bad field)."""
     if typ == "float" or typ == VECTOR:
         if "" in texts:
             raise ValueError("empty")
@@ -121,6 +121,15 @@ def _parse_column(typ: str, texts: Sequence[str]) -> np.ndarray:
         return true
     if typ == "str":
         return column_array(typ, texts)
+    if typ == "str | None":
+        return column_array(typ, [t or None for t in texts])
+    if typ == "bool | None":
+        table = {"true": True, "false": False, "": None}
+        return column_array(typ, [table[t] for t in texts])  # KeyError: not a boolean
+    if typ == "float | None" and "" not in texts:
+        return column_array(typ, np.array(texts, dtype=np.float64).tolist())
+    if typ.endswith(" | None") and not any(texts):  # an empty column (φ of position targets)
+        return column_array(typ, [None] * len(texts))
     return column_array(typ, [_parse_one(typ, t) for t in texts])
 
 
@@ -190,7 +199,7 @@ def read_table(path: Path, cls: type[R], index: str | None = None) -> Table[R]:
         for j in range(k, k + width):
             try:
                 parts.append(_parse_column(typ, texts[j]))
-            except ValueError:
+            except (ValueError, KeyError):
                 errors.append((_first_bad(typ, texts[j]) + 2, j, typ))
         if typ == VECTOR and len(parts) == width:
             cols[name] = np.stack(parts, axis=1) if width else np.empty((len(records), 0))
