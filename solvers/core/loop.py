@@ -18,7 +18,6 @@ first success, else the start with the smallest error.
 
 from __future__ import annotations
 
-import functools
 import math
 import time
 
@@ -41,14 +40,18 @@ from ikcompare.solvers.core.result import (
 )
 from ikcompare.solvers.core.stop_rule import VANISH, error_status
 
+_RUNS_STARTS: dict[type, bool] = {}
 
-@functools.cache
+
 def runs_starts(cls: type) -> bool:
     """Whether methods of class ``cls`` are :class:`StartRunner` s, checked once per class.
 
     An ``isinstance`` against a protocol costs about 13 µs; one RR solve about 12.
     """
-    return issubclass(cls, StartRunner)
+    known = _RUNS_STARTS.get(cls)
+    if known is None:
+        known = _RUNS_STARTS[cls] = issubclass(cls, StartRunner)
+    return known
 
 
 def run(problem: IKProblem, method: IKMethod, loop: LoopOptions, name: str) -> IKResult:

@@ -6,9 +6,10 @@ from pathlib import Path
 
 import pytest
 
-from ikcompare.cases import parse_cases, prepare_case
+from ikcompare.cases import builtin_cases, parse_cases, prepare_case, run_case
 from ikcompare.cli.main import main
 from ikcompare.models.exceptions import CaseFileError
+from ikcompare.models.tolerances import Tolerances
 
 GOOD = """[[case]]
 name = "ok"
@@ -84,3 +85,11 @@ def test_cases_deg_reads_the_case_files_angles_in_degrees(tmp_path: Path, capsys
     assert main(["cases", str(file), "--deg"]) == 0
     assert "1 passed, 0 failed" in capsys.readouterr().out
     assert main(["cases", str(file)]) == 2  # in radians the limits span more than 10 turns
+
+
+def test_cases_success_tolerance_changes_the_verdict() -> None:
+    case = next(c for c in builtin_cases() if c.expect_class == "feasible")
+    strict = run_case(case, {"tol": 1e-3})
+    assert not strict.passed  # dls_restarts stops at 1e-3: no verified success at 1e-6
+    assert any("required success missing" in f for f in strict.failures)
+    assert run_case(case, {"tol": 1e-3}, Tolerances(success=1e-2)).passed

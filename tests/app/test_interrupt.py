@@ -134,3 +134,24 @@ def test_a_failed_pool_leaves_the_callers_sigint_handler_as_it_was() -> None:
         list(executor.map(abs, [1, 2]))
         raise ZeroDivisionError
     assert signal.getsignal(signal.SIGINT) is before
+
+
+def test_a_worker_is_forked_with_sigint_blocked(monkeypatch) -> None:
+    """A Ctrl-C during ``os.fork`` waits until the worker is started (no at-fork traceback)."""
+    import signal
+    from concurrent.futures import ProcessPoolExecutor
+
+    from ikcompare.compare.pool import pool
+
+    masks: list[set[int]] = []
+    spawn = ProcessPoolExecutor._spawn_process  # type: ignore[attr-defined]
+
+    def spy(self) -> None:
+        masks.append(set(signal.pthread_sigmask(signal.SIG_BLOCK, [])))
+        spawn(self)
+
+    monkeypatch.setattr(ProcessPoolExecutor, "_spawn_process", spy)
+    with pool(2) as executor:
+        assert list(executor.map(abs, [-1, -2])) == [1, 2]
+    assert len(masks) == 2 and all(signal.SIGINT in m for m in masks)
+    assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, [])

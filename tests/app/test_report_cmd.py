@@ -50,3 +50,22 @@ def test_deg_limits_give_the_radian_report(tmp_path: Path) -> None:
     for a, b in zip(rad["joints"], deg["joints"], strict=True):
         assert a["lower"] == pytest.approx(b["lower"], abs=1e-15)
         assert a["upper"] == pytest.approx(b["upper"], abs=1e-15)
+
+
+def test_report_records_and_applies_the_success_tolerance(tmp_path: Path) -> None:
+    from ikcompare.cli.main import main
+
+    args = ["report", "rr_limited", "--targets", "6", "--grid", "3", "--solvers", "dls,qp",
+            "--name", "rr_limited", "--workers", "1", "--tol", "1e-3"]  # fmt: skip
+    assert main([*args, "--out", str(tmp_path / "strict")]) == 0
+    assert main([*args, "--out", str(tmp_path / "loose"), "--success-tol", "1e-2"]) == 0
+    strict = json.loads((tmp_path / "strict/rr_limited/summary.json").read_text())
+    loose = json.loads((tmp_path / "loose/rr_limited/summary.json").read_text())
+    run = json.loads((tmp_path / "loose/rr_limited/run.json").read_text())
+    assert run["tolerances"]["success"] == 1e-2 and loose["tolerances"]["success"] == 1e-2
+    assert run["common_options"] == {"tol": 1e-3}
+    assert [s["config"]["loop"]["tol"] for s in run["solvers"]] == [1e-3, 1e-3]
+    for s in ("dls", "qp"):
+        assert strict["solvers"][s]["success_rate_feasible"] < 0.5
+        assert loose["solvers"][s]["success_rate_feasible"] > 0.9
+    assert "≤ 0.01 (m, rad)" in (tmp_path / "loose/rr_limited/report.md").read_text()

@@ -40,6 +40,22 @@ def _die_with_parent(parent: int) -> None:
 class Pool(ProcessPoolExecutor):
     """A process pool bound to this process's life (see the module)."""
 
+    def _spawn_process(self) -> None:
+        """Start one worker with SIGINT blocked meanwhile (delivered once it is started).
+
+        A Ctrl-C that lands inside ``os.fork`` runs the handler in an at-fork callback,
+        where Python can only print the KeyboardInterrupt as "Exception ignored" with a
+        traceback; blocked, it waits until the fork is done and interrupts the run there.
+        """
+        if threading.current_thread() is not threading.main_thread():
+            super()._spawn_process()  # type: ignore[misc]
+            return
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        try:
+            super()._spawn_process()  # type: ignore[misc]
+        finally:
+            signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
     def __exit__(self, exc_type: Any, exc: Any, tb: Any) -> bool | None:
         """Wait for the tasks on a normal exit; on an exception, end the workers now."""
         if exc_type is None:
