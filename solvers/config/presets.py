@@ -19,11 +19,15 @@ class Preset:
         method: Method name (a key of :data:`~ikcompare.solvers.methods.registry.METHODS`).
         fixed: Options this preset sets (method or loop options).
         summary: One line for help texts and reports.
+        baseline: Why this preset is a baseline (a reference line that breaks a rule a
+            usable solver keeps), or "" for a candidate. A report never calls a
+            baseline "best", "fastest" or "recommended".
     """
 
     method: str
     fixed: dict[str, Any] = field(default_factory=dict)
     summary: str = ""
+    baseline: str = ""
 
 
 PRESETS: dict[str, Preset] = {
@@ -38,6 +42,7 @@ PRESETS: dict[str, Preset] = {
         "dls",
         {"damping": "none"},
         "undamped Gauss-Newton (DLS with λ = 0), projected; fails where J is singular",
+        baseline="undamped: the step is unbounded where the Jacobian is singular",
     ),
     "lm": Preset(
         "lm",
@@ -61,7 +66,10 @@ PRESETS: dict[str, Preset] = {
         "DLS with up to 50 seeded random restarts (2000 iterations in all)",
     ),
     "dls_nolimits": Preset(
-        "dls", {"limits": "ignore"}, "DLS that ignores the joint limits (limit-unaware)"
+        "dls",
+        {"limits": "ignore"},
+        "DLS that ignores the joint limits (limit-unaware)",
+        baseline="ignores the joint limits",
     ),
     "dls_midrange": Preset(
         "dls",
@@ -72,6 +80,7 @@ PRESETS: dict[str, Preset] = {
         "dls",
         {"wrap_full_circle": False},
         "DLS, projected, full-circle joints kept in their box (no wrapping across ±π)",
+        baseline="keeps full-circle joints in their box: cannot cross ±π",
     ),
     "qp": Preset(
         "qp",
@@ -87,6 +96,7 @@ PRESETS: dict[str, Preset] = {
         "qp",
         {"wrap_full_circle": False},
         "QP IK, full-circle joints kept in their box (no wrapping across ±π)",
+        baseline="keeps full-circle joints in their box: cannot cross ±π",
     ),
     "qp_qpsolvers": Preset(
         "qp",

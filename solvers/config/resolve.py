@@ -72,6 +72,16 @@ class SolverConfig:
         return out
 
     @property
+    def baseline(self) -> str:
+        """Why this solver is a baseline, or "" for a candidate (``run.json``).
+
+        Its preset's reason, or a QP backend at its own default settings.
+        """
+        if getattr(self.options, "defaults", False):
+            return "the QP backend's own default settings, not ikcompare's"
+        return PRESETS[self.preset].baseline
+
+    @property
     def batch_reason(self) -> str:
         """Why this config cannot run batched, or "" when it can (no solver is built to ask)."""
         loop = self.loop

@@ -62,6 +62,11 @@ class PeerConfig:
         }
 
     @property
+    def baseline(self) -> str:
+        """A peer library is a candidate, never a baseline."""
+        return ""
+
+    @property
     def batch_reason(self) -> str:
         """Why this solver cannot run batched: a peer solves one target at a time."""
         return "a peer library solves one target at a time"

@@ -119,12 +119,11 @@ def replaced_run(spec: RunSpec, folder: Path) -> list[str]:
     return differs
 
 
-def timing_table(times_us: FloatArray, n: int) -> Table[TimingRow]:
-    """``timings.csv``: row number and wall time [µs], rounded to 1 ns."""
+def timing_table(times_us: FloatArray, n: int, rows: np.ndarray | None = None) -> Table[TimingRow]:
+    """``timings.csv`` or ``latency.csv``: ``results.csv`` row and wall time [µs] (1 ns)."""
     times = [round(t, 3) for t in np.asarray(times_us, dtype=np.float64).tolist()]
-    return Table(
-        TimingRow, n, {"row": np.arange(len(times), dtype=np.int64), "time_us": np.array(times)}
-    )
+    at = np.arange(len(times), dtype=np.int64) if rows is None else np.asarray(rows, np.int64)
+    return Table(TimingRow, n, {"row": at, "time_us": np.array(times, dtype=np.float64)})
 
 
 def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) -> Path:
@@ -144,6 +143,8 @@ def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) ->
         os.chmod(tmp, umask_mode(0o777))  # mkdtemp makes it private
         (tmp / "results.csv").write_text(write_table(output.rows, index="row"))
         (tmp / "timings.csv").write_text(write_table(timing_table(output.timings, n)))
+        rows, latency = output.latency
+        (tmp / "latency.csv").write_text(write_table(timing_table(latency, n, rows)))
         for name, data, cls in (
             ("branches.csv", output.branches, BranchRow),
             ("traces.csv", output.traces, TraceRow),

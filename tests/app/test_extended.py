@@ -55,7 +55,7 @@ def test_peer_report_documents_each_adapter(extended: Path) -> None:
     summary = json.loads((extended / "peers_rr" / "summary.json").read_text())
     rtb = summary["solvers"]["peer:rtb_ik_LM"]
     assert rtb["seam_failures"] <= rtb["feasible_failures"]
-    assert set(rtb["success_by_guess"]) == {"fixed", "random", "near", "zero"}  # peers_rr: zero
+    assert set(rtb["success_by_guess"]) == {"fixed", "random", "near_legal", "near_illegal", "zero"}
 
 
 def test_set_with_a_chain_is_bad_input(tmp_path: Path, capsys) -> None:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from ikcompare.report.findings import failure_cause, findings
+from ikcompare.report.findings import failure_cause, findings, tied
 from ikcompare.results.rows import ResultRow
 
 
@@ -20,8 +20,8 @@ def solver(rate, time, rejection=1.0, fs=0, out=0, causes=None, runs=100):
     }
 
 
-def entry(name, restarts=0):
-    return {"solver": name, "config": {"loop": {"restarts": restarts}}}
+def entry(name, restarts=0, baseline=None):
+    return {"solver": name, "config": {"loop": {"restarts": restarts}}, "baseline": baseline}
 
 
 SUMMARY = {
@@ -39,16 +39,64 @@ RUN = [entry("fast"), entry("best"), entry("boxed"), entry("unaware"), entry("mu
 def test_the_rules_name_the_best_and_explain_the_rest() -> None:
     text = findings(SUMMARY, RUN)
     joined = "\n".join(text)
-    assert text[0].startswith("Best one-start success: `best`, 99.0 %")  # multi-start excluded
+    assert text[0].startswith("Best one-start success: `best`: 99.0 % (99 of 100 runs)")
     assert "Fastest within 5 points of that success: `fast`" in joined  # 97 % is within 5
-    assert "Best with restarts: `multi`, 100.0 %" in joined
+    assert "Best with restarts: `multi`: 100.0 %" in joined
     assert "worst `unaware`, 20.0 %" in joined
     assert "`boxed` succeeds on 80.0 %, 19.0 points below `best`: its dominant failure cause " \
            "is across ±π (15 of 20 failures, 75.0 %)" in joined  # fmt: skip
     assert "dominant failure cause is outside limits (40 of 40" in joined
     assert "`unaware`: 30 false successes" in joined and "40 runs outside the limits" in joined
     assert "`fast` succeeds" not in joined  # within the margin: not called out
-    assert all("summary.json" in line for line in text)  # every finding cites its source
+    assert all("summary.json" in line or "run.json" in line for line in text)  # cited
+
+
+def test_a_fast_solver_that_breaks_the_limits_is_never_best_or_fastest() -> None:
+    """The issue's case: a limit-ignoring baseline was "fastest" in 5 of 7 reports."""
+    summary = {
+        "solvers": {
+            "dls": solver(0.99, 10.0),
+            "dls_nolimits": solver(1.0, 2.0, fs=758, out=758),  # fastest, breaks the limits
+            "gn": solver(1.0, 1.0),  # fastest and best, but a baseline
+        }
+    }
+    run = [entry("dls"), entry("dls_nolimits", baseline="ignores the joint limits"),
+           entry("gn", baseline="undamped")]  # fmt: skip
+    text = findings(summary, run)
+    best_or_fast = [line for line in text if line.startswith(("Best", "Fastest", "Correct"))]
+    assert best_or_fast and all("`dls`" in line for line in best_or_fast)
+    assert not any("dls_nolimits" in line or "`gn`" in line for line in best_or_fast)
+    joined = "\n".join(text)
+    assert "Baselines, shown for reference and never named best or fastest: `dls_nolimits` " \
+           "(ignores the joint limits; 100.0 %); `gn` (undamped; 100.0 %)" in joined  # fmt: skip
+    assert "`dls_nolimits`: 758 false successes" in joined and "not a candidate" in joined
+    # a violator that is no baseline is not a candidate either
+    summary["solvers"]["dls"] = solver(0.99, 10.0, out=3)
+    text = findings(summary, [entry("dls"), *run[1:]])
+    assert not any(line.startswith(("Best", "Fastest")) for line in text)
+    assert "No solver is a candidate" in "\n".join(text)
+
+
+def test_ties_are_named_together_with_their_counts() -> None:
+    """100.0 % of 2334 for three, and two that fail once (99.96 %, printed 100.0 %) tie too."""
+    n = 2334
+    summary = {
+        "solvers": {
+            "dls_fixed": solver(1.0, 5.0, runs=n),
+            "lm": solver(1.0, 6.0, runs=n),
+            "lsq": solver(1.0, 900.0, runs=n),
+            "dls": solver((n - 1) / n, 4.0, runs=n),
+            "qp": solver((n - 1) / n, 8.0, runs=n),
+            "slow": solver(0.9, 1.0, runs=n),
+        }
+    }
+    run = [entry(s) for s in summary["solvers"]]
+    first = findings(summary, run)[0]
+    assert first.startswith("Best one-start success (tied): `dls_fixed`, `lm`, `lsq`, `dls`, `qp`")
+    assert "`dls_fixed` 2334 of 2334" in first and "`qp` 2333 of 2334" in first
+    assert "slow" not in first
+    assert tied("a", ["a", "b"], {"a": 0.5, "b": 0.5004}.get, lambda s: 1000) == ["a", "b"]
+    assert tied("a", ["a", "b"], {"a": 0.5, "b": 0.502}.get, lambda s: 1000) == ["a"]
 
 
 def test_a_clean_run_says_so() -> None:
@@ -72,16 +120,25 @@ def row(**kw) -> ResultRow:
 
 
 def test_failure_causes_in_their_order() -> None:
+    """Each cause on a constructed run, and the first that applies wins."""
     lo, hi, box = [-3.14159, 0.1], [3.14159, 2.6], [False, True]
     sing = ["zero"]
-    assert failure_cause(row(converged=True, within_limits=False), lo, hi, box, sing) == (
-        "outside limits"
-    )
-    assert failure_cause(row(across_seam=True, guess="zero"), lo, hi, box, sing) == "across ±π"
-    assert failure_cause(row(guess="zero"), lo, hi, box, sing) == "singular start"
-    assert failure_cause(row(guess="fixed"), lo, hi, box, sing) == "other"
-    assert failure_cause(row(q=(0.3, 2.6)), lo, hi, box, []) == "stalled at a limit"
-    assert failure_cause(row(q=(3.14159, 0.7)), lo, hi, box, []) == "other"  # a circle
+
+    def cause(**kw):
+        return failure_cause(row(**kw), lo, hi, box, sing, 1e-6)
+
+    assert cause(converged=True, within_limits=False) == "outside limits"
+    assert cause(across_seam=True, guess="zero") == "across ±π"
+    assert cause(guess="zero", status="max_iterations") == "singular start"
+    assert cause(status="non_finite") == "non-finite"
+    assert cause(status="qp_failed") == "QP failure"
+    assert cause(status="time_limit") == "time limit"
+    assert cause(status="max_iterations") == cause(status="budget") == "iteration cap"
+    assert cause(error=2e-6, q=(0.3, 2.6)) == "stalled near the tolerance"  # 2× the tolerance
+    assert cause(q=(0.3, 2.6)) == "stalled at a limit"
+    assert cause(guess="fixed") == "stalled (local minimum)"
+    assert cause(q=(3.14159, 0.7)) == "stalled (local minimum)"  # a circle has no limit
+    assert cause(status="converged", converged=False) == "other"  # claimed, not verified
 
 
 def test_random_starts_statistics_count_only_the_targets_a_solver_ran() -> None:

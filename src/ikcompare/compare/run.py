@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from ikcompare.compare.latency import latency_sample
 from ikcompare.compare.maps import MapPlan, MapSolve, assemble, map_blocks, merge
 from ikcompare.compare.plan import RunSpec, basin_targets, exact_solutions, make_chunks
 from ikcompare.compare.pool import pool
@@ -46,6 +47,10 @@ class RunOutput:
     targets: list[Target]
     solvers: list[dict[str, Any]] = field(default_factory=list)
     wall_s: float = 0.0
+    #: The latency sample: ``results.csv`` rows and their latency [µs] (:mod:`latency`).
+    latency: tuple[np.ndarray, FloatArray] = field(
+        default_factory=lambda: (np.empty(0, dtype=np.int64), np.empty(0))
+    )
 
 
 def _progress(done: int, total: int, started: float, stream: Any = sys.stderr) -> None:
@@ -114,10 +119,17 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
         ]
         output.maps.append(assemble(spec, model, plan, solves))
     output.traces = example_traces(spec, targets, model, exact)
+    output.latency = latency_sample(spec, chunks)  # alone, after every other task
     output.family = family_samples(spec, targets, model)
     modes = {s: "scalar" if spec.scalar or c.batch_reason else "batch" for s, c in configs.items()}
     output.solvers = [
-        {"solver": s, "summary": c.summary, "mode": modes[s], "config": c.to_dict()}
+        {
+            "solver": s,
+            "summary": c.summary,
+            "mode": modes[s],
+            "baseline": c.baseline or None,
+            "config": c.to_dict(),
+        }
         for s, c in configs.items()
     ]
     output.wall_s = time.perf_counter() - started

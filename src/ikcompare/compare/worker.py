@@ -73,23 +73,30 @@ def solution_rows(target: Target, sol: Solutions) -> tuple[list[BranchRow], list
     return [], intervals
 
 
-def run_chunk(spec: RunSpec, chunk: Chunk) -> ChunkOutput:
-    """Rows, timings [µs], branch rows and interval rows of one chunk."""
-    model = chunk_model(spec)
-    solvers = [spec.solver(model, s) for s in spec.solvers]
-    brows: list[BranchRow] = []
-    ivs: list[IntervalRow] = []
+def chunk_items(spec: RunSpec, chunk: Chunk) -> list[Item]:
+    """The chunk's (target, solutions, guess kind, initial guess) items, in row order."""
     items: list[Item] = []
     for target, sol in zip(chunk.targets, chunk.solutions, strict=True):
-        b_rows, i_rows = solution_rows(target, sol)
-        brows.extend(b_rows)
-        ivs.extend(i_rows)
         rng = target_rng(spec.seed, target.id)
         if target.set == "grid":
             guesses = [("fixed", initial_guesses(spec.chain, sol, 0, rng)[0][1])]
         else:
             guesses = initial_guesses(spec.chain, sol, spec.n_random, rng, spec.zero_start)
         items.extend((target, sol, guess, q0) for guess, q0 in guesses)
+    return items
+
+
+def run_chunk(spec: RunSpec, chunk: Chunk) -> ChunkOutput:
+    """Rows, timings [µs], branch rows and interval rows of one chunk."""
+    model = chunk_model(spec)
+    solvers = [spec.solver(model, s) for s in spec.solvers]
+    brows: list[BranchRow] = []
+    ivs: list[IntervalRow] = []
+    for target, sol in zip(chunk.targets, chunk.solutions, strict=True):
+        b_rows, i_rows = solution_rows(target, sol)
+        brows.extend(b_rows)
+        ivs.extend(i_rows)
+    items = chunk_items(spec, chunk)
     solved = [solve_items(spec, solver, items) for solver in solvers]
     table = chunk_table(model, items, [b for b, _ in solved], spec.tolerances)
     times = interleave([t for _, t in solved]) if solved and items else np.empty(0)

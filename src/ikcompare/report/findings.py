@@ -1,7 +1,7 @@
 """The "Findings" of a report: what to take away, by stated rules, from the summary alone.
 
-Failure causes (:func:`failure_causes`), for each run on a feasible target that is
-not a success, the first that applies:
+**Failure causes** (:func:`failure_causes`), for each run on a feasible target that is
+not a success, the first that applies (each names a mechanism):
 
 1. ``outside limits``: it converged, onto a pose outside the limits (an illegal
    branch, or past a box limit);
@@ -9,17 +9,36 @@ not a success, the first that applies:
    full-circle joint (``across_seam``);
 3. ``singular start``: it started from a singular fixed or zero guess
    (``run.json``: ``targets.fixed_guess_singular``, ``zero_guess_singular``);
-4. ``stalled at a limit``: its final q lies on a box limit (within 1e-9);
-5. ``other``: a local minimum or the iteration cap away from every limit.
+4. ``non-finite``: the error or the step overflowed (status ``non_finite``);
+5. ``QP failure``: a QP backend failed (status ``qp_failed``);
+6. ``time limit``: the time limit ran out (status ``time_limit``);
+7. ``iteration cap``: the iteration cap or the budget was reached (``max_iterations``,
+   ``budget``);
+8. ``stalled near the tolerance``: it stopped within :data:`NEAR` × the success
+   tolerance (close, not converged: e.g. a null-space pull fighting the task);
+9. ``stalled at a limit``: its final q lies on a box limit (within 1e-9);
+10. ``stalled (local minimum)``: it stalled away from every limit;
+11. ``other``: anything else (a claim the verdict does not confirm, say).
 
-Rules (:func:`findings`), with margin :data:`MARGIN` (5 percentage points):
+**Candidates.** A *baseline* (``run.json`` ``solvers[].baseline``: a preset that ignores
+the limits, keeps full-circle joints in a box or is undamped, or a QP backend at its own
+defaults) and a solver with any false success or any run outside the limits are never
+named "best" or "fastest"; they have findings of their own.
 
-* the best one-start solver by success on feasible targets (ties: the faster), the
-  best multi-start solver (restarts in its config, or a peer's own), the fastest
-  solver within the margin of the best one-start success (shifted geometric mean
-  of the time per target), and the best correct rejection;
-* every one-start solver more than the margin below the best, with its dominant
+**Ties.** Solvers whose success differs by less than one run (at the larger of their
+run counts), or by less than the report's resolution (0.1 points), are named together,
+with their counts.
+
+**Rules** (:func:`findings`), margin :data:`MARGIN` (5 percentage points):
+
+* the best one-start candidate by success on feasible targets, with its ties; the
+  fastest candidate within the margin of it (shifted geometric mean of the time per
+  target); the best multi-start candidate (restarts in its config, or a peer's own), with
+  its ties; the best correct rejection among the candidates, with its ties, and the worst
+  of every solver;
+* every one-start non-baseline more than the margin below the best, with its dominant
   failure cause and that cause's share of its failures;
+* the baselines, with why each is one;
 * every solver with false successes or runs outside the limits.
 
 Each finding cites the summary fields and the ``results.csv`` rows it comes from.
@@ -27,21 +46,44 @@ Each finding cites the summary fields and the ``results.csv`` rows it comes from
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
 from ikcompare.models.joint import FULL_CIRCLE
-from ikcompare.models.tolerances import LIMIT_TOL
+from ikcompare.models.tolerances import LIMIT_TOL, Tolerances
 from ikcompare.report.document import pct
 from ikcompare.results.rows import ResultRow
 from ikcompare.results.table import Table
 
 #: How far below the best one-start success a solver is called out [fraction].
 MARGIN = 0.05
+#: The report's resolution [fraction]: shares are printed to 0.1 percentage points.
+RESOLUTION = 0.001
+#: A stalled run within this factor of the success tolerance stalled *near* it.
+NEAR = 10.0
 #: The failure causes, in the order they are tested.
-CAUSES = ("outside limits", "across ±π", "singular start", "stalled at a limit", "other")
+CAUSES = (
+    "outside limits",
+    "across ±π",
+    "singular start",
+    "non-finite",
+    "QP failure",
+    "time limit",
+    "iteration cap",
+    "stalled near the tolerance",
+    "stalled at a limit",
+    "stalled (local minimum)",
+    "other",
+)
+_BY_STATUS = {
+    "non_finite": "non-finite",
+    "qp_failed": "QP failure",
+    "time_limit": "time limit",
+    "max_iterations": "iteration cap",
+    "budget": "iteration cap",
+}
 
 
 def failure_cause(
@@ -50,10 +92,12 @@ def failure_cause(
     upper: Sequence[float],
     box: Sequence[bool],
     singular: Sequence[str],
+    tolerance: float = Tolerances().success,
 ) -> str:
     """The cause of one failed run on a feasible target (see the module).
 
-    ``singular``: the guess kinds that are singular starts (``fixed``, ``zero``).
+    ``singular``: the guess kinds that are singular starts (``fixed``, ``zero``);
+    ``tolerance``: the verdict's success tolerance [m, rad].
     """
     if row.converged and not row.within_limits:
         return "outside limits"
@@ -61,10 +105,17 @@ def failure_cause(
         return "across ±π"
     if row.guess in singular:
         return "singular start"
+    by_status = _BY_STATUS.get(row.status)
+    if by_status is not None:
+        return by_status
+    if row.status != "stalled":
+        return "other"
+    if row.error <= NEAR * tolerance:
+        return "stalled near the tolerance"
     for q, lo, hi, is_box in zip(row.q, lower, upper, box, strict=True):
         if is_box and (abs(q - lo) <= LIMIT_TOL or abs(q - hi) <= LIMIT_TOL):
             return "stalled at a limit"
-    return "other"
+    return "stalled (local minimum)"
 
 
 def failure_causes(
@@ -80,6 +131,7 @@ def failure_causes(
     ]
     t = run["targets"]
     singular = [k for k in ("fixed", "zero") if t.get(f"{k}_guess_singular")]
+    tolerance = Tolerances.from_dict(run.get("tolerances")).success
     failed = (
         np.isin(rows["target_set"], list(main_sets))
         & (rows["target_class"] == "feasible")
@@ -87,7 +139,7 @@ def failure_causes(
     )
     out: dict[str, dict[str, int]] = {}
     for k in np.flatnonzero(failed).tolist():
-        cause = failure_cause(rows.row(k), lower, upper, box, singular)
+        cause = failure_cause(rows.row(k), lower, upper, box, singular, tolerance)
         per = out.setdefault(str(rows["solver"][k]), {})
         per[cause] = per.get(cause, 0) + 1
     return out
@@ -98,104 +150,202 @@ def _multi_start(entry: dict[str, Any]) -> bool:
     return bool(loop.get("restarts", 0)) or "restarts" in str(entry["solver"])
 
 
-def _rate(per: dict[str, Any], e: dict[str, Any]) -> float:
-    return float(per[e["solver"]]["success_rate_feasible"])
-
-
-def _speed(per: dict[str, Any], e: dict[str, Any]) -> float:
-    t = per[e["solver"]]["time_shgeom_us"]
-    return float(t) if t is not None else float("inf")
-
-
 def _cite(s: str, field: str) -> str:
     return f"(`summary.json` solvers.{s}.{field}; `results.csv` rows of `{s}`)"
 
 
-def _best_lines(per: dict[str, Any], one: list[dict], multi: list[dict]) -> list[str]:
-    """The best one-start solver, the fastest close to it, and the best with restarts."""
+class Candidates:
+    """The summary's solver entries and the rules' measures (Findings and Recommendation)."""
+
+    def __init__(self, summary: dict[str, Any], run_solvers: list[dict[str, Any]]) -> None:
+        self.per: dict[str, Any] = summary["solvers"]
+        self.entries = [e for e in run_solvers if e["solver"] in self.per]
+
+    def rate(self, s: str) -> float:
+        """Success on feasible targets [fraction]."""
+        return float(self.per[s]["success_rate_feasible"])
+
+    def runs(self, s: str) -> int:
+        """Runs on feasible targets."""
+        return int(self.per[s]["feasible_runs"])
+
+    def speed(self, s: str) -> float:
+        """Latency p50 [µs] (one call), or the throughput's shifted geometric mean without it."""
+        lat = self.per[s].get("latency_us") or {}
+        t = lat.get("p50") if lat.get("p50") is not None else self.per[s]["time_shgeom_us"]
+        return float(t) if t is not None else float("inf")
+
+    def speed_text(self, s: str) -> tuple[str, str]:
+        """The figure :meth:`speed` uses, with its name and its summary field."""
+        lat = self.per[s].get("latency_us") or {}
+        if lat.get("p50") is not None:
+            return f"{lat['p50']:.1f} µs per call (latency p50)", "latency_us"
+        return f"{self.speed(s):.1f} µs per target (throughput, shifted geometric mean)", (
+            "time_shgeom_us"
+        )
+
+    def violates(self, s: str) -> bool:
+        """Any false success or any run outside the limits."""
+        v = self.per[s]
+        return bool(v["false_successes"] or v.get("violations_above_tol", 0))
+
+    def baseline(self, e: dict[str, Any]) -> str:
+        """Why the solver of ``e`` (a ``run.json`` entry) is a baseline, or ""."""
+        return str(e.get("baseline") or "")
+
+    def candidate(self, e: dict[str, Any]) -> bool:
+        """Neither a baseline nor a solver with a false success or a run outside the limits."""
+        return not self.baseline(e) and not self.violates(e["solver"])
+
+    def multi_start(self, e: dict[str, Any]) -> bool:
+        """Restarts in its config (or a peer's own, named so)."""
+        return _multi_start(e)
+
+    def throughput(self, s: str) -> float:
+        """Throughput: the shifted geometric mean of the time per target [µs]."""
+        t = self.per[s]["time_shgeom_us"]
+        return float(t) if t is not None else float("inf")
+
+    def has_latency(self) -> bool:
+        """Whether the summary has latency figures (reports made with ``latency.csv``)."""
+        return any((v.get("latency_us") or {}).get("p50") is not None for v in self.per.values())
+
+
+def tied(
+    best: str, others: Sequence[str], value: Callable[[str], float], runs: Callable[[str], int]
+) -> list[str]:
+    """``best`` and every solver of ``others`` tied with it (see the module).
+
+    Tied: the shares differ by less than one run at the larger run count, or by less than
+    the report's resolution (:data:`RESOLUTION`: 0.1 points, the precision it prints).
+    """
+    out = [best]
+    for s in others:
+        if s == best:
+            continue
+        gap = abs(value(best) - value(s))
+        if gap < max(1.0 / max(runs(best), runs(s), 1), RESOLUTION) - 1e-12:
+            out.append(s)
+    return out
+
+
+def _names(t: Candidates, solvers: Sequence[str], value: Callable[[str], float], runs: str) -> str:
+    """``a``, ``b``: 100.0 % of 2334 (or each its own count when they differ)."""
+    counts = {s: (round(value(s) * int(t.per[s][runs])), int(t.per[s][runs])) for s in solvers}
+    names = ", ".join(f"`{s}`" for s in solvers)
+    if len(set(counts.values())) == 1:
+        k, n = counts[solvers[0]]
+        return f"{names}: {pct(value(solvers[0]))} ({k} of {n} runs)"
+    each = "; ".join(f"`{s}` {k} of {n}" for s, (k, n) in counts.items())
+    return f"{names}: {pct(value(solvers[0]))} ({each})"
+
+
+def _best_lines(t: Candidates, one: list[str], multi: list[str]) -> list[str]:
+    """The best one-start candidates, the fastest close to them, the best with restarts."""
     out: list[str] = []
     if one:
-        best = max(one, key=lambda e: (_rate(per, e), -_speed(per, e)))
-        s = best["solver"]
+        best = max(one, key=lambda s: (t.rate(s), -t.speed(s)))
+        ties = tied(best, one, t.rate, t.runs)
+        label = "Best one-start success" + (" (tied)" if len(ties) > 1 else "")
         out.append(
-            f"Best one-start success: `{s}`, {pct(_rate(per, best))} of "
-            f"{per[s]['feasible_runs']} runs on feasible targets "
-            f"{_cite(s, 'success_rate_feasible')}."
+            f"{label}: {_names(t, ties, t.rate, 'feasible_runs')} on feasible targets "
+            f"{_cite(best, 'success_rate_feasible')}."
         )
-        close = [e for e in one if _rate(per, e) >= _rate(per, best) - MARGIN]
-        fast = min(close, key=lambda e: _speed(per, e))
-        f = fast["solver"]
+        close = [s for s in one if t.rate(s) >= t.rate(best) - MARGIN]
+        fast = min(close, key=t.speed)
+        text, field = t.speed_text(fast)
         out.append(
-            f"Fastest within {100 * MARGIN:.0f} points of that success: `{f}`, "
-            f"{per[f]['time_shgeom_us']:.1f} µs per target (shifted geometric mean), "
-            f"{pct(_rate(per, fast))} success {_cite(f, 'time_shgeom_us')}."
+            f"Fastest within {100 * MARGIN:.0f} points of that success: `{fast}`, {text}, "
+            f"{pct(t.rate(fast))} success {_cite(fast, field)}."
         )
     if multi:
-        bm = max(multi, key=lambda e: (_rate(per, e), -_speed(per, e)))
-        m = bm["solver"]
+        bm = max(multi, key=lambda s: (t.rate(s), -t.speed(s)))
+        ties = tied(bm, multi, t.rate, t.runs)
         out.append(
-            f"Best with restarts: `{m}`, {pct(_rate(per, bm))}, at "
-            f"{per[m]['time_shgeom_us']:.1f} µs per target {_cite(m, 'success_rate_feasible')}."
+            f"Best with restarts{' (tied)' if len(ties) > 1 else ''}: "
+            f"{_names(t, ties, t.rate, 'feasible_runs')}, the first at "
+            f"{t.speed_text(bm)[0]} {_cite(bm, 'success_rate_feasible')}."
         )
     return out
 
 
-def _rejection_lines(per: dict[str, Any], entries: list[dict]) -> list[str]:
-    """The best (and a worse worst) correct rejection of infeasible targets."""
-    rej = [e for e in entries if per[e["solver"]]["correct_rejection_rate"] is not None]
-    if not rej:
+def _rejection_lines(t: Candidates, candidates: list[str]) -> list[str]:
+    """The best correct rejection among the candidates (with ties), and the worst of all."""
+
+    def rej(s: str) -> float:
+        return float(t.per[s]["correct_rejection_rate"])
+
+    def runs(s: str) -> int:
+        return int(t.per[s]["infeasible_runs"])
+
+    rated = [
+        e["solver"] for e in t.entries if t.per[e["solver"]]["correct_rejection_rate"] is not None
+    ]
+    good = [s for s in candidates if s in rated]
+    if not good:
         return []
-    br = max(rej, key=lambda e: (per[e["solver"]]["correct_rejection_rate"], -_speed(per, e)))
-    r = br["solver"]
-    worst = min(rej, key=lambda e: per[e["solver"]]["correct_rejection_rate"])
-    w = worst["solver"]
+    best = max(good, key=lambda s: (rej(s), -t.speed(s)))
+    ties = tied(best, good, rej, runs)
     text = (
-        f"Correct rejection of limit-blocked and unreachable targets: best `{r}`, "
-        f"{pct(per[r]['correct_rejection_rate'])} of {per[r]['infeasible_runs']} runs"
+        "Correct rejection of limit-blocked and unreachable targets: best "
+        f"{_names(t, ties, rej, 'infeasible_runs')}"
     )
-    if per[w]["correct_rejection_rate"] < per[r]["correct_rejection_rate"]:
-        text += f"; worst `{w}`, {pct(per[w]['correct_rejection_rate'])}"
-    return [text + f" {_cite(r, 'correct_rejection_rate')}."]
+    worst = min(rated, key=rej)
+    if rej(worst) < rej(best) and worst not in ties:
+        text += f"; worst `{worst}`, {pct(rej(worst))}"
+    return [text + f" {_cite(best, 'correct_rejection_rate')}."]
 
 
-def _below_best_lines(per: dict[str, Any], one: list[dict]) -> list[str]:
-    """Every one-start solver more than :data:`MARGIN` below the best, with its main cause."""
-    if not one:
+def _below_best_lines(t: Candidates, one: list[str], best: str | None) -> list[str]:
+    """Every one-start non-baseline more than :data:`MARGIN` below the best, with its cause."""
+    if best is None:
         return []
-    best = max(one, key=lambda e: (_rate(per, e), -_speed(per, e)))
     out = []
-    for e in one:
-        s = e["solver"]
-        if _rate(per, e) >= _rate(per, best) - MARGIN:
+    for s in one:
+        if t.rate(s) >= t.rate(best) - MARGIN:
             continue
-        causes = per[s].get("failure_causes", {})
+        causes = t.per[s].get("failure_causes", {})
         total = sum(causes.values())
         if total:
             cause, n = max(causes.items(), key=lambda kv: (kv[1], -CAUSES.index(kv[0])))
-            why = (
-                f"its dominant failure cause is {cause} ({n} of {total} failures, {pct(n / total)})"
-            )
+            share = pct(n / total)
+            why = f"its dominant failure cause is {cause} ({n} of {total} failures, {share})"
         else:
             why = "no failure cause recorded"
         out.append(
-            f"`{s}` succeeds on {pct(_rate(per, e))}, "
-            f"{100 * (_rate(per, best) - _rate(per, e)):.1f} points below `{best['solver']}`: "
+            f"`{s}` succeeds on {pct(t.rate(s))}, "
+            f"{100 * (t.rate(best) - t.rate(s)):.1f} points below `{best}`: "
             f"{why} {_cite(s, 'failure_causes')}."
         )
     return out
 
 
-def _violation_lines(per: dict[str, Any], entries: list[dict]) -> list[str]:
+def _baseline_lines(t: Candidates) -> list[str]:
+    """The baselines and why each is one (reference lines, not recommendations)."""
+    named = [(e["solver"], t.baseline(e)) for e in t.entries if t.baseline(e)]
+    if not named:
+        return []
+    parts = "; ".join(
+        f"`{s}` ({why}; {pct(t.rate(s)) if t.per[s]['success_rate_feasible'] is not None else '–'})"
+        for s, why in named
+    )
+    return [
+        f"Baselines, shown for reference and never named best or fastest: {parts} "
+        "(`run.json` solvers[].baseline)."
+    ]
+
+
+def _violation_lines(t: Candidates) -> list[str]:
     """Every false success or run outside the limits; or that there was none."""
     out = []
-    for e in entries:
+    for e in t.entries:
         s = e["solver"]
-        fs, out_lim = per[s]["false_successes"], per[s].get("violations_above_tol", 0)
+        fs, out_lim = t.per[s]["false_successes"], t.per[s].get("violations_above_tol", 0)
         if fs or out_lim:
             out.append(
                 f"`{s}`: {fs} false successes (claimed, not verified) and {out_lim} runs outside "
-                f"the limits, largest violation {per[s].get('max_limit_violation', 0.0):.1e} "
-                f"{_cite(s, 'false_successes')}."
+                f"the limits, largest violation {t.per[s].get('max_limit_violation', 0.0):.1e}; "
+                f"not a candidate {_cite(s, 'false_successes')}."
             )
     if not out:
         out.append(
@@ -207,16 +357,22 @@ def _violation_lines(per: dict[str, Any], entries: list[dict]) -> list[str]:
 
 def findings(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) -> list[str]:
     """The findings, each one sentence citing its sources (see the module for the rules)."""
-    per = summary["solvers"]
-    entries = [e for e in run_solvers if e["solver"] in per]
-    rated = [e for e in entries if per[e["solver"]]["success_rate_feasible"] is not None]
+    t = Candidates(summary, run_solvers)
+    rated = [e for e in t.entries if t.per[e["solver"]]["success_rate_feasible"] is not None]
     if not rated:
         return ["No solver ran on a feasible target: nothing to compare."]
-    one = [e for e in rated if not _multi_start(e)]
-    multi = [e for e in rated if _multi_start(e)]
+    candidates = [e["solver"] for e in rated if t.candidate(e)]
+    one = [e["solver"] for e in rated if t.candidate(e) and not _multi_start(e)]
+    multi = [e["solver"] for e in rated if t.candidate(e) and _multi_start(e)]
+    best = max(one, key=lambda s: (t.rate(s), -t.speed(s))) if one else None
+    below = [e["solver"] for e in rated if not t.baseline(e) and not _multi_start(e)]
+    out = [*_best_lines(t, one, multi)]
+    if not one and not multi:
+        out.append("No solver is a candidate: every one is a baseline or breaks the limits.")
     return [
-        *_best_lines(per, one, multi),
-        *_rejection_lines(per, entries),
-        *_below_best_lines(per, one),
-        *_violation_lines(per, entries),
+        *out,
+        *_rejection_lines(t, candidates),
+        *_below_best_lines(t, below, best),
+        *_baseline_lines(t),
+        *_violation_lines(t),
     ]

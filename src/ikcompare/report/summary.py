@@ -10,7 +10,8 @@ Per solver, over the runs on the ``legal``, ``disc`` and ``special`` targets
   tolerance; false successes (claimed, not verified) and unclaimed successes
   (verified, not claimed);
 * success on feasible targets by initial-guess kind (``fixed``, ``random``,
-  ``near``: a guess near a branch);
+  ``near_legal`` and ``near_illegal``: a guess near a legal branch, or near one that
+  breaks a limit, clipped into the box);
 * failures on feasible targets, and among them those whose every legal solution
   is across ±π from the start on a full-circle joint (``seam``);
 * verified error, iterations, time per solve: p50, p95, max; time also as the
@@ -31,7 +32,7 @@ import numpy as np
 
 from ikcompare.models.arrays import FloatArray
 from ikcompare.models.tolerances import LIMIT_TOL
-from ikcompare.results.rows import ResultRow
+from ikcompare.results.rows import ResultRow, TimingRow
 from ikcompare.results.table import Table
 
 SHIFT_US = 10.0
@@ -137,7 +138,15 @@ def summarise(
     cols = {
         "legal": _legal_counts(main["legal_branches"]),
         "branch_legal": _branch_is_legal(main),
-        "kind": np.array([guess_kind(g) for g in main["guess"].tolist()], dtype=object),
+        "kind": np.array(
+            [
+                guess_kind(g, lb)
+                for g, lb in zip(
+                    main["guess"].tolist(), main["legal_branches"].tolist(), strict=True
+                )
+            ],
+            dtype=object,
+        ),
     }
     per_solver: dict[str, dict[str, Any]] = {}
     for s in solvers:
@@ -165,9 +174,35 @@ def summarise(
     }
 
 
-def guess_kind(guess: str) -> str:
-    """The kind of an initial guess: ``fixed``, ``random``, ``near`` (``near_<label>``)."""
-    return "near" if guess.startswith("near_") else guess
+def latency_summary(
+    rows: Table[ResultRow], latency: Table[TimingRow] | None, solvers: Sequence[str]
+) -> dict[str, dict[str, Any]]:
+    """Per solver: ``latency_us`` (p50, p95, max [µs]) and ``latency_samples``.
+
+    Over its rows of the latency sample; empty when the report has no ``latency.csv``.
+    """
+    if latency is None or not len(latency):
+        return {}
+    solver = rows["solver"][latency["row"]]
+    times = latency["time_us"]
+    out = {}
+    for s in solvers:
+        mine = times[solver == s]
+        out[s] = {"latency_us": _percentiles(mine), "latency_samples": int(mine.size)}
+    return out
+
+
+def guess_kind(guess: str, legal_branches: str = "") -> str:
+    """The kind of an initial guess: fixed, random, zero, near_legal or near_illegal.
+
+    ``near_<label>`` is ``near_legal`` when ``<label>`` is one of the target's legal
+    branches (``legal_branches``, ``;``-separated), else ``near_illegal``: a start near a
+    branch that breaks a limit, clipped into the box (DEFINITIONS.md, Start kinds).
+    """
+    if not guess.startswith("near_"):
+        return guess
+    legal = legal_branches.split(";") if legal_branches else []
+    return "near_legal" if guess[len("near_") :] in legal else "near_illegal"
 
 
 def _counts(values: Iterable[str]) -> dict[str, int]:

@@ -82,7 +82,12 @@ class ResultRow:
 
 @dataclass(frozen=True, slots=True)
 class TimingRow:
-    """Wall time of one row of ``results.csv`` (``timings.csv``; never repeats)."""
+    """Wall time [µs] of one row of ``results.csv``; never repeats.
+
+    ``timings.csv``: every row's *throughput* figure (the time per target in the solver's
+    fastest mode); ``latency.csv``: the *latency* of the sampled rows (one ``solve``
+    call, timed call by call; :mod:`ikcompare.compare.latency`).
+    """
 
     row: int
     time_us: float

@@ -1,0 +1,60 @@
+"""Latency: what one call of ``solve`` costs, timed call by call, the same way for every solver.
+
+The *latency sample* is the first :data:`LATENCY_TARGETS` targets of the run with all
+their start kinds (the first rows of ``results.csv``). After every other task of the run
+has finished, in the main process alone, each item of the sample is solved by every
+solver once more, one ``solve(target, q0)`` call each, timed with
+:func:`time.perf_counter`; the solvers take turns item by item (their order rotates), so
+a slow phase of a shared machine falls on all of them alike. The call gives the result
+already in ``results.csv`` (batched and per-target paths agree bit for bit), so only the
+time is kept: ``latency.csv``, one row per sampled ``results.csv`` row.
+
+*Throughput* (``timings.csv``) is the other figure: the time per target when the solver
+solves the whole target set in its fastest mode (a batched call's time divided by its
+targets, or one solve timed on its own for a solver that runs per target).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+from ikcompare.compare.plan import Chunk, RunSpec
+from ikcompare.compare.worker import chunk_items, chunk_model
+from ikcompare.interrupt import checkpoint
+from ikcompare.models.arrays import FloatArray
+
+#: Targets of the latency sample (all their start kinds).
+LATENCY_TARGETS = 50
+
+
+def latency_sample(spec: RunSpec, chunks: Sequence[Chunk]) -> tuple[np.ndarray, FloatArray]:
+    """``(results.csv row numbers, latency [µs])`` of the sample (see the module)."""
+    model = chunk_model(spec)
+    solvers = [spec.solver(model, s) for s in spec.solvers]
+    n_s = len(solvers)
+    rows: list[int] = []
+    times: list[float] = []
+    first = 0  # the results row of the chunk's first item
+    left = LATENCY_TARGETS
+    for chunk in chunks:
+        if left <= 0 or not n_s:
+            break
+        items = chunk_items(spec, chunk)
+        ids = {t.id for t in chunk.targets[:left]}
+        left -= len(chunk.targets)
+        for k, (target, _, _, q0) in enumerate(items):
+            if target.id not in ids:
+                continue
+            checkpoint()
+            for turn in range(n_s):
+                s = (k + turn) % n_s  # the order rotates item by item
+                start = time.perf_counter()
+                solvers[s].solve(target.values, q0)
+                times.append((time.perf_counter() - start) * 1e6)
+                rows.append(first + k * n_s + s)
+        first += len(items) * n_s
+    order = np.argsort(np.array(rows, dtype=np.int64), kind="stable")
+    return np.array(rows, dtype=np.int64)[order], np.array(times)[order]

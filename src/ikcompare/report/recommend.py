@@ -1,0 +1,83 @@
+"""The "Recommendation" of a report: which solver to use on this chain, for three jobs.
+
+Only *candidates* are recommended (:mod:`~ikcompare.report.findings`: no baseline, no
+false success, no run outside the limits). Success is on feasible targets; latency is
+one ``solve`` call (p50, ``latency.csv``; the throughput's shifted geometric mean for a
+report without it); throughput is the time per target in the solver's fastest mode
+(shifted geometric mean of ``timings.csv``).
+
+* **One start:** the one-start candidate with the highest success; equal success (the
+  tie rule of the Findings): the lower latency.
+* **With restarts allowed:** the same over every candidate, restarts or not.
+* **Throughput:** among the candidates within :data:`~ikcompare.report.findings.MARGIN`
+  of the best success, the one with the lowest throughput time.
+
+Each names its runner-up (the next by the same order) and the margin to it, in success
+points and in time.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from ikcompare.report.document import pct
+from ikcompare.report.findings import MARGIN, Candidates, tied
+
+
+def _ranked(c: Candidates, solvers: list[str]) -> list[str]:
+    """``solvers`` by success (ties: lower latency first)."""
+    if not solvers:
+        return []
+    order = sorted(solvers, key=lambda s: (-c.rate(s), c.speed(s)))
+    out: list[str] = []
+    while order:
+        group = tied(order[0], order, c.rate, c.runs)
+        group = sorted(group, key=c.speed)
+        out.extend(group)
+        order = [s for s in order if s not in group]
+    return out
+
+
+def _margin(c: Candidates, a: str, b: str, time: Callable[[str], float], what: str) -> str:
+    points = 100 * (c.rate(a) - c.rate(b))
+    dt = time(b) - time(a)
+    faster = "slower" if dt >= 0 else "faster"
+    lower = f"{points:.1f} points lower" if points >= 0 else f"{-points:.1f} points higher"
+    return (
+        f"runner-up `{b}`, {pct(c.rate(b))} ({lower}) at "
+        f"{time(b):.1f} µs {what} ({abs(dt):.1f} µs {faster})"
+    )
+
+
+def _line(
+    job: str, c: Candidates, ranked: list[str], time: Callable[[str], float], what: str
+) -> str:
+    if not ranked:
+        return f"**{job}:** no candidate ran in this report."
+    best = ranked[0]
+    text = f"**{job}:** `{best}`, {pct(c.rate(best))} success, {time(best):.1f} µs {what}"
+    if len(ranked) > 1:
+        text += "; " + _margin(c, best, ranked[1], time, what)
+    else:
+        text += "; no runner-up (the only candidate)"
+    return text + "."
+
+
+def recommendations(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) -> list[str]:
+    """One line per job (see the module), each naming the solver, its runner-up and margins."""
+    c = Candidates(summary, run_solvers)
+    rated = [e for e in c.entries if c.per[e["solver"]]["success_rate_feasible"] is not None]
+    good = [e for e in rated if c.candidate(e)]
+    one = [e["solver"] for e in good if not c.multi_start(e)]
+    every = [e["solver"] for e in good]
+    latency_name = "per call (latency p50)" if c.has_latency() else "per target"
+    lines = [
+        _line("One start", c, _ranked(c, one), c.speed, latency_name),
+        _line("With restarts allowed", c, _ranked(c, every), c.speed, latency_name),
+    ]
+    best_rate = max((c.rate(s) for s in every), default=0.0)
+    close = [s for s in every if c.rate(s) >= best_rate - MARGIN]
+    by_throughput = sorted(close, key=lambda s: (c.throughput(s), -c.rate(s)))
+    lines.append(_line("Throughput", c, by_throughput, c.throughput, "per target (throughput)"))
+    return lines

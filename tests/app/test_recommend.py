@@ -1,0 +1,60 @@
+"""The Recommendation rules, on synthetic summaries."""
+
+from __future__ import annotations
+
+from ikcompare.report.recommend import recommendations
+
+
+def solver(rate, latency, throughput, fs=0, out=0, runs=1000):
+    return {
+        "success_rate_feasible": rate,
+        "feasible_runs": runs,
+        "time_shgeom_us": throughput,
+        "latency_us": {"p50": latency, "p95": latency, "max": latency},
+        "false_successes": fs,
+        "violations_above_tol": out,
+    }
+
+
+def entry(name, restarts=0, baseline=None):
+    return {"solver": name, "config": {"loop": {"restarts": restarts}}, "baseline": baseline}
+
+
+SUMMARY = {
+    "solvers": {
+        "dls": solver(0.990, 12.0, 2.0),
+        "lm": solver(0.995, 13.0, 2.5),
+        "lsq": solver(0.995, 900.0, 900.0),  # tied with lm on success, far slower
+        "qp": solver(0.985, 30.0, 3.0),
+        "nolimits": solver(1.0, 5.0, 1.0, fs=9, out=9),  # fastest and best: breaks the limits
+        "gn": solver(1.0, 4.0, 0.5),  # a baseline
+        "restarts": solver(1.0, 40.0, 20.0),
+    }
+}
+RUN = [entry("dls"), entry("lm"), entry("lsq"), entry("qp"), entry("nolimits"),
+       entry("gn", baseline="undamped"), entry("restarts", restarts=50)]  # fmt: skip
+
+
+def test_each_job_names_a_candidate_its_runner_up_and_the_margins() -> None:
+    one, restarts, throughput = recommendations(SUMMARY, RUN)
+    # equal success: the lower latency wins; lsq ties on success but is slower
+    assert one.startswith("**One start:** `lm`, 99.5 % success, 13.0 µs per call (latency p50)")
+    assert "runner-up `lsq`, 99.5 % (0.0 points lower) at 900.0 µs" in one
+    assert restarts.startswith("**With restarts allowed:** `restarts`, 100.0 % success")
+    assert "runner-up `lm`, 99.5 % (0.5 points lower)" in restarts
+    # within 5 points of the best (100 %): dls is the fastest per target
+    assert throughput.startswith("**Throughput:** `dls`, 99.0 % success, 2.0 µs per target")
+    assert "runner-up `lm`" in throughput and "(0.5 µs slower)" in throughput
+
+
+def test_baselines_and_limit_breakers_are_never_recommended() -> None:
+    text = "\n".join(recommendations(SUMMARY, RUN))
+    assert "`nolimits`" not in text and "`gn`" not in text
+
+
+def test_no_candidate_is_said_plainly() -> None:
+    summary = {"solvers": {"gn": solver(1.0, 4.0, 0.5)}}
+    lines = recommendations(summary, [entry("gn", baseline="undamped")])
+    assert all("no candidate ran" in line for line in lines)
+    alone = recommendations({"solvers": {"dls": solver(0.9, 1.0, 1.0)}}, [entry("dls")])
+    assert "the only candidate" in alone[0]
