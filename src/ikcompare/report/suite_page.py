@@ -1,5 +1,6 @@
 """The page of a suite (several reports under one folder): one comparison table per part.
 
+Each part opens with its findings (:func:`suite_findings`), then its table.
 ``qp_backends``: one row per backend and settings (ikcompare's, with the reason,
 or the backend's own defaults), on each part's targets: success on feasible
 targets, runs outside the limits by more than the limit tolerance, the largest
@@ -16,6 +17,7 @@ from typing import Any
 
 from ikcompare.report.atomic import write_atomic
 from ikcompare.report.document import Doc, pct
+from ikcompare.report.findings import MARGIN, tied
 
 
 def _settings(entry: dict[str, Any]) -> tuple[str, str, str]:
@@ -29,6 +31,63 @@ def _settings(entry: dict[str, Any]) -> tuple[str, str, str]:
     text = ", ".join(f"{k}={v}" for k, v in bs.get("settings", {}).items()) or "defaults"
     rescaled = " (rescaled)" if bs.get("rescaled") else ""
     return backend, interface, f"{text}{rescaled}: {bs.get('reason', '')}"
+
+
+def suite_findings(run: dict[str, Any], summ: dict[str, Any]) -> list[str]:
+    """A part's findings on its QP solvers, by stated rules (see the page's text).
+
+    At ikcompare's settings: the range of success, the best with its ties and the fastest
+    of those (median time per target). At a backend's own defaults: which leave the
+    limits, and which fall more than the margin below the best at ikcompare's settings,
+    with their dominant failure cause.
+    """
+    per = summ["solvers"]
+    entries = [e for e in run["solvers"] if per.get(e["solver"], {}).get("feasible_runs")]
+    ours = [e["solver"] for e in entries if not e["config"]["options"].get("defaults")]
+    own = [e["solver"] for e in entries if e["config"]["options"].get("defaults")]
+
+    def rate(s: str) -> float:
+        return float(per[s]["success_rate_feasible"])
+
+    def runs(s: str) -> int:
+        return int(per[s]["feasible_runs"])
+
+    def time(s: str) -> float:
+        t = per[s]["time_us"]["p50"]
+        return float(t) if t is not None else float("inf")
+
+    out: list[str] = []
+    if ours:
+        best = max(ours, key=rate)
+        ties = tied(best, ours, rate, runs)
+        low = min(ours, key=rate)
+        if rate(low) >= rate(best) - 1e-12:
+            out.append(f"At ikcompare's settings every backend reaches {pct(rate(best))}.")
+        else:
+            out.append(
+                f"At ikcompare's settings success ranges from {pct(rate(low))} (`{low}`) to "
+                f"{pct(rate(best))} ({', '.join(f'`{s}`' for s in ties)})."
+            )
+        fast = min(ties, key=time)
+        out.append(
+            f"Fastest at the best success: `{fast}`, {time(fast):.0f} µs per target "
+            "(median throughput)."
+        )
+    leave = [s for s in own if per[s]["violations_above_tol"]]
+    if leave:
+        counts = ", ".join(f"`{s}` ({per[s]['violations_above_tol']} runs)" for s in leave)
+        out.append(f"At their own defaults these leave the limits: {counts}.")
+    top = max((rate(s) for s in ours), default=1.0)
+    for s in own:
+        if rate(s) < top - MARGIN:
+            causes = per[s].get("failure_causes", {})
+            cause = max(causes.items(), key=lambda kv: kv[1])[0] if causes else "unknown"
+            out.append(
+                f"`{s}` at its own defaults reaches {pct(rate(s))}, more than "
+                f"{100 * MARGIN:.0f} points below ikcompare's settings; its dominant failure "
+                f"cause is {cause}."
+            )
+    return out
 
 
 def write_suite_page(folder: Path, title: str, kind: str, parts: list[str]) -> dict[str, Any]:
@@ -46,6 +105,8 @@ def write_suite_page(folder: Path, title: str, kind: str, parts: list[str]) -> d
         summary["parts"][part] = summ
         doc.h(2, run["title"])
         doc.p(f"The full report: [{part}/report.md]({part}/report.md) (also `report.html`).")
+        doc.h(3, "Findings")
+        doc.bullets(suite_findings(run, summ))
         rows = []
         for entry in run["solvers"]:
             v = summ["solvers"][entry["solver"]]
