@@ -51,7 +51,12 @@ def _margin(c: Candidates, a: str, b: str, time: Callable[[str], float], what: s
 
 
 def _line(
-    job: str, c: Candidates, ranked: list[str], time: Callable[[str], float], what: str
+    job: str,
+    c: Candidates,
+    ranked: list[str],
+    time: Callable[[str], float],
+    what: str,
+    alone: str = "no runner-up (the only candidate)",
 ) -> str:
     if not ranked:
         return f"**{job}:** no candidate ran in this report."
@@ -60,7 +65,7 @@ def _line(
     if len(ranked) > 1:
         text += "; " + _margin(c, best, ranked[1], time, what)
     else:
-        text += "; no runner-up (the only candidate)"
+        text += f"; {alone}"
     return text + "."
 
 
@@ -79,5 +84,8 @@ def recommendations(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) 
     best_rate = max((c.rate(s) for s in every), default=0.0)
     close = [s for s in every if c.rate(s) >= best_rate - MARGIN]
     by_throughput = sorted(close, key=lambda s: (c.throughput(s), -c.rate(s)))
-    lines.append(_line("Throughput", c, by_throughput, c.throughput, "per target (throughput)"))
+    alone = f"no other candidate within {100 * MARGIN:.0f} points of the best success"
+    lines.append(
+        _line("Throughput", c, by_throughput, c.throughput, "per target (throughput)", alone)
+    )
     return lines
