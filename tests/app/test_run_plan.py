@@ -43,6 +43,6 @@ def test_one_resolve_per_solver_and_one_closed_form_per_target(monkeypatch, chai
     )  # fmt: skip
     out = run(spec, workers=1, progress=False)
     assert dict(resolves) == dict.fromkeys(SOLVERS, 1)
-    assert len(out.maps) == 4 and out.traces  # success, 2 basins, random starts; traces
+    assert len(out.maps) == 5 and out.traces  # success, 2 basins, probability, random starts
     assert sum(solves.values()) == len(out.targets)  # one call per target (some coincide)
     assert set(solves) == {tuple(float(v) for v in t.values) for t in out.targets}

@@ -9,6 +9,10 @@ r"""Dense maps: success over a grid of targets, and basins of attraction over a 
   random start, target by target. A solver that runs only per target is given
   the first :data:`SCALAR_STARTS` starts of the first :data:`SCALAR_START_TARGETS`
   targets (the same starts).
+* **Success probability**: a :math:`G \times G` grid of targets (as the success
+  map, coarser), each solved from :math:`K` uniform random legal starts seeded per
+  cell: per cell and solver, the fraction of starts that succeed (a solver that runs
+  per target, or with restarts, runs on a sub-grid of cells with every start).
 * **Basin map**: one target, a :math:`G \times G` grid of initial guesses over
   the ranges of joints 1 and 2 (joint 3 at 0 when legal, else mid-range). Per
   cell and solver: the branch reached on success, else ``outside limits`` or
@@ -64,9 +68,12 @@ class MapPlan:
     target: tuple[float, ...] = ()
     targets: tuple[tuple[int, tuple[float, ...]], ...] = ()
     solutions: tuple[Solutions, ...] = ()
+    starts: int = 0
 
     def shape(self) -> tuple[int, int]:
-        """``(columns, rows)`` of the cell grid."""
+        """``(columns, rows)`` of the cell grid (``probability``: starts, target cells)."""
+        if self.kind == "probability":
+            return (self.starts, self.side * self.side)
         return (self.side, len(self.targets)) if self.kind == "starts" else (self.side, self.side)
 
     def cells(self, spec: RunSpec) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
@@ -87,6 +94,8 @@ class MapPlan:
             return tgt, q0, ids, np.tile(np.arange(side, dtype=float), len(self.targets))
         n = side * side
         ix, iy = np.meshgrid(np.arange(side), np.arange(side), indexing="xy")
+        if self.kind == "probability":
+            return probability_cells(self, spec)
         if self.kind == "success":
             axis = np.linspace(-chain.reach, chain.reach, side)
             cols = [axis[ix.ravel()], axis[iy.ravel()]] + ([np.zeros(n)] if spec.pose else [])
@@ -118,6 +127,38 @@ class MapSolve:
     labels: np.ndarray
 
 
+def _grid_targets(spec: RunSpec, side: int) -> FloatArray:
+    """The (side², r) targets of a map's target grid over [-R, R]² (φ = 0 for poses)."""
+    chain = spec.chain
+    n = side * side
+    ix, iy = np.meshgrid(np.arange(side), np.arange(side), indexing="xy")
+    axis = np.linspace(-chain.reach, chain.reach, side)
+    cols = [axis[ix.ravel()], axis[iy.ravel()]] + ([np.zeros(n)] if spec.pose else [])
+    return np.stack(cols, axis=1)
+
+
+def probability_cells(
+    plan: MapPlan, spec: RunSpec
+) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+    """The cells of a success-probability map: every grid target × its ``starts`` starts.
+
+    Row ``cell · K + start``; the starts of a cell are uniform legal (a full-circle
+    joint over one turn), seeded by ``(seed, cell, 2)``.
+    """
+    chain, k = spec.chain, plan.starts
+    grid = _grid_targets(spec, plan.side)
+    lo, hi = chain.lower, chain.upper
+    hi = np.where(np.array(chain.full_circle), lo + 2 * math.pi, hi)
+    q0 = np.concatenate(
+        [
+            lo + np.random.default_rng([spec.seed, c, 2]).random((k, chain.n)) * (hi - lo)
+            for c in range(grid.shape[0])
+        ]
+    ) if grid.shape[0] else np.empty((0, chain.n))  # fmt: skip
+    targets = np.repeat(grid, k, axis=0)
+    return targets, q0, targets[:, 0], targets[:, 1]
+
+
 def _stride(cells_side: int) -> int:
     return max(1, math.ceil(cells_side / math.isqrt(SCALAR_CELLS)))
 
@@ -127,13 +168,17 @@ def map_cells(spec: RunSpec, plan: MapPlan, config: SolverConfig | PeerConfig) -
     side = plan.side
     cols, rows = plan.shape()
     # a multi-start solver pays up to restarts + 1 starts on every infeasible success-map cell
-    coarse = plan.kind == "success" and config.loop.restarts > 0
+    coarse = plan.kind in ("success", "probability") and config.loop.restarts > 0
     if not spec.scalar and not config.batch_reason and not coarse:
         return np.arange(cols * rows)
     if plan.kind == "starts":
         ix = np.tile(np.arange(cols), rows)
         iy = np.repeat(np.arange(rows), cols)
         return np.nonzero((ix < SCALAR_STARTS) & (iy < SCALAR_START_TARGETS))[0]
+    if plan.kind == "probability":  # a sub-grid of target cells, every start of each
+        k = _stride(side)
+        keep = [iy * side + ix for iy in range(0, side, k) for ix in range(0, side, k)]
+        return np.array([c * cols + j for c in keep for j in range(cols)], dtype=np.int64)
     k = _stride(side)
     return np.array([iy * side + ix for iy in range(0, side, k) for ix in range(0, side, k)])
 
@@ -186,7 +231,7 @@ def assemble(spec: RunSpec, model: ChainModel, plan: MapPlan, solves: list[MapSo
     ix = np.tile(np.arange(cols), rows)
     iy = np.repeat(np.arange(rows), cols)
     outcomes: dict[str, list[str]] = {}
-    if plan.kind == "success":
+    if plan.kind in ("success", "probability"):
         classes, legal = closed_form.classify(model, targets)
         feasible = [c == FEASIBLE for c in classes]
         for ms in solves:
@@ -201,6 +246,8 @@ def assemble(spec: RunSpec, model: ChainModel, plan: MapPlan, solves: list[MapSo
                 else:
                     out[cell] = "failed (feasible)" if within else "outside limits"
             outcomes[ms.solver] = out
+        if plan.kind == "probability":
+            return MapData("probability", ix, iy, u, v, {"target_class": classes}, outcomes)
         fixed = {"target_class": classes, "legal_branches": legal}
         return MapData("success", ix, iy, u, v, fixed, outcomes)
     legal_text = ""

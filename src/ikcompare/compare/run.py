@@ -144,6 +144,9 @@ def map_plans(
     if spec.basin_grid:
         for t in basin_targets(spec, targets, exact):
             plans.append(MapPlan("basin", spec.basin_grid, t.id, t.values, (), (exact[t.id],)))
+    side = min(spec.prob_grid, spec.grid)  # never finer than the success map's grid
+    if side and spec.prob_starts:
+        plans.append(MapPlan("probability", side, starts=spec.prob_starts))
     if spec.starts and spec.start_targets:
         legal = [t for t in targets if t.set == "legal"][: spec.start_targets]
         if legal:
@@ -209,6 +212,8 @@ def map_file(data: MapData) -> str:
         return "success_map.csv.gz"
     if data.kind == "starts":
         return "random_starts.csv.gz"
+    if data.kind == "probability":
+        return "success_probability.csv.gz"
     assert data.target is not None
     return f"basin_{data.target[0]}.csv.gz"
 
@@ -217,8 +222,11 @@ def map_entry(data: MapData) -> dict[str, Any]:
     """The ``maps`` entry of ``run.json`` for one map."""
     side = int(data.ix.max()) + 1 if data.ix.size else 0
     entry: dict[str, Any] = {"file": map_file(data), "kind": data.kind, "side": side}
-    if data.kind == "starts":
+    if data.kind in ("starts", "probability"):
         entry["targets"] = int(data.iy.max()) + 1 if data.iy.size else 0
+    if data.kind == "probability":
+        entry["side"] = math.isqrt(entry["targets"])
+        entry["starts"] = int(data.ix.max()) + 1 if data.ix.size else 0
     if data.target is not None:
         entry["target_id"] = data.target[0]
         entry["target"] = list(data.target[1])

@@ -52,7 +52,7 @@ MAX_GUESSES = 100
 KEYS = (
     "name", "title", "chain", "tip", "lengths", "limits", "solvers", "pose", "legal_targets",
     "disc_targets", "random_guesses", "zero_start", "grid", "basin_targets", "basin_grid",
-    "starts", "start_targets", "seed",
+    "starts", "start_targets", "probability_grid", "probability_starts", "seed",
 )  # fmt: skip
 #: Integer keys → (RunSpec field, largest value).
 SIZES = {
@@ -64,6 +64,8 @@ SIZES = {
     "basin_grid": ("basin_grid", MAX_GRID),
     "starts": ("starts", MAX_STARTS),
     "start_targets": ("start_targets", MAX_TARGETS),
+    "probability_grid": ("prob_grid", 100),
+    "probability_starts": ("prob_starts", 64),
     "seed": ("seed", 2**63 - 1),
 }
 
@@ -116,7 +118,8 @@ def parse_study(
         v = f.table.get(key)
         if v is None:
             continue
-        low = 0 if key in ("grid", "basin_targets", "basin_grid", "starts", "seed") else 1
+        zero_ok = ("grid", "basin_targets", "basin_grid", "starts", "seed", "probability_grid")
+        low = 0 if key in zero_ok else 1
         if isinstance(v, bool) or not isinstance(v, int) or not low <= v <= most:
             raise f.fail(key, f"an integer from {low} to {most}")
         kw[field] = v

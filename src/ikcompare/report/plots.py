@@ -170,6 +170,52 @@ def success_map(data: MapData | None, solvers: Sequence[str], out: Path) -> str 
     return _save(fig, out, "success_map.png", tight=False, dpi=MAP_DPI)
 
 
+def probability_map(data: MapData | None, solvers: Sequence[str], out: Path) -> str | None:
+    """Per solver: the share of random legal starts that succeed on each target cell."""
+    if data is None or not solvers:
+        return None
+    from ikcompare.report.summary import probability_cells
+
+    n_cells = int(data.iy.max()) + 1 if data.iy.size else 0
+    side = math.isqrt(n_cells)
+    k = int(data.ix.max()) + 1 if data.ix.size else 0
+    xs = np.asarray(data.u, dtype=float)[::k] if k else np.empty(0)
+    ys = np.asarray(data.v, dtype=float)[::k] if k else np.empty(0)
+    x0, x1 = (float(xs.min()), float(xs.max())) if xs.size else (0.0, 1.0)
+    half = (x1 - x0) / max(1, side - 1) / 2
+    extent = (x0 - half, x1 + half, float(ys.min()) - half, float(ys.max()) + half)
+    infeasible = np.array([c != "feasible" for c in data.fixed["target_class"][::k]])
+    n = len(solvers)
+    cols = min(3, n)
+    nrows = math.ceil(n / cols)
+    height = 3.4 * nrows + 0.9
+    fig, axes = plt.subplots(nrows, cols, figsize=(3.6 * cols, height), squeeze=False)
+    fig.subplots_adjust(
+        left=0.08, right=0.9, bottom=0.75 / height, top=1 - 0.85 / height, wspace=0.35, hspace=0.5
+    )
+    image = None
+    for ax, s in zip(axes.flat, solvers, strict=False):
+        grid = np.full(n_cells, np.nan)
+        cells, runs, hits = probability_cells(data, s)
+        grid[cells] = hits / runs
+        back = np.where(infeasible, 0.85, 1.0).reshape(side, side)
+        ax.imshow(back, origin="lower", extent=extent, cmap="gray", vmin=0, vmax=1,
+                  interpolation="nearest", aspect="auto")  # fmt: skip
+        image = ax.imshow(grid.reshape(side, side), origin="lower", extent=extent,
+                          cmap="RdYlGn", vmin=0.0, vmax=1.0, interpolation="nearest",
+                          aspect="auto")  # fmt: skip
+        ax.set_title(s, fontsize=9)
+        ax.set_xlabel("x [m]", fontsize=7)
+        ax.set_ylabel("y [m]", fontsize=7)
+        ax.tick_params(labelsize=7)
+    for ax in list(axes.flat)[n:]:
+        ax.axis("off")
+    if image is not None:
+        bar = fig.add_axes((0.92, 0.75 / height, 0.015, 1 - 1.6 / height))
+        fig.colorbar(image, cax=bar, label=f"share of {k} random starts that succeed")
+    return _save(fig, out, "success_probability.png", tight=False, dpi=MAP_DPI)
+
+
 def basin_map(
     data: MapData,
     entry: dict[str, Any],

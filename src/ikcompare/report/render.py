@@ -29,7 +29,13 @@ from ikcompare.report.atomic import write_atomic
 from ikcompare.report.document import Doc, pct
 from ikcompare.report.findings import failure_causes, findings
 from ikcompare.report.recommend import recommendations
-from ikcompare.report.summary import MAIN_SETS, latency_summary, random_starts, summarise
+from ikcompare.report.summary import (
+    MAIN_SETS,
+    latency_summary,
+    random_starts,
+    success_probability,
+    summarise,
+)
 from ikcompare.results.csv_io import read_csv, read_table
 from ikcompare.results.map_data import MapData
 from ikcompare.results.map_io import read_map
@@ -327,6 +333,23 @@ def _random_starts_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) ->
                 for s, v in rs["solvers"].items()
             ],
         )
+    if "success_probability" in summary:
+        sp = summary["success_probability"]
+        doc.h(3, "Success probability over the workspace")
+        doc.p(
+            f"Each cell of a target grid over the workspace, from {sp['starts']} uniform random "
+            "legal starts seeded per cell (`success_probability.csv.gz`, plot below): per solver, "
+            "over the feasible cells it ran on, the mean share of starts that succeed, its 10th "
+            "percentile, and the cells solved from every start and from none."
+        )
+        doc.table(
+            ["solver", "cells", "mean success", "p10 over cells", "every start", "no start"],
+            [
+                [f"`{s}`", str(v["cells"]), pct(v["mean"]), pct(v["p10"]), pct(v["always"]),
+                 pct(v["never"])]
+                for s, v in sp["solvers"].items()
+            ],
+        )  # fmt: skip
 
 
 def _branches_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
@@ -423,6 +446,17 @@ def _map_notes(run: dict[str, Any], solvers: list[str]) -> tuple[str, str]:
     return coarse_note, success_note
 
 
+def _probability_figure(f: ReportFiles) -> tuple[str | None, str]:
+    """The success-probability map's figure and caption (no figure without the map)."""
+    prob = next((m for e, m in f.maps.values() if e["kind"] == "probability"), None)
+    return (
+        plots.probability_map(prob, f.solvers, f.folder),
+        "Success probability: per target cell, the share of random legal starts (seeded per "
+        "cell) from which the solver succeeds; grey: no legal solution; white: not run (a "
+        "per-target or multi-start solver runs on a sub-grid).",
+    )
+
+
 def _plots_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
     """The plots section."""
     run = f.run
@@ -454,6 +488,7 @@ def _plots_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
             "Every exact branch of an example target, drawn as an arm; wedges: joint ranges.",
         ),
     ]
+    figs.append(_probability_figure(f))
     for entry, data in maps.values():
         if entry["kind"] == "basin":
             figs.append(
@@ -600,6 +635,9 @@ def report_summary(f: ReportFiles) -> dict[str, Any]:
     starts = next((m for e, m in f.maps.values() if e["kind"] == "starts"), None)
     if starts is not None:
         summary["random_starts"] = random_starts(starts, solvers)
+    prob = next((m for e, m in f.maps.values() if e["kind"] == "probability"), None)
+    if prob is not None:
+        summary["success_probability"] = success_probability(prob, solvers)
     summary["tolerances"] = f.tol.to_dict()
     summary["name"] = run["name"]
     summary["chain"] = run["chain"]["name"]

@@ -245,3 +245,45 @@ def random_starts(data: Any, solvers: Sequence[str]) -> dict[str, Any]:
             "no_start": float(np.mean(per == 0.0)) if some else None,
         }
     return out
+
+
+def probability_cells(data: Any, solver: str) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(cell index, runs, successes)`` of one solver on a success-probability map.
+
+    Feasible target cells only (``target_class``), and only those it ran on.
+    """
+    outs = data.outcomes.get(solver, [])
+    n_cells = int(data.iy.max()) + 1 if data.iy.size else 0
+    ok = np.array([o == "success" for o in outs], dtype=float)
+    ran = np.array([o != "" for o in outs], dtype=float)
+    feasible = np.array([c == "feasible" for c in data.fixed["target_class"]], dtype=float)
+    runs = np.zeros(n_cells)
+    hits = np.zeros(n_cells)
+    np.add.at(runs, data.iy, ran * feasible)
+    np.add.at(hits, data.iy, ok * feasible)
+    cells = np.flatnonzero(runs > 0)
+    return cells, runs[cells], hits[cells]
+
+
+def success_probability(data: Any, solvers: Sequence[str]) -> dict[str, Any]:
+    """Per solver, over the feasible cells of the success-probability map it ran on.
+
+    ``mean``: the mean over cells of the fraction of starts that succeed; ``p10``: its
+    10th percentile; ``always`` and ``never``: the shares of cells solved from every start
+    and from none.
+    """
+    out: dict[str, Any] = {"starts": int(data.ix.max()) + 1 if data.ix.size else 0}
+    per: dict[str, Any] = {}
+    for s in solvers:
+        _, runs, hits = probability_cells(data, s)
+        p = hits / runs if runs.size else np.empty(0)
+        some = bool(p.size)
+        per[s] = {
+            "cells": int(p.size),
+            "mean": float(p.mean()) if some else None,
+            "p10": float(np.percentile(p, 10)) if some else None,
+            "always": float(np.mean(p == 1.0)) if some else None,
+            "never": float(np.mean(p == 0.0)) if some else None,
+        }
+    out["solvers"] = per
+    return out

@@ -14,8 +14,8 @@ class MapData:
     """One dense map, in columns (a row per cell, in ``iy``-major order).
 
     Attributes:
-        kind: ``success``, ``basin`` or ``starts``.
-        ix, iy: Cell indices (``starts``: start index, target index).
+        kind: ``success``, ``basin``, ``starts`` or ``probability``.
+        ix, iy: Cell indices (``starts``, ``probability``: start index, target index).
         u, v: Cell coordinates: target (x, y) [m], initial (q1, q2), or (target id, start).
         fixed: Other per-cell columns (target class and legal branches of a success map).
         outcomes: Per solver spec, one outcome per cell ("" where not computed).

@@ -2,9 +2,11 @@
 
 Files ``*.csv.gz``, one row per cell, ``iy``-major: ``ix, iy``, the cell's
 coordinates (``x, y`` [m] of a success map's target; ``q1_0, q2_0`` of a basin
-map's initial guess; ``target_id, start`` of the random starts), the success
-map's ``target_class`` and ``legal_branches``, then one column per solver spec
-with the cell's outcome (empty where that solver was not run on the cell).
+map's initial guess; ``target_id, start`` of the random starts; ``x, y`` of a
+success-probability map's target, a row per (start ``ix``, target cell ``iy``)), the
+success map's ``target_class`` and ``legal_branches`` (a probability map's
+``target_class``), then one column per solver spec with the cell's outcome (empty where
+that solver was not run on the cell).
 Floats are written with ``repr``; the gzip header has no time stamp and no file
 name, so the same map gives the same bytes. ``pandas.read_csv(path)`` reads it.
 """
@@ -22,8 +24,18 @@ from ikcompare.results.csv_io import ResultsFileError
 from ikcompare.results.map_data import MapData
 
 #: Coordinate columns per map kind.
-COORDS = {"success": ("x", "y"), "basin": ("q1_0", "q2_0"), "starts": ("target_id", "start")}
-FIXED = {"success": ("target_class", "legal_branches"), "basin": (), "starts": ()}
+COORDS = {
+    "success": ("x", "y"),
+    "basin": ("q1_0", "q2_0"),
+    "starts": ("target_id", "start"),
+    "probability": ("x", "y"),
+}
+FIXED = {
+    "success": ("target_class", "legal_branches"),
+    "basin": (),
+    "starts": (),
+    "probability": ("target_class",),
+}
 
 
 def map_bytes(data: MapData) -> bytes:
