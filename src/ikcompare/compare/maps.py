@@ -48,6 +48,9 @@ SCALAR_CELLS = 121
 SCALAR_STARTS = 4
 #: Targets of the random-starts study for a per-target-only solver (the first ones).
 SCALAR_START_TARGETS = 50
+#: Largest number of solves (cells × starts) of a per-target-only or multi-start solver on
+#: the success-probability map (a sub-grid of cells, every start of each).
+SCALAR_PROBABILITY_SOLVES = 256
 #: Cells per task (tasks of one map run in parallel).
 MAP_BLOCK = 10_000
 
@@ -176,7 +179,8 @@ def map_cells(spec: RunSpec, plan: MapPlan, config: SolverConfig | PeerConfig) -
         iy = np.repeat(np.arange(rows), cols)
         return np.nonzero((ix < SCALAR_STARTS) & (iy < SCALAR_START_TARGETS))[0]
     if plan.kind == "probability":  # a sub-grid of target cells, every start of each
-        k = _stride(side)
+        per_side = max(2, math.isqrt(max(1, SCALAR_PROBABILITY_SOLVES // max(1, cols))))
+        k = max(1, math.ceil(side / per_side))
         keep = [iy * side + ix for iy in range(0, side, k) for ix in range(0, side, k)]
         return np.array([c * cols + j for c in keep for j in range(cols)], dtype=np.int64)
     k = _stride(side)

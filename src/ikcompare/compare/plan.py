@@ -52,8 +52,8 @@ class RunSpec:
         basin_grid: Side of the initial-guess grid of a basin map.
         starts: Random legal starts per target of the random-starts study (0: none).
         start_targets: Targets of that study (the first ones reachable within limits).
-        prob_grid: Side of the success-probability map's target grid (0: none), at most
-            ``grid`` (the success map's).
+        prob_grid: Side of the success-probability map's target grid (0, the default:
+            none; a study file asks for it), at most ``grid`` (the success map's).
         prob_starts: Random legal starts per cell of that map.
         seed: Seed of everything random.
         title: One line describing the run.
@@ -76,7 +76,7 @@ class RunSpec:
     basin_grid: int = 200
     starts: int = 32
     start_targets: int = 100
-    prob_grid: int = 40
+    prob_grid: int = 0
     prob_starts: int = 8
     seed: int = 0
     title: str = ""
