@@ -9,13 +9,22 @@ converges outside them is rejected and a new one starts from a random q,
 up to ``slimit`` searches: S = 1 is one search (``rtb_ik_LM``), S = 100 is
 roboticstoolbox's default (``rtb_ik_LM_restarts``, its own restarts). On
 failure the C++ solver returns a random q, not its last iterate.
+
+**Reproducible.** The C++ solver draws its random restarts and the q it returns on
+failure from the C library's ``rand()``, which nothing seeds. Before every call the
+adapter seeds it (``srand``) from the call's own inputs (target and start, CRC-32 of
+their bytes): the same call gives the same answer in any process, in any order, so a
+report's rows are byte-identical for a seed.
 """
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import functools
 import io
 import math
+import zlib
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -30,6 +39,23 @@ if TYPE_CHECKING:
 #: roboticstoolbox's own default number of searches.
 RTB_SLIMIT = 100
 MASK = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
+
+
+def _libc() -> Any:
+    """The C library (for ``srand``), or None where it cannot be loaded."""
+    try:
+        return ctypes.CDLL(ctypes.util.find_library("c") or None)
+    except OSError:  # pragma: no cover - every supported platform has one
+        return None
+
+
+_LIBC = _libc()
+
+
+def call_seed(target: tuple[float, ...], q0: FloatArray) -> int:
+    """The ``srand`` seed of one call: CRC-32 of its target and start (as float64 bytes)."""
+    data = np.concatenate([np.asarray(target[:2], np.float64), np.asarray(q0, np.float64)])
+    return zlib.crc32(data.tobytes())
 
 
 class RtbCore:
@@ -52,6 +78,8 @@ class RtbCore:
         tep = np.eye(4)
         tep[0, 3], tep[1, 3] = float(target[0]), float(target[1])
         s = self.settings
+        if _LIBC is not None:  # its restarts and its failure q come from rand(): seed it
+            _LIBC.srand(call_seed(target, q0))
         sol = self.ets.ik_LM(
             tep,
             q0=np.asarray(q0, dtype=np.float64),
@@ -100,13 +128,16 @@ def _info(name: str, slimit: int, summary: str) -> PeerInfo:
         iteration_cap=f"ilimit = max_iterations per search, slimit = {slimit} search"
         + ("es" if slimit > 1 else ""),
         failure_signal="IKSolution.success = False (and a reason)",
-        on_failure="a random q (its last random restart), not the last iterate",
+        on_failure="a random q (its last random restart), not the last iterate; rand() is "
+        "seeded from the call's target and start, so that q is reproducible",
         differs=(
             "ilimit = max_iterations (100) instead of roboticstoolbox's 30, as every solver "
-            "here; slimit = 1 for a one-start comparison"
+            "here; slimit = 1 for a one-start comparison; the C library's rand() seeded before "
+            "every call (reproducible rows)"
             if slimit == 1
             else "ilimit = max_iterations (100) instead of roboticstoolbox's 30; slimit left "
-            "at its default 100 (its own random restarts)"
+            "at its default 100 (its own random restarts, drawn from rand(), seeded before "
+            "every call from its target and start: reproducible rows)"
         ),
         make=functools.partial(_rtb_core, slimit),  # picklable: configs go to workers
     )

@@ -108,3 +108,32 @@ def test_a_missing_peer_says_how_to_install_it(monkeypatch) -> None:
     assert "pip install 'ikcompare[peers]'" in missing(info)
     with pytest.raises(PeerNotInstalledError, match="pin-pink, which is not installed"):
         make_solver(load_chain("rr_limited").build(), "peer:pink")
+
+
+@pytest.mark.parametrize("peer", ["rtb_ik_LM", "rtb_ik_LM_restarts"])
+def test_roboticstoolbox_answers_are_reproducible(peer) -> None:
+    """Its failure q and its own restarts come from rand(): seeded per call, the same call
+    gives the same answer, in any order; another call gives another (still random) q."""
+    model = load_chain("rr_limited").build()
+    solver = make_solver(model, f"peer:{peer}")
+    calls = [((2.5, 0.0), np.array([0.2, 1.0])), ((-1.3, 0.2), np.array([0.5, 2.5])),
+             ((0.0, -3.0), np.array([1.0, 0.5]))]  # fmt: skip
+    first = [solver.solve(t, q) for t, q in calls]
+    again = [solver.solve(t, q) for t, q in reversed(calls)][::-1]
+    for a, b in zip(first, again, strict=True):
+        assert np.array_equal(a.q, b.q) and a.status == b.status and a.iterations == b.iterations
+    assert not first[0].claimed_success  # unreachable: the returned q is the library's random one
+    assert not np.array_equal(first[0].q, first[2].q)
+
+
+def test_a_peers_report_is_byte_identical_run_twice(tmp_path) -> None:
+    """``report`` with roboticstoolbox twice, one seed: the same results.csv, rtb rows included."""
+    from ikcompare.cli.main import main
+
+    argv = ["report", "rr_limited", "--targets", "20", "--grid", "3", "--workers", "2",
+            "--solvers", "dls,peer:rtb_ik_LM,peer:rtb_ik_LM_restarts", "--name", "p"]  # fmt: skip
+    assert main([*argv, "--out", str(tmp_path / "a")]) == 0
+    assert main([*argv, "--out", str(tmp_path / "b")]) == 0
+    a = (tmp_path / "a" / "p" / "results.csv").read_bytes()
+    b = (tmp_path / "b" / "p" / "results.csv").read_bytes()
+    assert a == b and b"peer:rtb_ik_LM" in a
