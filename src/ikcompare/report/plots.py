@@ -40,6 +40,9 @@ BRANCH_COLOURS = {
     "forward": "#1f77b4",
     "reverse": "#ff7f0e",
 }
+#: Colours of the solvers' results on the family plot (none is an elbow's blue or orange).
+RESULT_COLOURS = ["#000000", "#d62728", "#2ca02c", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+                  "#bcbd22", "#17becf"]  # fmt: skip
 METADATA = {"Software": None}  # no version stamp: identical inputs give identical PNGs
 
 
@@ -114,6 +117,20 @@ def workspace_map(data: MapData | None, out: Path, reach: float) -> str | None:
     return _save(fig, out, "workspace.png")
 
 
+def _panel_grid(n: int, right: float, pad: float) -> tuple[plt.Figure, Any, float]:
+    """A figure of ``n`` map panels, 3 a row, in a fixed layout; its height [in]."""
+    cols = min(3, n)
+    nrows = math.ceil(n / cols)
+    height = 3.4 * nrows + pad
+    fig, axes = plt.subplots(nrows, cols, figsize=(3.6 * cols, height), squeeze=False)
+    # a fixed layout: laying out 9 panels automatically costs seconds per figure
+    fig.subplots_adjust(
+        left=0.08, right=right, bottom=0.75 / height, top=1 - 0.85 / height, wspace=0.35,
+        hspace=0.5,
+    )  # fmt: skip
+    return fig, axes, height
+
+
 def _panels(
     data: MapData,
     solvers: Sequence[str],
@@ -121,14 +138,7 @@ def _panels(
     labels: tuple[str, str],
 ) -> tuple[plt.Figure, Any]:
     n = len(solvers)
-    cols = min(3, n)
-    nrows = math.ceil(n / cols)
-    height = 3.4 * nrows + 0.8
-    fig, axes = plt.subplots(nrows, cols, figsize=(3.6 * cols, height), squeeze=False)
-    # a fixed layout: laying out 9 panels automatically costs seconds per figure
-    fig.subplots_adjust(
-        left=0.08, right=0.98, bottom=0.75 / height, top=1 - 0.85 / height, wspace=0.35, hspace=0.5
-    )
+    fig, axes, _ = _panel_grid(n, right=0.98, pad=0.8)
     u, v = data.u.tolist(), data.v.tolist()
     for ax, s in zip(axes.flat, solvers, strict=False):
         outs = data.outcomes.get(s, [])
@@ -186,13 +196,7 @@ def probability_map(data: MapData | None, solvers: Sequence[str], out: Path) -> 
     extent = (x0 - half, x1 + half, float(ys.min()) - half, float(ys.max()) + half)
     infeasible = np.array([c != "feasible" for c in data.fixed["target_class"][::k]])
     n = len(solvers)
-    cols = min(3, n)
-    nrows = math.ceil(n / cols)
-    height = 3.4 * nrows + 0.9
-    fig, axes = plt.subplots(nrows, cols, figsize=(3.6 * cols, height), squeeze=False)
-    fig.subplots_adjust(
-        left=0.08, right=0.9, bottom=0.75 / height, top=1 - 0.85 / height, wspace=0.35, hspace=0.5
-    )
+    fig, axes, height = _panel_grid(n, right=0.9, pad=0.9)
     image = None
     for ax, s in zip(axes.flat, solvers, strict=False):
         grid = np.full(n_cells, np.nan)
@@ -480,7 +484,7 @@ def family_plot(
 ) -> list[str]:
     """RRR position targets: joint angles against φ for both elbows, legal arcs, solver results."""
     names = []
-    markers = ["o", "s", "^", "v", "D", "P", "X"]
+    markers = ["o", "s", "^", "v", "D", "P", "X", "*", "h"]
     for tid in sorted({int(r.target_id) for r in family}):
         fig, axes = plt.subplots(3, 1, figsize=(7, 7), sharex=True)
         for elbow, colour in (("elbow_down", "#1f77b4"), ("elbow_up", "#ff7f0e")):
@@ -514,18 +518,21 @@ def family_plot(
                     [_wrap(p) for p in rows["phi"][sel].tolist()],
                     rows["q"][sel, j],
                     marker=markers[k % len(markers)],
-                    s=28,
+                    s=30,
                     facecolors="none",
-                    edgecolors="k",
-                    linewidths=0.8,
+                    edgecolors=RESULT_COLOURS[k % len(RESULT_COLOURS)],
+                    linewidths=1.0,
                     label=s if j == 0 else None,
                 )
         for j, ax in enumerate(axes):
             ax.set_ylabel(f"q{j + 1} [rad]")
         axes[-1].set_xlabel("end-effector angle φ [rad]")
         axes[0].legend(fontsize=6, ncol=2, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        at = np.flatnonzero(rows["target_id"] == tid)
+        where = f" (x = {rows['x'][at[0]]:.4g} m, y = {rows['y'][at[0]]:.4g} m)" if at.size else ""
         axes[0].set_title(
-            f"self-motion family of target {tid}; black: converged solver results", fontsize=9
+            f"self-motion family of target {tid}{where}; markers: converged solver results",
+            fontsize=9,
         )
         names.append(_save(fig, out, f"family_{tid}.png"))
     return names

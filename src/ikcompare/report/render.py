@@ -14,6 +14,7 @@ The verdict's tolerances and the solvers' configs are read from ``run.json``.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -298,6 +299,11 @@ def _headline_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None
     _start_and_failure_tables(doc, per, solvers)
 
 
+def _shares(v: dict[str, Any], keys: tuple[str, ...]) -> list[str]:
+    """The shares ``v[k]`` for ``k`` in ``keys``, as percentages."""
+    return [pct(v[k]) for k in keys]
+
+
 def _random_starts_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
     """The random starts section."""
     if "random_starts" in summary:
@@ -325,10 +331,7 @@ def _random_starts_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) ->
                     f"`{s}`",
                     str(v.get("targets", rs["targets"])),
                     str(v.get("starts", rs["starts"])),
-                    pct(v["mean_success"]),
-                    pct(v["p10_success"]),
-                    pct(v["all_starts"]),
-                    pct(v["no_start"]),
+                    *_shares(v, ("mean_success", "p10_success", "all_starts", "no_start")),
                 ]
                 for s, v in rs["solvers"].items()
             ],
@@ -345,11 +348,10 @@ def _random_starts_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) ->
         doc.table(
             ["solver", "cells", "mean success", "p10 over cells", "every start", "no start"],
             [
-                [f"`{s}`", str(v["cells"]), pct(v["mean"]), pct(v["p10"]), pct(v["always"]),
-                 pct(v["never"])]
+                [f"`{s}`", str(v["cells"]), *_shares(v, ("mean", "p10", "always", "never"))]
                 for s, v in sp["solvers"].items()
             ],
-        )  # fmt: skip
+        )
 
 
 def _branches_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
@@ -455,6 +457,58 @@ def _probability_figure(f: ReportFiles) -> tuple[str | None, str]:
         "cell) from which the solver succeeds; grey: no legal solution; white: not run (a "
         "per-target or multi-start solver runs on a sub-grid).",
     )
+
+
+#: A joint this close to a limit [rad] at an interval's end is the one that cuts it.
+CUT_TOL = 0.05
+
+
+def _cutting_joint(f: ReportFiles, tid: int, elbow: str, phi: float) -> str:
+    """The joint at a limit where a legal φ interval of ``elbow`` ends (from ``family.csv``)."""
+    pts = [r for r in f.family if r.target_id == tid and r.elbow == elbow]
+    if not pts:
+        return "?"
+    near = min(pts, key=lambda r: abs(math.remainder(r.phi - phi, 2 * math.pi)))
+    joints = f.run["chain"]["joints"]
+    best = ("?", math.inf)
+    for j, (q, joint) in enumerate(zip(near.q, joints, strict=True)):
+        for side, bound in (("lower", float(joint["lower"])), ("upper", float(joint["upper"]))):
+            d = abs(q - bound)
+            if d < best[1]:
+                best = (f"q{j + 1} at its {side} limit {bound:.4g}", d)
+    # the family is sampled every 0.5°: a joint farther than that from its limit cuts nothing
+    return best[0] if best[1] <= CUT_TOL else "±π, no limit"
+
+
+def _family_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
+    """The self-motion families of the example targets: legal φ intervals, what cuts each."""
+    ids = sorted({int(r.target_id) for r in f.family})
+    if not ids:
+        return
+    doc.h(2, "Self-motion families")
+    doc.p(
+        "An RRR arm reaches a position target along a family of poses, one per end-effector "
+        "angle φ and elbow. The limits keep parts of it: the legal φ intervals of each elbow "
+        "(`intervals.csv`), and the joint whose limit ends each one (from the sampled family, "
+        "`family.csv`). The plots below draw them."
+    )
+    lines = []
+    for tid in ids:
+        at = np.flatnonzero(f.rows["target_id"] == tid)
+        where = f"x = {f.rows['x'][at[0]]:.4g} m, y = {f.rows['y'][at[0]]:.4g} m" if at.size else ""
+        for elbow in ("elbow_down", "elbow_up"):
+            legal = [iv for iv in f.intervals if iv.target_id == tid and iv.elbow == elbow
+                     and iv.kind == "legal"]  # fmt: skip
+            if not legal:
+                lines.append(f"target {tid} ({where}), {elbow}: no legal φ")
+                continue
+            parts = [
+                f"[{iv.lo:.4g}, {iv.hi:.4g}] rad (from {_cutting_joint(f, tid, elbow, iv.lo)} "
+                f"to {_cutting_joint(f, tid, elbow, iv.hi)})"
+                for iv in legal
+            ]
+            lines.append(f"target {tid} ({where}), {elbow}: legal φ in " + "; ".join(parts))
+    doc.bullets(lines)
 
 
 def _plots_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
@@ -656,6 +710,7 @@ SECTIONS = (
     _random_starts_section,
     _branches_section,
     _solvers_section,
+    _family_section,
     _plots_section,
     _files_section,
 )
