@@ -349,3 +349,30 @@ def _alive_pid(pid: int) -> bool:
             return f.read().split()[2] != "Z"
     except FileNotFoundError:
         return False
+
+
+def test_latency_is_one_call_per_sampled_row_and_an_old_report_still_renders(
+    report_dir: Path, tmp_path: Path
+) -> None:
+    """``latency.csv`` names rows of ``results.csv`` (every solver on the same sample); a report
+    folder made before it existed renders with throughput only."""
+    import shutil
+
+    from ikcompare.report.render import render
+    from ikcompare.results.csv_io import read_table
+    from ikcompare.results.rows import TimingRow
+
+    rows = read_csv(report_dir / "results.csv", ResultRow, index="row")[0]
+    lat = read_table(report_dir / "latency.csv", TimingRow)
+    sampled = [rows[i] for i in lat["row"].tolist()]
+    per_solver = {s: {(r.target_id, r.guess) for r in sampled if r.solver == s} for s in SOLVERS}
+    assert len({frozenset(v) for v in per_solver.values()}) == 1  # the same sample for all
+    assert all(t > 0 for t in lat["time_us"].tolist())
+    summary = json.loads((report_dir / "summary.json").read_text())
+    assert all(summary["solvers"][s]["latency_samples"] == len(per_solver[s]) for s in SOLVERS)
+    old = tmp_path / "old"
+    shutil.copytree(report_dir, old)
+    (old / "latency.csv").unlink()
+    again = render(old)
+    assert "latency_us" not in again["solvers"]["dls"]
+    assert "per target (throughput" in (old / "report.md").read_text()
