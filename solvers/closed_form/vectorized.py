@@ -51,6 +51,27 @@ def _legal_column(q: FloatArray, lower: float, upper: float, revolute: bool) -> 
     return (q >= lo) & (q <= upper + LIMIT_TOL)
 
 
+def _principal(q: FloatArray) -> FloatArray:
+    r"""``q`` wrapped to :math:`[-\pi, \pi]` (the principal value, as ``angles.wrap``)."""
+    out: FloatArray = q - TWO_PI * np.round(q * (1.0 / TWO_PI))
+    return out
+
+
+def _in_box(v: FloatArray, lower: float, upper: float) -> FloatArray:
+    r"""The representative :math:`v + 2\pi k` in [lower, upper] nearest ``v``, clipped to it.
+
+    Ties go to the lower one; where none is in the box, the first above ``lower``.
+    """
+    best = v + TWO_PI * np.ceil((lower - LIMIT_TOL - v) * (1.0 / TWO_PI))
+    r = best + TWO_PI
+    while bool(np.any(r <= upper + LIMIT_TOL)):
+        closer = (r <= upper + LIMIT_TOL) & (np.abs(r - v) < np.abs(best - v))
+        best = np.where(closer, r, best)
+        r = r + TWO_PI
+    out: FloatArray = np.clip(best, lower, upper)
+    return out
+
+
 #: Targets per block: blocks that fit in cache make the elementwise passes ~2x faster.
 BLOCK = 16384
 
@@ -113,5 +134,11 @@ def _rr_block(
             qi = th if (signs[i] == 1.0 and offsets[i] == 0.0) else signs[i] * (th - offsets[i])
             legal &= _legal_column(qi, lower[i], upper[i], True)
             qcols.append(qi)
-        out.append((np.column_stack(qcols), legal))
+        # as the scalar closed form: a legal branch at its representatives in the box (the
+        # nearest to the principal value), an illegal one at its principal values
+        final = [
+            np.where(legal, _in_box(principal, lower[i], upper[i]), principal)
+            for i, principal in enumerate(_principal(qc) for qc in qcols)
+        ]
+        out.append((np.column_stack(final), legal))
     return VectorBranches(reachable, out[0][0], out[1][0], out[0][1], out[1][1])

@@ -15,7 +15,12 @@ from ikcompare.solvers.closed_form.solutions import joint_distance
 
 @pytest.mark.parametrize(
     "limits",
-    [[(-math.pi, math.pi), (0.1, 2.6)], [(0.0, 2 * math.pi), (-2.0, 0.5)], [(-1.0, 1.0)] * 2],
+    [
+        [(-math.pi, math.pi), (0.1, 2.6)],
+        [(0.0, 2 * math.pi), (-2.0, 0.5)],
+        [(-1.0, 1.0)] * 2,
+        [(-2 * math.pi, 2 * math.pi), (0.0, 2 * math.pi)],  # ranges holding 2 representatives
+    ],
 )
 def test_rr_vectorized_matches_scalar(limits, monkeypatch) -> None:
     monkeypatch.setattr(cv, "BLOCK", 256)  # exercise the block loop
@@ -33,6 +38,12 @@ def test_rr_vectorized_matches_scalar(limits, monkeypatch) -> None:
         assert vb.legal_up[i] == up.within_limits
         assert joint_distance(chain, vb.q_down[i], down.q) < 1e-9
         assert joint_distance(chain, vb.q_up[i], up.q) < 1e-9
+        # the same representative as the scalar closed form: inside the box when legal
+        assert np.allclose(vb.q_down[i], down.q, rtol=0, atol=1e-9), (i, vb.q_down[i], down.q)
+        assert np.allclose(vb.q_up[i], up.q, rtol=0, atol=1e-9), (i, vb.q_up[i], up.q)
+        for q, ok in ((vb.q_down[i], vb.legal_down[i]), (vb.q_up[i], vb.legal_up[i])):
+            if ok:
+                assert np.all(q >= chain.lower) and np.all(q <= chain.upper)
 
 
 def test_rrr_pose_vectorized_matches_scalar(rrr) -> None:
