@@ -198,6 +198,21 @@ class Chain:
         return replace(self, joints=joints)
 
     # -- models ----------------------------------------------------------------
+    @cached_property
+    def key(self) -> tuple[object, ...]:
+        """The chain's value as a hashable tuple: equal for equal chains (caches key on it).
+
+        Name, source, URDF source, joints (type, length, limits) and the plane map; two
+        chains with one key build the same model. Computed once per chain (it is frozen).
+        """
+        pl = self.plane
+        plane = (
+            *pl.origin.tolist(), *pl.e1.tolist(), *pl.e2.tolist(), *pl.normal.tolist(),
+            pl.signs, pl.offsets, *pl.tip_axis.tolist(), pl.tip_angle,
+        )  # fmt: skip
+        joints = tuple((j.name, j.type, j.length, j.lower, j.upper) for j in self.joints)
+        return (self.name, self.source, self.urdf, joints, plane)
+
     def build(self) -> ChainModel:
         """Build the Pinocchio model of the chain, with an ``ikcompare_tip`` frame at the tip."""
         from ikcompare.models.chain_model import ChainModel

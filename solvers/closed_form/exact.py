@@ -145,7 +145,7 @@ def solve(
 
         return solve_family(chain, tgt, model=model, verify=verify)
     if verify and model is None:
-        model = chain.build()
+        model = prepared_model(chain)
     lengths = chain.compiled.lengths
     pose_fn = entry.pose if pose else None
     fn = pose_fn or entry.position
@@ -181,6 +181,26 @@ def solve(
     else:
         cls = LIMIT_BLOCKED
     return Branches(tgt, cls, kind == "boundary", tuple(branches), note)
+
+
+#: Models prepared by :func:`solve` for chains given without one, by chain value.
+_PREPARED: dict[tuple[object, ...], ChainModel] = {}
+#: Largest number of prepared models kept (the oldest goes first).
+PREPARED_MAX = 16
+
+
+def prepared_model(chain: Chain) -> ChainModel:
+    """The chain's model, built once per chain value (``Chain.key``).
+
+    ``solve(chain, p)`` with its defaults then costs the solve, not a model build.
+    """
+    key = chain.key
+    model = _PREPARED.get(key)
+    if model is None:
+        if len(_PREPARED) >= PREPARED_MAX:
+            _PREPARED.pop(next(iter(_PREPARED)))
+        model = _PREPARED[key] = chain.build()
+    return model
 
 
 def _chain_and_model(

@@ -215,3 +215,32 @@ def test_pose_target_for_two_link_chain(rr) -> None:
     phi = float(down.q.sum())
     br = closed_form.solve(rr, (1.2, 0.4, phi))
     assert br.labels == ["elbow_down"]
+
+
+def test_a_chain_without_a_model_is_built_once_and_a_changed_chain_is_not_served_stale(
+    monkeypatch,
+) -> None:
+    from ikcompare.models import Chain
+    from ikcompare.solvers.closed_form import exact
+
+    builds: list[str] = []
+    real = Chain.build
+
+    def counted(self):
+        builds.append(self.name)
+        return real(self)
+
+    monkeypatch.setattr(Chain, "build", counted)
+    monkeypatch.setattr(exact, "_PREPARED", {})
+    a = make_chain("same_name", "RR", [1.0, 0.7], [(-3.0, 3.0), (0.1, 2.6)])
+    for _ in range(5):
+        sol = closed_form.solve(a, (1.2, 0.4))
+    assert builds == ["same_name"]
+    assert all(b.fk_error < 1e-12 for b in sol.branches)
+    b = make_chain("same_name", "RR", [0.9, 0.8], [(-3.0, 3.0), (0.1, 2.6)])  # same name
+    other = closed_form.solve(b, (1.2, 0.4))
+    assert builds == ["same_name", "same_name"]  # a new model for the new value
+    assert all(br.fk_error < 1e-12 for br in other.branches)  # verified on its own model
+    c = make_chain("same_name", "RR", [0.9, 0.8], [(-3.0, 3.0), (0.2, 2.6)])  # other limits
+    closed_form.solve(c, (1.2, 0.4))
+    assert len(builds) == 3 and a.key != b.key != c.key
