@@ -18,13 +18,13 @@ import numpy as np
 
 from ikcompare.compare.seam import seam_test
 from ikcompare.compare.targets import Target
-from ikcompare.compare.verify import normalise
+from ikcompare.compare.verify import verdict_columns
 from ikcompare.models import Chain, ChainModel
-from ikcompare.models.tolerances import FAMILY_TOL, Tolerances
+from ikcompare.models.tolerances import Tolerances
 from ikcompare.results.rows import ResultRow
 from ikcompare.results.table import Table, column_array
-from ikcompare.solvers.batch.result import BatchResult, limit_violations
-from ikcompare.solvers.closed_form.solutions import Family, FloatArray, Solutions
+from ikcompare.solvers.batch.result import BatchResult
+from ikcompare.solvers.closed_form.solutions import FloatArray, Solutions
 from ikcompare.solvers.core.task_space import task_space_of
 
 #: One (target, its exact solutions, guess kind, initial guess) of a chunk.
@@ -69,49 +69,6 @@ def _seams(chain: Chain, items: Sequence[Item]) -> list[bool]:
     return out
 
 
-def verdict_columns(
-    model: ChainModel, items: Sequence[Item], batch: BatchResult, tolerances: Tolerances
-) -> dict[str, np.ndarray]:
-    """The verdict columns of one solver's results on the items (see :func:`verify`)."""
-    chain = model.chain
-    q = normalise(chain, np.asarray(batch.q, dtype=np.float64))
-    errors, phis = [], []
-    for (target, _, _, _), qi in zip(items, q, strict=True):
-        tip = model.fk(qi)  # as fk_error and verify: the same scalar arithmetic
-        errors.append(task_space_of(target.values).error(target.values, tip))
-        phis.append(tip[2])
-    error = np.array(errors, dtype=np.float64)
-    viol = limit_violations(q, chain.lower, chain.upper)
-    converged = error <= tolerances.success
-    within = viol <= tolerances.limit
-    success = converged & within
-    claimed = np.asarray(batch.claimed_success, dtype=bool)
-    labels: list[str | None] = [None] * len(items)
-    legal: list[bool | None] = [None] * len(items)
-    for k in np.flatnonzero(converged).tolist():
-        labels[k] = items[k][1].nearest(chain, q[k])[0]
-    for k, (_, sol, _, _) in enumerate(items):
-        if isinstance(sol, Family):
-            legal[k] = bool(converged[k]) and sol.lands_legally(labels[k], phis[k], FAMILY_TOL)
-    return {
-        "solver": column_array("str", [batch.solver] * len(items)),
-        "status": column_array("str", batch.status.tolist()),
-        "claimed_success": claimed,
-        "converged": converged,
-        "within_limits": within,
-        "success": success,
-        "false_success": claimed & ~success,
-        "error": error,
-        "max_limit_violation": viol,
-        "iterations": np.asarray(batch.iterations, dtype=np.int64),
-        "restarts": np.asarray(batch.restarts, dtype=np.int64),
-        "branch": column_array("str | None", labels),
-        "phi": np.array(phis, dtype=np.float64),
-        "on_legal_family": column_array("bool | None", legal),
-        "q": q,
-    }
-
-
 def interleave(per_solver: Sequence[np.ndarray]) -> np.ndarray:
     """Row ``k · S + s`` = entry ``k`` of solver ``s``'s column (S = ``len(per_solver)``)."""
     stacked = np.stack(per_solver, axis=1)
@@ -129,7 +86,9 @@ def chunk_table(
     if not items or not batches:
         return Table.empty(ResultRow, n)
     per_item = item_columns(model, items)
-    per_solver = [verdict_columns(model, items, b, tolerances) for b in batches]
+    targets = [t.values for t, _, _, _ in items]
+    sols = [s for _, s, _, _ in items]
+    per_solver = [verdict_columns(model, targets, sols, b, tolerances) for b in batches]
     cols = {name: np.repeat(col, len(batches), axis=0) for name, col in per_item.items()}
     for name in per_solver[0]:
         cols[name] = interleave([v[name] for v in per_solver])

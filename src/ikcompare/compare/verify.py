@@ -21,11 +21,11 @@ import numpy as np
 
 from ikcompare.models import Chain, ChainModel
 from ikcompare.models.tolerances import FAMILY_TOL, Tolerances
-from ikcompare.solvers.batch.result import limit_violations
-from ikcompare.solvers.closed_form.exact import fk_error
+from ikcompare.results.table import column_array
+from ikcompare.solvers.batch.result import BatchResult, gather, limit_violations
 from ikcompare.solvers.closed_form.solutions import Family, Solutions
-from ikcompare.solvers.core.result import FloatArray, IKResult, limit_violation
-from ikcompare.solvers.core.task_space import TASK_SPACES
+from ikcompare.solvers.core.result import FloatArray, IKResult
+from ikcompare.solvers.core.task_space import TASK_SPACES, task_space_of
 
 
 @dataclass(frozen=True)
@@ -47,7 +47,6 @@ class Verified:
         time_us: Wall time [µs].
         restarts: Random restarts used.
         branch: Nearest closed-form branch label (converged results only).
-        branch_distance: Joint-space distance to that branch [rad].
         phi: End-effector angle of the result [rad] (from FK).
         on_legal_family: Family targets: whether (elbow, φ) lies on a legal interval.
     """
@@ -66,7 +65,6 @@ class Verified:
     time_us: float
     restarts: int
     branch: str | None
-    branch_distance: float
     phi: float
     on_legal_family: bool | None = None
 
@@ -122,39 +120,83 @@ def verify(
 ) -> Verified:
     """Verify ``result`` with Pinocchio FK and the limits, and match it to the closed form.
 
-    ``tolerances``: the verdict's (default :class:`Tolerances`: 1e-6 m / rad, 1e-9).
+    The one-row case of :func:`verdict_columns`. ``tolerances``: the verdict's (default
+    :class:`Tolerances`: 1e-6 m / rad, 1e-9).
     """
     tolerances = tolerances or Tolerances()
-    chain = model.chain
-    q = normalise(chain, np.asarray(result.q, dtype=np.float64))
-    err = fk_error(model, q, target)
-    viol = limit_violation(q, chain.lower, chain.upper)
-    converged = bool(err <= tolerances.success)
-    within = bool(viol <= tolerances.limit)
-    label, dist = solutions.nearest(chain, q) if converged else (None, math.nan)
-    phi = model.fk(q)[2]
-    on_legal = None
-    if isinstance(solutions, Family):
-        on_legal = converged and solutions.lands_legally(label, phi, FAMILY_TOL)
+    one = gather(result.solver, model.nq, [result], result.time_s)
+    c = verdict_columns(model, [target], [solutions], one, tolerances)
+    converged = bool(c["converged"][0])
     return Verified(
         solver=result.solver,
         q0=np.asarray(q0, dtype=np.float64),
-        q=q,
+        q=c["q"][0],
         status=result.status,
         claimed_success=bool(result.claimed_success),
         converged=converged,
-        within_limits=within,
-        success=converged and within,
-        error=float(err),
-        max_limit_violation=viol,
+        within_limits=bool(c["within_limits"][0]),
+        success=bool(c["success"][0]),
+        error=float(c["error"][0]),
+        max_limit_violation=float(c["max_limit_violation"][0]),
         iterations=result.iterations,
         time_us=result.time_s * 1e6,
         restarts=result.restarts,
-        branch=label,
-        branch_distance=float(dist),
-        phi=float(phi),
-        on_legal_family=on_legal,
+        branch=c["branch"][0],
+        phi=float(c["phi"][0]),
+        on_legal_family=c["on_legal_family"][0],
     )
+
+
+def verdict_columns(
+    model: ChainModel,
+    targets: Sequence[Sequence[float]],
+    sols: Sequence[Solutions],
+    batch: BatchResult,
+    tolerances: Tolerances,
+) -> dict[str, np.ndarray]:
+    """The verdict of one solver's results (``batch``) on ``targets``, as ``results.csv`` columns.
+
+    The one definition of the verdict (see the module): :func:`verify` is its one-row case.
+    On arrays where that gives the same bits (normalising, limit violations, masks); Pinocchio's
+    FK and the task error row by row (a vectorised dot or ``hypot`` rounds differently).
+    """
+    chain = model.chain
+    q = normalise(chain, np.asarray(batch.q, dtype=np.float64))
+    errors, phis = [], []
+    for target, qi in zip(targets, q, strict=True):
+        tip = model.fk(qi)  # as fk_error: the same scalar arithmetic
+        errors.append(task_space_of(target).error(target, tip))
+        phis.append(tip[2])
+    error = np.array(errors, dtype=np.float64)
+    viol = limit_violations(q, chain.lower, chain.upper)
+    converged = error <= tolerances.success
+    within = viol <= tolerances.limit
+    success = converged & within
+    claimed = np.asarray(batch.claimed_success, dtype=bool)
+    labels: list[str | None] = [None] * len(sols)
+    legal: list[bool | None] = [None] * len(sols)
+    for k in np.flatnonzero(converged).tolist():
+        labels[k] = sols[k].nearest(chain, q[k])[0]
+    for k, sol in enumerate(sols):
+        if isinstance(sol, Family):
+            legal[k] = bool(converged[k]) and sol.lands_legally(labels[k], phis[k], FAMILY_TOL)
+    return {
+        "solver": column_array("str", [batch.solver] * len(sols)),
+        "status": column_array("str", batch.status.tolist()),
+        "claimed_success": claimed,
+        "converged": converged,
+        "within_limits": within,
+        "success": success,
+        "false_success": claimed & ~success,
+        "error": error,
+        "max_limit_violation": viol,
+        "iterations": np.asarray(batch.iterations, dtype=np.int64),
+        "restarts": np.asarray(batch.restarts, dtype=np.int64),
+        "branch": column_array("str | None", labels),
+        "phi": np.array(phis, dtype=np.float64),
+        "on_legal_family": column_array("bool | None", legal),
+        "q": q,
+    }
 
 
 def verify_many(

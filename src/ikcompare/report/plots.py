@@ -21,6 +21,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from ikcompare.models.arrays import FloatArray
+from ikcompare.report.summary import probability_cells
 from ikcompare.results.map_data import MapData
 from ikcompare.results.rows import BranchRow, FamilyRow, IntervalRow, ResultRow, TraceRow
 from ikcompare.results.table import Table
@@ -184,8 +185,6 @@ def probability_map(data: MapData | None, solvers: Sequence[str], out: Path) -> 
     """Per solver: the share of random legal starts that succeed on each target cell."""
     if data is None or not solvers:
         return None
-    from ikcompare.report.summary import probability_cells
-
     n_cells = int(data.iy.max()) + 1 if data.iy.size else 0
     side = math.isqrt(n_cells)
     k = int(data.ix.max()) + 1 if data.ix.size else 0
