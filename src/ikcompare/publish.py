@@ -108,7 +108,7 @@ def replaced_run(spec: RunSpec, folder: Path) -> list[str]:
     new = run_identity(spec)
     differs = [k for k, v in new.items() if json.dumps(old.get(k)) != json.dumps(v)]
     old_solvers = [e.get("solver") for e in old.get("solvers", []) if isinstance(e, dict)]
-    if old_solvers != list(spec.solvers):
+    if old_solvers != list(spec.all_solvers):
         differs.append("solvers")
     targets = old.get("targets")
     targets = targets if isinstance(targets, dict) else {}

@@ -39,7 +39,9 @@ MAX_ROWS = 2_000_000
 def estimated_rows(spec: Any) -> int:
     """Upper estimate of a report's result rows: (targets + 64 special) × guesses × solvers."""
     guesses = 1 + spec.n_random + 2  # fixed, random, near each of at most two branches
-    return (spec.n_legal + spec.n_disc + 64) * guesses * len(spec.solvers)
+    return (spec.n_legal + spec.n_disc + 64) * guesses * len(spec.solvers) + (
+        spec.sample_targets * guesses * len(spec.sampled)
+    )
 
 
 def add_parser(sub: Any) -> None:
@@ -56,6 +58,11 @@ def add_parser(sub: Any) -> None:
         help="report name (folder) for one CHAIN [the chain, plus a hash of what differs]",
     )
     p.add_argument("--solvers", help="comma list of solver specs NAME[key=value,...]")
+    p.add_argument(
+        "--sample-solvers",
+        help="comma list of solver specs run on the sample only (the first 20 targets; "
+        "'' for none) [qp_qpsolvers[backend=osqp]; none with --solvers]",
+    )
     p.add_argument("--pose", action="store_true", help="pose targets (x, y, phi) for RRR chains")
     p.add_argument(
         "--deg", action="store_true", help="revolute --limits in degrees (the report is in rad)"
@@ -91,6 +98,11 @@ def run(args: argparse.Namespace) -> int:
     if args.solvers is not None:  # "closed_form" alone: the closed form only
         solvers = tuple(solver_specs(args.solvers, common)[1])
     changes = _check_flags(args)
+    if args.sample_solvers is not None:  # "": none
+        text = args.sample_solvers.strip()
+        changes["sampled"] = tuple(solver_specs(text, common)[1]) if text else ()
+    elif solvers is not None:
+        changes["sampled"] = ()  # the solvers asked for, and no others
     if args.chains:
         items = _chain_items(args, common, tolerances, seed, solvers)
     else:
@@ -144,7 +156,7 @@ def _chain_items(
     solvers: tuple[str, ...] | None,
 ) -> list[Any]:
     """The reports of the CHAIN arguments: study files, or chains with the chain flags."""
-    from ikcompare.compare.plan import BASE_SOLVERS, RunSpec
+    from ikcompare.compare.plan import BASE_SAMPLED, BASE_SOLVERS, RunSpec
     from ikcompare.compare.study import is_study, load_study
 
     items: list[Any] = []
@@ -169,6 +181,7 @@ def _chain_items(
                 name=args.name or report_name(name, chain, chosen, args.pose),
                 chain=chain,
                 solvers=chosen,
+                sampled=BASE_SAMPLED if solvers is None else (),
                 common=common,
                 tolerances=tolerances,
                 pose=args.pose,
@@ -205,7 +218,7 @@ def _adjusted(items: list[Any], changes: dict[str, Any]) -> list[Any]:
 
     def adjust(spec: Any) -> Any:
         spec = dataclasses.replace(spec, **changes)
-        check_installed(spec.solvers)  # a named peer that is missing: exit 2, before any work
+        check_installed(spec.all_solvers)  # a named peer that is missing: exit 2, before any work
         _ = spec.configs  # every solver of every report resolved before any work
         rows = estimated_rows(spec)
         if rows > MAX_ROWS:

@@ -7,7 +7,8 @@ solver once more, one ``solve(target, q0)`` call each, timed with
 :func:`time.perf_counter`; the solvers take turns item by item (their order rotates), so
 a slow phase of a shared machine falls on all of them alike. The call gives the result
 already in ``results.csv`` (batched and per-target paths agree bit for bit), so only the
-time is kept: ``latency.csv``, one row per sampled ``results.csv`` row.
+time is kept: ``latency.csv``, one row per sampled ``results.csv`` row. A sample solver
+(:class:`~ikcompare.compare.plan.RunSpec` ``sampled``) takes its turns on the items it ran.
 
 *Throughput* (``timings.csv``) is the other figure: the time per target when the solver
 solves the whole target set in its fastest mode (a batched call's time divided by its
@@ -22,7 +23,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from ikcompare.compare.plan import Chunk, RunSpec
-from ikcompare.compare.worker import chunk_items, chunk_model
+from ikcompare.compare.worker import chunk_items, chunk_model, sample_chunk
 from ikcompare.interrupt import checkpoint
 from ikcompare.models.arrays import FloatArray
 
@@ -30,17 +31,26 @@ from ikcompare.models.arrays import FloatArray
 LATENCY_TARGETS = 50
 
 
-def latency_sample(spec: RunSpec, chunks: Sequence[Chunk]) -> tuple[np.ndarray, FloatArray]:
-    """``(results.csv row numbers, latency [µs])`` of the sample (see the module)."""
+def latency_sample(
+    spec: RunSpec, chunks: Sequence[Chunk], n_main: int
+) -> tuple[np.ndarray, FloatArray]:
+    """``(results.csv row numbers, latency [µs])`` of the sample (see the module).
+
+    ``n_main``: the rows of the solvers run on every target; the sample solvers' rows
+    follow them (item ``k`` of the sample, sample solver ``j``: row ``n_main + k · J + j``),
+    and they take their turns with the others on the items of the sample.
+    """
     model = chunk_model(spec)
     solvers = [spec.solver(model, s) for s in spec.solvers]
-    n_s = len(solvers)
+    extra = [spec.solver(model, s) for s in spec.sampled]
+    n_s, n_x = len(solvers), len(extra)
+    n_sample = len(chunk_items(spec, sample_chunk(spec, chunks[0]))) if chunks and n_x else 0
     rows: list[int] = []
     times: list[float] = []
     first = 0  # the results row of the chunk's first item
     left = LATENCY_TARGETS
     for chunk in chunks:
-        if left <= 0 or not n_s:
+        if left <= 0 or not n_s + n_x:
             break
         items = chunk_items(spec, chunk)
         ids = {t.id for t in chunk.targets[:left]}
@@ -49,12 +59,15 @@ def latency_sample(spec: RunSpec, chunks: Sequence[Chunk]) -> tuple[np.ndarray, 
             if target.id not in ids:
                 continue
             checkpoint()
-            for turn in range(n_s):
-                s = (k + turn) % n_s  # the order rotates item by item
+            turns = [(solvers[s], first + k * n_s + s) for s in range(n_s)]
+            if first == 0 and k < n_sample:
+                turns += [(extra[j], n_main + k * n_x + j) for j in range(n_x)]
+            for turn in range(len(turns)):
+                solver, row = turns[(k + turn) % len(turns)]  # the order rotates item by item
                 start = time.perf_counter()
-                solvers[s].solve(target.values, q0)
+                solver.solve(target.values, q0)
                 times.append((time.perf_counter() - start) * 1e6)
-                rows.append(first + k * n_s + s)
+                rows.append(row)
         first += len(items) * n_s
     order = np.argsort(np.array(rows, dtype=np.int64), kind="stable")
     return np.array(rows, dtype=np.int64)[order], np.array(times)[order]

@@ -18,7 +18,7 @@ from typing import Any
 from ikcompare.compare.targets import Target
 from ikcompare.folders import check_name
 from ikcompare.models import Chain, ChainModel
-from ikcompare.models.exceptions import ChainError
+from ikcompare.models.exceptions import ChainError, SolverError
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.closed_form.solutions import Solutions
@@ -28,7 +28,12 @@ from ikcompare.solvers.peers.config import PeerConfig
 from ikcompare.solvers.solver import build_solver
 from ikcompare.solvers.solver_protocol import AnySolver
 
-BASE_SOLVERS = ("dls", "dls_restarts", "dls_nolimits", "qp")
+BASE_SOLVERS = ("dls", "dls_restarts", "dls_nolimits", "qp", "qp[backend=osqp]")
+#: The sample solvers beside :data:`BASE_SOLVERS` (a study or CHAIN report that names no
+#: solvers): QP IK through qpsolvers with OSQP (milliseconds per solve).
+BASE_SAMPLED = ("qp_qpsolvers[backend=osqp]",)
+#: Targets of the sample (the run's first ones, with all their initial guesses).
+SAMPLE_TARGETS = 20
 #: Targets per chunk (each with all its guesses; a batched call per solver).
 CHUNK = 100
 
@@ -40,7 +45,12 @@ class RunSpec:
     Attributes:
         name: Report name (folder under the output folder).
         chain: The chain.
-        solvers: Numerical solver specs (``NAME[key=value,...]``).
+        solvers: Numerical solver specs (``NAME[key=value,...]``), run on every target.
+        sampled: Solver specs run on the *sample* only: the first ``sample_targets``
+            targets with all their initial guesses (for solvers too slow for every
+            target). Their rows follow the others' in ``results.csv``; they are in no
+            map, and never a candidate for "best", "fastest" or a recommendation.
+        sample_targets: Targets of the sample (at most :data:`CHUNK`).
         common: Options applied to every solver they exist for (command-line flags).
         tolerances: The verdict's tolerances.
         pose: Pose targets (x, y, φ) instead of position targets (RRR only).
@@ -65,6 +75,8 @@ class RunSpec:
     name: str
     chain: Chain
     solvers: tuple[str, ...]
+    sampled: tuple[str, ...] = ()
+    sample_targets: int = SAMPLE_TARGETS
     common: dict[str, Any] = field(default_factory=dict)
     tolerances: Tolerances = field(default_factory=Tolerances)
     pose: bool = False
@@ -87,6 +99,20 @@ class RunSpec:
         """Refuse a bad report name, and pose targets on a chain without a pose closed form."""
         check_name(self.name, "report name")
         check_spec_list(self.solvers, f"report {self.name}: solvers")
+        check_spec_list(self.sampled, f"report {self.name}: sample solvers")
+        both = sorted(set(self.solvers) & set(self.sampled))
+        if both:
+            raise SolverError(
+                f"report {self.name}: {both[0]!r} is both a solver and a sample solver "
+                "(name it once)",
+                value=both[0],
+            )
+        if not 1 <= self.sample_targets <= CHUNK:
+            raise SolverError(
+                f"report {self.name}: sample targets {self.sample_targets} out of range "
+                f"(expected 1 to {CHUNK})",
+                value=self.sample_targets,
+            )
         if self.pose and self.chain.topology != "RRR":
             raise ChainError(
                 f"pose targets (x, y, phi) need an RRR chain; {self.chain.name!r} is "
@@ -101,7 +127,12 @@ class RunSpec:
         Resolved once per spec object, on first use, and carried with it to the
         workers (pickled with the spec): a run resolves each solver once.
         """
-        return {s: resolve(s, self.common) for s in self.solvers}
+        return {s: resolve(s, self.common) for s in self.all_solvers}
+
+    @property
+    def all_solvers(self) -> tuple[str, ...]:
+        """Every solver spec of the run: the solvers, then the sample solvers."""
+        return self.solvers + self.sampled
 
     def solver(self, model: ChainModel, spec: str, trace: bool = False) -> AnySolver:
         """The solver of ``spec`` on ``model``, from its resolved config (``trace``: traced)."""

@@ -81,6 +81,8 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
         (i, s): map_blocks(spec, plan, s) for i, plan in enumerate(plans) for s in spec.solvers
     }
     tasks: list[Task] = [("map", i, s, b) for (i, s), nb in blocks.items() for b in range(nb)]
+    if spec.sampled and chunks:
+        tasks.append(("sample", 0, "", 0))  # slow solvers: before the short chunks
     tasks += [("chunk", c.index, "", 0) for c in chunks]
     n_workers = workers if workers is not None else (os.cpu_count() or 1)
     n_workers = max(1, min(n_workers, len(tasks)))
@@ -103,6 +105,9 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
                     _progress(i + 1, len(tasks), started)
     n = spec.chain.n
     outs = [results[("chunk", c.index, "", 0)] for c in chunks]
+    n_main = sum(len(o[0]) for o in outs)
+    if ("sample", 0, "", 0) in results:
+        outs.append(results[("sample", 0, "", 0)])  # the sample solvers' rows follow
     output = RunOutput(
         Table.concat(ResultRow, [o[0] for o in outs], n),
         np.concatenate([o[1] for o in outs]) if outs else np.empty(0),
@@ -119,15 +124,17 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
         ]
         output.maps.append(assemble(spec, model, plan, solves))
     output.traces = example_traces(spec, targets, model, exact)
-    output.latency = latency_sample(spec, chunks)  # alone, after every other task
+    output.latency = latency_sample(spec, chunks, n_main)  # alone, after every other task
     output.family = family_samples(spec, targets, model)
     modes = {s: "scalar" if spec.scalar or c.batch_reason else "batch" for s, c in configs.items()}
+    sample = min(spec.sample_targets, len(chunks[0].targets)) if chunks else 0
     output.solvers = [
         {
             "solver": s,
             "summary": c.summary,
             "mode": modes[s],
             "baseline": c.baseline or None,
+            "sample_targets": sample if s in spec.sampled else None,
             "config": c.to_dict(),
         }
         for s, c in configs.items()

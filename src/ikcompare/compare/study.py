@@ -10,6 +10,9 @@
     lengths = [1.0, 0.7]                 # optional overrides [m]
     limits = [[-3.1416, 3.1416], [0.1, 2.6]]
     solvers = ["dls", "lm", "qp[backend=daqp]"]
+    sample_solvers = ["qp_qpsolvers[backend=osqp]"]  # on the sample only (the default
+                                         # without solvers; none when solvers is given)
+    sample_targets = 20                  # the sample: the first targets (at most 100)
     pose = false                         # pose targets (RRR only)
     legal_targets = 200                  # reachable within limits
     disc_targets = 200                   # uniform over the disc
@@ -36,7 +39,7 @@ import warnings
 from pathlib import Path
 from typing import Any
 
-from ikcompare.compare.plan import BASE_SOLVERS, RunSpec
+from ikcompare.compare.plan import BASE_SAMPLED, BASE_SOLVERS, RunSpec
 from ikcompare.folders import check_name
 from ikcompare.models import load_chain
 from ikcompare.models.exceptions import CaseFileError, IKCompareError
@@ -53,6 +56,7 @@ KEYS = (
     "name", "title", "chain", "tip", "lengths", "limits", "solvers", "pose", "legal_targets",
     "disc_targets", "random_guesses", "zero_start", "grid", "basin_targets", "basin_grid",
     "starts", "start_targets", "probability_grid", "probability_starts", "seed",
+    "sample_solvers", "sample_targets",
 )  # fmt: skip
 #: Integer keys → (RunSpec field, largest value).
 SIZES = {
@@ -66,6 +70,7 @@ SIZES = {
     "start_targets": ("start_targets", MAX_TARGETS),
     "probability_grid": ("prob_grid", 100),
     "probability_starts": ("prob_starts", 64),
+    "sample_targets": ("sample_targets", 100),
     "seed": ("seed", 2**63 - 1),
 }
 
@@ -123,16 +128,19 @@ def parse_study(
         if isinstance(v, bool) or not isinstance(v, int) or not low <= v <= most:
             raise f.fail(key, f"an integer from {low} to {most}")
         kw[field] = v
-    solvers = f.strings("solvers")
-    if solvers is not None:
-        try:
-            kw["solvers"] = check_spec_list(solvers, f"{source}: [study] solvers")
-        except IKCompareError as exc:
-            raise StudyFileError(str(exc), path=source) from None
+    for key, field in (("solvers", "solvers"), ("sample_solvers", "sampled")):
+        specs = f.strings(key)
+        if specs is not None:
+            try:
+                kw[field] = check_spec_list(specs, f"{source}: [study] {key}")
+            except IKCompareError as exc:
+                raise StudyFileError(str(exc), path=source) from None
     for flag, field in (("pose", "pose"), ("zero_start", "zero_start")):
         v = f.boolean(flag)
         if v is not None:
             kw[field] = v
+    if "solvers" not in kw and "sampled" not in kw:
+        kw["sampled"] = BASE_SAMPLED  # with the default solvers, their default sample solvers
     spec = RunSpec(
         name=name,
         chain=chain,

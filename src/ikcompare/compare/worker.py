@@ -30,7 +30,16 @@ def chunk_model(spec: RunSpec) -> ChainModel:
     """The chain's model in this process, built (and the solvers warmed up) once."""
     c = spec.chain
     # by content: every chunk a worker receives carries its own unpickled copy of the chain
-    key = (c.name, c.source, c.topology, *c.lengths, *c.lower, *c.upper, spec.solvers, spec.pose)
+    key = (
+        c.name,
+        c.source,
+        c.topology,
+        *c.lengths,
+        *c.lower,
+        *c.upper,
+        spec.all_solvers,
+        spec.pose,
+    )
     if key not in _MODELS:
         _MODELS.clear()
         model = spec.chain.build()
@@ -38,7 +47,7 @@ def chunk_model(spec: RunSpec) -> ChainModel:
         # which would otherwise show as a timing outlier of one row
         q = default_q0(spec.chain)
         target = model.fk(q)
-        for s in spec.solvers:
+        for s in spec.all_solvers:
             spec.solver(model, s).solve(target if spec.pose else target[:2], q)
         _MODELS[key] = model
     return _MODELS[key]
@@ -86,14 +95,26 @@ def chunk_items(spec: RunSpec, chunk: Chunk) -> list[Item]:
     return items
 
 
-def run_chunk(spec: RunSpec, chunk: Chunk) -> ChunkOutput:
-    """Rows, timings [µs], branch rows and interval rows of one chunk."""
+def sample_chunk(spec: RunSpec, first: Chunk) -> Chunk:
+    """The sample: the first ``spec.sample_targets`` targets of the first chunk."""
+    k = spec.sample_targets
+    return Chunk(first.index, first.targets[:k], first.solutions[:k])
+
+
+def run_chunk(spec: RunSpec, chunk: Chunk, sample: bool = False) -> ChunkOutput:
+    """Rows, timings [µs], branch rows and interval rows of one chunk.
+
+    ``sample``: the sample solvers' rows of the sample instead (``chunk`` is the first
+    chunk; no branch or interval rows: the main rows have them).
+    """
     model = chunk_model(spec)
-    solvers = [spec.solver(model, s) for s in spec.solvers]
+    if sample:
+        chunk = sample_chunk(spec, chunk)
+    solvers = [spec.solver(model, s) for s in (spec.sampled if sample else spec.solvers)]
     brows: list[BranchRow] = []
     ivs: list[IntervalRow] = []
     for target, sol in zip(chunk.targets, chunk.solutions, strict=True):
-        b_rows, i_rows = solution_rows(target, sol)
+        b_rows, i_rows = ([], []) if sample else solution_rows(target, sol)
         brows.extend(b_rows)
         ivs.extend(i_rows)
     items = chunk_items(spec, chunk)
@@ -121,7 +142,8 @@ def solve_items(
     return batch, np.full(len(items), per)
 
 
-#: A unit of work: ``("chunk", chunk index, "", 0)`` or ``("map", map index, solver spec, block)``.
+#: A unit of work: ``("chunk", chunk index, "", 0)``, ``("sample", 0, "", 0)`` (the sample
+#: solvers on the sample) or ``("map", map index, solver spec, block)``.
 Task = tuple[str, int, str, int]
 
 
@@ -132,7 +154,7 @@ def run_task(
     kind, index, solver, block = task
     if kind == "map":
         return solve_map(spec, plans[index], solver, chunk_model(spec), block)
-    return run_chunk(spec, chunks[index])
+    return run_chunk(spec, chunks[index], sample=kind == "sample")
 
 
 def work(args: tuple[RunSpec, Task, list[MapPlan], list[Chunk]]) -> tuple[Task, object]:

@@ -22,8 +22,9 @@ not a success, the first that applies (each names a mechanism):
 
 **Candidates.** A *baseline* (``run.json`` ``solvers[].baseline``: a preset that ignores
 the limits, keeps full-circle joints in a box or is undamped, or a QP backend at its own
-defaults) and a solver with any false success or any run outside the limits are never
-named "best" or "fastest"; they have findings of their own.
+defaults), a *sample solver* (run on the sample only, ``solvers[].sample_targets``: its
+share is over other targets) and a solver with any false success or any run outside the
+limits are never named "best" or "fastest"; they have findings of their own.
 
 **Ties.** Solvers whose success differs by less than one run (at the larger of their
 run counts), or by less than the report's resolution (0.1 points), are named together,
@@ -38,6 +39,8 @@ with their counts.
   of every solver;
 * every one-start non-baseline more than the margin below the best, with its dominant
   failure cause and that cause's share of its failures;
+* whether each other QP IK solver agrees with the exact box QP ``qp``
+  (:mod:`ikcompare.report.agreement`): success, branch reached, largest joint difference;
 * the baselines, with why each is one;
 * every solver with false successes or runs outside the limits.
 
@@ -193,9 +196,13 @@ class Candidates:
         """Why the solver of ``e`` (a ``run.json`` entry) is a baseline, or ""."""
         return str(e.get("baseline") or "")
 
+    def sampled(self, e: dict[str, Any]) -> bool:
+        """Run on the sample only (``run.json`` ``solvers[].sample_targets``)."""
+        return bool(e.get("sample_targets"))
+
     def candidate(self, e: dict[str, Any]) -> bool:
-        """Neither a baseline nor a solver with a false success or a run outside the limits."""
-        return not self.baseline(e) and not self.violates(e["solver"])
+        """Not a baseline, not a sample solver, no false success, no run outside the limits."""
+        return not self.baseline(e) and not self.sampled(e) and not self.violates(e["solver"])
 
     def multi_start(self, e: dict[str, Any]) -> bool:
         """Restarts in its config (or a peer's own, named so)."""
@@ -365,7 +372,9 @@ def findings(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) -> list
     one = [e["solver"] for e in rated if t.candidate(e) and not _multi_start(e)]
     multi = [e["solver"] for e in rated if t.candidate(e) and _multi_start(e)]
     best = max(one, key=lambda s: (t.rate(s), -t.speed(s))) if one else None
-    below = [e["solver"] for e in rated if not t.baseline(e) and not _multi_start(e)]
+    below = [
+        e["solver"] for e in rated if not t.baseline(e) and not t.sampled(e) and not _multi_start(e)
+    ]
     out = [*_best_lines(t, one, multi)]
     if not one and not multi:
         out.append("No solver is a candidate: every one is a baseline or breaks the limits.")
@@ -373,6 +382,33 @@ def findings(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) -> list
         *out,
         *_rejection_lines(t, candidates),
         *_below_best_lines(t, below, best),
+        *_agreement_lines(summary.get("qp_agreement", {}), t),
         *_baseline_lines(t),
         *_violation_lines(t),
     ]
+
+
+def _agreement_lines(agree: dict[str, Any], t: Candidates) -> list[str]:
+    """Whether each other QP IK reaches what the exact box QP reaches (``qp_agreement``)."""
+    out = []
+    for s, a in agree.items():
+        entry = next((e for e in t.entries if e["solver"] == s), {})
+        where = (
+            f"on the sample (the first {entry['sample_targets']} targets), "
+            if entry.get("sample_targets")
+            else ""
+        )
+        split = a["success_reference_only"] + a["success_other_only"]
+        verdict = "agrees with" if not split else "disagrees with"
+        text = (
+            f"`{s}` {verdict} `qp` (the exact box QP) {where}over {a['runs']} runs: "
+            f"{a['success_both']} solved by both, {a['success_reference_only']} by `qp` only, "
+            f"{a['success_other_only']} by `{s}` only"
+        )
+        if a["same_branch"] is not None:
+            text += (
+                f"; of those both solved, {pct(a['same_branch'])} reach the same branch, "
+                f"largest joint difference {a['max_dq']:.1e}"
+            )
+        out.append(text + f" (`summary.json` qp_agreement.{s}; `results.csv` rows of both).")
+    return out

@@ -1,10 +1,10 @@
 """The "Recommendation" of a report: which solver to use on this chain, for three jobs.
 
 Only *candidates* are recommended (:mod:`~ikcompare.report.findings`: no baseline, no
-false success, no run outside the limits). Success is on feasible targets; latency is
-one ``solve`` call (p50, ``latency.csv``; the throughput's shifted geometric mean for a
-report without it); throughput is the time per target in the solver's fastest mode
-(shifted geometric mean of ``timings.csv``).
+sample solver, no false success, no run outside the limits). Success is on feasible
+targets; latency is one ``solve`` call (p50, ``latency.csv``; the throughput's shifted
+geometric mean for a report without it); throughput is the time per target in the solver's
+fastest mode (shifted geometric mean of ``timings.csv``).
 
 * **One start:** the one-start candidate with the highest success; equal success (the
   tie rule of the Findings): the lower latency.
