@@ -42,8 +42,8 @@ from ikcompare.solvers.core.method import BatchStepper
 from ikcompare.solvers.core.problem import IKProblem, JointBox, Kinematics, pinocchio_kinematics
 from ikcompare.solvers.core.result import CONVERGED, STATUS_CODES, FloatArray, IKResult
 from ikcompare.solvers.core.targets import target_sizes
+from ikcompare.solvers.methods import three_joint_kernel, two_joint_kernel
 from ikcompare.solvers.methods.registry import METHODS
-from ikcompare.solvers.methods.two_joint_kernel import applies, make_kernel
 from ikcompare.solvers.peers.config import PeerConfig
 from ikcompare.solvers.peers.solver import PeerSolver
 from ikcompare.solvers.solver_protocol import AnySolver
@@ -53,8 +53,24 @@ if TYPE_CHECKING:
 
 #: The containers and number types the two-joint fast path takes as they are; anything
 #: else goes through the validation of the general path.
-_SEQUENCES = frozenset({tuple, list, np.ndarray})
 _REALS = frozenset({float, int, np.float64, np.float32, np.int64, np.int32})
+
+
+def _plain(v: object) -> list[Any] | tuple[Any, ...] | None:
+    """``v`` as a flat sequence of plain real numbers, or None (then the general path checks)."""
+    kind = type(v)
+    if kind is np.ndarray:
+        if v.ndim != 1:  # type: ignore[attr-defined]
+            return None
+        v = v.tolist()  # type: ignore[attr-defined]
+    elif kind is not tuple and kind is not list:
+        return None
+    for x in v:  # type: ignore[attr-defined]
+        if type(x) not in _REALS:
+            return None
+    return v  # type: ignore[return-value]
+
+
 #: Largest number of solvers :func:`run_solver` keeps per model.
 _CACHE_SIZE = 64
 
@@ -90,11 +106,26 @@ class Solver:
         self._kin: Kinematics = (
             planar.fk_jacobian_lists if planar is not None else pinocchio_kinematics(model)
         )
-        self._kernel = None
-        if planar is not None and applies(planar, config.options, config.loop):
-            self._kernel = make_kernel(
-                planar, self._limits, config.options, config.loop, config.spec
+        self._kernel = self._kernel3 = None
+        opts, loop = config.options, config.loop
+        if planar is not None and two_joint_kernel.applies(planar, opts, loop):
+            self._kernel = two_joint_kernel.make_kernel(
+                planar, self._limits, opts, loop, config.spec
             )
+        if planar is not None and three_joint_kernel.applies(planar, opts, loop):
+            self._kernel3 = three_joint_kernel.make_kernel(
+                planar, self._limits, opts, loop, config.spec
+            )
+
+    @property
+    def path(self) -> str:
+        """Which path :meth:`solve` runs for plain float inputs: ``kernel`` or ``general``.
+
+        ``kernel``: the plain-float loop of a two- or three-joint revolute chain
+        (:mod:`two_joint_kernel`, :mod:`three_joint_kernel`), bit for bit the general
+        loop's arithmetic; ``general``: :func:`ik_loop.run` (every other option).
+        """
+        return "kernel" if self._kernel is not None or self._kernel3 is not None else "general"
 
     @property
     def spec(self) -> str:
@@ -114,19 +145,13 @@ class Solver:
         Raises:
             TargetError, SolverError: the target or ``q0`` is malformed.
         """
-        kernel = self._kernel
-        if kernel is not None and type(target) in _SEQUENCES and type(q0) in _SEQUENCES:
-            if len(target) == 2 and len(q0) == 2:  # plain real numbers only, else validated
-                x, y = target
-                a, b = q0
-                if (
-                    type(x) in _REALS
-                    and type(y) in _REALS
-                    and type(a) in _REALS
-                    and type(b) in _REALS
-                    and math.isfinite(x + y + a + b)
-                ):
-                    return kernel(float(x), float(y), float(a), float(b))
+        if self._kernel is not None or self._kernel3 is not None:
+            t, q = _plain(target), _plain(q0)
+            if t is not None and q is not None and math.isfinite(sum(t) + sum(q)):
+                if self._kernel is not None and len(t) == 2 and len(q) == 2:
+                    return self._kernel(float(t[0]), float(t[1]), float(q[0]), float(q[1]))
+                if self._kernel3 is not None and len(t) in (2, 3) and len(q) == 3:
+                    return self._kernel3(t, (float(q[0]), float(q[1]), float(q[2])))
         problem = IKProblem(self.model, self._limits, target, q0, self._kin)
         return run(problem, self.method, self.config.loop, self.config.spec)
 

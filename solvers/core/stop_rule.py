@@ -15,8 +15,8 @@ ends it (later rules in this list win when several hold at once, in every path):
 The per-target loop (:mod:`~ikcompare.solvers.core.loop`) and the peer loop
 (:mod:`~ikcompare.solvers.peers.loop`) apply rules 1–4 through :func:`error_status`; the
 batched engine (:mod:`~ikcompare.solvers.batch.loop`) applies them to rows with
-:func:`stalled` and the same constants, and the two-joint kernel inlines them (no call in
-its hot loop). The defaults of ``tol``, the cap, :math:`w` and :math:`r` are
+:func:`stalled` and the same constants, and the two- and three-joint kernels inline
+them (no call in their hot loops). The defaults of ``tol``, the cap, :math:`w` and :math:`r` are
 :class:`~ikcompare.solvers.core.loop_options.LoopOptions`'. A property test pins the four
 paths to the same statuses and iterations.
 """

@@ -100,7 +100,7 @@ def _clipper(limits: JointBox) -> Callable[[float, float], tuple[float, float]]:
     return clip
 
 
-def _damping_rule(
+def damping_rule(
     opt: DLSOptions | LMOptions,
 ) -> tuple[bool, bool, float, float, tuple[float, ...]]:
     """``(lm, fixed, bias [m²], λ₀² [m²], (μ₀, μ_up, μ_down, μ_min))`` of the options."""
@@ -124,7 +124,7 @@ def _start_function(
     """``start(x, y, q1, q2, cap) -> (q1, q2, status, error, iterations)``: one start."""
     (l1, l2), (s1, s2), (o1, o2) = (kin.lengths.tolist(), kin.signs.tolist(), kin.offsets.tolist())
     limited, clip = opt.limits == "project", _clipper(limits)
-    lm, fixed, bias, lam_fixed, (mu_init, mu_up, mu_down, mu_min) = _damping_rule(opt)
+    lm, fixed, bias, lam_fixed, (mu_init, mu_up, mu_down, mu_min) = damping_rule(opt)
     tol, window, ratio, step_max = loop.tol, loop.stall_window, loop.stall_ratio, loop.step_max
     keep = 1.0 - ratio  # inlined stop_rule.stalled: no call in the hot loop, the same bits
     bounded = math.isfinite(step_max)

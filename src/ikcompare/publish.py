@@ -21,7 +21,7 @@ from ikcompare.models.arrays import FloatArray
 from ikcompare.provenance import provenance
 from ikcompare.report.atomic import umask_mode
 from ikcompare.report.render import render
-from ikcompare.results.csv_io import to_csv, write_table
+from ikcompare.results.csv_io import RESULTS, save, to_csv, write_table
 from ikcompare.results.map_io import map_bytes
 from ikcompare.results.rows import (
     BranchRow,
@@ -120,7 +120,7 @@ def replaced_run(spec: RunSpec, folder: Path) -> list[str]:
 
 
 def timing_table(times_us: FloatArray, n: int, rows: np.ndarray | None = None) -> Table[TimingRow]:
-    """``timings.csv`` or ``latency.csv``: ``results.csv`` row and wall time [µs] (1 ns)."""
+    """``timings.csv`` or ``latency.csv``: ``results.csv.gz`` row and wall time [µs] (1 ns)."""
     times = [round(t, 3) for t in np.asarray(times_us, dtype=np.float64).tolist()]
     at = np.arange(len(times), dtype=np.int64) if rows is None else np.asarray(rows, np.int64)
     return Table(TimingRow, n, {"row": at, "time_us": np.array(times, dtype=np.float64)})
@@ -141,7 +141,7 @@ def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) ->
     tmp = Path(tempfile.mkdtemp(dir=out_dir.parent, prefix=f".{out_dir.name}.tmp-{os.getpid()}-"))
     try:
         os.chmod(tmp, umask_mode(0o777))  # mkdtemp makes it private
-        (tmp / "results.csv").write_text(write_table(output.rows, index="row"))
+        save(tmp / RESULTS, write_table(output.rows, index="row"))
         (tmp / "timings.csv").write_text(write_table(timing_table(output.timings, n)))
         rows, latency = output.latency
         (tmp / "latency.csv").write_text(write_table(timing_table(latency, n, rows)))

@@ -96,7 +96,7 @@ def test_seam_failures_are_the_box_solvers_failures(extended: Path) -> None:
     solvers do not (counted from results.csv, checked against summary.json)."""
     import pandas as pd
 
-    rows = pd.read_csv(extended / "peers_rr" / "results.csv")
+    rows = pd.read_csv(extended / "peers_rr" / "results.csv.gz")
     summary = json.loads((extended / "peers_rr" / "summary.json").read_text())
     for solver, v in summary["solvers"].items():
         mine = rows[(rows.solver == solver) & (rows.target_class == "feasible")]

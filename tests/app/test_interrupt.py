@@ -93,7 +93,7 @@ def test_one_ctrl_c_ends_a_report_cleanly(earlier: Path, k: int) -> None:
     assert sorted(p.name for p in earlier.iterdir()) == ["r"]  # no debris
 
 
-LONG = "dls[restarts=10000,budget=1000000]"  # about 4 s on an unreachable target
+LONG = "dls[restarts=10000,budget=1000000,kinematics=pinocchio]"  # seconds: unreachable target
 CASE = f"""[[case]]
 name = "long"
 chain = "rrr"

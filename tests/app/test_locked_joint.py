@@ -49,7 +49,7 @@ def test_report_cases_and_bench_with_a_locked_joint(tmp_path: Path, capsys) -> N
             "--solvers", "dls,qp,lsq", "--workers", "1", "--out", str(tmp_path)]  # fmt: skip
     assert main(argv) == 0, capsys.readouterr().err
     (folder,) = list(tmp_path.iterdir())
-    assert (folder / "results.csv").is_file()
+    assert (folder / "results.csv.gz").is_file()
     case = tmp_path / "c.toml"
     case.write_text(
         '[[case]]\nname = "locked q1"\nchain = "rr"\nlimits = [[1.0, 1.0], [0.0, 1.0]]\n'

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import csv
+import gzip
 import json
 from html.parser import HTMLParser
 from pathlib import Path
@@ -39,7 +40,7 @@ def report_dir(tmp_path_factory) -> Path:
 
 def test_report_files_exist(report_dir: Path) -> None:
     names = (
-        "results.csv timings.csv branches.csv success_map.csv.gz traces.csv run.json "
+        "results.csv.gz timings.csv branches.csv success_map.csv.gz traces.csv run.json "
         "summary.json report.md report.html workspace.png success_map.png branches.png "
         "errors.png times.png traces.png"
     ).split()
@@ -51,7 +52,7 @@ def test_report_files_exist(report_dir: Path) -> None:
 
 
 def test_summary_agrees_with_results_csv(report_dir: Path) -> None:
-    rows = read_csv(report_dir / "results.csv", ResultRow, index="row")[0]
+    rows = read_csv(report_dir / "results.csv.gz", ResultRow, index="row")[0]
     summary = json.loads((report_dir / "summary.json").read_text())
     main_rows = [r for r in rows if r.target_set in ("legal", "disc", "special")]
     for solver in SOLVERS:
@@ -66,7 +67,7 @@ def test_summary_agrees_with_results_csv(report_dir: Path) -> None:
 
 
 def test_classes_agree_with_closed_form(report_dir: Path) -> None:
-    rows = read_csv(report_dir / "results.csv", ResultRow, index="row")[0]
+    rows = read_csv(report_dir / "results.csv.gz", ResultRow, index="row")[0]
     chain = load_chain("rr_limited")
     summary = json.loads((report_dir / "summary.json").read_text())
     seen: dict[int, str] = {}
@@ -90,12 +91,12 @@ def test_serial_and_parallel_results_are_byte_identical(tmp_path: Path) -> None:
     assert sorted(p.name for p in a.iterdir()) == sorted(p.name for p in b.iterdir())
     maps = sorted(p.name for p in a.glob("*.csv.gz"))
     assert "success_map.csv.gz" in maps and any(m.startswith("basin_") for m in maps)
-    for name in ("results.csv", "family.csv", "intervals.csv", *maps):
+    for name in ("results.csv.gz", "family.csv", "intervals.csv", *maps):
         assert (a / name).read_bytes() == (b / name).read_bytes(), name
     other = RunSpec("rrr", spec.chain, spec.solvers, n_legal=8, n_disc=8, grid=3, basin_grid=3,
                     seed=1, n_random=1, basin_targets=1)  # fmt: skip
     c = write_report(other, run(other, workers=1, progress=False), tmp_path / "c", ["t"])
-    assert (a / "results.csv").read_bytes() != (c / "results.csv").read_bytes()
+    assert (a / "results.csv.gz").read_bytes() != (c / "results.csv.gz").read_bytes()
 
 
 class _Refs(HTMLParser):
@@ -149,13 +150,13 @@ def test_failed_run_leaves_previous_report_intact(report_dir: Path, monkeypatch)
 
 
 def test_results_csv_has_typed_columns(report_dir: Path) -> None:
-    with (report_dir / "results.csv").open() as f:
+    with gzip.open(report_dir / "results.csv.gz", "rt") as f:
         header = next(csv.reader(f))
     for col in ("target_id", "target_class", "guess", "guess_branch", "solver", "status",
                 "claimed_success", "success", "false_success", "error", "max_limit_violation",
                 "iterations", "branch", "q0_1", "q_1"):  # fmt: skip
         assert col in header
-    rows = read_csv(report_dir / "results.csv", ResultRow, index="row")[0]
+    rows = read_csv(report_dir / "results.csv.gz", ResultRow, index="row")[0]
     assert isinstance(rows[0].success, bool) and isinstance(rows[0].iterations, int)
     assert len(rows[0].q) == 2 and isinstance(rows[0].q[0], float)
 
@@ -249,7 +250,7 @@ def test_regenerating_keeps_files_whose_content_did_not_change(tmp_path: Path) -
     write_report(spec, run(spec, workers=1, progress=False), out, ["t"])
     after = {p.name: p.stat().st_ino for p in out.iterdir()}
     assert set(before) == set(after)
-    for name in ("results.csv", "branches.csv", "success_map.csv.gz", "workspace.png"):
+    for name in ("results.csv.gz", "branches.csv", "success_map.csv.gz", "workspace.png"):
         assert after[name] == before[name], name  # same bytes: the same file, not rewritten
     assert after["timings.csv"] != before["timings.csv"]  # timings never repeat
 
@@ -261,7 +262,7 @@ def test_report_files_follow_the_umask(report_dir: Path) -> None:
     mask = os.umask(0)
     os.umask(mask)
     assert stat.S_IMODE(report_dir.stat().st_mode) == 0o777 & ~mask
-    for name in ("report.md", "report.html", "summary.json", "results.csv"):
+    for name in ("report.md", "report.html", "summary.json", "results.csv.gz"):
         assert stat.S_IMODE((report_dir / name).stat().st_mode) == 0o666 & ~mask, name
 
 
@@ -271,7 +272,7 @@ def test_random_starts_file_and_summary(report_dir: Path) -> None:
     df = pd.read_csv(report_dir / "random_starts.csv.gz")
     assert list(df.columns[:4]) == ["ix", "iy", "target_id", "start"]
     assert len(df) == 3 * 4 and sorted(set(df["start"])) == [0, 1, 2, 3]
-    rows = read_csv(report_dir / "results.csv", ResultRow, index="row")[0]
+    rows = read_csv(report_dir / "results.csv.gz", ResultRow, index="row")[0]
     legal_ids = sorted({r.target_id for r in rows if r.target_set == "legal"})[:3]
     assert sorted(set(df["target_id"])) == legal_ids
     summary = json.loads((report_dir / "summary.json").read_text())["random_starts"]
@@ -294,7 +295,7 @@ def test_debris_of_a_dead_run_is_cleaned_and_a_half_swapped_report_restored(tmp_
     pid = int(dead.stdout)  # a process that has exited
     out = tmp_path / "rr"
     (tmp_path / f".rr.tmp-{pid}-abc").mkdir()
-    (tmp_path / f".rr.tmp-{pid}-abc" / "results.csv").write_text("x")
+    (tmp_path / f".rr.tmp-{pid}-abc" / "results.csv.gz").write_text("x")
     backup = tmp_path / f".rr.old-{pid}"
     backup.mkdir()
     (backup / "report.md").write_text("previous")
@@ -362,7 +363,7 @@ def test_latency_is_one_call_per_sampled_row_and_an_old_report_still_renders(
     from ikcompare.results.csv_io import read_table
     from ikcompare.results.rows import TimingRow
 
-    rows = read_csv(report_dir / "results.csv", ResultRow, index="row")[0]
+    rows = read_csv(report_dir / "results.csv.gz", ResultRow, index="row")[0]
     lat = read_table(report_dir / "latency.csv", TimingRow)
     sampled = [rows[i] for i in lat["row"].tolist()]
     per_solver = {s: {(r.target_id, r.guess) for r in sampled if r.solver == s} for s in SOLVERS}
@@ -376,3 +377,33 @@ def test_latency_is_one_call_per_sampled_row_and_an_old_report_still_renders(
     again = render(old)
     assert "latency_us" not in again["solvers"]["dls"]
     assert "per target (throughput" in (old / "report.md").read_text()
+
+
+def test_results_are_compressed_deterministically_and_an_old_folder_still_reads(
+    report_dir: Path, tmp_path: Path
+) -> None:
+    """``results.csv.gz``: a gzip header without a name or a time stamp, the same bytes for
+    the same rows, readable by pandas; a folder with an uncompressed ``results.csv`` (made
+    before 0.3) renders the same summary."""
+    import shutil
+
+    import pandas as pd
+
+    from ikcompare.report.render import render
+    from ikcompare.results.csv_io import save
+
+    data = (report_dir / "results.csv.gz").read_bytes()
+    assert data[:2] == b"\x1f\x8b" and data[3] == 0 and data[4:8] == b"\0\0\0\0"  # no name, mtime 0
+    text = gzip.decompress(data).decode()
+    again = tmp_path / "again.csv.gz"
+    save(again, text)
+    assert again.read_bytes() == data  # the same text, the same bytes
+    frame = pd.read_csv(report_dir / "results.csv.gz")
+    assert len(frame) == text.count("\n") - 1 and list(frame.columns)[:2] == ["row", "target_id"]
+    old = tmp_path / "old"
+    shutil.copytree(report_dir, old)
+    (old / "results.csv").write_text(text)
+    (old / "results.csv.gz").unlink()
+    new_summary = json.loads((report_dir / "summary.json").read_text())
+    old_summary = render(old)
+    assert old_summary["solvers"] == new_summary["solvers"]

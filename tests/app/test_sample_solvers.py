@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import gzip
 import json
 from pathlib import Path
 
@@ -46,11 +47,12 @@ def folders(tmp_path_factory) -> tuple[Path, Path]:
 
 def test_sample_rows_follow_the_main_rows_which_do_not_change(folders) -> None:
     a, b = folders
-    plain = read_table(a / "results.csv", ResultRow, index="row")
-    both = read_table(b / "results.csv", ResultRow, index="row")
+    plain = read_table(a / "results.csv.gz", ResultRow, index="row")
+    both = read_table(b / "results.csv.gz", ResultRow, index="row")
     n = len(plain)
-    main_part = (a / "results.csv").read_text().splitlines()
-    assert (b / "results.csv").read_text().splitlines()[: n + 1] == main_part  # byte-identical
+    main_part = gzip.decompress((a / "results.csv.gz").read_bytes()).splitlines()
+    lines = gzip.decompress((b / "results.csv.gz").read_bytes()).splitlines()
+    assert lines[: n + 1] == main_part  # byte-identical
     tail = both["solver"][n:]
     assert set(tail.tolist()) == set(SAMPLED) and SAMPLED[0] not in both["solver"][:n]
     # the sample: every initial guess of the first 3 targets, in the main rows' item order
@@ -66,7 +68,7 @@ def test_sample_rows_follow_the_main_rows_which_do_not_change(folders) -> None:
 
 def test_sample_solvers_are_timed_with_the_others_and_absent_from_the_maps(folders) -> None:
     _, b = folders
-    rows = read_table(b / "results.csv", ResultRow, index="row")
+    rows = read_table(b / "results.csv.gz", ResultRow, index="row")
     lat = read_table(b / "latency.csv", TimingRow)
     timed = set(rows["solver"][lat["row"]].tolist())
     assert timed == {*MAIN, *SAMPLED}
@@ -85,7 +87,7 @@ def test_the_agreement_finding_counts_the_shared_runs(folders) -> None:
     summary = json.loads((b / "summary.json").read_text())
     agree = summary["qp_agreement"]
     assert set(agree) == {"qp[backend=osqp]", SAMPLED[0]}
-    rows = read_table(b / "results.csv", ResultRow, index="row")
+    rows = read_table(b / "results.csv.gz", ResultRow, index="row")
     n_qp = int((rows["solver"] == "qp").sum())
     assert agree["qp[backend=osqp]"]["runs"] == n_qp  # every run of qp
     assert agree[SAMPLED[0]]["runs"] == int((rows["solver"] == SAMPLED[0]).sum())
@@ -101,7 +103,7 @@ def test_the_agreement_finding_counts_the_shared_runs(folders) -> None:
 
 def test_a_disagreement_is_counted_and_said(folders) -> None:
     _, b = folders
-    rows = read_table(b / "results.csv", ResultRow, index="row")
+    rows = read_table(b / "results.csv.gz", ResultRow, index="row")
     run_json = json.loads((b / "run.json").read_text())
     k = int(np.flatnonzero((rows["solver"] == "qp[backend=osqp]") & rows["success"])[0])
     rows["success"][k] = False
@@ -128,7 +130,7 @@ def _solvers() -> dict:
 
 def test_a_baseline_qp_is_not_compared(folders) -> None:
     _, b = folders
-    rows = read_table(b / "results.csv", ResultRow, index="row")
+    rows = read_table(b / "results.csv.gz", ResultRow, index="row")
     run_json = json.loads((b / "run.json").read_text())
     for e in run_json["solvers"]:
         if e["solver"] == "qp[backend=osqp]":
@@ -172,7 +174,7 @@ def test_cli_sample_solvers(tmp_path: Path, capsys) -> None:
     assert main([*args, str(tmp_path / "a"), "--solvers", "dls", "--sample-solvers", "lsq"]) == 0
     folder = next((tmp_path / "a").glob("*/run.json")).parent
     run_json = json.loads((folder / "run.json").read_text())
-    rows = read_table(folder / "results.csv", ResultRow, index="row")
+    rows = read_table(folder / "results.csv.gz", ResultRow, index="row")
     n_targets = len(set(rows["target_id"][rows["solver"] == "lsq"].tolist()))
     assert 0 < n_targets <= 20  # the targets there are, up to the default 20
     assert [(e["solver"], e["sample_targets"]) for e in run_json["solvers"]] == [

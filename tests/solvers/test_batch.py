@@ -274,6 +274,69 @@ def test_two_joint_kernel_equals_the_general_loop(chain_name, spec) -> None:
         assert np.array_equal(fast.q, ref.q) and fast.error == ref.error
 
 
+THREE_JOINT_SPECS = [*KERNEL_SPECS, "gn", "gn[restarts=2]", "dls[damping=fixed,damping_value=0.2]"]
+
+
+def _random_rrr(seed: int):
+    """An RRR chain with seeded lengths and limits (a full-circle joint on even seeds)."""
+    rng = np.random.default_rng(seed)
+    lengths = (0.2 + rng.random(3)).tolist()
+    half = rng.uniform(0.5, 3.0, 3)
+    limits = [(-h, h) for h in half.tolist()]
+    if seed % 2 == 0:
+        limits[0] = (-math.pi, math.pi)
+    return load_chain("rrr", limits=limits).with_lengths(lengths)
+
+
+@pytest.mark.parametrize("chain_name", ["rrr", "ur5", "random_1", "random_2"])
+@pytest.mark.parametrize("pose", [False, True], ids=["position", "pose"])
+@pytest.mark.parametrize("spec", THREE_JOINT_SPECS)
+def test_three_joint_kernel_equals_the_general_loop(chain_name, pose, spec) -> None:
+    """The written-out RRR kernel against the general loop, on position and pose targets:
+    the same status, iterations, restarts and claim, and q and error to the bit."""
+    from ikcompare.solvers.core.loop import run
+    from ikcompare.solvers.core.problem import IKProblem
+
+    if chain_name.startswith("random"):
+        chain = _random_rrr(int(chain_name[-1]))
+    else:
+        chain = load_chain(chain_name) if chain_name == "rrr" else quiet_robot(chain_name)
+    model, targets, q0 = work(chain, 60, seed=5, pose=pose)
+    solver = make_solver(model, spec)
+    assert solver._kernel3 is not None and solver.path == "kernel"
+    for t, q in zip(targets, q0, strict=True):
+        fast = solver.solve(t, q)
+        problem = IKProblem(model, solver._limits, t, q, solver._kin)
+        ref = run(problem, solver.method, solver.config.loop, spec)
+        assert (fast.status, fast.iterations, fast.restarts) == (
+            ref.status, ref.iterations, ref.restarts,
+        )  # fmt: skip
+        assert fast.claimed_success == ref.claimed_success
+        assert np.array_equal(fast.q, ref.q) and fast.error == ref.error
+        assert fast.max_limit_violation == ref.max_limit_violation
+
+
+@pytest.mark.parametrize(
+    "spec",
+    ["dls[secondary=mid_range]", "dls_sigma", "dls[time_limit_ms=50]", "dls[kinematics=pinocchio]",
+     "qp"],
+)  # fmt: skip
+def test_options_the_three_joint_kernel_does_not_cover_run_the_general_path(spec) -> None:
+    solver = make_solver(load_chain("rrr").build(), spec)
+    assert solver.path == "general"
+    res = solver.solve([1.2, 0.4], [0.1, 0.2, 0.3])
+    assert res.status == "converged"
+
+
+def test_a_zero_dimensional_array_is_refused_with_a_target_error() -> None:
+    for chain, q0 in (("rr", [0.0, 0.0]), ("rrr", [0.0, 0.0, 0.0])):
+        solver = make_solver(load_chain(chain).build(), "dls")
+        with pytest.raises(TargetError):
+            solver.solve(np.array(1.0), q0)
+        with pytest.raises(TargetError):
+            solver.solve(np.array([[1.0, 0.2]]), q0)
+
+
 def test_a_string_target_is_refused() -> None:
     solver = make_solver(load_chain("rr").build(), "dls")
     with pytest.raises(TargetError, match="is a string"):

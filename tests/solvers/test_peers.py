@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import gzip
 import math
 
 import numpy as np
@@ -134,6 +135,6 @@ def test_a_peers_report_is_byte_identical_run_twice(tmp_path) -> None:
             "--solvers", "dls,peer:rtb_ik_LM,peer:rtb_ik_LM_restarts", "--name", "p"]  # fmt: skip
     assert main([*argv, "--out", str(tmp_path / "a")]) == 0
     assert main([*argv, "--out", str(tmp_path / "b")]) == 0
-    a = (tmp_path / "a" / "p" / "results.csv").read_bytes()
-    b = (tmp_path / "b" / "p" / "results.csv").read_bytes()
-    assert a == b and b"peer:rtb_ik_LM" in a
+    a = (tmp_path / "a" / "p" / "results.csv.gz").read_bytes()
+    b = (tmp_path / "b" / "p" / "results.csv.gz").read_bytes()
+    assert a == b and b"peer:rtb_ik_LM" in gzip.decompress(a)

@@ -1,4 +1,4 @@
-"""The ``results.csv`` rows of one chunk, built as columns.
+"""The ``results.csv.gz`` rows of one chunk, built as columns.
 
 A chunk's items are its (target, initial guess) pairs; every solver solves every
 item. The row of item ``k`` and solver ``s`` is row ``k · S + s`` (S solvers).
@@ -81,7 +81,7 @@ def chunk_table(
     batches: Sequence[BatchResult],
     tolerances: Tolerances,
 ) -> Table[ResultRow]:
-    """The ``results.csv`` rows of a chunk: every item × every solver, item-major."""
+    """The ``results.csv.gz`` rows of a chunk: every item × every solver, item-major."""
     n = model.chain.n
     if not items or not batches:
         return Table.empty(ResultRow, n)

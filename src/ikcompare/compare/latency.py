@@ -1,13 +1,13 @@
 """Latency: what one call of ``solve`` costs, timed call by call, the same way for every solver.
 
 The *latency sample* is the first :data:`LATENCY_TARGETS` targets of the run with all
-their start kinds (the first rows of ``results.csv``). After every other task of the run
+their start kinds (the first rows of ``results.csv.gz``). After every other task of the run
 has finished, in the main process alone, each item of the sample is solved by every
 solver once more, one ``solve(target, q0)`` call each, timed with
 :func:`time.perf_counter`; the solvers take turns item by item (their order rotates), so
 a slow phase of a shared machine falls on all of them alike. The call gives the result
-already in ``results.csv`` (batched and per-target paths agree bit for bit), so only the
-time is kept: ``latency.csv``, one row per sampled ``results.csv`` row. A sample solver
+already in ``results.csv.gz`` (batched and per-target paths agree bit for bit), so only the
+time is kept: ``latency.csv``, one row per sampled ``results.csv.gz`` row. A sample solver
 (:class:`~ikcompare.compare.plan.RunSpec` ``sampled``) takes its turns on the items it ran.
 
 *Throughput* (``timings.csv``) is the other figure: the time per target when the solver
@@ -34,7 +34,7 @@ LATENCY_TARGETS = 50
 def latency_sample(
     spec: RunSpec, chunks: Sequence[Chunk], n_main: int
 ) -> tuple[np.ndarray, FloatArray]:
-    """``(results.csv row numbers, latency [µs])`` of the sample (see the module).
+    """``(results.csv.gz row numbers, latency [µs])`` of the sample (see the module).
 
     ``n_main``: the rows of the solvers run on every target; the sample solvers' rows
     follow them (item ``k`` of the sample, sample solver ``j``: row ``n_main + k · J + j``),

@@ -48,7 +48,7 @@ class RunSpec:
         solvers: Numerical solver specs (``NAME[key=value,...]``), run on every target.
         sampled: Solver specs run on the *sample* only: the first ``sample_targets``
             targets with all their initial guesses (for solvers too slow for every
-            target). Their rows follow the others' in ``results.csv``; they are in no
+            target). Their rows follow the others' in ``results.csv.gz``; they are in no
             map, and never a candidate for "best", "fastest" or a recommendation.
         sample_targets: Targets of the sample (at most :data:`CHUNK`).
         common: Options applied to every solver they exist for (command-line flags).

@@ -47,7 +47,7 @@ class RunOutput:
     targets: list[Target]
     solvers: list[dict[str, Any]] = field(default_factory=list)
     wall_s: float = 0.0
-    #: The latency sample: ``results.csv`` rows and their latency [µs] (:mod:`latency`).
+    #: The latency sample: ``results.csv.gz`` rows and their latency [µs] (:mod:`latency`).
     latency: tuple[np.ndarray, FloatArray] = field(
         default_factory=lambda: (np.empty(0, dtype=np.int64), np.empty(0))
     )
@@ -250,7 +250,7 @@ def singular(chain: Chain, q: FloatArray) -> bool:
 def run_identity(spec: RunSpec) -> dict[str, Any]:
     """What a run does, as ``run.json`` states it (not when, where or how fast).
 
-    Two runs with the same identity write the same ``results.csv``; a report that
+    Two runs with the same identity write the same ``results.csv.gz``; a report that
     replaces an earlier one of another identity says so (:func:`~ikcompare.publish.replaced_run`).
     """
     return {

@@ -154,7 +154,7 @@ def verdict_columns(
     batch: BatchResult,
     tolerances: Tolerances,
 ) -> dict[str, np.ndarray]:
-    """The verdict of one solver's results (``batch``) on ``targets``, as ``results.csv`` columns.
+    """The verdict of one solver's results (``batch``) on ``targets``, as results columns.
 
     The one definition of the verdict (see the module): :func:`verify` is its one-row case.
     On arrays where that gives the same bits (normalising, limit violations, masks); Pinocchio's

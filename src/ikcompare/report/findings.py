@@ -44,7 +44,7 @@ with their counts.
 * the baselines, with why each is one;
 * every solver with false successes or runs outside the limits.
 
-Each finding cites the summary fields and the ``results.csv`` rows it comes from.
+Each finding cites the summary fields and the ``results.csv.gz`` rows it comes from.
 """
 
 from __future__ import annotations
@@ -154,7 +154,7 @@ def _multi_start(entry: dict[str, Any]) -> bool:
 
 
 def _cite(s: str, field: str) -> str:
-    return f"(`summary.json` solvers.{s}.{field}; `results.csv` rows of `{s}`)"
+    return f"(`summary.json` solvers.{s}.{field}; `results.csv.gz` rows of `{s}`)"
 
 
 class Candidates:
@@ -410,5 +410,5 @@ def _agreement_lines(agree: dict[str, Any], t: Candidates) -> list[str]:
                 f"; of those both solved, {pct(a['same_branch'])} reach the same branch, "
                 f"largest joint difference {a['max_dq']:.1e}"
             )
-        out.append(text + f" (`summary.json` qp_agreement.{s}; `results.csv` rows of both).")
+        out.append(text + f" (`summary.json` qp_agreement.{s}; `results.csv.gz` rows of both).")
     return out

@@ -1,6 +1,6 @@
 """Render a report folder from its results files alone (no solver is imported here).
 
-A report folder holds ``results.csv`` (one row per target × initial guess ×
+A report folder holds ``results.csv.gz`` (one row per target × initial guess ×
 solver, deterministic for a seed), ``timings.csv`` (wall time per row, which
 never repeats), ``branches.csv`` (every exact branch of every target), the
 dense maps ``success_map.csv.gz`` and ``basin_<id>.csv.gz``, ``traces.csv``,
@@ -38,7 +38,7 @@ from ikcompare.report.summary import (
     success_probability,
     summarise,
 )
-from ikcompare.results.csv_io import read_csv, read_table
+from ikcompare.results.csv_io import read_csv, read_table, results_path
 from ikcompare.results.map_data import MapData
 from ikcompare.results.map_io import read_map
 from ikcompare.results.rows import (
@@ -238,7 +238,7 @@ def _targets_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
         + ". "
         f"Maps: a {round(t['grid'] ** 0.5)}² grid of targets from the fixed guess, and "
         f"{t['basin_grid']}² grids of initial guesses for the basins; their cells are in "
-        "the `.csv.gz` files, not in `results.csv`."
+        "the `.csv.gz` files, not in `results.csv.gz`."
     )
     doc.table(
         ["class", "targets"],
@@ -614,7 +614,7 @@ class ReportFiles:
     Attributes:
         folder: The report folder.
         run: ``run.json``.
-        rows: ``results.csv`` as columns.
+        rows: ``results.csv.gz`` as columns.
         timings: ``timings.csv``: wall time per row [µs].
         branches, traces, intervals, family: the other results files (typed rows).
         maps: ``file → (run.json entry, map data)``.
@@ -659,11 +659,11 @@ def read_files(folder: Path) -> ReportFiles:
     if not run_path.is_file():
         raise ChainFileError(f"{str(run_path)!r} does not exist: not a report folder")
     run = json.loads(run_path.read_text())
-    rows = read_table(folder / "results.csv", ResultRow, index="row")
+    rows = read_table(results_path(folder), ResultRow, index="row")
     timing_rows = read_table(folder / "timings.csv", TimingRow)
     if len(timing_rows) != len(rows):
         raise ChainFileError(
-            f"{folder}: timings.csv has {len(timing_rows)} rows, results.csv {len(rows)}"
+            f"{folder}: timings.csv has {len(timing_rows)} rows, results.csv.gz {len(rows)}"
         )
     maps = {e["file"]: (e, read_map(folder / e["file"], e["kind"])) for e in run.get("maps", [])}
     return ReportFiles(
@@ -688,7 +688,7 @@ def _latency(folder: Path, n_rows: int) -> Table[TimingRow] | None:
     table = read_table(path, TimingRow)
     at = table["row"]
     if at.size and (at.min() < 0 or at.max() >= n_rows or np.any(np.diff(at) <= 0)):
-        raise ChainFileError(f"{path}: row numbers outside results.csv or not increasing")
+        raise ChainFileError(f"{path}: row numbers outside results.csv.gz or not increasing")
     return table
 
 

@@ -7,6 +7,10 @@ same rows give the same bytes. Reading checks the header against the row type
 against its column's type; :class:`ResultsFileError` names the file, line and
 column of the first bad value.
 
+A file whose name ends in ``.gz`` (``results.csv.gz``, :data:`RESULTS`) is gzip-compressed
+deterministically: no file name and a zero time stamp in the header, so the same rows give
+the same bytes (``gzip -dc``, or ``pandas.read_csv`` as it is, reads it).
+
 Both directions work on whole columns (:class:`~ikcompare.results.table.Table`):
 a value is formatted or parsed by one list comprehension or one numpy call per
 column, never through a Python object per row.
@@ -15,6 +19,7 @@ column, never through a Python object per row.
 from __future__ import annotations
 
 import csv
+import gzip
 import io
 import re
 from collections.abc import Sequence
@@ -28,7 +33,42 @@ from ikcompare.results.table import VECTOR, Table, column_array, fields
 
 R = TypeVar("R")
 
-__all__ = ["ResultsFileError", "columns", "read_csv", "read_table", "to_csv", "write_table"]
+__all__ = [
+    "RESULTS",
+    "ResultsFileError",
+    "columns",
+    "read_csv",
+    "read_table",
+    "results_path",
+    "save",
+    "to_csv",
+    "write_table",
+]
+
+#: The results file of a report folder (one row per target × initial guess × solver).
+RESULTS = "results.csv.gz"
+#: The name it had before it was compressed (a folder made then still reads).
+OLD_RESULTS = "results.csv"
+#: gzip's level for results files: 6 (9 is 2× slower for 3 % less).
+LEVEL = 6
+
+
+def results_path(folder: Path) -> Path:
+    """The results file of a report folder: :data:`RESULTS`, or an older :data:`OLD_RESULTS`."""
+    path = Path(folder) / RESULTS
+    old = Path(folder) / OLD_RESULTS
+    return old if not path.exists() and old.exists() else path
+
+
+def save(path: Path, text: str) -> None:
+    """Write ``text`` to ``path``: gzip-compressed, deterministically, if it ends in ``.gz``."""
+    data = text.encode("utf-8")
+    if path.name.endswith(".gz"):
+        out = io.BytesIO()
+        with gzip.GzipFile(filename="", mode="wb", fileobj=out, mtime=0, compresslevel=LEVEL) as gz:
+            gz.write(data)
+        data = out.getvalue()
+    path.write_bytes(data)
 
 
 def columns(cls: type, n: int) -> list[str]:
@@ -150,13 +190,17 @@ def _records(path: Path, cls: Any, index: str | None) -> tuple[list[list[str]], 
     if not path.is_file():
         raise ResultsFileError(f"results file {where!r} does not exist", path=where)
     try:
-        with path.open(newline="", encoding="utf-8") as f:
+        if path.name.endswith(".gz"):
+            f: Any = gzip.open(path, mode="rt", newline="", encoding="utf-8")
+        else:
+            f = path.open(newline="", encoding="utf-8")
+        with f:
             reader = csv.reader(f)
             header = next(reader, None)
             if header is None:
                 raise ResultsFileError(f"{where}: empty file (no header)", path=where)
             records = list(reader)
-    except (UnicodeDecodeError, csv.Error) as exc:
+    except (UnicodeDecodeError, csv.Error, OSError, EOFError) as exc:
         raise ResultsFileError(f"{where}: not a CSV file ({exc})", path=where) from exc
     vec = [name for name, typ in fields(cls) if typ == VECTOR]
     n = 0

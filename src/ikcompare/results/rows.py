@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 @dataclass(frozen=True, slots=True)
 class ResultRow:
-    """One numerical solve, verified (``results.csv``, ``basins.csv``).
+    """One numerical solve, verified (``results.csv.gz``, ``basins.csv``).
 
     Attributes:
         target_id: Target index in the run.
@@ -82,7 +82,7 @@ class ResultRow:
 
 @dataclass(frozen=True, slots=True)
 class TimingRow:
-    """Wall time [µs] of one row of ``results.csv``; never repeats.
+    """Wall time [µs] of one row of ``results.csv.gz``; never repeats.
 
     ``timings.csv``: every row's *throughput* figure (the time per target in the solver's
     fastest mode); ``latency.csv``: the *latency* of the sampled rows (one ``solve``

@@ -1,0 +1,315 @@
+r"""The per-target DLS and LM loop of a three-joint revolute chain, written out in plain floats.
+
+The same algorithm, options, statuses and bits as :func:`ik_loop.run` with
+:class:`DLSMethod` or :class:`LMMethod` and the planar kinematics, for RRR chains:
+position targets (two task rows, the damped minimum-norm step on the redundant
+chain) and pose targets (three rows); DLS with ``error``, ``fixed`` or ``none``
+damping and no secondary objective, or LM with any rule; no trace and no time
+limit. With :math:`\Theta_k = \sum_{i \le k} (s_i q_i + o_i)` and :math:`a_k` the
+axis of joint :math:`k`:
+
+.. math::
+
+    p = \sum_k l_k\,u(\Theta_k), \quad
+    J_{:,k} = s_k \begin{bmatrix} -(p_y - a_{k,y}) \\ p_x - a_{k,x} \\ 1 \end{bmatrix},
+    \quad \Delta q = J^T (J J^T + \lambda^2 I)^{-1} e
+
+(the angle row for pose targets only). Every product and sum is the general path's,
+in its order (:meth:`PlanarKinematics.fk_jacobian_lists`, :meth:`IKProblem.residual`,
+:func:`damping_lam2`, :func:`dls_step`, :func:`small_linalg.sym_solve`), so a kernel
+solve and a general solve give the same bits; a property test pins them together.
+Nothing is allocated per iteration but the stall history; no call leaves the
+function but ``cos``, ``sin``, ``sqrt`` and ``round``.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ikcompare.models.arrays import TWO_PI
+from ikcompare.models.tolerances import LIMIT_TOL
+from ikcompare.solvers.core.result import (
+    BUDGET,
+    CONVERGED,
+    MAX_ITERATIONS,
+    NON_FINITE,
+    STALLED,
+    IKResult,
+)
+from ikcompare.solvers.core.stop_rule import VANISH
+from ikcompare.solvers.methods.two_joint_kernel import damping_rule
+
+if TYPE_CHECKING:
+    from ikcompare.solvers.core.kinematics import PlanarKinematics
+    from ikcompare.solvers.core.loop_options import LoopOptions
+    from ikcompare.solvers.core.problem import JointBox
+    from ikcompare.solvers.methods.dls import DLSOptions
+    from ikcompare.solvers.methods.lm import LMOptions
+
+Q3 = tuple[float, float, float]
+#: ``start(target, q, cap) -> (q, status, error, iterations)``: one start.
+Start = Callable[[Sequence[float], Q3, int], tuple[Q3, str, float, int]]
+
+
+def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
+    """Whether the kernel implements this configuration exactly (the rest: the general path)."""
+    from ikcompare.solvers.methods.dls import DLSOptions
+    from ikcompare.solvers.methods.lm import LMOptions
+
+    if isinstance(opt, DLSOptions):
+        method_ok = opt.damping in ("error", "fixed", "none") and opt.secondary == "none"
+    else:
+        method_ok = isinstance(opt, LMOptions)
+    return (
+        method_ok
+        and kin.n == 3
+        and all(kin.revolute)
+        and not loop.trace
+        and loop.time_limit_ms == 0.0
+        and loop.kinematics == "planar"
+    )
+
+
+def make_kernel(
+    kin: PlanarKinematics,
+    limits: JointBox,
+    opt: DLSOptions | LMOptions,
+    loop: LoopOptions,
+    name: str,
+) -> Callable[[Sequence[float], Q3], IKResult]:
+    """``solve(target, q0) -> IKResult`` for this chain and configuration (floats in)."""
+    project = _projector(limits)
+    start = _start_function(kin, project, opt, loop)
+    return _solve_function(start, project, limits, opt.limits == "project", loop, name)
+
+
+def _projector(limits: JointBox) -> Callable[[float, float, float], Q3]:
+    """:meth:`JointBox.project_list` of three joints, in plain floats."""
+    (lo1, lo2, lo3), (hi1, hi2, hi3) = limits.lo, limits.hi
+    w1, w2, w3 = (bool(c) for c in limits.circ)
+
+    def project(a: float, b: float, c: float) -> Q3:
+        a = lo1 + (a - lo1) % TWO_PI if w1 else lo1 if a < lo1 else hi1 if a > hi1 else a
+        b = lo2 + (b - lo2) % TWO_PI if w2 else lo2 if b < lo2 else hi2 if b > hi2 else b
+        c = lo3 + (c - lo3) % TWO_PI if w3 else lo3 if c < lo3 else hi3 if c > hi3 else c
+        return a, b, c
+
+    return project
+
+
+def _start_function(
+    kin: PlanarKinematics,
+    project: Callable[[float, float, float], Q3],
+    opt: DLSOptions | LMOptions,
+    loop: LoopOptions,
+) -> Start:
+    """One start of the loop (see the module), its stop rule inlined."""
+    joints = [(plain, sign, off, length) for _, plain, sign, off, length in kin._joints]
+    (p1, s1, o1, l1), (p2, s2, o2, l2), (p3, s3, o3, l3) = joints
+    limited = opt.limits == "project"
+    lm, fixed, bias, lam_fixed, (mu_init, mu_up, mu_down, mu_min) = damping_rule(opt)
+    none = not lm and getattr(opt, "damping", "") == "none"
+    tol, window, ratio, step_max = loop.tol, loop.stall_window, loop.stall_ratio, loop.step_max
+    keep = 1.0 - ratio
+    cos, sin, sqrt, isfinite, pi = math.cos, math.sin, math.sqrt, math.isfinite, math.pi
+
+    def fk(a: float, b: float, c: float) -> tuple[float, ...]:
+        """``fk_jacobian_lists``' arithmetic: (px, py, Θ3, a2x, a2y, a3x, a3y)."""
+        cum = 0.0
+        cum += a if p1 else s1 * a + o1
+        px = 0.0 + l1 * cos(cum)
+        py = 0.0 + l1 * sin(cum)
+        x2, y2 = px, py
+        cum += b if p2 else s2 * b + o2
+        px += l2 * cos(cum)
+        py += l2 * sin(cum)
+        x3, y3 = px, py
+        cum += c if p3 else s3 * c + o3
+        px += l3 * cos(cum)
+        py += l3 * sin(cum)
+        return px, py, cum, x2, y2, x3, y3
+
+    def start(t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
+        pose = len(t) == 3
+        tx, ty = float(t[0]), float(t[1])
+        tphi = float(t[2]) if pose else 0.0
+        a, b, c = q
+        hist: list[float] = []
+        mu = mu_init
+        px, py, cum, x2, y2, x3, y3 = fk(a, b, c)
+        ex, ey = tx - px, ty - py
+        err = sqrt(ex * ex + ey * ey)
+        ep = 0.0
+        if pose:
+            d = tphi - ((cum + pi) % TWO_PI - pi)
+            ep = d - TWO_PI * float(round(d / TWO_PI))
+            err = max(err, abs(ep))
+        it = 0
+        while True:
+            if not isfinite(err):
+                return (a, b, c), NON_FINITE, err, it
+            if err <= tol:
+                return (a, b, c), CONVERGED, err, it
+            if it == cap:
+                return (a, b, c), MAX_ITERATIONS, err, it
+            hist.append(err)
+            if window and it >= window and err > keep * hist[it - window]:
+                return (a, b, c), STALLED, err, it
+            # Jacobian rows (fk_jacobian_lists): axis k at (x_k, y_k), joint 1's at the origin
+            u0, u1, u2 = -s1 * (py - 0.0), -s2 * (py - y2), -s3 * (py - y3)
+            v0, v1, v2 = s1 * (px - 0.0), s2 * (px - x2), s3 * (px - x3)
+            e2 = ex * ex + ey * ey
+            if pose:
+                e2 = e2 + ep * ep
+            if lm:
+                lam2 = mu * (0.0 * e2 + lam_fixed if fixed else 0.5 * e2 + bias)
+            else:
+                lam2 = lam_fixed if fixed else 0.0 if none else 0.5 * e2 + bias
+            if pose:  # gram_entries, sym_solve (Cramer, upper triangle), jt_entries
+                g00 = u0 * u0 + u1 * u1 + u2 * u2 + lam2
+                g01 = u0 * v0 + u1 * v1 + u2 * v2
+                g02 = u0 * s1 + u1 * s2 + u2 * s3
+                g11 = v0 * v0 + v1 * v1 + v2 * v2 + lam2
+                g12 = v0 * s1 + v1 * s2 + v2 * s3
+                g22 = s1 * s1 + s2 * s2 + s3 * s3 + lam2
+                c00 = g11 * g22 - g12 * g12
+                c01 = g02 * g12 - g01 * g22
+                c02 = g01 * g12 - g02 * g11
+                c11 = g00 * g22 - g02 * g02
+                c12 = g01 * g02 - g00 * g12
+                c22 = g00 * g11 - g01 * g01
+                det = g00 * c00 + g01 * c01 + g02 * c02
+                if det == 0.0:  # singular and undamped: no step
+                    return (a, b, c), NON_FINITE, err, it
+                w0 = (c00 * ex + c01 * ey + c02 * ep) / det
+                w1 = (c01 * ex + c11 * ey + c12 * ep) / det
+                w2 = (c02 * ex + c12 * ey + c22 * ep) / det
+                d0 = u0 * w0 + v0 * w1 + s1 * w2
+                d1 = u1 * w0 + v1 * w1 + s2 * w2
+                d2 = u2 * w0 + v2 * w1 + s3 * w2
+            else:  # dls_step's two-row path, its sums from 0.0 in column order
+                a00 = 0.0 + u0 * u0 + u1 * u1 + u2 * u2 + lam2
+                a11 = 0.0 + v0 * v0 + v1 * v1 + v2 * v2 + lam2
+                a01 = 0.0 + u0 * v0 + u1 * v1 + u2 * v2
+                det = a00 * a11 - a01 * a01
+                if det == 0.0:
+                    return (a, b, c), NON_FINITE, err, it
+                w0 = (a11 * ex - a01 * ey) / det
+                w1 = (a00 * ey - a01 * ex) / det
+                d0 = u0 * w0 + v0 * w1
+                d1 = u1 * w0 + v1 * w1
+                d2 = u2 * w0 + v2 * w1
+            norm = sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+            if not isfinite(norm):
+                return (a, b, c), NON_FINITE, err, it
+            if norm <= VANISH:
+                return (a, b, c), STALLED, err, it
+            if norm > step_max:
+                k = step_max / norm
+                na, nb, nc = a + k * d0, b + k * d1, c + k * d2
+            else:
+                na, nb, nc = a + d0, b + d1, c + d2
+            if limited:
+                na, nb, nc = project(na, nb, nc)
+            # fk(na, nb, nc), inlined (the hot path: no call, no tuple)
+            qcum = 0.0
+            qcum += na if p1 else s1 * na + o1
+            qx = 0.0 + l1 * cos(qcum)
+            qy = 0.0 + l1 * sin(qcum)
+            qx2, qy2 = qx, qy
+            qcum += nb if p2 else s2 * nb + o2
+            qx += l2 * cos(qcum)
+            qy += l2 * sin(qcum)
+            qx3, qy3 = qx, qy
+            qcum += nc if p3 else s3 * nc + o3
+            qx += l3 * cos(qcum)
+            qy += l3 * sin(qcum)
+            fx, fy = tx - qx, ty - qy
+            err_new = sqrt(fx * fx + fy * fy)
+            fp = 0.0
+            if pose:
+                d = tphi - ((qcum + pi) % TWO_PI - pi)
+                fp = d - TWO_PI * float(round(d / TWO_PI))
+                err_new = max(err_new, abs(fp))
+            if not lm or err_new < err:
+                if lm:
+                    mu = max(mu * mu_down, mu_min)
+                a, b, c, px, py, x2, y2, x3, y3 = na, nb, nc, qx, qy, qx2, qy2, qx3, qy3
+                ex, ey, ep, err = fx, fy, fp, err_new
+            else:
+                mu *= mu_up
+            it += 1
+
+    return start
+
+
+def _solve_function(
+    start: Start,
+    project: Callable[[float, float, float], Q3],
+    limits: JointBox,
+    limited: bool,
+    loop: LoopOptions,
+    name: str,
+) -> Callable[[Sequence[float], Q3], IKResult]:
+    """``solve(target, q0)``: the starts, restarts and budget of the loop around ``start``."""
+    (lo1, lo2, lo3), (hi1, hi2, hi3) = limits.lo, limits.hi
+    max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
+    draws: list[Q3] = []
+
+    rng: list[np.random.Generator] = []
+
+    def restart_start(attempt: int) -> Q3:
+        # every solve draws the same sequence from default_rng(seed): drawn once, kept
+        while len(draws) <= attempt:
+            if not rng:
+                rng.append(np.random.default_rng(seed))
+            a, b, c = limits.random_legal(rng[0]).tolist()
+            draws.append((a, b, c))
+        return draws[attempt]
+
+    def violation(q: Q3) -> float:
+        a, b, c = q
+        return max(0.0, lo1 - a, a - hi1, lo2 - b, b - hi2, lo3 - c, c - hi3)
+
+    def solve(target: Sequence[float], q0: Q3) -> IKResult:
+        t0 = time.perf_counter()
+        q = project(*q0) if limited else q0
+        total = restarts = 0
+        best: tuple[float, Q3, str] | None = None
+        for attempt in range(n_restarts + 1):
+            cap = min(max_it, budget - total) if budget else max_it
+            qe, status, err, its = start(target, q, cap)
+            total += its
+            ok = status == CONVERGED and ((not limited) or violation(qe) <= LIMIT_TOL)
+            if best is None or ok or err < best[0]:
+                best = (err, qe, status)
+            if ok:
+                break
+            if budget and total >= budget:
+                if attempt < n_restarts and best[2] != CONVERGED:
+                    best = (best[0], best[1], BUDGET)
+                break
+            if attempt < n_restarts:
+                restarts += 1
+                q = restart_start(attempt)
+        assert best is not None
+        err, qe, status = best
+        viol = violation(qe)
+        return IKResult(
+            solver=name,
+            q=np.array(qe),
+            status=status,
+            claimed_success=status == CONVERGED and (viol <= LIMIT_TOL or not limited),
+            error=err,
+            iterations=total,
+            time_s=time.perf_counter() - t0,
+            max_limit_violation=viol,
+            restarts=restarts,
+        )
+
+    return solve
