@@ -24,9 +24,11 @@ function but ``cos``, ``sin``, ``sqrt`` and ``round``.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -43,6 +45,8 @@ from ikcompare.solvers.core.result import (
 )
 from ikcompare.solvers.core.stop_rule import VANISH
 from ikcompare.solvers.methods.two_joint_kernel import damping_rule
+
+cos, sin, sqrt, isfinite, pi = math.cos, math.sin, math.sqrt, math.isfinite, math.pi
 
 if TYPE_CHECKING:
     from ikcompare.solvers.core.kinematics import PlanarKinematics
@@ -102,6 +106,23 @@ def _projector(limits: JointBox) -> Callable[[float, float, float], Q3]:
     return project
 
 
+@dataclass(frozen=True)
+class _Config:
+    """What one start needs of the chain, the method and the loop, in plain floats."""
+
+    joints: tuple[tuple[bool, float, float, float], ...]  # (plain, s, o, l) per joint
+    project: Callable[[float, float, float], Q3] | None  # None: limits ignored
+    lm: bool
+    fixed: bool  # λ² (before LM's μ) is lam_fixed; else ½‖e‖² + bias
+    bias: float
+    lam_fixed: float  # λ₀² [m²], 0 for the undamped step
+    mu: tuple[float, float, float, float]  # (μ₀, μ_up, μ_down, μ_min)
+    tol: float
+    window: int
+    keep: float  # 1 − stall_ratio
+    step_max: float
+
+
 def _start_function(
     kin: PlanarKinematics,
     project: Callable[[float, float, float], Q3],
@@ -109,143 +130,138 @@ def _start_function(
     loop: LoopOptions,
 ) -> Start:
     """One start of the loop (see the module), its stop rule inlined."""
-    joints = [(plain, sign, off, length) for _, plain, sign, off, length in kin._joints]
-    (p1, s1, o1, l1), (p2, s2, o2, l2), (p3, s3, o3, l3) = joints
-    limited = opt.limits == "project"
-    lm, fixed, bias, lam_fixed, (mu_init, mu_up, mu_down, mu_min) = damping_rule(opt)
+    lm, fixed, bias, lam_fixed, mu = damping_rule(opt)
     none = not lm and getattr(opt, "damping", "") == "none"
-    tol, window, ratio, step_max = loop.tol, loop.stall_window, loop.stall_ratio, loop.step_max
-    keep = 1.0 - ratio
-    cos, sin, sqrt, isfinite, pi = math.cos, math.sin, math.sqrt, math.isfinite, math.pi
+    cfg = _Config(
+        tuple((plain, sign, off, length) for _, plain, sign, off, length in kin._joints),
+        project if opt.limits == "project" else None,
+        lm,
+        fixed or none,
+        bias,
+        0.0 if none else lam_fixed,
+        mu,
+        loop.tol,
+        loop.stall_window,
+        1.0 - loop.stall_ratio,
+        loop.step_max,
+    )
+    return functools.partial(_start, cfg)
 
-    def fk(a: float, b: float, c: float) -> tuple[float, ...]:
-        """``fk_jacobian_lists``' arithmetic: (px, py, Θ3, a2x, a2y, a3x, a3y)."""
+
+def _step_position(
+    u0: float, u1: float, u2: float, v0: float, v1: float, v2: float, ex: float, ey: float,
+    lam2: float,
+) -> Q3 | None:  # fmt: skip
+    """``dls_step``'s two-row path, its sums from 0.0 in column order (None: singular)."""
+    a00 = 0.0 + u0 * u0 + u1 * u1 + u2 * u2 + lam2
+    a11 = 0.0 + v0 * v0 + v1 * v1 + v2 * v2 + lam2
+    a01 = 0.0 + u0 * v0 + u1 * v1 + u2 * v2
+    det = a00 * a11 - a01 * a01
+    if det == 0.0:
+        return None
+    w0 = (a11 * ex - a01 * ey) / det
+    w1 = (a00 * ey - a01 * ex) / det
+    return u0 * w0 + v0 * w1, u1 * w0 + v1 * w1, u2 * w0 + v2 * w1
+
+
+def _step_pose(u: Q3, v: Q3, s: Q3, ex: float, ey: float, ep: float, lam2: float) -> Q3 | None:
+    """``gram_entries``, ``sym_solve`` (Cramer, upper triangle), ``jt_entries`` (None: singular)."""
+    (u0, u1, u2), (v0, v1, v2), (s1, s2, s3) = u, v, s
+    g00 = u0 * u0 + u1 * u1 + u2 * u2 + lam2
+    g01 = u0 * v0 + u1 * v1 + u2 * v2
+    g02 = u0 * s1 + u1 * s2 + u2 * s3
+    g11 = v0 * v0 + v1 * v1 + v2 * v2 + lam2
+    g12 = v0 * s1 + v1 * s2 + v2 * s3
+    g22 = s1 * s1 + s2 * s2 + s3 * s3 + lam2
+    c00 = g11 * g22 - g12 * g12
+    c01 = g02 * g12 - g01 * g22
+    c02 = g01 * g12 - g02 * g11
+    c11 = g00 * g22 - g02 * g02
+    c12 = g01 * g02 - g00 * g12
+    c22 = g00 * g11 - g01 * g01
+    det = g00 * c00 + g01 * c01 + g02 * c02
+    if det == 0.0:
+        return None
+    w0 = (c00 * ex + c01 * ey + c02 * ep) / det
+    w1 = (c01 * ex + c11 * ey + c12 * ep) / det
+    w2 = (c02 * ex + c12 * ey + c22 * ep) / det
+    return u0 * w0 + v0 * w1 + s1 * w2, u1 * w0 + v1 * w1 + s2 * w2, u2 * w0 + v2 * w1 + s3 * w2
+
+
+def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
+    """One start from ``q`` towards ``t`` (at most ``cap`` steps): the general loop's bits."""
+    (p1, s1, o1, l1), (p2, s2, o2, l2), (p3, s3, o3, l3) = cfg.joints
+    project, lm, fixed, bias, lam_fixed = cfg.project, cfg.lm, cfg.fixed, cfg.bias, cfg.lam_fixed
+    (mu, mu_up, mu_down, mu_min), tol, window, keep = cfg.mu, cfg.tol, cfg.window, cfg.keep
+    step_max, signs = cfg.step_max, (s1, s2, s3)
+    pose = len(t) == 3
+    tx, ty, tphi = float(t[0]), float(t[1]), float(t[2]) if pose else 0.0
+    hist: list[float] = []
+    a = b = c = px = py = x2 = y2 = x3 = y3 = ex = ey = ep = err = 0.0
+    na, nb, nc = q
+    it, first = 0, True
+    while True:
+        # fk_jacobian_lists' arithmetic at the candidate (joint k's axis at (x_k, y_k))
         cum = 0.0
-        cum += a if p1 else s1 * a + o1
-        px = 0.0 + l1 * cos(cum)
-        py = 0.0 + l1 * sin(cum)
-        x2, y2 = px, py
-        cum += b if p2 else s2 * b + o2
-        px += l2 * cos(cum)
-        py += l2 * sin(cum)
-        x3, y3 = px, py
-        cum += c if p3 else s3 * c + o3
-        px += l3 * cos(cum)
-        py += l3 * sin(cum)
-        return px, py, cum, x2, y2, x3, y3
-
-    def start(t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
-        pose = len(t) == 3
-        tx, ty = float(t[0]), float(t[1])
-        tphi = float(t[2]) if pose else 0.0
-        a, b, c = q
-        hist: list[float] = []
-        mu = mu_init
-        px, py, cum, x2, y2, x3, y3 = fk(a, b, c)
-        ex, ey = tx - px, ty - py
-        err = sqrt(ex * ex + ey * ey)
-        ep = 0.0
+        cum += na if p1 else s1 * na + o1
+        qx = 0.0 + l1 * cos(cum)
+        qy = 0.0 + l1 * sin(cum)
+        qx2, qy2 = qx, qy
+        cum += nb if p2 else s2 * nb + o2
+        qx += l2 * cos(cum)
+        qy += l2 * sin(cum)
+        qx3, qy3 = qx, qy
+        cum += nc if p3 else s3 * nc + o3
+        qx += l3 * cos(cum)
+        qy += l3 * sin(cum)
+        fx, fy = tx - qx, ty - qy
+        err_new = sqrt(fx * fx + fy * fy)  # IKProblem.residual's arithmetic
+        fp = 0.0
         if pose:
             d = tphi - ((cum + pi) % TWO_PI - pi)
-            ep = d - TWO_PI * float(round(d / TWO_PI))
-            err = max(err, abs(ep))
-        it = 0
-        while True:
-            if not isfinite(err):
-                return (a, b, c), NON_FINITE, err, it
-            if err <= tol:
-                return (a, b, c), CONVERGED, err, it
-            if it == cap:
-                return (a, b, c), MAX_ITERATIONS, err, it
-            hist.append(err)
-            if window and it >= window and err > keep * hist[it - window]:
-                return (a, b, c), STALLED, err, it
-            # Jacobian rows (fk_jacobian_lists): axis k at (x_k, y_k), joint 1's at the origin
-            u0, u1, u2 = -s1 * (py - 0.0), -s2 * (py - y2), -s3 * (py - y3)
-            v0, v1, v2 = s1 * (px - 0.0), s2 * (px - x2), s3 * (px - x3)
-            e2 = ex * ex + ey * ey
-            if pose:
-                e2 = e2 + ep * ep
-            if lm:
-                lam2 = mu * (0.0 * e2 + lam_fixed if fixed else 0.5 * e2 + bias)
-            else:
-                lam2 = lam_fixed if fixed else 0.0 if none else 0.5 * e2 + bias
-            if pose:  # gram_entries, sym_solve (Cramer, upper triangle), jt_entries
-                g00 = u0 * u0 + u1 * u1 + u2 * u2 + lam2
-                g01 = u0 * v0 + u1 * v1 + u2 * v2
-                g02 = u0 * s1 + u1 * s2 + u2 * s3
-                g11 = v0 * v0 + v1 * v1 + v2 * v2 + lam2
-                g12 = v0 * s1 + v1 * s2 + v2 * s3
-                g22 = s1 * s1 + s2 * s2 + s3 * s3 + lam2
-                c00 = g11 * g22 - g12 * g12
-                c01 = g02 * g12 - g01 * g22
-                c02 = g01 * g12 - g02 * g11
-                c11 = g00 * g22 - g02 * g02
-                c12 = g01 * g02 - g00 * g12
-                c22 = g00 * g11 - g01 * g01
-                det = g00 * c00 + g01 * c01 + g02 * c02
-                if det == 0.0:  # singular and undamped: no step
-                    return (a, b, c), NON_FINITE, err, it
-                w0 = (c00 * ex + c01 * ey + c02 * ep) / det
-                w1 = (c01 * ex + c11 * ey + c12 * ep) / det
-                w2 = (c02 * ex + c12 * ey + c22 * ep) / det
-                d0 = u0 * w0 + v0 * w1 + s1 * w2
-                d1 = u1 * w0 + v1 * w1 + s2 * w2
-                d2 = u2 * w0 + v2 * w1 + s3 * w2
-            else:  # dls_step's two-row path, its sums from 0.0 in column order
-                a00 = 0.0 + u0 * u0 + u1 * u1 + u2 * u2 + lam2
-                a11 = 0.0 + v0 * v0 + v1 * v1 + v2 * v2 + lam2
-                a01 = 0.0 + u0 * v0 + u1 * v1 + u2 * v2
-                det = a00 * a11 - a01 * a01
-                if det == 0.0:
-                    return (a, b, c), NON_FINITE, err, it
-                w0 = (a11 * ex - a01 * ey) / det
-                w1 = (a00 * ey - a01 * ex) / det
-                d0 = u0 * w0 + v0 * w1
-                d1 = u1 * w0 + v1 * w1
-                d2 = u2 * w0 + v2 * w1
-            norm = sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-            if not isfinite(norm):
-                return (a, b, c), NON_FINITE, err, it
-            if norm <= VANISH:
-                return (a, b, c), STALLED, err, it
-            if norm > step_max:
-                k = step_max / norm
-                na, nb, nc = a + k * d0, b + k * d1, c + k * d2
-            else:
-                na, nb, nc = a + d0, b + d1, c + d2
-            if limited:
-                na, nb, nc = project(na, nb, nc)
-            # fk(na, nb, nc), inlined (the hot path: no call, no tuple)
-            qcum = 0.0
-            qcum += na if p1 else s1 * na + o1
-            qx = 0.0 + l1 * cos(qcum)
-            qy = 0.0 + l1 * sin(qcum)
-            qx2, qy2 = qx, qy
-            qcum += nb if p2 else s2 * nb + o2
-            qx += l2 * cos(qcum)
-            qy += l2 * sin(qcum)
-            qx3, qy3 = qx, qy
-            qcum += nc if p3 else s3 * nc + o3
-            qx += l3 * cos(qcum)
-            qy += l3 * sin(qcum)
-            fx, fy = tx - qx, ty - qy
-            err_new = sqrt(fx * fx + fy * fy)
-            fp = 0.0
-            if pose:
-                d = tphi - ((qcum + pi) % TWO_PI - pi)
-                fp = d - TWO_PI * float(round(d / TWO_PI))
-                err_new = max(err_new, abs(fp))
-            if not lm or err_new < err:
-                if lm:
-                    mu = max(mu * mu_down, mu_min)
-                a, b, c, px, py, x2, y2, x3, y3 = na, nb, nc, qx, qy, qx2, qy2, qx3, qy3
-                ex, ey, ep, err = fx, fy, fp, err_new
-            else:
-                mu *= mu_up
+            fp = d - TWO_PI * float(round(d / TWO_PI))
+            err_new = max(err_new, abs(fp))
+        if first or not lm or err_new < err:  # LM keeps a step that lowers the error
+            if lm and not first:
+                mu = max(mu * mu_down, mu_min)
+            a, b, c, px, py, x2, y2, x3, y3 = na, nb, nc, qx, qy, qx2, qy2, qx3, qy3
+            ex, ey, ep, err = fx, fy, fp, err_new
+        else:
+            mu *= mu_up
+        if not first:
             it += 1
-
-    return start
+        first = False
+        if not isfinite(err):  # stop_rule.error_status, inlined
+            return (a, b, c), NON_FINITE, err, it
+        if err <= tol:
+            return (a, b, c), CONVERGED, err, it
+        if it == cap:
+            return (a, b, c), MAX_ITERATIONS, err, it
+        hist.append(err)
+        if window and it >= window and err > keep * hist[it - window]:
+            return (a, b, c), STALLED, err, it
+        u0, u1, u2 = -s1 * (py - 0.0), -s2 * (py - y2), -s3 * (py - y3)
+        v0, v1, v2 = s1 * (px - 0.0), s2 * (px - x2), s3 * (px - x3)
+        e2 = ex * ex + ey * ey + ep * ep if pose else ex * ex + ey * ey
+        lam2 = lam_fixed if fixed else 0.5 * e2 + bias  # LM's 0.0·e² + λ₀² is λ₀² (e finite)
+        if lm:
+            lam2 = mu * lam2
+        if pose:
+            dq = _step_pose((u0, u1, u2), (v0, v1, v2), signs, ex, ey, ep, lam2)
+        else:
+            dq = _step_position(u0, u1, u2, v0, v1, v2, ex, ey, lam2)
+        if dq is None:  # singular and undamped: no step
+            return (a, b, c), NON_FINITE, err, it
+        d0, d1, d2 = dq
+        norm = sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        if not isfinite(norm):
+            return (a, b, c), NON_FINITE, err, it
+        if norm <= VANISH:
+            return (a, b, c), STALLED, err, it
+        k = step_max / norm if norm > step_max else 1.0
+        na, nb, nc = (a + k * d0, b + k * d1, c + k * d2) if k != 1.0 else (a + d0, b + d1, c + d2)
+        if project is not None:
+            na, nb, nc = project(na, nb, nc)
 
 
 def _solve_function(
