@@ -44,7 +44,7 @@ from ikcompare.solvers.core.result import (
     IKResult,
 )
 from ikcompare.solvers.core.stop_rule import VANISH
-from ikcompare.solvers.methods.two_joint_kernel import damping_rule
+from ikcompare.solvers.methods.two_joint_kernel import covers, damping_rule
 
 cos, sin, sqrt, isfinite, pi = math.cos, math.sin, math.sqrt, math.isfinite, math.pi
 
@@ -62,21 +62,7 @@ Start = Callable[[Sequence[float], Q3, int], tuple[Q3, str, float, int]]
 
 def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
     """Whether the kernel implements this configuration exactly (the rest: the general path)."""
-    from ikcompare.solvers.methods.dls import DLSOptions
-    from ikcompare.solvers.methods.lm import LMOptions
-
-    if isinstance(opt, DLSOptions):
-        method_ok = opt.damping in ("error", "fixed", "none") and opt.secondary == "none"
-    else:
-        method_ok = isinstance(opt, LMOptions)
-    return (
-        method_ok
-        and kin.n == 3
-        and all(kin.revolute)
-        and not loop.trace
-        and loop.time_limit_ms == 0.0
-        and loop.kinematics == "planar"
-    )
+    return covers(kin, opt, loop, 3, ("error", "fixed", "none"))
 
 
 def make_kernel(

@@ -49,23 +49,34 @@ if TYPE_CHECKING:
     from ikcompare.solvers.methods.lm import LMOptions
 
 
-def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
-    """Whether the kernel implements this configuration exactly."""
+def covers(
+    kin: PlanarKinematics, opt: object, loop: LoopOptions, joints: int, dampings: tuple[str, ...]
+) -> bool:
+    """Whether a written-out kernel of ``joints`` revolute joints implements this configuration.
+
+    DLS with a damping of ``dampings`` and no secondary objective, or LM with any rule; on
+    the planar kinematics, with no trace and no time limit (the rest: the general loop).
+    """
     from ikcompare.solvers.methods.dls import DLSOptions
     from ikcompare.solvers.methods.lm import LMOptions
 
     if isinstance(opt, DLSOptions):
-        method_ok = opt.damping in ("error", "fixed") and opt.secondary == "none"
+        method_ok = opt.damping in dampings and opt.secondary == "none"
     else:
         method_ok = isinstance(opt, LMOptions)
     return (
         method_ok
-        and kin.n == 2
+        and kin.n == joints
         and all(kin.revolute)
         and not loop.trace
         and loop.time_limit_ms == 0.0
         and loop.kinematics == "planar"
     )
+
+
+def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
+    """Whether this kernel implements the configuration exactly (DLS ``error`` or ``fixed``)."""
+    return covers(kin, opt, loop, 2, ("error", "fixed"))
 
 
 def make_kernel(

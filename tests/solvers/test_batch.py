@@ -256,13 +256,18 @@ KERNEL_SPECS = [
 @pytest.mark.parametrize("spec", KERNEL_SPECS)
 def test_two_joint_kernel_equals_the_general_loop(chain_name, spec) -> None:
     """The written-out RR kernel against the general loop: the same bits (status, q, error)."""
-    from ikcompare.solvers.core.loop import run
-    from ikcompare.solvers.core.problem import IKProblem
-
     chain = load_chain(chain_name) if chain_name.startswith("rr") else quiet_robot(chain_name)
     model, targets, q0 = work(chain, 80, seed=3)
     solver = make_solver(model, spec)
     assert solver._kernel is not None  # the fast path is the one under test
+    _assert_kernel_is_the_general_loop(model, solver, spec, targets, q0)
+
+
+def _assert_kernel_is_the_general_loop(model, solver, spec, targets, q0) -> None:
+    """Every solve of ``solver`` (its kernel) against the general loop: the same bits."""
+    from ikcompare.solvers.core.loop import run
+    from ikcompare.solvers.core.problem import IKProblem
+
     for t, q in zip(targets, q0, strict=True):
         fast = solver.solve(t, q)
         problem = IKProblem(model, solver._limits, t, q, solver._kin)
@@ -272,6 +277,7 @@ def test_two_joint_kernel_equals_the_general_loop(chain_name, spec) -> None:
         )  # fmt: skip
         assert fast.claimed_success == ref.claimed_success
         assert np.array_equal(fast.q, ref.q) and fast.error == ref.error
+        assert fast.max_limit_violation == ref.max_limit_violation
 
 
 THREE_JOINT_SPECS = [*KERNEL_SPECS, "gn", "gn[restarts=2]", "dls[damping=fixed,damping_value=0.2]"]
@@ -294,9 +300,6 @@ def _random_rrr(seed: int):
 def test_three_joint_kernel_equals_the_general_loop(chain_name, pose, spec) -> None:
     """The written-out RRR kernel against the general loop, on position and pose targets:
     the same status, iterations, restarts and claim, and q and error to the bit."""
-    from ikcompare.solvers.core.loop import run
-    from ikcompare.solvers.core.problem import IKProblem
-
     if chain_name.startswith("random"):
         chain = _random_rrr(int(chain_name[-1]))
     else:
@@ -304,16 +307,7 @@ def test_three_joint_kernel_equals_the_general_loop(chain_name, pose, spec) -> N
     model, targets, q0 = work(chain, 60, seed=5, pose=pose)
     solver = make_solver(model, spec)
     assert solver._kernel3 is not None and solver.path == "kernel"
-    for t, q in zip(targets, q0, strict=True):
-        fast = solver.solve(t, q)
-        problem = IKProblem(model, solver._limits, t, q, solver._kin)
-        ref = run(problem, solver.method, solver.config.loop, spec)
-        assert (fast.status, fast.iterations, fast.restarts) == (
-            ref.status, ref.iterations, ref.restarts,
-        )  # fmt: skip
-        assert fast.claimed_success == ref.claimed_success
-        assert np.array_equal(fast.q, ref.q) and fast.error == ref.error
-        assert fast.max_limit_violation == ref.max_limit_violation
+    _assert_kernel_is_the_general_loop(model, solver, spec, targets, q0)
 
 
 @pytest.mark.parametrize(
