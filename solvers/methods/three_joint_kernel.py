@@ -26,17 +26,12 @@ from __future__ import annotations
 
 import functools
 import math
-import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from ikcompare.models.arrays import TWO_PI
-from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.solvers.core.result import (
-    BUDGET,
     CONVERGED,
     MAX_ITERATIONS,
     NON_FINITE,
@@ -44,6 +39,7 @@ from ikcompare.solvers.core.result import (
     IKResult,
 )
 from ikcompare.solvers.core.stop_rule import VANISH
+from ikcompare.solvers.methods.kernel_starts import make_solve
 from ikcompare.solvers.methods.two_joint_kernel import covers, damping_rule
 
 cos, sin, sqrt, isfinite, pi = math.cos, math.sin, math.sqrt, math.isfinite, math.pi
@@ -75,7 +71,7 @@ def make_kernel(
     """``solve(target, q0) -> IKResult`` for this chain and configuration (floats in)."""
     project = _projector(limits)
     start = _start_function(kin, project, opt, loop)
-    return _solve_function(start, project, limits, opt.limits == "project", loop, name)
+    return make_solve(start, project, limits, opt.limits == "project", loop, name)
 
 
 def _projector(limits: JointBox) -> Callable[[float, float, float], Q3]:
@@ -248,70 +244,3 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
         na, nb, nc = (a + k * d0, b + k * d1, c + k * d2) if k != 1.0 else (a + d0, b + d1, c + d2)
         if project is not None:
             na, nb, nc = project(na, nb, nc)
-
-
-def _solve_function(
-    start: Start,
-    project: Callable[[float, float, float], Q3],
-    limits: JointBox,
-    limited: bool,
-    loop: LoopOptions,
-    name: str,
-) -> Callable[[Sequence[float], Q3], IKResult]:
-    """``solve(target, q0)``: the starts, restarts and budget of the loop around ``start``."""
-    (lo1, lo2, lo3), (hi1, hi2, hi3) = limits.lo, limits.hi
-    max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
-    draws: list[Q3] = []
-
-    rng: list[np.random.Generator] = []
-
-    def restart_start(attempt: int) -> Q3:
-        # every solve draws the same sequence from default_rng(seed): drawn once, kept
-        while len(draws) <= attempt:
-            if not rng:
-                rng.append(np.random.default_rng(seed))
-            a, b, c = limits.random_legal(rng[0]).tolist()
-            draws.append((a, b, c))
-        return draws[attempt]
-
-    def violation(q: Q3) -> float:
-        a, b, c = q
-        return max(0.0, lo1 - a, a - hi1, lo2 - b, b - hi2, lo3 - c, c - hi3)
-
-    def solve(target: Sequence[float], q0: Q3) -> IKResult:
-        t0 = time.perf_counter()
-        q = project(*q0) if limited else q0
-        total = restarts = 0
-        best: tuple[float, Q3, str] | None = None
-        for attempt in range(n_restarts + 1):
-            cap = min(max_it, budget - total) if budget else max_it
-            qe, status, err, its = start(target, q, cap)
-            total += its
-            ok = status == CONVERGED and ((not limited) or violation(qe) <= LIMIT_TOL)
-            if best is None or ok or err < best[0]:
-                best = (err, qe, status)
-            if ok:
-                break
-            if budget and total >= budget:
-                if attempt < n_restarts and best[2] != CONVERGED:
-                    best = (best[0], best[1], BUDGET)
-                break
-            if attempt < n_restarts:
-                restarts += 1
-                q = restart_start(attempt)
-        assert best is not None
-        err, qe, status = best
-        viol = violation(qe)
-        return IKResult(
-            solver=name,
-            q=np.array(qe),
-            status=status,
-            claimed_success=status == CONVERGED and (viol <= LIMIT_TOL or not limited),
-            error=err,
-            iterations=total,
-            time_s=time.perf_counter() - t0,
-            max_limit_violation=viol,
-            restarts=restarts,
-        )
-
-    return solve

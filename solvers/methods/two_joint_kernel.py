@@ -23,16 +23,11 @@ Tests check it against the general loop, configuration by configuration.
 from __future__ import annotations
 
 import math
-import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from ikcompare.models.arrays import TWO_PI
-from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.solvers.core.result import (
-    BUDGET,
     CONVERGED,
     MAX_ITERATIONS,
     NON_FINITE,
@@ -40,6 +35,7 @@ from ikcompare.solvers.core.result import (
     IKResult,
 )
 from ikcompare.solvers.core.stop_rule import VANISH
+from ikcompare.solvers.methods.kernel_starts import Q, make_solve
 
 if TYPE_CHECKING:
     from ikcompare.solvers.core.kinematics import PlanarKinematics
@@ -87,8 +83,14 @@ def make_kernel(
     name: str,
 ) -> Callable[[float, float, float, float], IKResult]:
     """``solve(x, y, q1, q2) -> IKResult`` for this chain and configuration."""
-    start = _start_function(kin, limits, opt, loop)
-    return _solve_function(start, _clipper(limits), limits, opt.limits == "project", loop, name)
+    one = _start_function(kin, limits, opt, loop)
+
+    def start(t: Sequence[float], q: tuple[float, ...], cap: int) -> tuple[Q, str, float, int]:
+        a, b, status, err, its = one(t[0], t[1], q[0], q[1], cap)
+        return (a, b), status, err, its
+
+    solve = make_solve(start, _clipper(limits), limits, opt.limits == "project", loop, name)
+    return lambda x, y, a, b: solve((x, y), (a, b))
 
 
 def _clipper(limits: JointBox) -> Callable[[float, float], tuple[float, float]]:
@@ -208,71 +210,3 @@ def _start_function(
             it += 1
 
     return start
-
-
-def _solve_function(
-    start: Start,
-    clip: Callable[[float, float], tuple[float, float]],
-    limits: JointBox,
-    limited: bool,
-    loop: LoopOptions,
-    name: str,
-) -> Callable[[float, float, float, float], IKResult]:
-    """``solve(x, y, q1, q2)``: the starts, restarts and budget of the loop around ``start``."""
-    lo1, lo2 = float(limits.lower[0]), float(limits.lower[1])
-    hi1, hi2 = float(limits.upper[0]), float(limits.upper[1])
-    max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
-    draws: list[tuple[float, float]] = []
-    rng: list[np.random.Generator] = []
-
-    def restart_start(attempt: int) -> tuple[float, float]:
-        # every solve draws the same sequence from default_rng(seed): drawn once, kept
-        while len(draws) <= attempt:
-            if not rng:
-                rng.append(np.random.default_rng(seed))
-            a, b = limits.random_legal(rng[0]).tolist()
-            draws.append((a, b))
-        return draws[attempt]
-
-    def violation(a: float, b: float) -> float:
-        return max(0.0, lo1 - a, a - hi1, lo2 - b, b - hi2)
-
-    def solve(tx: float, ty: float, a: float, b: float) -> IKResult:
-        t0 = time.perf_counter()
-        if limited:
-            a, b = clip(a, b)
-        total = restarts = 0
-        best: tuple[float, float, float, str] | None = None
-        for attempt in range(n_restarts + 1):
-            cap = min(max_it, budget - total) if budget else max_it
-            qa, qb, status, err, its = start(tx, ty, a, b, cap)
-            total += its
-            inside = (not limited) or violation(qa, qb) <= LIMIT_TOL
-            ok = status == CONVERGED and inside
-            if best is None or ok or err < best[0]:
-                best = (err, qa, qb, status)
-            if ok:
-                break
-            if budget and total >= budget:
-                if attempt < n_restarts and best[3] != CONVERGED:
-                    best = (best[0], best[1], best[2], BUDGET)
-                break
-            if attempt < n_restarts:
-                restarts += 1
-                a, b = restart_start(attempt)
-        assert best is not None
-        err, qa, qb, status = best
-        viol = violation(qa, qb)
-        return IKResult(
-            solver=name,
-            q=np.array((qa, qb)),
-            status=status,
-            claimed_success=status == CONVERGED and (viol <= LIMIT_TOL or not limited),
-            error=err,
-            iterations=total,
-            time_s=time.perf_counter() - t0,
-            max_limit_violation=viol,
-            restarts=restarts,
-        )
-
-    return solve

@@ -1,0 +1,95 @@
+"""The starts, restarts and budget around a written-out kernel's one start.
+
+The rules of :func:`ik_loop.run` (:mod:`~ikcompare.solvers.core.loop`) for the
+two- and three-joint kernels, in plain floats: the first start from ``q0``
+(projected onto the limits for a limit-aware method), then seeded random legal
+restarts (``default_rng(seed)``, the same sequence for every solve, drawn once and
+kept) until one succeeds within the limits, the restarts are used up or the budget
+runs out (``budget_exhausted``). The result is the first success, else the start
+with the smallest error.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ikcompare.models.tolerances import LIMIT_TOL
+from ikcompare.solvers.core.result import BUDGET, CONVERGED, IKResult
+
+if TYPE_CHECKING:
+    from ikcompare.solvers.core.loop_options import LoopOptions
+    from ikcompare.solvers.core.problem import JointBox
+
+Q = tuple[float, ...]
+#: ``start(target, q, cap) -> (q, status, error, iterations)``: one start of a kernel.
+Start = Callable[[Sequence[float], Q, int], tuple[Q, str, float, int]]
+
+
+def make_solve(
+    start: Start,
+    project: Callable[..., Q],
+    limits: JointBox,
+    limited: bool,
+    loop: LoopOptions,
+    name: str,
+) -> Callable[[Sequence[float], Q], IKResult]:
+    """``solve(target, q0)``: the starts of ``start`` under ``loop`` (see the module)."""
+    bounds = list(zip(limits.lo, limits.hi, strict=True))
+    max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
+    draws: list[Q] = []
+    rng: list[np.random.Generator] = []
+
+    def restart_start(attempt: int) -> Q:
+        while len(draws) <= attempt:
+            if not rng:
+                rng.append(np.random.default_rng(seed))
+            draws.append(tuple(limits.random_legal(rng[0]).tolist()))
+        return draws[attempt]
+
+    def violation(q: Q) -> float:
+        out = 0.0  # max(0, lo1 − q1, q1 − hi1, lo2 − q2, ...), in that order
+        for v, (lo, hi) in zip(q, bounds, strict=True):
+            out = max(out, lo - v, v - hi)
+        return out
+
+    def solve(target: Sequence[float], q0: Q) -> IKResult:
+        t0 = time.perf_counter()
+        q = project(*q0) if limited else q0
+        total = restarts = 0
+        best: tuple[float, Q, str] | None = None
+        for attempt in range(n_restarts + 1):
+            cap = min(max_it, budget - total) if budget else max_it
+            qe, status, err, its = start(target, q, cap)
+            total += its
+            ok = status == CONVERGED and ((not limited) or violation(qe) <= LIMIT_TOL)
+            if best is None or ok or err < best[0]:
+                best = (err, qe, status)
+            if ok:
+                break
+            if budget and total >= budget:
+                if attempt < n_restarts and best[2] != CONVERGED:
+                    best = (best[0], best[1], BUDGET)
+                break
+            if attempt < n_restarts:
+                restarts += 1
+                q = restart_start(attempt)
+        assert best is not None
+        err, qe, status = best
+        viol = violation(qe)
+        return IKResult(
+            solver=name,
+            q=np.array(qe),
+            status=status,
+            claimed_success=status == CONVERGED and (viol <= LIMIT_TOL or not limited),
+            error=err,
+            iterations=total,
+            time_s=time.perf_counter() - t0,
+            max_limit_violation=viol,
+            restarts=restarts,
+        )
+
+    return solve
