@@ -3,8 +3,8 @@ r"""The per-target DLS and LM loop of a two-joint revolute chain, written out in
 The same algorithm, options and statuses as :func:`ik_loop.run` with
 :class:`DLSMethod` or :class:`LMMethod` and the planar kinematics, for the case
 that dominates single solves: two revolute joints, a position target, DLS with
-``error`` or ``fixed`` damping and no secondary objective, or LM with any rule;
-no trace and no time limit. LM keeps a step only if it reduces the error and
+``error``, ``fixed`` or ``none`` damping (so ``gn``) and no secondary objective, or LM
+with any rule; no trace and no time limit. LM keeps a step only if it reduces the error and
 adapts its multiplier :math:`\mu` (:mod:`lm_method`).
 With :math:`\theta_1 = s_1 q_1 + o_1`, :math:`\theta_{12} = \theta_1 + s_2 q_2 + o_2`:
 
@@ -71,8 +71,8 @@ def covers(
 
 
 def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
-    """Whether this kernel implements the configuration exactly (DLS ``error`` or ``fixed``)."""
-    return covers(kin, opt, loop, 2, ("error", "fixed"))
+    """Whether this kernel implements the configuration exactly (DLS: three dampings)."""
+    return covers(kin, opt, loop, 2, ("error", "fixed", "none"))
 
 
 def make_kernel(
@@ -138,6 +138,8 @@ def _start_function(
     (l1, l2), (s1, s2), (o1, o2) = (kin.lengths.tolist(), kin.signs.tolist(), kin.offsets.tolist())
     limited, clip = opt.limits == "project", _clipper(limits)
     lm, fixed, bias, lam_fixed, (mu_init, mu_up, mu_down, mu_min) = damping_rule(opt)
+    if not lm and getattr(opt, "damping", "") == "none":  # the undamped step: λ² = 0
+        fixed, lam_fixed = True, 0.0
     tol, window, ratio, step_max = loop.tol, loop.stall_window, loop.stall_ratio, loop.step_max
     keep = 1.0 - ratio  # inlined stop_rule.stalled: no call in the hot loop, the same bits
     bounded = math.isfinite(step_max)

@@ -249,6 +249,8 @@ KERNEL_SPECS = [
     "lm[rule=levenberg,mu_up=3,mu_down=0.5]",
     "lm[restarts=3,budget=40,step_max=0.3]",
     "lm[limits=ignore]",
+    "gn",
+    "gn[restarts=2]",
 ]
 
 
@@ -280,7 +282,7 @@ def _assert_kernel_is_the_general_loop(model, solver, spec, targets, q0) -> None
         assert fast.max_limit_violation == ref.max_limit_violation
 
 
-THREE_JOINT_SPECS = [*KERNEL_SPECS, "gn", "gn[restarts=2]", "dls[damping=fixed,damping_value=0.2]"]
+THREE_JOINT_SPECS = [*KERNEL_SPECS, "dls[damping=fixed,damping_value=0.2]"]
 
 
 def _random_rrr(seed: int):
