@@ -113,14 +113,13 @@ def _start_function(
 ) -> Start:
     """One start of the loop (see the module), its stop rule inlined."""
     lm, fixed, bias, lam_fixed, mu = damping_rule(opt)
-    none = not lm and getattr(opt, "damping", "") == "none"
     cfg = _Config(
         tuple((plain, sign, off, length) for _, plain, sign, off, length in kin._joints),
         project if opt.limits == "project" else None,
         lm,
-        fixed or none,
+        fixed,
         bias,
-        0.0 if none else lam_fixed,
+        lam_fixed,
         mu,
         loop.tol,
         loop.stall_window,

@@ -116,7 +116,11 @@ def _clipper(limits: JointBox) -> Callable[[float, float], tuple[float, float]]:
 def damping_rule(
     opt: DLSOptions | LMOptions,
 ) -> tuple[bool, bool, float, float, tuple[float, ...]]:
-    """``(lm, fixed, bias [m²], λ₀² [m²], (μ₀, μ_up, μ_down, μ_min))`` of the options."""
+    """``(lm, fixed, bias [m²], λ₀² [m²], (μ₀, μ_up, μ_down, μ_min))`` of the options.
+
+    ``fixed``: λ² (before LM's μ) is the constant λ₀², else ½‖e‖² + bias; the undamped
+    step (DLS ``none``) is the constant 0.
+    """
     from ikcompare.solvers.methods.lm import LMOptions
 
     if isinstance(opt, LMOptions):
@@ -124,7 +128,8 @@ def damping_rule(
         mu = (opt.mu_init, opt.mu_up, opt.mu_down, opt.mu_min)
         bias = opt.damping_bias if rule == "sugihara" else 0.0
         return True, rule == "levenberg", bias, opt.damping_value**2, mu
-    return False, opt.damping == "fixed", opt.damping_bias, opt.damping_value**2, (1.0,) * 4
+    lam0 = 0.0 if opt.damping == "none" else opt.damping_value**2
+    return False, opt.damping in ("fixed", "none"), opt.damping_bias, lam0, (1.0,) * 4
 
 
 #: ``start(x, y, q1, q2, cap) -> (q1, q2, status, error, iterations)``.
@@ -138,8 +143,6 @@ def _start_function(
     (l1, l2), (s1, s2), (o1, o2) = (kin.lengths.tolist(), kin.signs.tolist(), kin.offsets.tolist())
     limited, clip = opt.limits == "project", _clipper(limits)
     lm, fixed, bias, lam_fixed, (mu_init, mu_up, mu_down, mu_min) = damping_rule(opt)
-    if not lm and getattr(opt, "damping", "") == "none":  # the undamped step: λ² = 0
-        fixed, lam_fixed = True, 0.0
     tol, window, ratio, step_max = loop.tol, loop.stall_window, loop.stall_ratio, loop.step_max
     keep = 1.0 - ratio  # inlined stop_rule.stalled: no call in the hot loop, the same bits
     bounded = math.isfinite(step_max)
