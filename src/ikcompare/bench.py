@@ -1,5 +1,11 @@
 """``ikcompare bench``: time per target of every solver, batched and per target (a benchmark).
 
+It is the project's speed record: per solver its **latency** (one ``solve`` call, p50
+and p95, the solvers interleaved target by target, as the reports define it), its
+**throughput** (time per target in its fastest mode) and its latency's ratio to
+``peer:rtb_ik_LM``'s when that peer is installed (roboticstoolbox's C++ ``ik_LM``,
+timed through ikcompare's adapter, as every peer is judged).
+
 Per chain, on seeded targets reachable within the limits (:math:`t = FK(q^*)`,
 :math:`q^*` uniform in the limits) from uniform random legal starts:
 
@@ -7,7 +13,7 @@ Per chain, on seeded targets reachable within the limits (:math:`t = FK(q^*)`,
   form) on all N targets; the time per target is the call's wall time over N,
   the median of :data:`REPEATS` calls when N ≤ :data:`REPEAT_MAX`;
 * ``scalar`` rows: one call per target on the first K targets (``--scalar-targets``),
-  each timed; the median and p95 over the calls.
+  each timed, the solvers taking turns (:func:`latency_pass`); the median and p95.
 
 Success = verified by Pinocchio FK (error ≤ the success tolerance) and the
 limits, for every row; a batch row also gives its success on the K targets of
@@ -143,30 +149,47 @@ def _p95(us: Sequence[float]) -> float:
     return float(np.percentile(us, 95)) if len(us) else math.nan
 
 
+def latency_pass(
+    solvers: Sequence[Any], targets: np.ndarray, q0: np.ndarray, k: int
+) -> list[tuple[list[Any], list[float]]]:
+    """Per solver, its results and one-call times [µs] on the first targets, interleaved.
+
+    The reports' latency (DEFINITIONS.md): one ``solve`` call timed call by call, the
+    solvers taking turns target by target (their order rotates), so a slow phase of a
+    shared machine falls on all of them alike. A solver slower than :data:`SLOW_US`
+    (median of its first :data:`PROBE` calls) stops at :data:`SLOW_FRACTION` of ``k``.
+    """
+    out: list[tuple[list[Any], list[float]]] = [([], []) for _ in solvers]
+    stop = [k] * len(solvers)
+    for i in range(k):
+        if i == min(k, PROBE):
+            for j, (_, us) in enumerate(out):
+                if us and float(np.median(us)) > SLOW_US:
+                    stop[j] = min(k, max(PROBE, int(k * SLOW_FRACTION)))
+        for turn in range(len(solvers)):
+            j = (i + turn) % len(solvers)
+            if i >= stop[j]:
+                continue
+            start = time.perf_counter_ns()
+            res = solvers[j].solve(targets[i], q0[i])
+            out[j][1].append((time.perf_counter_ns() - start) / 1e3)
+            out[j][0].append(res)
+    return out
+
+
 def solver_rows(
     model: ChainModel,
-    spec: str,
+    solver: Any,
+    results: list[Any],
+    us: list[float],
     targets: np.ndarray,
     q0: np.ndarray,
-    k: int,
-    common: dict[str, Any] | None,
     tol: Tolerances,
 ) -> list[Row]:
-    """A solver's rows: batched on all targets (where it can), and per target on the first k."""
+    """A solver's rows: batched on all targets (where it can), and its latency pass."""
     rows: list[Row] = []
-    n = targets.shape[0]
-    solver = make_solver(model, spec, common)
-    results = []
-
-    def one(i: int) -> None:
-        results.append(solver.solve(targets[i], q0[i]))
-
-    probe = min(k, PROBE)
-    us = _scalar_us(one, range(probe))
-    slow = probe > 0 and float(np.median(us)) > SLOW_US
-    kk = min(k, max(probe, int(k * SLOW_FRACTION))) if slow else k
-    if kk > probe:
-        us = us + _scalar_us(one, range(probe, kk))
+    spec = solver.spec
+    n, kk = targets.shape[0], len(results)
     small_t = targets[:kk]
     q = np.array([r.q for r in results]).reshape(kk, -1)
     conv, within = verify_many(model, q, small_t, tol)
@@ -175,7 +198,7 @@ def solver_rows(
         spec,
         "scalar",
         kk,
-        float(np.median(us)),
+        float(np.median(us)) if us else math.nan,
         float(ok.mean()) if kk else None,
         p95=_p95(us),
         iterations=float(np.median([r.iterations for r in results])) if kk else None,
@@ -207,6 +230,40 @@ def solver_rows(
     return rows
 
 
+#: The peer every solver's latency is compared with (when it is installed and run).
+REFERENCE_PEER = "peer:rtb_ik_LM"
+
+
+def speed_record(rows: Sequence[Row]) -> list[Row]:
+    """Per solver: latency (p50, p95 of one call), throughput, ratio to :data:`REFERENCE_PEER`.
+
+    Throughput: the batch row's time per target where the solver batches, else its
+    latency p50 (a per-target solver's fastest mode is one call per target).
+    """
+    scalar = {r["solver"]: r for r in rows if r["mode"] == "scalar" and r["success"] is not None}
+    batch = {r["solver"]: r for r in rows if r["mode"] == "batch" and r["success"] is not None}
+    ref = scalar.get(REFERENCE_PEER)
+    out = []
+    for name, r in scalar.items():
+        b = batch.get(name)
+        lat = float(r["us_per_target_p50"])
+        out.append(
+            {
+                "solver": name,
+                "latency_us_p50": lat,
+                "latency_us_p95": float(r["p95"]),
+                "latency_targets": int(r["targets"]),
+                "throughput_us": float(b["us_per_target_p50"]) if b else lat,
+                "throughput_mode": "batch" if b else "scalar",
+                "success": r["success"],
+                "latency_ratio_to_reference": (
+                    lat / float(ref["us_per_target_p50"]) if ref is not None else None
+                ),
+            }
+        )
+    return out
+
+
 def bench_solvers() -> tuple[str, ...]:
     """The default solvers: :data:`BENCH_SOLVERS` and every installed peer library."""
     from ikcompare.compare.default_set import installed_peers
@@ -230,8 +287,12 @@ def bench_chain(
     targets, q0 = bench_targets(chain, n, seed)
     k = min(n, scalar_targets)
     rows = closed_form_rows(chain, model, targets, k, grid_targets)
-    for spec in solvers:
-        rows.extend(solver_rows(model, spec, targets, q0, k, common, tol))
+    built = [make_solver(model, spec, common) for spec in solvers]
+    for solver in built:  # warm-up: lazy imports and library set-up are not a solve's cost
+        solver.solve(targets[0], q0[0])
+    timed = latency_pass(built, targets, q0, k)
+    for solver, (results, us) in zip(built, timed, strict=True):
+        rows.extend(solver_rows(model, solver, results, us, targets, q0, tol))
     return rows
 
 
@@ -311,13 +372,58 @@ def format_bench(
     for chain, rows in results:
         out.append("")
         out.append(format_rows(chain, rows))
+        out.append("")
+        out.append(format_record(rows))
     return "\n".join(out)
+
+
+def format_record(rows: Sequence[Row]) -> str:
+    """The speed record of one chain: latency, throughput and the ratio to the reference."""
+    lines = [
+        f"speed record: latency = one solve call, solvers interleaved target by target; "
+        f"throughput = time per target in the fastest mode; x ref = latency / "
+        f"{REFERENCE_PEER}'s (through ikcompare's adapter)",
+        f"{'solver':<38} {'latency p50':>11} {'p95':>9} {'throughput':>10} {'mode':<6} "
+        f"{'x ref':>6} {'success':>8}",
+    ]
+    for r in speed_record(rows):
+        ratio = r["latency_ratio_to_reference"]
+        lines.append(
+            f"{r['solver']:<38} {r['latency_us_p50']:>11.2f} {r['latency_us_p95']:>9.1f} "
+            f"{r['throughput_us']:>10.2f} {r['throughput_mode']:<6} "
+            f"{_fmt(ratio, '.2f'):>6} {_fmt(_pct(r['success']), '.2f'):>7}%"
+        )
+    return "\n".join(lines)
 
 
 #: The keys of every ``bench --json`` row (docs/JSON.md).
 JSON_KEYS = ("solver", "mode", "targets", "us_per_target_p50", "success")
 
 
+#: The speed record's keys on every ``bench --json`` row (null on the closed form's rows).
+RECORD_KEYS = (
+    "latency_us_p50",
+    "latency_us_p95",
+    "latency_targets",
+    "throughput_us",
+    "throughput_mode",
+    "latency_ratio_to_reference",
+)
+
+
 def bench_json(results: Sequence[tuple[Chain, list[Row]]]) -> dict[str, Any]:
-    """``bench --json``: per chain, rows ``{solver, mode, targets, us_per_target_p50, success}``."""
-    return {chain.name: [{k: r[k] for k in JSON_KEYS} for r in rows] for chain, rows in results}
+    """``bench --json``: per chain, its rows, each with its solver's speed record.
+
+    Row keys: :data:`JSON_KEYS`, then :data:`RECORD_KEYS` (:func:`speed_record`).
+    """
+    doc: dict[str, Any] = {}
+    for chain, rows in results:
+        record = {r["solver"]: r for r in speed_record(rows)}
+        doc[chain.name] = [
+            {
+                **{k: r[k] for k in JSON_KEYS},
+                **{k: record.get(r["solver"], {}).get(k) for k in RECORD_KEYS},
+            }
+            for r in rows
+        ]
+    return doc

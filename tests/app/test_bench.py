@@ -18,8 +18,21 @@ def test_bench_rows_json_and_success_tolerance() -> None:
     assert ("qp[backend=osqp]", "batch") not in rows  # OSQP runs per target only
     assert rows[("dls", "scalar")]["targets"] == 30 and rows[("dls", "batch")]["targets"] == 300
     for r in doc["rr_limited"]:
-        assert set(r) == {"solver", "mode", "targets", "us_per_target_p50", "success"}
+        assert set(r) == {"solver", "mode", "targets", "us_per_target_p50", "success",
+                          "latency_us_p50", "latency_us_p95", "latency_targets", "throughput_us",
+                          "throughput_mode", "latency_ratio_to_reference"}  # fmt: skip
         assert r["us_per_target_p50"] > 0
+    # the speed record: latency from the scalar row, throughput from the fastest mode
+    for s in ("dls", "qp[backend=osqp]"):
+        sc = rows[(s, "scalar")]
+        assert sc["latency_us_p50"] == sc["us_per_target_p50"] and sc["latency_targets"] == 30
+        assert sc["latency_us_p95"] >= sc["latency_us_p50"]
+        assert sc["latency_ratio_to_reference"] is None  # roboticstoolbox was not run
+    assert rows[("dls", "batch")]["throughput_us"] == rows[("dls", "batch")]["us_per_target_p50"]
+    assert rows[("dls", "scalar")]["throughput_mode"] == "batch"
+    osqp = rows[("qp[backend=osqp]", "scalar")]
+    assert (osqp["throughput_mode"], osqp["throughput_us"]) == ("scalar", osqp["latency_us_p50"])
+    assert rows[("closed_form", "scalar")]["latency_us_p50"] is None
     assert rows[("dls", "scalar")]["success"] >= 0.9
     assert abs(rows[("dls", "batch")]["success"] - rows[("dls", "scalar")]["success"]) < 0.1
     # a solver stopped at 1e-3 is not a success at the default 1e-6 verdict ...
@@ -36,3 +49,16 @@ def test_bench_rows_json_and_success_tolerance() -> None:
             ("closed_form (family, grid reference)", "scalar")} <= names  # fmt: skip
     text = format_bench(results, 300, 0, Tolerances(), [], 30)
     assert "qp[tol=1e-3]" in text and "<= 1e-06" in text
+
+
+def test_the_speed_record_names_the_reference_ratio() -> None:
+    """With roboticstoolbox installed, every solver's latency over ``peer:rtb_ik_LM``'s."""
+    from ikcompare.bench import speed_record
+
+    rows = run_bench(["rr_limited"], 40, 0, ["dls", "peer:rtb_ik_LM"], scalar_targets=20)[0][1]
+    record = {r["solver"]: r for r in speed_record(rows)}
+    assert record["peer:rtb_ik_LM"]["latency_ratio_to_reference"] == 1.0
+    ratio = record["dls"]["latency_ratio_to_reference"]
+    assert ratio == record["dls"]["latency_us_p50"] / record["peer:rtb_ik_LM"]["latency_us_p50"]
+    text = format_bench([(load_chain("rr_limited"), rows)], 40, 0, Tolerances(), [], 20)
+    assert "speed record" in text and "peer:rtb_ik_LM" in text
