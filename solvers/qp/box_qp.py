@@ -149,6 +149,19 @@ def solve_box_qp(
     return res
 
 
+_FACE_PLANS: dict[int, list[tuple[tuple[int, ...], list[int], list[int]]]] = {}
+
+
+def _face_plans(n: int) -> list[tuple[tuple[int, ...], list[int], list[int]]]:
+    """:func:`faces` with each face's free and active variables, computed once per n."""
+    if n not in _FACE_PLANS:
+        _FACE_PLANS[n] = [
+            (f, [i for i in range(n) if f[i] == 0], [i for i in range(n) if f[i] != 0])
+            for f in faces(n)
+        ]
+    return _FACE_PLANS[n]
+
+
 def solve_box_qp_small(
     P: list[list[float]],
     c: list[float],
@@ -160,23 +173,34 @@ def solve_box_qp_small(
 
     The same faces in the same order, each with the same arithmetic on floats, so a
     per-target solve returns the bits of the batched one; the first face whose
-    minimiser satisfies the KKT conditions ends the search.
+    minimiser satisfies the KKT conditions ends the search. (The sums of
+    :func:`_gradient` and of the objective are written out: the same order, no lists.)
     """
     n = len(c)
-    if not all(map(math.isfinite, c)) or not all(math.isfinite(v) for row in P for v in row):
-        return None
+    isfinite = math.isfinite
+    for v in c:
+        if not isfinite(v):
+            return None
+    for row in P:
+        for v in row:
+            if not isfinite(v):
+                return None
     slack, gtol = _scales_small(c, lb, ub)
     best: list[float] | None = None
     best_f = math.inf
-    for face in faces(n):
-        if skip_free and not any(face):
+    rng = range(n)
+    for face, free, act in _face_plans(n):
+        if skip_free and not act:
             continue
-        free = [i for i in range(n) if face[i] == 0]
-        act = [i for i in range(n) if face[i] != 0]
         x = [0.0] * n
+        usable = True
         for i in act:
-            x[i] = lb[i] if face[i] < 0 else ub[i]
-        if not all(math.isfinite(x[i]) for i in act):
+            v = lb[i] if face[i] < 0 else ub[i]
+            if not isfinite(v):
+                usable = False
+                break
+            x[i] = v
+        if not usable:
             continue
         if free:
             sub = [[P[i][j] for j in free] for i in free]
@@ -186,13 +210,32 @@ def solve_box_qp_small(
                 continue
             for i, v in zip(free, sol, strict=True):
                 x[i] = v
-        if not all(lb[i] - slack[i] <= x[i] <= ub[i] + slack[i] for i in range(n)):
+        feasible = True
+        for i in rng:
+            if not lb[i] - slack[i] <= x[i] <= ub[i] + slack[i]:
+                feasible = False
+                break
+        if not feasible:
             continue
-        g = _gradient(P, c, x, n)
-        f = 0.5 * dot(x, [g[i] + c[i] for i in range(n)])
+        g = []
+        for i in rng:  # _gradient: dot(P[i], x) + c[i], summed from j = 0
+            row = P[i]
+            acc = row[0] * x[0]
+            for j in range(1, n):
+                acc = acc + row[j] * x[j]
+            g.append(acc + c[i])
+        f = x[0] * (g[0] + c[0])  # 0.5 · dot(x, g + c), summed in order
+        for i in range(1, n):
+            f = f + x[i] * (g[i] + c[i])
+        f = 0.5 * f
         if f < best_f:
             best, best_f = x, f
-        if all(face[i] * g[i] <= gtol for i in act):
+        kkt = True
+        for i in act:
+            if not face[i] * g[i] <= gtol:
+                kkt = False
+                break
+        if kkt:
             return [min(max(v, lo), hi) for v, lo, hi in zip(x, lb, ub, strict=True)]
     if best is None:
         return None
