@@ -13,7 +13,7 @@ PARSER = build_parser()
 OPTIONS = sorted(value_options(PARSER))
 #: A command for each option (the first that has it) and the words it needs before it.
 COMMANDS = {"solve": ["solve", "rr"], "report": ["report"], "cases": ["cases", "--builtin"],
-            "bench": ["bench"], "chains": ["chains"]}  # fmt: skip
+            "bench": ["bench"], "chains": ["chains"], "path": ["path", "rr"]}  # fmt: skip
 
 
 def _command_of(option: str) -> list[str]:

@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 from types import ModuleType
 
 from ikcompare import __version__
-from ikcompare.cli import bench_cmd, cases_cmd, chains_cmd, report_cmd, solve_cmd
+from ikcompare.cli import bench_cmd, cases_cmd, chains_cmd, path_cmd, report_cmd, solve_cmd
 from ikcompare.cli.values import ArgumentError
 from ikcompare.interrupt import caused_by_interrupt, checkpoint, interrupted
 from ikcompare.models.exceptions import IKCompareError, IKCompareWarning
@@ -26,6 +26,7 @@ EXIT_OK, EXIT_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 COMMANDS: dict[str, ModuleType] = {
     "chains": chains_cmd,
     "solve": solve_cmd,
+    "path": path_cmd,
     "report": report_cmd,
     "cases": cases_cmd,
     "bench": bench_cmd,
