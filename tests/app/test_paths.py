@@ -167,3 +167,99 @@ def test_cli_bad_input_is_one_line_and_exit_2(extra, words, capsys) -> None:
     assert main(["path", "rr_limited", *extra]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and words in err[0] and "Traceback" not in err[0]
+
+
+STUDY = b"""
+[study]
+name = "paths_test"
+title = "test paths"
+chain = "rr_limited"
+solvers = ["dls", "dls_box", "gn"]
+random_lines = 2
+
+[[path]]
+name = "seam"
+about = "a correct solver wraps q1"
+kind = "line"
+points = [[-1.2, -1.2], [-1.2, 0.0]]
+steps = 30
+start = "elbow_down"
+
+[[path]]
+name = "arc"
+kind = "arc"
+centre = [0.0, 0.0]
+radius = 1.3
+angles = [-1.0, 1.0]
+steps = 20
+"""
+
+
+def test_a_path_report_is_reproducible_and_says_what_happened(tmp_path) -> None:
+    import gzip
+    from pathlib import Path
+
+    from ikcompare.paths.report import publish_paths, run_study
+    from ikcompare.paths.study import parse_path_study
+
+    study = parse_path_study(STUDY, "t.toml", Path("."))
+    assert [c.spec.name for c in study.paths] == ["seam", "arc", "random_1", "random_2"]
+    a = publish_paths(study, run_study(study), tmp_path / "a" / "paths_test", ["t"])
+    b = publish_paths(study, run_study(study), tmp_path / "b" / "paths_test", ["t"])
+    assert (a / "path_steps.csv.gz").read_bytes() == (b / "path_steps.csv.gz").read_bytes()
+    text = gzip.decompress((a / "path_steps.csv.gz").read_bytes()).decode().splitlines()
+    assert len(text) == 1 + 3 * (30 + 20 + 50 + 50)  # a row per path × step × solver
+    assert len((a / "path_timings.csv").read_text().splitlines()) == len(text)
+    md = (a / "report.md").read_text()
+    assert "`dls_box` solves" in md and "Complete the path: `dls`, `gn`" in md
+    assert "**Tracking paths on this chain:** `dls`" in md  # gn is a baseline: never named
+    summary = json.loads((a / "summary.json").read_text())
+    assert summary["paths"]["seam"]["exact"]["switches"] == 0
+    for name in ("path_1_seam.png", "joints_1_seam.png", "run.json", "report.html"):
+        assert (a / name).is_file()
+
+
+@pytest.mark.parametrize(
+    ("edit", "words"),
+    [
+        (b'kind = "arc"\n', b'kind = "spiral"\n'),
+        (b"steps = 20", b"steps = 0"),
+        (b"radius = 1.3", b'radius = "big"'),
+        (b'name = "arc"', b'name = "seam"'),
+        (b"random_lines = 2", b"random_lines = 500"),
+    ],
+)
+def test_bad_path_studies_are_refused(edit, words) -> None:
+    from pathlib import Path
+
+    from ikcompare.compare.study import StudyFileError
+    from ikcompare.paths.study import parse_path_study
+
+    with pytest.raises(StudyFileError):
+        parse_path_study(STUDY.replace(edit, words), "t.toml", Path("."))
+
+
+def test_the_family_track_is_legal_on_the_family_and_its_jumps_add_up() -> None:
+    """RRR position targets: the exact track on the φ grid reaches every target within the
+    limits; its largest jump and least travel agree with its own steps; a circle around the
+    base forces one elbow switch, a short line none."""
+    chain = load_chain("rrr")
+    model = chain.build()
+    for spec, switches in (
+        (PathSpec("circle", ((0.0, 0.0),), 1.2, (), steps=60), 1),
+        (PathSpec("line", ((1.2, -0.5), (1.2, 0.5)), steps=30), 0),
+    ):
+        path = sample(spec, chain.reach, False)
+        exact = exact_track(chain, solutions_along(model, path.targets))
+        assert exact.family and exact.switches == switches and len(exact.windows) == switches
+        qs = [q for q in exact.q if q is not None]
+        assert len(qs) == len(path.targets)  # every step of these paths has a legal family
+        for q, t in zip(qs, path.targets, strict=True):
+            assert np.allclose(model.fk(q)[:2], t, atol=1e-9)
+            assert np.all(q >= chain.lower - 1e-12) and np.all(q <= chain.upper + 1e-12)
+        jumps = [joint_jump(chain, a, b) for a, b in itertools.pairwise(qs)]
+        assert max(jumps) == pytest.approx(exact.max_jump)
+        assert sum(jumps) == pytest.approx(exact.travel)
+        assert exact.least_travel <= exact.travel + 1e-12
+        labels = [lab for lab in exact.track if lab]
+        assert sum(a != b for a, b in itertools.pairwise(labels)) == switches

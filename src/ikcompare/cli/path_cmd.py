@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from typing import Any
 
 from ikcompare.cli.common import (
@@ -101,6 +102,8 @@ def run(args: argparse.Namespace) -> int:
     doc = compare_path(
         chain, spec, solvers, start, pose, common, tolerances_from_args(args), args.jump_threshold
     )
+    for skip in doc["skipped"]:
+        print(f"ikcompare: {skip['solver']} skipped: it {skip['why']}", file=sys.stderr)
     print(json.dumps(doc) if args.json else format_path(doc))
     return 0
 
@@ -116,16 +119,14 @@ def format_path(doc: dict[str, Any]) -> str:
         f"path: {p['kind']} on {doc['chain']}, {p['steps']} steps, {p['length']:.4g} m"
         f"{', pose targets' if p['pose'] else ''}; step 0 from {p['start']}",
     ]
-    if e["family"]:
-        lines.append("exact track: not computed (self-motion families: RRR position targets)")
-    else:
-        gaps = e["steps_without_legal_branch"]
-        windows = ", ".join(f"s in [{a:.3g}, {b:.3g}]" for a, b in e["windows_s"]) or "none"
-        lines.append(
-            f"exact track: {e['switches']} switch(es) needed (windows: {windows}); "
-            f"largest jump {e['max_jump']:.3g}, travel {e['travel']:.3g}"
-            + (f"; {len(gaps)} step(s) with no legal solution" if gaps else "")
-        )
+    gaps = e["steps_without_legal_branch"]
+    windows = ", ".join(f"s in [{a:.3g}, {b:.3g}]" for a, b in e["windows_s"]) or "none"
+    lines.append(
+        f"exact track: {e['switches']} switch(es) needed (windows: {windows}); "
+        f"largest jump {e['max_jump']:.3g}, travel {e['travel']:.3g}"
+        + (f" (self-motion families, on a φ grid of {e['phi_step']:g} rad)" if e["family"] else "")
+        + (f"; {len(gaps)} step(s) with no legal solution" if gaps else "")
+    )
     lines.append(
         f"{'solver':<28} {'completion':>10} {'1st fail s':>10} {'flips':>5} {'avoid':>5} "
         f"{'forced':>6} {'max jump':>8} {'exact':>7} {'jumps':>5} {'travel x':>8} {'us/step':>8}"

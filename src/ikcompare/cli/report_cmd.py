@@ -161,6 +161,12 @@ def _chain_items(
 
     items: list[Any] = []
     for name in args.chains:
+        if is_study(name) and _is_path_study(name):
+            from ikcompare.paths.study import parse_path_study
+
+            file = Path(name)
+            items.append(parse_path_study(file.read_bytes(), name, file.parent))
+            continue
         if is_study(name):
             if args.lengths or args.limits or args.tip or args.pose:
                 raise ArgumentError(
@@ -209,7 +215,20 @@ def _set_items(which: str, common: dict[str, Any], tolerances: Any, seed: int) -
                 value=which,
             )
         items.extend(extended)
+        from ikcompare.paths.study import default_path_studies
+
+        items.extend(default_path_studies())  # the path reports (issue 21)
     return items
+
+
+def _is_path_study(name: str) -> bool:
+    """A study file with ``[[path]]`` tables (a path report)."""
+    import tomllib
+
+    try:
+        return "path" in tomllib.loads(Path(name).read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
 
 
 def _adjusted(items: list[Any], changes: dict[str, Any]) -> list[Any]:
@@ -229,12 +248,17 @@ def _adjusted(items: list[Any], changes: dict[str, Any]) -> list[Any]:
             )
         return spec
 
-    return [
-        dataclasses.replace(i, parts=tuple(adjust(p) for p in i.parts))
-        if isinstance(i, Suite)
-        else adjust(i)
-        for i in items
-    ]
+    from ikcompare.paths.study import PathStudy
+
+    def one(i: Any) -> Any:
+        if isinstance(i, PathStudy):  # its solvers and paths are its own; --solvers applies
+            check_installed(i.solvers)
+            return dataclasses.replace(i, solvers=changes["solvers"]) if "solvers" in changes else i
+        if isinstance(i, Suite):
+            return dataclasses.replace(i, parts=tuple(adjust(p) for p in i.parts))
+        return adjust(i)
+
+    return [one(i) for i in items]
 
 
 def _publish_cleanly(items: list[Any], out: Path, workers: int | None) -> None:
@@ -256,11 +280,21 @@ def _publish_all(items: list[Any], out: Path, workers: int | None) -> None:
     """Run every report; each is written and rendered in a second process while the next runs."""
     from ikcompare.compare.default_set import Suite
     from ikcompare.compare.pool import pool
+    from ikcompare.paths.report import publish_paths, run_study
+    from ikcompare.paths.study import PathStudy
     from ikcompare.publish import publish
 
     with pool(1) as publisher:
         pending = []
         for item in items:
+            if isinstance(item, PathStudy):
+                checkpoint()
+                print(f"report {item.name}: {item.title}", file=sys.stderr)
+                started = time.perf_counter()
+                docs = run_study(item)
+                future = publisher.submit(publish_paths, item, docs, out / item.name, sys.argv[1:])
+                pending.append((item, [(time.perf_counter() - started, future)]))
+                continue
             if isinstance(item, Suite):
                 parts = [(p, out / item.name / p.name) for p in item.parts]
             else:
@@ -300,6 +334,7 @@ def check_folders(out: Path, items: list[Any]) -> list[str]:
     earlier report that a report of a different run will replace.
     """
     from ikcompare.compare.default_set import Suite
+    from ikcompare.compare.plan import RunSpec
     from ikcompare.publish import replaced_run
 
     seen: set[str] = set()
@@ -320,6 +355,8 @@ def check_folders(out: Path, items: list[Any]) -> list[str]:
         )
         for spec, path in parts:
             check_replaceable(path)
+            if not isinstance(spec, RunSpec):  # a path report: replaced as it is
+                continue
             differs = replaced_run(spec, path)
             if differs:
                 lines.append(

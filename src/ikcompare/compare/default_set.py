@@ -165,4 +165,7 @@ def extended_set(
 
 def committed_names() -> list[tuple[str, str]]:
     """``(name, title)`` of every committed report, default set first (for the index)."""
-    return [(s.name, s.title) for s in (*default_specs(), *extended_set()[0])]
+    from ikcompare.paths.study import default_path_studies
+
+    reports = (*default_specs(), *extended_set()[0], *default_path_studies())
+    return [(s.name, s.title) for s in reports]

@@ -10,8 +10,8 @@ r"""Per solver along a path: completion, flips (avoidable or forced), jumps, tra
 * ``max_jump`` against the exact track's ``exact_max_jump``, and ``jumps``: the jumps
   above the threshold [rad or m] (default :data:`JUMP`).
 * ``travel``: the sum of the jumps between successive successes, and
-  ``travel_ratio`` = travel / the exact best track's travel (None when that is 0 or
-  unknown, or the solver missed a step: then the two do not cover the same path).
+  ``travel_ratio`` = travel / the exact least travel (None when that is 0 or unknown,
+  or the solver missed a step: then the two do not cover the same path).
 * ``latency_us_p50``: the median time of one step's call [µs].
 """
 
@@ -60,7 +60,7 @@ def solver_summary(
     ok = [st for st in steps if st.success]
     failed = [st for st in steps if not st.success]
     jumps = [st.jump for st in ok if st.jump is not None]
-    avoidable, forced = (0, 0) if exact.family else classify_flips(steps, exact)
+    avoidable, forced = classify_flips(steps, exact)
     travel = float(sum(jumps))
     complete = len(ok) == len(steps)
     return {
@@ -69,14 +69,14 @@ def solver_summary(
         "completion": len(ok) / len(steps) if steps else 0.0,
         "first_failure_s": failed[0].s if failed else None,
         "flips": sum(st.flip for st in ok),
-        "flips_avoidable": None if exact.family else avoidable,
-        "flips_forced": None if exact.family else forced,
+        "flips_avoidable": avoidable,
+        "flips_forced": forced,
         "max_jump": max(jumps) if jumps else 0.0,
-        "exact_max_jump": None if exact.family else exact.max_jump,
+        "exact_max_jump": exact.max_jump,
         "jumps": sum(j > jump_threshold for j in jumps),
         "travel": travel,
         "travel_ratio": (
-            travel / exact.travel if complete and not exact.family and exact.travel > 0.0 else None
+            travel / exact.least_travel if complete and exact.least_travel > 0.0 else None
         ),
         "latency_us_p50": float(np.median([st.time_us for st in steps])) if steps else None,
     }

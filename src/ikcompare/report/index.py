@@ -24,11 +24,22 @@ def index(entries: Sequence[tuple[str, str, dict[str, Any]]]) -> str:
         "|---|---|---|",
     ]
     for name, title, summary in entries:
+        if "paths" in summary:  # a path report: completion per solver over its paths
+            per: dict[str, list[float]] = {}
+            for p in summary["paths"].values():
+                for r in p["solvers"]:
+                    per.setdefault(r["solver"], []).append(r["completion"])
+            head = ", ".join(f"{s} {pct(sum(v) / len(v))}" for s, v in per.items())
+            lines.append(
+                f"| [{name}]({name}/report.md) | {title} | mean completion along "
+                f"{len(summary['paths'])} paths: {head} |"
+            )
+            continue
         if "kind" in summary:
             parts = ", ".join(f"[{p}]({name}/{p}/report.md)" for p in summary.get("parts", {}))
             lines.append(f"| [{name}]({name}/report.md) | {title} | parts: {parts} |")
             continue
-        per = summary.get("solvers", {})
-        head = ", ".join(f"{s} {pct(v['success_rate_feasible'])}" for s, v in per.items())
+        per_solver = summary.get("solvers", {})
+        head = ", ".join(f"{s} {pct(v['success_rate_feasible'])}" for s, v in per_solver.items())
         lines.append(f"| [{name}]({name}/report.md) | {title} | {head} |")
     return "\n".join(lines) + "\n"
