@@ -89,8 +89,6 @@ def path_findings(doc: dict[str, Any], about: str) -> list[str]:
         + (f"; {gaps} step(s) have no legal solution" if gaps else "")
         + " (`summary.json` exact)."
     )
-    for skip in doc.get("skipped", []):
-        out.append(f"`{skip['solver']}` did not run: it {skip['why']}.")
     full = [r["solver"] for r in per if r["completion"] == 1.0]
     if full:
         out.append(f"Complete the path: {_names(full)}.")
@@ -185,6 +183,9 @@ def _render(study: PathStudy, docs: list[dict[str, Any]], tmp: Path, run: dict[s
         "lowest latency per step."
     )
     doc.bullets([recommendation(docs, baselines)])
+    skipped = {k["solver"]: k["why"] for d in docs for k in d.get("skipped", [])}
+    if skipped:
+        doc.p("Not run: " + "; ".join(f"`{s}` ({why})" for s, why in skipped.items()) + ".")
     doc.p(
         "Each solver tracks every path warm started from its last success (DEFINITIONS.md, "
         "Paths); every step is verified by Pinocchio FK and the limits. Flips are branch "

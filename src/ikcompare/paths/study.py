@@ -7,6 +7,7 @@
     title = "..."
     chain = "rr_limited"                # like CHAIN; limits = [[lo, hi], ...] overrides
     solvers = ["dls", "qp", "lm"]
+    peers = true                        # add every installed peer library (peer:NAME)
     pose = false                        # pose targets (RRR): every path gives phi
     random_lines = 3                    # K seeded random short lines inside the legal set
     random_length = 0.3                 # their length [m]
@@ -47,7 +48,7 @@ from ikcompare.models.toml_fields import Fields, parse_toml
 from ikcompare.paths.geometry import KINDS, MAX_STEPS, STEPS, PathSpec
 from ikcompare.solvers.core.spec import check_spec_list
 
-STUDY_KEYS = ("name", "title", "chain", "limits", "solvers", "pose", "random_lines",
+STUDY_KEYS = ("name", "title", "chain", "limits", "solvers", "peers", "pose", "random_lines",
               "random_length", "seed")  # fmt: skip
 PATH_KEYS = ("name", "about", "kind", "points", "centre", "radius", "angles", "phi", "steps",
              "start")  # fmt: skip
@@ -144,6 +145,10 @@ def parse_path_study(data: bytes, source: str, base_dir: Path) -> PathStudy:
         solvers = check_spec_list(f.strings("solvers") or ("dls", "qp", "lm"), f"{source}: solvers")
     except IKCompareError as exc:
         raise StudyFileError(str(exc), path=source) from None
+    if f.boolean("peers"):
+        from ikcompare.compare.default_set import installed_peers
+
+        solvers = (*solvers, *(p for p in installed_peers()[0] if p not in solvers))
     tables = doc.get("path", [])
     if not isinstance(tables, list) or not tables:
         raise StudyFileError(f"{source}: expected [[path]] tables", path=source)
