@@ -48,7 +48,7 @@ class PeerCore(Protocol):
     """A peer library prepared on one chain."""
 
     def solve(self, target: tuple[float, ...], q0: FloatArray) -> PeerOutcome:
-        """Solve the position target ``target`` (x, y) [m] from ``q0``."""
+        """Solve ``target`` (x, y) [m] or (x, y, φ) [m, m, rad] from ``q0``."""
         ...
 
 
@@ -83,7 +83,11 @@ class PeerInfo:
         on_failure: What it returns on failure.
         differs: Where it is configured unlike its defaults or unlike ikcompare, and why.
         make: ``make(model, settings) -> PeerCore`` (imports the library).
-        target_sizes: The target lengths the adapter takes: (2,) positions only.
+        target_sizes: The target lengths the adapter takes: (2,) positions only, (3,)
+            poses (x, y, φ) only, (2, 3) both.
+        reproducible: Whether the same call returns the same q in every run (a library
+            that races threads or stops on wall time does not: it is left out of the
+            committed reports).
     """
 
     name: str
@@ -99,6 +103,7 @@ class PeerInfo:
     differs: str
     make: Callable[[ChainModel, PeerSettings], PeerCore]
     target_sizes: tuple[int, ...] = (2,)
+    reproducible: bool = True
 
     def to_dict(self) -> dict[str, Any]:
         """The adapter's documentation (``config.adapter`` in ``run.json``)."""

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ikcompare.solvers.peers.info import PeerInfo, PeerOutcome, PeerSettings
-from ikcompare.solvers.peers.loop import DAMPING, QP_SOLVER, step_loop
+from ikcompare.solvers.peers.loop import DAMPING, QP_SOLVER, pose_error, rotation_z, step_loop
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -36,6 +36,7 @@ class MinkCore:
         self.model = mujoco.MjModel.from_xml_string(chain_urdf(model.chain, mujoco=True))
         self.conf = mink.Configuration(self.model)
         self.task = mink.FrameTask(TIP_LINK, "body", position_cost=1.0, orientation_cost=0.0)
+        self.pose_task = mink.FrameTask(TIP_LINK, "body", position_cost=1.0, orientation_cost=1.0)
         self.limits = [mink.ConfigurationLimit(self.model)]
         self.tip = TIP_LINK
 
@@ -43,18 +44,18 @@ class MinkCore:
         """Step mink from ``q0`` until the tip is within ``tol`` of ``target``."""
         mink = self._mink
         goal = np.array([target[0], target[1], 0.0])
-        self.task.set_target(mink.SE3.from_translation(goal))
+        task = self.pose_task if len(target) == 3 else self.task
+        rotation = mink.SO3.from_matrix(rotation_z(target))
+        task.set_target(mink.SE3.from_rotation_and_translation(rotation, goal))
         conf = self.conf
         conf.update(np.array(q0, dtype=np.float64))
 
         def error(q: FloatArray) -> float:
-            p = conf.get_transform_frame_to_world(self.tip, "body").translation()
-            return float(np.hypot(p[0] - goal[0], p[1] - goal[1]))
+            tip = conf.get_transform_frame_to_world(self.tip, "body")
+            return pose_error(target, tip.translation(), tip.rotation().as_matrix())
 
         def step(q: FloatArray) -> FloatArray:
-            v = mink.solve_ik(
-                conf, [self.task], 1.0, QP_SOLVER, damping=DAMPING, limits=self.limits
-            )
+            v = mink.solve_ik(conf, [task], 1.0, QP_SOLVER, damping=DAMPING, limits=self.limits)
             conf.integrate_inplace(v, 1.0)
             return np.array(conf.q, dtype=np.float64)
 
@@ -78,4 +79,5 @@ INFO = PeerInfo(
     "the URDF carries <mujoco><compiler fusestatic='false'/></mujoco> and small inertias so "
     "that MuJoCo keeps the tip body",
     make=MinkCore,
+    target_sizes=(2, 3),
 )

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ikcompare.solvers.peers.info import PeerInfo, PeerOutcome, PeerSettings
-from ikcompare.solvers.peers.loop import DAMPING, QP_SOLVER, step_loop
+from ikcompare.solvers.peers.loop import DAMPING, QP_SOLVER, pose_error, rotation_z, step_loop
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -37,21 +37,23 @@ class PinkCore:
         self.model = pin.buildModelFromXML(chain_urdf(model.chain))
         self.data = self.model.createData()
         self.task = pink.tasks.FrameTask(TIP_LINK, position_cost=1.0, orientation_cost=0.0)
+        self.pose_task = pink.tasks.FrameTask(TIP_LINK, position_cost=1.0, orientation_cost=1.0)
         self.tip = TIP_LINK
 
     def solve(self, target: tuple[float, ...], q0: FloatArray) -> PeerOutcome:
         """Step pink from ``q0`` until the tip is within ``tol`` of ``target``."""
         pin, pink = self._pin, self._pink
         goal = np.array([target[0], target[1], 0.0])
-        self.task.set_target(pin.SE3(np.eye(3), goal))
+        task = self.pose_task if len(target) == 3 else self.task
+        task.set_target(pin.SE3(rotation_z(target), goal))
         conf = pink.Configuration(self.model, self.data, np.array(q0, dtype=np.float64))
 
         def error(q: FloatArray) -> float:
-            p = conf.get_transform_frame_to_world(self.tip).translation
-            return float(np.hypot(p[0] - goal[0], p[1] - goal[1]))
+            tip = conf.get_transform_frame_to_world(self.tip)
+            return pose_error(target, tip.translation, tip.rotation)
 
         def step(q: FloatArray) -> FloatArray:
-            v = pink.solve_ik(conf, [self.task], 1.0, solver=QP_SOLVER, damping=DAMPING)
+            v = pink.solve_ik(conf, [task], 1.0, solver=QP_SOLVER, damping=DAMPING)
             conf.integrate_inplace(v, 1.0)
             return np.array(conf.q, dtype=np.float64)
 
@@ -76,4 +78,5 @@ INFO = PeerInfo(
     "on 9-12 % of redundant position-only starts); dt = 1 s with task gain 1, so one step "
     "is a full damped Gauss-Newton step",
     make=PinkCore,
+    target_sizes=(2, 3),
 )

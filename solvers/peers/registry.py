@@ -13,7 +13,13 @@ import importlib.util
 from collections.abc import Sequence
 
 from ikcompare.models.exceptions import PeerNotInstalledError
-from ikcompare.solvers.peers import ikpy_adapter, mink_adapter, pink_adapter, rtb_adapter
+from ikcompare.solvers.peers import (
+    ikpy_adapter,
+    mink_adapter,
+    pink_adapter,
+    rtb_adapter,
+    trac_ik_adapter,
+)
 from ikcompare.solvers.peers.info import PeerInfo
 
 #: Prefix of a peer's solver spec.
@@ -29,6 +35,8 @@ PEERS: dict[str, PeerInfo] = {
         ikpy_adapter.INFO,
         rtb_adapter.INFO,
         rtb_adapter.INFO_RESTARTS,
+        trac_ik_adapter.INFO,
+        trac_ik_adapter.INFO_DISTANCE,
     )
 }
 

@@ -2,8 +2,9 @@ r"""Adapter for roboticstoolbox-python: the C++ Levenberg–Marquardt ``ETS.ik_L
 
 The chain's URDF is parsed by roboticstoolbox (``URDF_file``) into a robot and
 its ETS to the tip link. ``ik_LM(Tep, q0, ilimit=max_iterations, slimit=S,
-tol=½·tol², mask=[1, 1, 0, 0, 0, 0], joint_limits=True)``: position only (x,
-y; z is 0 for a planar chain); the stop test is on :math:`E = \tfrac12 e^T W e`,
+tol=½·tol², mask=[1, 1, 0, 0, 0, 0], joint_limits=True)``: position (x, y; z is 0
+for a planar chain), or with ``mask=[1, 1, 0, 0, 0, 1]`` and the rotation
+:math:`R_z(\varphi)` a pose target (x, y, φ); the stop test is on :math:`E = \tfrac12 e^T W e`,
 so ``tol = ½ tol²`` is :math:`\|e\| \le` tol. With joint limits, a search that
 converges outside them is rejected and a new one starts from a random q,
 up to ``slimit`` searches: S = 1 is one search (``rtb_ik_LM``), S = 100 is
@@ -39,6 +40,8 @@ if TYPE_CHECKING:
 #: roboticstoolbox's own default number of searches.
 RTB_SLIMIT = 100
 MASK = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
+#: Pose targets (x, y, φ): the rotation about z counts too.
+POSE_MASK = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 1.0])
 
 
 def _libc() -> Any:
@@ -54,7 +57,7 @@ _LIBC = _libc()
 
 def call_seed(target: tuple[float, ...], q0: FloatArray) -> int:
     """The ``srand`` seed of one call: CRC-32 of its target and start (as float64 bytes)."""
-    data = np.concatenate([np.asarray(target[:2], np.float64), np.asarray(q0, np.float64)])
+    data = np.concatenate([np.asarray(target, np.float64), np.asarray(q0, np.float64)])
     return zlib.crc32(data.tobytes())
 
 
@@ -74,9 +77,13 @@ class RtbCore:
         self.slimit = slimit
 
     def solve(self, target: tuple[float, ...], q0: FloatArray) -> PeerOutcome:
-        """One ``ik_LM`` call from ``q0``."""
+        """One ``ik_LM`` call from ``q0`` (a pose target: the tip's rotation about z too)."""
         tep = np.eye(4)
         tep[0, 3], tep[1, 3] = float(target[0]), float(target[1])
+        pose = len(target) == 3
+        if pose:
+            c, sn = math.cos(target[2]), math.sin(target[2])
+            tep[:2, :2] = [[c, -sn], [sn, c]]
         s = self.settings
         if _LIBC is not None:  # its restarts and its failure q come from rand(): seed it
             _LIBC.srand(call_seed(target, q0))
@@ -86,7 +93,7 @@ class RtbCore:
             ilimit=s.max_iterations,
             slimit=self.slimit,
             tol=0.5 * s.tol**2,
-            mask=MASK,
+            mask=POSE_MASK if pose else MASK,
             joint_limits=True,
         )
         q = np.array(sol.q, dtype=np.float64)
@@ -95,8 +102,11 @@ class RtbCore:
         # last iterate, not of the random q it returns: then take its own FK of that q)
         err = math.sqrt(2.0 * max(float(sol.residual), 0.0))
         if not ok:
-            p = self.ets.eval(q)[:3, 3]
-            err = float(math.hypot(p[0] - tep[0, 3], p[1] - tep[1, 3]))
+            tip = self.ets.eval(q)
+            err = float(math.hypot(tip[0, 3] - tep[0, 3], tip[1, 3] - tep[1, 3]))
+            if pose:
+                angle = math.atan2(tip[1, 0], tip[0, 0])
+                err = max(err, abs(math.remainder(float(target[2]) - angle, 2.0 * math.pi)))
         return PeerOutcome(
             q,
             CONVERGED if ok else MAX_ITERATIONS,
@@ -123,8 +133,9 @@ def _info(name: str, slimit: int, summary: str) -> PeerInfo:
         summary=summary,
         limits="joint_limits=True: the URDF limits; a search converging outside them is "
         "rejected (angles wrapped first), never projected during the search",
-        stop="E = 1/2 e^T W e <= 1/2 tol^2 with mask [1, 1, 0, 0, 0, 0] (|e| <= tol [m]); "
-        "method 'chan', k = 1 (roboticstoolbox's defaults)",
+        stop="E = 1/2 e^T W e <= 1/2 tol^2 with mask [1, 1, 0, 0, 0, 0] (|e| <= tol [m]), "
+        "[1, 1, 0, 0, 0, 1] on pose targets (the rotation about z too); method 'chan', k = 1 "
+        "(roboticstoolbox's defaults)",
         iteration_cap=f"ilimit = max_iterations per search, slimit = {slimit} search"
         + ("es" if slimit > 1 else ""),
         failure_signal="IKSolution.success = False (and a reason)",
@@ -140,6 +151,7 @@ def _info(name: str, slimit: int, summary: str) -> PeerInfo:
             "every call from its target and start: reproducible rows)"
         ),
         make=functools.partial(_rtb_core, slimit),  # picklable: configs go to workers
+        target_sizes=(2, 3),
     )
 
 

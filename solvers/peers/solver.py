@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 from ikcompare.models.exceptions import PeerNotInstalledError, SolverError
 from ikcompare.solvers.batch.result import BatchResult, batch_inputs, solve_each
 from ikcompare.solvers.core.result import FloatArray, IKResult, limit_violation
-from ikcompare.solvers.core.targets import check_q0, check_target
+from ikcompare.solvers.core.targets import check_q0, check_target, target_sizes
 from ikcompare.solvers.peers.config import PEER_KEYS, PeerConfig, resolve_peer
 from ikcompare.solvers.peers.info import PeerCore
 from ikcompare.solvers.peers.registry import missing
@@ -49,7 +49,8 @@ class PeerSolver:
             raise PeerNotInstalledError(why, value=config.spec)
         self.model = model
         self.config = config
-        self.target_sizes = config.info.target_sizes
+        chain_sizes = target_sizes(model.chain.topology)  # a pose needs an RRR chain
+        self.target_sizes = tuple(k for k in config.info.target_sizes if k in chain_sizes)
         self.core: PeerCore = config.info.make(model, config.options)
 
     @property
@@ -75,12 +76,12 @@ class PeerSolver:
         return solve_each(self, t, q)
 
     def solve(self, target: Sequence[float], q0: Sequence[float] | FloatArray) -> IKResult:
-        """Run the library once for the position ``target`` from ``q0``."""
+        """Run the library once for ``target`` (a position, or a pose where it takes one)."""
         t = check_target(target)
-        if len(t) != 2:
-            raise SolverError(
-                f"target {list(t)}: {self.spec} takes position targets (x, y) only", value=t
-            )
+        if len(t) not in self.target_sizes:
+            kind = {(2,): "position targets (x, y) only", (3,): "pose targets (x, y, phi) only"}
+            what = kind.get(self.target_sizes, "no target of this chain")
+            raise SolverError(f"target {list(t)}: {self.spec} takes {what} here", value=t)
         q = check_q0(q0, self.model.nq, self.model.chain.name)
         start = time.perf_counter()
         out = self.core.solve(t, q)

@@ -61,7 +61,11 @@ def solve_target(
     for spec in solvers:
         solver = make_solver(model, spec, common)
         if len(br.target) not in solver.target_sizes:
-            why = "takes position targets (x, y) only, and the target is a pose (x, y, phi)"
+            why = (
+                "takes position targets (x, y) only, and the target is a pose (x, y, phi)"
+                if len(br.target) == 3
+                else "takes pose targets (x, y, phi) only, and the target is a position (x, y)"
+            )
             skipped.append({"solver": spec, "why": why})
             continue
         res = solver.solve(br.target, start)

@@ -32,12 +32,25 @@ def test_solve_warns_on_one_line_when_q0_is_outside_the_limits(capsys) -> None:
 
 
 def test_a_pose_target_skips_a_position_only_peer_and_solves_the_rest(capsys) -> None:
-    argv = ["solve", "rrr", "--target", "1.2,0.6,0.5", "--solvers", "dls,peer:rtb_ik_LM,qp",
+    argv = ["solve", "rrr", "--target", "1.2,0.6,0.5", "--solvers", "dls,peer:ikpy,qp",
             "--json"]  # fmt: skip
     assert main(argv) == 0
     out, err = capsys.readouterr()
     doc = json.loads(out)
     assert [r["solver"] for r in doc["results"]] == ["dls", "qp"]
-    assert doc["skipped"][0]["solver"] == "peer:rtb_ik_LM"
+    assert doc["skipped"][0]["solver"] == "peer:ikpy"
     lines = [ln for ln in err.splitlines() if "skipped" in ln]
     assert len(lines) == 1 and "takes position targets (x, y) only" in lines[0]
+
+
+def test_a_position_target_skips_a_pose_only_peer_and_pose_peers_solve_poses(capsys) -> None:
+    argv = ["solve", "rrr", "--target", "1.2,0.6", "--solvers", "dls,peer:trac_ik", "--json"]
+    assert main(argv) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["skipped"] == [{"solver": "peer:trac_ik", "why": "takes pose targets (x, y, phi) "
+                               "only, and the target is a position (x, y)"}]  # fmt: skip
+    argv = ["solve", "rrr", "--target", "1.2,0.6,0.5", "--solvers",
+            "peer:rtb_ik_LM,peer:pink,peer:mink,peer:trac_ik", "--json"]  # fmt: skip
+    assert main(argv) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert [r["success"] for r in doc["results"]] == [True] * 4 and "skipped" not in doc

@@ -44,7 +44,11 @@ def test_urdf_chains_are_not_written_back() -> None:
         chain_urdf(quiet_robot("ur5"))
 
 
-@pytest.mark.parametrize("peer", sorted(PEERS))
+POSITION_PEERS = sorted(n for n, i in PEERS.items() if 2 in i.target_sizes)
+POSE_PEERS = sorted(n for n, i in PEERS.items() if 3 in i.target_sizes)
+
+
+@pytest.mark.parametrize("peer", POSITION_PEERS)
 def test_peer_answers_verify_against_the_closed_form(peer) -> None:
     """From starts near a legal solution every peer succeeds, on the branch of that solution,
     inside the limits; on unreachable targets none claims success."""
@@ -70,6 +74,32 @@ def test_peer_answers_verify_against_the_closed_form(peer) -> None:
         res = solver.solve(target, np.array([0.2, 1.0]))
         assert not res.claimed_success and res.status != "converged"
         assert np.all(np.isfinite(res.q))
+
+
+@pytest.mark.parametrize("peer", POSE_PEERS)
+def test_pose_peers_verify_against_the_closed_form_on_pose_targets(peer) -> None:
+    """RRR pose targets (x, y, phi): from starts near a legal branch, every pose peer succeeds
+    there, inside the limits, with no false success; on an unreachable pose none claims one."""
+    chain = load_chain("rrr")
+    model = chain.build()
+    solver = make_solver(model, f"peer:{peer}")
+    assert 3 in solver.target_sizes
+    rng = np.random.default_rng(8)
+    ok = 0
+    for _ in range(20):
+        q_star = rng.uniform(-2.0, 2.0, 3)
+        target = model.fk(q_star)
+        q0 = q_star + rng.normal(0.0, 0.03, 3)
+        res = solver.solve(target, q0)
+        sol = closed_form.solve(chain, target, model=model)
+        v = verify(model, sol, res, target, q0)
+        assert res.max_limit_violation <= 1e-9 and not v.false_success, (peer, v)
+        if v.success:
+            ok += 1
+            assert v.branch == sol.nearest(chain, q_star)[0]
+    assert ok >= 18
+    res = solver.solve((3.0, 0.0, 0.0), np.zeros(3))  # beyond the reach (2.1 m)
+    assert not res.claimed_success and np.all(np.isfinite(res.q))
 
 
 def test_rtb_own_flag_and_restarts_are_recorded() -> None:

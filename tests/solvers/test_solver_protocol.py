@@ -17,7 +17,9 @@ from ikcompare.solvers.solver import Solver, make_solver
 from ikcompare.solvers.solver_protocol import AnySolver
 
 MODEL = load_chain("rr_limited").build()
-INSTALLED = [PREFIX + name for name, info in PEERS.items() if not missing(info)]
+INSTALLED = [
+    PREFIX + name for name, info in PEERS.items() if not missing(info) and 2 in info.target_sizes
+]  # on this RR chain: the peers that take position targets
 
 
 @pytest.mark.parametrize("spec", ["dls", "qp", "lsq", "lm", *INSTALLED])

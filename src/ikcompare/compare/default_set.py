@@ -67,6 +67,8 @@ def installed_peers() -> tuple[list[str], list[str]]:
     """``(peer specs installed, one line per peer that is not)``."""
     specs, lines = [], []
     for info in PEERS.values():
+        if not info.reproducible:  # committed rows repeat bit for bit: name it to run it
+            continue
         why = missing(info)
         if why:
             lines.append(why)

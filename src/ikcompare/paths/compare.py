@@ -45,7 +45,11 @@ def compare_path(
     for s in solvers:
         solver = make_solver(model, s, common)
         if path.targets.shape[1] not in solver.target_sizes:  # a position-only peer, a pose
-            why = "takes position targets (x, y) only, and the path's targets are poses"
+            why = (
+                "takes position targets (x, y) only, and the path's targets are poses"
+                if pose
+                else "takes pose targets (x, y, phi) only, and the path's targets are positions"
+            )
             skipped.append({"solver": s, "why": why})
             continue
         built.append(solver)

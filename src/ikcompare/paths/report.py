@@ -38,8 +38,8 @@ from ikcompare.report.document import Doc, pct
 from ikcompare.results.csv_io import save
 from ikcompare.solvers.config.resolve import resolve
 
-STEP_COLUMNS = ("path", "step", "s", "solver", "status", "success", "error", "violation",
-                "branch", "flip", "jump")  # fmt: skip
+STEP_COLUMNS = ("path", "step", "s", "x", "y", "phi", "solver", "status", "success", "error",
+                "violation", "branch", "flip", "jump")  # fmt: skip
 
 
 def run_study(study: PathStudy) -> list[dict[str, Any]]:
@@ -62,8 +62,11 @@ def _steps_csv(study: PathStudy, docs: list[dict[str, Any]]) -> tuple[str, str]:
     for case, doc in zip(study.paths, docs, strict=True):
         for st in doc["steps"]:
             jump = "" if st["jump"] is None else repr(st["jump"])
+            t = doc["targets"][st["step"]]
+            phi = repr(t[2]) if len(t) == 3 else ""
             steps.writerow([
-                case.spec.name, st["step"], repr(st["s"]), st["solver"], st["status"],
+                case.spec.name, st["step"], repr(st["s"]), repr(t[0]), repr(t[1]), phi,
+                st["solver"], st["status"],
                 str(st["success"]).lower(), repr(st["error"]), repr(st["violation"]),
                 st["branch"], str(st["flip"]).lower(), jump, *(repr(v) for v in st["q"]),
             ])  # fmt: skip
