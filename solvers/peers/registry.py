@@ -81,3 +81,20 @@ def check_installed(specs: Sequence[str]) -> None:
         why = missing(info) if info is not None else ""
         if why:
             raise PeerNotInstalledError(why, value=spec)
+
+
+def installed_peers() -> tuple[list[str], list[str]]:
+    """``(peer specs installed, one line per peer that is not)``, reproducible peers only.
+
+    These are the lists the tool makes itself (the committed reports, ``bench``).
+    """
+    specs, lines = [], []
+    for info in PEERS.values():
+        if not info.reproducible:  # committed rows repeat bit for bit: name it to run it
+            continue
+        why = missing(info)
+        if why:
+            lines.append(why)
+        else:
+            specs.append(PREFIX + info.name)
+    return specs, lines

@@ -266,7 +266,7 @@ def speed_record(rows: Sequence[Row]) -> list[Row]:
 
 def bench_solvers() -> tuple[str, ...]:
     """The default solvers: :data:`BENCH_SOLVERS` and every installed peer library."""
-    from ikcompare.compare.default_set import installed_peers
+    from ikcompare.solvers.peers.registry import installed_peers
 
     return (*BENCH_SOLVERS, *installed_peers()[0])
 

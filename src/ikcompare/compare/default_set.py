@@ -18,7 +18,7 @@ from ikcompare.compare.plan import RunSpec
 from ikcompare.models import Chain, load_chain
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.solvers.config.resolve import solver_names
-from ikcompare.solvers.peers.registry import PEERS, PREFIX, missing
+from ikcompare.solvers.peers.registry import installed_peers
 from ikcompare.solvers.qp.registry import DIRECT_BACKENDS, EXACT, installed_backends
 
 #: The report sets ``report --set`` accepts.
@@ -61,20 +61,6 @@ class Suite:
     title: str
     parts: tuple[RunSpec, ...]
     kind: str
-
-
-def installed_peers() -> tuple[list[str], list[str]]:
-    """``(peer specs installed, one line per peer that is not)``."""
-    specs, lines = [], []
-    for info in PEERS.values():
-        if not info.reproducible:  # committed rows repeat bit for bit: name it to run it
-            continue
-        why = missing(info)
-        if why:
-            lines.append(why)
-        else:
-            specs.append(PREFIX + info.name)
-    return specs, lines
 
 
 def every_preset(redundant: bool) -> tuple[str, ...]:

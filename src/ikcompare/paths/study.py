@@ -146,7 +146,7 @@ def parse_path_study(data: bytes, source: str, base_dir: Path) -> PathStudy:
     except IKCompareError as exc:
         raise StudyFileError(str(exc), path=source) from None
     if f.boolean("peers"):
-        from ikcompare.compare.default_set import installed_peers
+        from ikcompare.solvers.peers.registry import installed_peers
 
         solvers = (*solvers, *(p for p in installed_peers()[0] if p not in solvers))
     tables = doc.get("path", [])
