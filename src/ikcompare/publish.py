@@ -9,7 +9,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -19,7 +18,7 @@ from ikcompare.compare.run import RunOutput, map_file, run_description, run_iden
 from ikcompare.folders import check_name, check_replaceable
 from ikcompare.models.arrays import FloatArray
 from ikcompare.provenance import provenance
-from ikcompare.report.atomic import umask_mode
+from ikcompare.report.atomic import staged_folder
 from ikcompare.report.render import render
 from ikcompare.results.csv_io import RESULTS, save, to_csv, write_table
 from ikcompare.results.map_io import map_bytes
@@ -138,9 +137,7 @@ def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) ->
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     n = spec.chain.n
     clean_stale(out_dir)
-    tmp = Path(tempfile.mkdtemp(dir=out_dir.parent, prefix=f".{out_dir.name}.tmp-{os.getpid()}-"))
-    try:
-        os.chmod(tmp, umask_mode(0o777))  # mkdtemp makes it private
+    with staged_folder(out_dir) as tmp:  # replaces out_dir at the end, or leaves it
         save(tmp / RESULTS, write_table(output.rows, index="row"))
         (tmp / "timings.csv").write_text(write_table(timing_table(output.timings, n)))
         rows, latency = output.latency
@@ -159,14 +156,4 @@ def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) ->
         (tmp / "run.json").write_text(json.dumps(doc, indent=2) + "\n")
         render(tmp)
         keep_unchanged(tmp, out_dir)
-        backup = None
-        if out_dir.exists():
-            backup = out_dir.parent / f".{out_dir.name}.old-{os.getpid()}"
-            os.replace(out_dir, backup)
-        os.replace(tmp, out_dir)
-        if backup is not None:
-            shutil.rmtree(backup, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return out_dir

@@ -41,7 +41,7 @@ from typing import Any
 
 from ikcompare.compare.plan import BASE_SAMPLED, BASE_SOLVERS, RunSpec
 from ikcompare.folders import check_name
-from ikcompare.models import load_chain
+from ikcompare.models import Chain, load_chain
 from ikcompare.models.exceptions import CaseFileError, IKCompareError
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.models.toml_fields import Fields, parse_toml
@@ -90,6 +90,21 @@ def is_study(path: str) -> bool:
         return False
 
 
+def study_chain(f: Fields, base_dir: Path) -> Chain:
+    """The chain of a ``[study]`` table (``chain``, relative to the file; ``tip``; ``limits``)."""
+    chain_spec = f.string("chain")
+    if chain_spec.endswith((".toml", ".urdf")) and not Path(chain_spec).is_absolute():
+        chain_spec = str(base_dir / chain_spec)
+    limits = f.pairs("limits")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # a URDF rule applied is stated in the chain's notes
+        return load_chain(
+            chain_spec,
+            tip=f.string("tip") if f.has("tip") else None,
+            limits=list(limits) if limits else None,
+        )
+
+
 def parse_study(
     data: bytes,
     source: str,
@@ -104,17 +119,7 @@ def parse_study(
     f = Fields(doc.get("study"), f"{source}: [study]", StudyFileError)
     f.allow(KEYS)
     name = check_name(f.string("name"), f"{source}: [study] name")
-    chain_spec = f.string("chain")
-    if chain_spec.endswith((".toml", ".urdf")) and not Path(chain_spec).is_absolute():
-        chain_spec = str(base_dir / chain_spec)
-    limits = f.pairs("limits")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")  # a URDF rule applied is stated in the chain's notes
-        chain = load_chain(
-            chain_spec,
-            tip=f.string("tip") if f.has("tip") else None,
-            limits=list(limits) if limits else None,
-        )
+    chain = study_chain(f, base_dir)
     lengths = f.numbers("lengths")
     if lengths is not None:
         chain = chain.with_lengths(list(lengths))

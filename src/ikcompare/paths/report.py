@@ -20,9 +20,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import os
-import shutil
-import tempfile
 from pathlib import Path
 from typing import Any
 
@@ -33,7 +30,7 @@ from ikcompare.paths.compare import compare_path
 from ikcompare.paths.plots import joint_trajectories, path_panels
 from ikcompare.paths.study import PathStudy
 from ikcompare.provenance import provenance, provenance_lines
-from ikcompare.report.atomic import umask_mode
+from ikcompare.report.atomic import staged_folder
 from ikcompare.report.document import Doc, pct
 from ikcompare.results.csv_io import save
 from ikcompare.solvers.config.resolve import resolve
@@ -223,9 +220,7 @@ def publish_paths(
     check_name(out_dir.name, "report folder")
     check_replaceable(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(dir=out_dir.parent, prefix=f".{out_dir.name}.tmp-{os.getpid()}-"))
-    try:
-        os.chmod(tmp, umask_mode(0o777))
+    with staged_folder(out_dir) as tmp:  # replaces out_dir at the end, or leaves it
         steps, times = _steps_csv(study, docs)
         save(tmp / "path_steps.csv.gz", steps)
         (tmp / "path_timings.csv").write_text(times)
@@ -263,14 +258,4 @@ def publish_paths(
         }  # fmt: skip
         (tmp / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
         _render(study, docs, tmp, run)
-        backup = None
-        if out_dir.exists():
-            backup = out_dir.parent / f".{out_dir.name}.old-{os.getpid()}"
-            os.replace(out_dir, backup)
-        os.replace(tmp, out_dir)
-        if backup is not None:
-            shutil.rmtree(backup, ignore_errors=True)
-    except BaseException:
-        shutil.rmtree(tmp, ignore_errors=True)
-        raise
     return out_dir

@@ -33,22 +33,21 @@ from __future__ import annotations
 
 import importlib.resources
 import math
-import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from ikcompare.compare.study import StudyFileError
+from ikcompare.compare.study import StudyFileError, study_chain
 from ikcompare.folders import check_name
-from ikcompare.models import Chain, load_chain
+from ikcompare.models import Chain
 from ikcompare.models.exceptions import IKCompareError
 from ikcompare.models.toml_fields import Fields, parse_toml
 from ikcompare.paths.geometry import KINDS, MAX_STEPS, STEPS, PathSpec
 from ikcompare.solvers.core.spec import check_spec_list
 
-STUDY_KEYS = ("name", "title", "chain", "limits", "solvers", "peers", "pose", "random_lines",
+STUDY_KEYS = ("name", "title", "chain", "tip", "limits", "solvers", "peers", "pose", "random_lines",
               "random_length", "seed")  # fmt: skip
 PATH_KEYS = ("name", "about", "kind", "points", "centre", "radius", "angles", "phi", "steps",
              "start")  # fmt: skip
@@ -134,13 +133,7 @@ def parse_path_study(data: bytes, source: str, base_dir: Path) -> PathStudy:
     f = Fields(doc.get("study"), f"{source}: [study]", StudyFileError)
     f.allow(STUDY_KEYS)
     name = check_name(f.string("name"), f"{source}: [study] name")
-    chain_spec = f.string("chain")
-    if chain_spec.endswith((".toml", ".urdf")) and not Path(chain_spec).is_absolute():
-        chain_spec = str(base_dir / chain_spec)
-    limits = f.pairs("limits")
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        chain = load_chain(chain_spec, limits=list(limits) if limits else None)
+    chain = study_chain(f, base_dir)
     try:
         solvers = check_spec_list(f.strings("solvers") or ("dls", "qp", "lm"), f"{source}: solvers")
     except IKCompareError as exc:
