@@ -24,6 +24,13 @@ REPORT = ["report", "rr", "--name", "r", "--targets", "300", "--grid", "20", "--
           "--solvers", "dls,qp,lsq"]  # fmt: skip
 
 
+def _foreground() -> None:
+    """In the child: SIGINT at its default, as in a terminal's foreground job (a suite run
+    as a shell's background job inherits it ignored, and the command would rightly keep
+    ignoring it)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _digest(folder: Path) -> dict[str, str]:
     return {
         str(p.relative_to(folder)): hashlib.sha256(p.read_bytes()).hexdigest()
@@ -77,6 +84,7 @@ def test_one_ctrl_c_ends_a_report_cleanly(earlier: Path, k: int) -> None:
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         start_new_session=True,  # its own process group, as a terminal's foreground job
+        preexec_fn=_foreground,
     )
     time.sleep(delay)
     err, took = _interrupt(proc, group=k % 2 == 0)
@@ -118,6 +126,7 @@ def test_one_ctrl_c_ends_every_command(tmp_path: Path, argv: list[str]) -> None:
         stdout=subprocess.DEVNULL,
         stderr=subprocess.PIPE,
         start_new_session=True,
+        preexec_fn=_foreground,
     )
     time.sleep(1.5)
     err, took = _interrupt(proc, group=True)
