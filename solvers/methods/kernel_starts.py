@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ikcompare.models.tolerances import LIMIT_TOL
-from ikcompare.solvers.core.result import BUDGET, CONVERGED, IKResult
+from ikcompare.solvers.core.result import BUDGET, CONVERGED, QP_FAILED, IKResult
 
 if TYPE_CHECKING:
     from ikcompare.solvers.core.loop_options import LoopOptions
@@ -36,8 +36,13 @@ def make_solve(
     limited: bool,
     loop: LoopOptions,
     name: str,
+    backend: str = "",
 ) -> Callable[[Sequence[float], Q], IKResult]:
-    """``solve(target, q0)``: the starts of ``start`` under ``loop`` (see the module)."""
+    """``solve(target, q0)``: the starts of ``start`` under ``loop`` (see the module).
+
+    ``backend``: a QP method's backend name, recorded in the result's extras with the
+    number of starts whose QP failed, as the general loop records them.
+    """
     bounds = list(zip(limits.lo, limits.hi, strict=True))
     max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
     draws: list[Q] = []
@@ -59,12 +64,14 @@ def make_solve(
     def solve(target: Sequence[float], q0: Q) -> IKResult:
         t0 = time.perf_counter()
         q = project(*q0) if limited else q0
-        total = restarts = 0
+        total = restarts = qp_failures = 0
         best: tuple[float, Q, str] | None = None
         for attempt in range(n_restarts + 1):
             cap = min(max_it, budget - total) if budget else max_it
             qe, status, err, its = start(target, q, cap)
             total += its
+            if status == QP_FAILED:
+                qp_failures += 1
             ok = status == CONVERGED and ((not limited) or violation(qe) <= LIMIT_TOL)
             if best is None or ok or err < best[0]:
                 best = (err, qe, status)
@@ -80,6 +87,9 @@ def make_solve(
         assert best is not None
         err, qe, status = best
         viol = violation(qe)
+        extras: dict[str, object] = {"qp_failures": qp_failures} if qp_failures else {}
+        if backend:
+            extras["backend"] = backend
         return IKResult(
             solver=name,
             q=np.array(qe),
@@ -90,6 +100,7 @@ def make_solve(
             time_s=time.perf_counter() - t0,
             max_limit_violation=viol,
             restarts=restarts,
+            extras=extras,
         )
 
     return solve

@@ -1,10 +1,12 @@
-r"""The per-target DLS and LM loop of a three-joint revolute chain, written out in plain floats.
+r"""The per-target DLS, LM and QP loop of a three-joint revolute chain, in plain floats.
 
 The same algorithm, options, statuses and bits as :func:`ik_loop.run` with
-:class:`DLSMethod` or :class:`LMMethod` and the planar kinematics, for RRR chains:
-position targets (two task rows, the damped minimum-norm step on the redundant
-chain) and pose targets (three rows); DLS with ``error``, ``fixed`` or ``none``
-damping and no secondary objective, or LM with any rule; no trace and no time
+:class:`DLSMethod`, :class:`LMMethod` or the exact :class:`QPMethod` and the planar
+kinematics, for RRR chains: position targets (two task rows, the damped minimum-norm
+step on the redundant chain) and pose targets (three rows); DLS with ``error``,
+``fixed`` or ``none`` damping and no secondary objective, LM with any rule, or QP IK
+with the exact box QP (``qp``: the damped step when it respects every bound, else
+the box QP of ``build_qp`` solved by ``solve_box_qp_small``); no trace and no time
 limit. With :math:`\Theta_k = \sum_{i \le k} (s_i q_i + o_i)` and :math:`a_k` the
 axis of joint :math:`k`:
 
@@ -35,12 +37,21 @@ from ikcompare.solvers.core.result import (
     CONVERGED,
     MAX_ITERATIONS,
     NON_FINITE,
+    QP_FAILED,
     STALLED,
     IKResult,
 )
 from ikcompare.solvers.core.stop_rule import VANISH
+from ikcompare.solvers.methods.dls import DLSOptions
 from ikcompare.solvers.methods.kernel_starts import make_solve
+from ikcompare.solvers.methods.lm import LMOptions
 from ikcompare.solvers.methods.two_joint_kernel import covers, damping_rule
+from ikcompare.solvers.qp.box_qp import solve_box_qp_small
+from ikcompare.solvers.qp.exact_backend import ExactBackend
+from ikcompare.solvers.qp.registry import EXACT
+
+#: The exact backend's name, as the general loop records it (``IKResult.extras``).
+EXACT_NAME = ExactBackend.name
 
 cos, sin, sqrt, isfinite, pi = math.cos, math.sin, math.sqrt, math.isfinite, math.pi
 
@@ -48,8 +59,7 @@ if TYPE_CHECKING:
     from ikcompare.solvers.core.kinematics import PlanarKinematics
     from ikcompare.solvers.core.loop_options import LoopOptions
     from ikcompare.solvers.core.problem import JointBox
-    from ikcompare.solvers.methods.dls import DLSOptions
-    from ikcompare.solvers.methods.lm import LMOptions
+    from ikcompare.solvers.methods.qp import QPOptions
 
 Q3 = tuple[float, float, float]
 #: ``start(target, q, cap) -> (q, status, error, iterations)``: one start.
@@ -57,21 +67,33 @@ Start = Callable[[Sequence[float], Q3, int], tuple[Q3, str, float, int]]
 
 
 def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
-    """Whether the kernel implements this configuration exactly (the rest: the general path)."""
+    """Whether the kernel implements this configuration exactly (the rest: the general path).
+
+    DLS and LM as the two-joint kernel, and QP IK with the exact box QP (``error`` or
+    ``fixed`` damping, the solver's own settings).
+    """
+    from ikcompare.solvers.methods.qp import QPOptions
+
+    if isinstance(opt, QPOptions):
+        exact = opt.backend == EXACT and not opt.defaults and opt.damping in ("error", "fixed")
+        plain = covers(kin, DLSOptions(), loop, 3, ("error",))  # the chain and loop tests
+        return exact and plain
     return covers(kin, opt, loop, 3, ("error", "fixed", "none"))
 
 
 def make_kernel(
     kin: PlanarKinematics,
     limits: JointBox,
-    opt: DLSOptions | LMOptions,
+    opt: DLSOptions | LMOptions | QPOptions,
     loop: LoopOptions,
     name: str,
 ) -> Callable[[Sequence[float], Q3], IKResult]:
     """``solve(target, q0) -> IKResult`` for this chain and configuration (floats in)."""
     project = _projector(limits)
-    start = _start_function(kin, project, opt, loop)
-    return make_solve(start, project, limits, opt.limits == "project", loop, name)
+    start = _start_function(kin, project, opt, loop, limits)
+    limited = getattr(opt, "limits", "project") == "project"
+    backend = EXACT_NAME if not isinstance(opt, (DLSOptions, LMOptions)) else ""
+    return make_solve(start, project, limits, limited, loop, name, backend)
 
 
 def _projector(limits: JointBox) -> Callable[[float, float, float], Q3]:
@@ -103,19 +125,24 @@ class _Config:
     window: int
     keep: float  # 1 − stall_ratio
     step_max: float
+    qp: bool = False  # QP IK: the exact box QP (after the shortcut, if on)
+    shortcut: bool = False
+    bounds: tuple[tuple[float, float, bool], ...] = ()  # (lo, hi, full circle) per joint
 
 
 def _start_function(
     kin: PlanarKinematics,
     project: Callable[[float, float, float], Q3],
-    opt: DLSOptions | LMOptions,
+    opt: DLSOptions | LMOptions | QPOptions,
     loop: LoopOptions,
+    limits: JointBox,
 ) -> Start:
     """One start of the loop (see the module), its stop rule inlined."""
     lm, fixed, bias, lam_fixed, mu = damping_rule(opt)
+    qp = not isinstance(opt, (DLSOptions, LMOptions))
     cfg = _Config(
         tuple((plain, sign, off, length) for _, plain, sign, off, length in kin._joints),
-        project if opt.limits == "project" else None,
+        project if getattr(opt, "limits", "project") == "project" else None,
         lm,
         fixed,
         bias,
@@ -125,8 +152,55 @@ def _start_function(
         loop.stall_window,
         1.0 - loop.stall_ratio,
         loop.step_max,
+        qp,
+        bool(getattr(opt, "shortcut", False)),
+        tuple(zip(limits.lo, limits.hi, (bool(c) for c in limits.circ), strict=True)),
     )
     return functools.partial(_start, cfg)
+
+
+def _qp_step(
+    cfg: _Config, q: Q3, u: Q3, v: Q3, s: Q3, e: tuple[float, ...], lam2: float
+) -> Q3 | None:
+    """:meth:`QPMethod.step` with the exact backend (None: the QP failed).
+
+    The shortcut (the damped step, if it respects every bound), else the box QP with
+    ``build_qp``'s arithmetic; ``e``: (ex, ey) or (ex, ey, eφ).
+    """
+    pose = len(e) == 3
+    step_max = cfg.step_max
+    if cfg.shortcut:
+        d = _step_pose(u, v, s, e[0], e[1], e[2], lam2) if pose else _step_position(
+            u[0], u[1], u[2], v[0], v[1], v[2], e[0], e[1], lam2)  # fmt: skip
+        if d is not None and all(
+            abs(dv) <= step_max and (circ or lo <= x + dv <= hi)
+            for x, dv, (lo, hi, circ) in zip(q, d, cfg.bounds, strict=True)
+        ):
+            return d
+    cols: list[tuple[float, ...]] = [(u[k], v[k], s[k]) if pose else (u[k], v[k]) for k in range(3)]
+    P = [[0.0] * 3 for _ in range(3)]
+    for c in range(3):
+        for r in range(c + 1):
+            a, b = cols[r], cols[c]
+            val = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] if pose else a[0] * b[0] + a[1] * b[1]
+            if r == c:
+                P[r][c] = val + lam2
+            else:
+                P[r][c] = P[c][r] = val
+    cv = [-(col[0] * e[0] + col[1] * e[1] + col[2] * e[2]) if pose
+          else -(col[0] * e[0] + col[1] * e[1]) for col in cols]  # fmt: skip
+    lb = [
+        -step_max if circ else max(lo - x, -step_max)
+        for x, (lo, _, circ) in zip(q, cfg.bounds, strict=True)
+    ]
+    ub = [
+        step_max if circ else min(hi - x, step_max)
+        for x, (_, hi, circ) in zip(q, cfg.bounds, strict=True)
+    ]
+    x = solve_box_qp_small(P, cv, lb, ub, cfg.shortcut)
+    if x is None or not all(map(math.isfinite, x)):
+        return None
+    return x[0], x[1], x[2]
 
 
 def _step_position(
@@ -227,7 +301,12 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
         lam2 = lam_fixed if fixed else 0.5 * e2 + bias  # LM's 0.0·e² + λ₀² is λ₀² (e finite)
         if lm:
             lam2 = mu * lam2
-        if pose:
+        if cfg.qp:
+            e3 = (ex, ey, ep) if pose else (ex, ey)
+            dq = _qp_step(cfg, (a, b, c), (u0, u1, u2), (v0, v1, v2), signs, e3, lam2)
+            if dq is None:
+                return (a, b, c), QP_FAILED, err, it
+        elif pose:
             dq = _step_pose((u0, u1, u2), (v0, v1, v2), signs, ex, ey, ep, lam2)
         else:
             dq = _step_position(u0, u1, u2, v0, v1, v2, ex, ey, lam2)

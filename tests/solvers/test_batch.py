@@ -280,9 +280,19 @@ def _assert_kernel_is_the_general_loop(model, solver, spec, targets, q0) -> None
         assert fast.claimed_success == ref.claimed_success
         assert np.array_equal(fast.q, ref.q) and fast.error == ref.error
         assert fast.max_limit_violation == ref.max_limit_violation
+        assert fast.extras == ref.extras  # a QP's backend and failed QPs, as the loop records
 
 
-THREE_JOINT_SPECS = [*KERNEL_SPECS, "dls[damping=fixed,damping_value=0.2]"]
+THREE_JOINT_SPECS = [
+    *KERNEL_SPECS,
+    "dls[damping=fixed,damping_value=0.2]",
+    "qp",
+    "qp_box",
+    "qp[shortcut=false]",
+    "qp[damping=fixed]",
+    "qp[step_max=0.2]",
+    "qp[restarts=3,budget=60]",
+]
 
 
 def _random_rrr(seed: int):
@@ -315,7 +325,7 @@ def test_three_joint_kernel_equals_the_general_loop(chain_name, pose, spec) -> N
 @pytest.mark.parametrize(
     "spec",
     ["dls[secondary=mid_range]", "dls_sigma", "dls[time_limit_ms=50]", "dls[kinematics=pinocchio]",
-     "qp"],
+     "qp[backend=osqp]", "qp[damping=sigma]", "qp_qpsolvers[backend=daqp]"],
 )  # fmt: skip
 def test_options_the_three_joint_kernel_does_not_cover_run_the_general_path(spec) -> None:
     solver = make_solver(load_chain("rrr").build(), spec)
