@@ -42,16 +42,12 @@ from ikcompare.solvers.core.result import (
     IKResult,
 )
 from ikcompare.solvers.core.stop_rule import VANISH
+from ikcompare.solvers.methods import two_joint_kernel
 from ikcompare.solvers.methods.dls import DLSOptions
 from ikcompare.solvers.methods.kernel_starts import make_solve
 from ikcompare.solvers.methods.lm import LMOptions
-from ikcompare.solvers.methods.two_joint_kernel import covers, damping_rule
+from ikcompare.solvers.methods.two_joint_kernel import damping_rule
 from ikcompare.solvers.qp.box_qp import solve_box_qp_small
-from ikcompare.solvers.qp.exact_backend import ExactBackend
-from ikcompare.solvers.qp.registry import EXACT
-
-#: The exact backend's name, as the general loop records it (``IKResult.extras``).
-EXACT_NAME = ExactBackend.name
 
 cos, sin, sqrt, isfinite, pi = math.cos, math.sin, math.sqrt, math.isfinite, math.pi
 
@@ -67,18 +63,8 @@ Start = Callable[[Sequence[float], Q3, int], tuple[Q3, str, float, int]]
 
 
 def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
-    """Whether the kernel implements this configuration exactly (the rest: the general path).
-
-    DLS and LM as the two-joint kernel, and QP IK with the exact box QP (``error`` or
-    ``fixed`` damping, the solver's own settings).
-    """
-    from ikcompare.solvers.methods.qp import QPOptions
-
-    if isinstance(opt, QPOptions):
-        exact = opt.backend == EXACT and not opt.defaults and opt.damping in ("error", "fixed")
-        plain = covers(kin, DLSOptions(), loop, 3, ("error",))  # the chain and loop tests
-        return exact and plain
-    return covers(kin, opt, loop, 3, ("error", "fixed", "none"))
+    """Whether the kernel implements this configuration exactly (the rest: the general path)."""
+    return two_joint_kernel.applies(kin, opt, loop, joints=3)
 
 
 def make_kernel(
@@ -92,7 +78,7 @@ def make_kernel(
     project = _projector(limits)
     start = _start_function(kin, project, opt, loop, limits)
     limited = getattr(opt, "limits", "project") == "project"
-    backend = EXACT_NAME if not isinstance(opt, (DLSOptions, LMOptions)) else ""
+    backend = two_joint_kernel.exact_backend_name(opt)
     return make_solve(start, project, limits, limited, loop, name, backend)
 
 

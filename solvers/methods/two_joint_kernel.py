@@ -1,4 +1,4 @@
-r"""The per-target DLS and LM loop of a two-joint revolute chain, written out in plain floats.
+r"""The per-target DLS, LM and QP loop of a two-joint revolute chain, in plain floats.
 
 The same algorithm, options and statuses as :func:`ik_loop.run` with
 :class:`DLSMethod` or :class:`LMMethod` and the planar kinematics, for the case
@@ -24,13 +24,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from ikcompare.models.arrays import TWO_PI
 from ikcompare.solvers.core.result import (
     CONVERGED,
     MAX_ITERATIONS,
     NON_FINITE,
+    QP_FAILED,
     STALLED,
     IKResult,
 )
@@ -70,9 +71,20 @@ def covers(
     )
 
 
-def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
-    """Whether this kernel implements the configuration exactly (DLS: three dampings)."""
-    return covers(kin, opt, loop, 2, ("error", "fixed", "none"))
+def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions, joints: int = 2) -> bool:
+    """Whether a kernel of ``joints`` joints implements the configuration exactly.
+
+    DLS (three dampings) and LM as :func:`covers` says, and QP IK with the exact box QP
+    (``error`` or ``fixed`` damping, the solver's own settings).
+    """
+    from ikcompare.solvers.methods.dls import DLSOptions
+    from ikcompare.solvers.methods.qp import QPOptions
+    from ikcompare.solvers.qp.registry import EXACT
+
+    if isinstance(opt, QPOptions):
+        exact = opt.backend == EXACT and not opt.defaults and opt.damping in ("error", "fixed")
+        return exact and covers(kin, DLSOptions(), loop, joints, ("error",))
+    return covers(kin, opt, loop, joints, ("error", "fixed", "none"))
 
 
 def make_kernel(
@@ -89,8 +101,18 @@ def make_kernel(
         a, b, status, err, its = one(t[0], t[1], q[0], q[1], cap)
         return (a, b), status, err, its
 
-    solve = make_solve(start, _clipper(limits), limits, opt.limits == "project", loop, name)
+    limited = getattr(opt, "limits", "project") == "project"
+    backend = exact_backend_name(opt)
+    solve = make_solve(start, _clipper(limits), limits, limited, loop, name, backend)
     return lambda x, y, a, b: solve((x, y), (a, b))
+
+
+def exact_backend_name(opt: object) -> str:
+    """A QP method's backend name as the general loop records it (``""``: DLS or LM)."""
+    from ikcompare.solvers.methods.qp import QPOptions
+    from ikcompare.solvers.qp.exact_backend import ExactBackend
+
+    return ExactBackend.name if isinstance(opt, QPOptions) else ""
 
 
 def _clipper(limits: JointBox) -> Callable[[float, float], tuple[float, float]]:
@@ -132,6 +154,73 @@ def damping_rule(
     return False, opt.damping in ("fixed", "none"), opt.damping_bias, lam0, (1.0,) * 4
 
 
+#: One start's result: (q1, q2, status, error, iterations).
+StartOut = tuple[float, float, str, float, int]
+cos, sin, sqrt, isfinite = math.cos, math.sin, math.sqrt, math.isfinite
+
+
+def _step(
+    j00: float, j01: float, j10: float, j11: float, ex: float, ey: float, lam2: float
+) -> tuple[float, float] | None:
+    """The damped step ``J^T (J J^T + λ² I)^{-1} e`` of two joints (None: singular)."""
+    a00 = j00 * j00 + j01 * j01 + lam2
+    a11 = j10 * j10 + j11 * j11 + lam2
+    a01 = j00 * j10 + j01 * j11
+    det = a00 * a11 - a01 * a01
+    if det == 0.0:
+        return None
+    w0 = (a11 * ex - a01 * ey) / det
+    w1 = (a00 * ey - a01 * ex) / det
+    return j00 * w0 + j10 * w1, j01 * w0 + j11 * w1
+
+
+def _qp_step_function(limits: JointBox, opt: object, step_max: float) -> Any:
+    """QP IK's step with the exact backend (``QPMethod.step``), or None for DLS and LM.
+
+    The shortcut (the damped step, when it respects every bound), else the box QP of
+    ``build_qp``, in its arithmetic, solved by ``solve_box_qp_small`` (None: it failed).
+    """
+    from ikcompare.solvers.methods.qp import QPOptions
+    from ikcompare.solvers.qp.box_qp import solve_box_qp_small
+
+    if not isinstance(opt, QPOptions):
+        return None
+    shortcut = opt.shortcut
+    (lo1, lo2), (hi1, hi2), (w1, w2) = limits.lo, limits.hi, limits.circ
+
+    def step(
+        a: float, b: float, j00: float, j01: float, j10: float, j11: float, ex: float,
+        ey: float, lam2: float,
+    ) -> tuple[float, float] | None:  # fmt: skip
+        if shortcut:
+            d = _step(j00, j01, j10, j11, ex, ey, lam2)
+            if (
+                d is not None
+                and abs(d[0]) <= step_max
+                and abs(d[1]) <= step_max
+                and (w1 or lo1 <= a + d[0] <= hi1)
+                and (w2 or lo2 <= b + d[1] <= hi2)
+            ):
+                return d
+        p01 = j00 * j01 + j10 * j11  # the columns' dots, as build_qp sums them
+        P = [[j00 * j00 + j10 * j10 + lam2, p01], [p01, j01 * j01 + j11 * j11 + lam2]]
+        c = [-(j00 * ex + j10 * ey), -(j01 * ex + j11 * ey)]
+        lb = [
+            -step_max if w1 else max(lo1 - a, -step_max),
+            -step_max if w2 else max(lo2 - b, -step_max),
+        ]
+        ub = [
+            step_max if w1 else min(hi1 - a, step_max),
+            step_max if w2 else min(hi2 - b, step_max),
+        ]
+        x = solve_box_qp_small(P, c, lb, ub, shortcut)
+        if x is None or not (isfinite(x[0]) and isfinite(x[1])):
+            return None
+        return x[0], x[1]
+
+    return step
+
+
 #: ``start(x, y, q1, q2, cap) -> (q1, q2, status, error, iterations)``.
 Start = Callable[[float, float, float, float, int], tuple[float, float, str, float, int]]
 
@@ -141,16 +230,12 @@ def _start_function(
 ) -> Start:
     """``start(x, y, q1, q2, cap) -> (q1, q2, status, error, iterations)``: one start."""
     (l1, l2), (s1, s2), (o1, o2) = (kin.lengths.tolist(), kin.signs.tolist(), kin.offsets.tolist())
-    limited, clip = opt.limits == "project", _clipper(limits)
+    limited, clip = getattr(opt, "limits", "project") == "project", _clipper(limits)
     lm, fixed, bias, lam_fixed, (mu_init, mu_up, mu_down, mu_min) = damping_rule(opt)
-    tol, window, ratio, step_max = loop.tol, loop.stall_window, loop.stall_ratio, loop.step_max
-    keep = 1.0 - ratio  # inlined stop_rule.stalled: no call in the hot loop, the same bits
-    bounded = math.isfinite(step_max)
-    cos, sin, sqrt, isfinite = math.cos, math.sin, math.sqrt, math.isfinite
+    tol, window, keep, step_max = loop.tol, loop.stall_window, 1.0 - loop.stall_ratio, loop.step_max
+    qp = _qp_step_function(limits, opt, step_max)  # None: DLS or LM
 
-    def start(
-        tx: float, ty: float, a: float, b: float, cap: int
-    ) -> tuple[float, float, str, float, int]:
+    def start(tx: float, ty: float, a: float, b: float, cap: int) -> StartOut:
         hist: list[float] = []
         mu = mu_init
         t1 = s1 * a + o1
@@ -177,22 +262,22 @@ def _start_function(
             lam2 = lam_fixed if fixed else 0.5 * (ex * ex + ey * ey) + bias
             if lm:
                 lam2 = mu * lam2
-            a00 = j00 * j00 + j01 * j01 + lam2
-            a11 = j10 * j10 + j11 * j11 + lam2
-            a01 = j00 * j10 + j01 * j11
-            det = a00 * a11 - a01 * a01
-            if det == 0.0:  # singular and undamped (LM, Chan's rule): no step
-                return a, b, NON_FINITE, err, it
-            w0 = (a11 * ex - a01 * ey) / det
-            w1 = (a00 * ey - a01 * ex) / det
-            d0 = j00 * w0 + j10 * w1
-            d1 = j01 * w0 + j11 * w1
+            if qp is not None:
+                dq = qp(a, b, j00, j01, j10, j11, ex, ey, lam2)
+                if dq is None:
+                    return a, b, QP_FAILED, err, it
+                d0, d1 = dq
+            else:
+                d = _step(j00, j01, j10, j11, ex, ey, lam2)
+                if d is None:  # singular and undamped (LM, Chan's rule): no step
+                    return a, b, NON_FINITE, err, it
+                d0, d1 = d
             norm = sqrt(d0 * d0 + d1 * d1)
             if not isfinite(norm):
                 return a, b, NON_FINITE, err, it
             if norm <= VANISH:
                 return a, b, STALLED, err, it
-            if bounded and norm > step_max:
+            if norm > step_max:
                 k = step_max / norm
                 na, nb = a + k * d0, b + k * d1
             else:

@@ -251,6 +251,12 @@ KERNEL_SPECS = [
     "lm[limits=ignore]",
     "gn",
     "gn[restarts=2]",
+    "qp",
+    "qp_box",
+    "qp[shortcut=false]",
+    "qp[damping=fixed]",
+    "qp[step_max=0.2]",
+    "qp[restarts=3,budget=60]",
 ]
 
 
@@ -283,16 +289,7 @@ def _assert_kernel_is_the_general_loop(model, solver, spec, targets, q0) -> None
         assert fast.extras == ref.extras  # a QP's backend and failed QPs, as the loop records
 
 
-THREE_JOINT_SPECS = [
-    *KERNEL_SPECS,
-    "dls[damping=fixed,damping_value=0.2]",
-    "qp",
-    "qp_box",
-    "qp[shortcut=false]",
-    "qp[damping=fixed]",
-    "qp[step_max=0.2]",
-    "qp[restarts=3,budget=60]",
-]
+THREE_JOINT_SPECS = [*KERNEL_SPECS, "dls[damping=fixed,damping_value=0.2]"]
 
 
 def _random_rrr(seed: int):
