@@ -3,8 +3,10 @@ r"""The per-target DLS, LM and QP loop of a two-joint revolute chain, in plain f
 The same algorithm, options and statuses as :func:`ik_loop.run` with
 :class:`DLSMethod` or :class:`LMMethod` and the planar kinematics, for the case
 that dominates single solves: two revolute joints, a position target, DLS with
-``error``, ``fixed`` or ``none`` damping (so ``gn``) and no secondary objective, or LM
-with any rule; no trace and no time limit. LM keeps a step only if it reduces the error and
+``error``, ``fixed`` or ``none`` damping (so ``gn``) and no secondary objective, LM
+with any rule, or QP IK with the exact box QP (:class:`QPMethod`: the damped step when
+it respects every bound, else ``build_qp``'s box QP solved by ``solve_box_qp_small``);
+no trace and no time limit. LM keeps a step only if it reduces the error and
 adapts its multiplier :math:`\mu` (:mod:`lm_method`).
 With :math:`\theta_1 = s_1 q_1 + o_1`, :math:`\theta_{12} = \theta_1 + s_2 q_2 + o_2`:
 
