@@ -48,7 +48,7 @@ from ikcompare.solvers.closed_form.solutions import (
     FloatArray,
     Interval,
 )
-from ikcompare.solvers.core.angles import TWO_PI, legal_representatives, preferred_q
+from ikcompare.solvers.core.angles import TWO_PI, preferred_legal_q
 
 if TYPE_CHECKING:
     from ikcompare.models import Chain, ChainModel
@@ -332,20 +332,24 @@ def solve_family(
     model: ChainModel | None = None,
     verify: bool = True,
 ) -> Family:
-    """The self-motion family of an RRR position target (x, y) [m]."""
-    x, y = target[0], target[1]
-    fi = family_intervals(chain, np.array([x]), np.array([y]))
-    arcs = fi.exists(0)
+    """The self-motion family of an RRR position target (x, y) [m].
+
+    One target is done in plain floats (:mod:`family_scalar`, the same arcs,
+    roots and pieces as :func:`family_intervals`); each legal interval's
+    representative is q at its middle, moved to its legal representative.
+    """
+    from ikcompare.solvers.closed_form.family_scalar import family_q, legal_intervals
+
+    x, y = float(target[0]), float(target[1])
+    arcs, legal_by_elbow = legal_intervals(chain, x, y)
     if verify and model is None:
         model = chain.build()
     fams = []
     for e, elbow in enumerate(ELBOWS):
-        ev = FamilyEval(chain, x, y, elbow)
-        legal = fi.intervals(0, e)
+        legal = legal_by_elbow[e]
         reps, errs = [], []
         for lo, hi in legal:
-            q = ev.q(np.array([0.5 * (lo + hi)]))[0]
-            q = preferred_q(chain, q, legal_representatives(chain, q))
+            q = np.array(preferred_legal_q(chain, family_q(chain, x, y, 0.5 * (lo + hi), e == 0)))
             reps.append(q)
             if verify and model is not None:
                 fx, fy, _ = model.fk(q)

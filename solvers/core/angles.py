@@ -70,6 +70,22 @@ def legal_representatives(chain: Chain, q: FloatArray) -> list[FloatArray]:
     return [np.array(combo) for combo in itertools.product(*per_joint)]
 
 
+def preferred_legal_q(chain: Chain, q: list[float]) -> list[float]:
+    """:func:`preferred_q` of :func:`legal_representatives` in plain floats (same values).
+
+    Per joint the legal representative of ``q`` nearest its principal value
+    (ties: the lower); ``q`` itself when some joint has none.
+    """
+    c = chain.compiled
+    out = []
+    for v, rev, lo, hi in zip(q, c.revolute, c.lower, c.upper, strict=True):
+        reps = revolute_representatives(v, lo, hi) if rev else prismatic_representatives(v, lo, hi)
+        if not reps:
+            return list(q)
+        out.append(nearest_representative(v, reps))
+    return out
+
+
 def preferred_q(chain: Chain, q: FloatArray, reps: list[FloatArray]) -> FloatArray:
     """The legal representative nearest the principal values ``q``, or ``q`` itself."""
     if not reps:

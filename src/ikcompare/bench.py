@@ -130,6 +130,12 @@ def closed_form_rows(
 
         us_b = _timed_batch(lambda: family_intervals(chain, targets[:, 0], targets[:, 1]), n)
         rows.append(_row(name, "batch", n, us_b, None))
+        one = [(np.array([t[0]]), np.array([t[1]])) for t in small]
+        us = _scalar_us(lambda t: family_intervals(chain, *t), one)
+        rows.append(
+            _row("closed_form (family, vectorised)", "scalar", k,
+                 float(np.median(us)), None, p95=_p95(us))
+        )  # fmt: skip
         g = min(n, grid_targets)
         us = _scalar_us(lambda t: grid_intervals(chain, t[0], t[1]), small[:g] or [])
         if us:

@@ -46,7 +46,8 @@ def test_bench_rows_json_and_success_tolerance() -> None:
     rrr = bench_json(run_bench(["rrr"], 200, 0, ["dls"], scalar_targets=20, grid_targets=5))
     names = {(r["solver"], r["mode"]) for r in rrr["rrr"]}
     assert {("closed_form (family)", "batch"), ("closed_form (family)", "scalar"),
-            ("closed_form (family, grid reference)", "scalar")} <= names  # fmt: skip
+            ("closed_form (family, grid reference)", "scalar"),
+            ("closed_form (family, vectorised)", "scalar")} <= names  # fmt: skip
     text = format_bench(results, 300, 0, Tolerances(), [], 30)
     assert "qp[tol=1e-3]" in text and "<= 1e-06" in text
 

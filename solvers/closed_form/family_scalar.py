@@ -1,0 +1,235 @@
+r"""The RRR family of one position target in plain floats: the arcs, roots and pieces of family.
+
+:func:`~ikcompare.solvers.closed_form.family.family_intervals` classifies many
+targets at once with numpy; for one target its array set-up costs far more than
+the arithmetic (about 1 ms against tens of µs). This module does the same
+steps on Python floats, in the same order and with the same formulas:
+
+1. the existence arcs of the wrist centre (:math:`(l_1 - l_2)^2 \le |w(\varphi)|^2
+   \le (l_1 + l_2)^2`, :math:`|w|^2 = r^2 + l_3^2 - 2 r l_3 \cos(\varphi - \beta)`);
+2. every bound crossing :math:`A\cos(\varphi - \delta) = C` of every bounded
+   joint, shifted into each arc (:math:`\delta \pm \arccos(C/A)`);
+3. each non-empty piece between consecutive cuts decided at its midpoint, for
+   both elbows, by the joint margins; adjacent legal pieces merged, and a
+   full-circle arc's first and last legal pieces joined across its seam.
+
+The results equal the vectorised ones (the tests compare them on random
+chains and targets, boundary and origin targets included). The chain's
+constants (bounds as standard angles, the joint-1 elbow points, the joint-3
+link sums) are computed once per chain value (``Chain.key``).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+from ikcompare.solvers.closed_form.solutions import Interval
+from ikcompare.solvers.core.angles import TWO_PI
+
+if TYPE_CHECKING:
+    from ikcompare.models import Chain
+
+#: Slack on the cosine bounds of the existence arcs (as :data:`family.COS_TOL`).
+COS_TOL = 1e-12
+#: Largest number of chains whose constants are kept (the oldest goes first).
+CONSTANTS_MAX = 32
+
+
+@dataclass(frozen=True)
+class FamilyConstants:
+    """One RRR chain's numbers for :func:`legal_intervals` (lengths [m], angles [rad]).
+
+    Attributes:
+        l1, l2, l3: Link lengths.
+        crossings: Per bounded joint bound, ``(joint, a, b)``: joint 2 → ``(1,
+            -2 l1 l2 cos b, 0)`` the constant part of C; joint 1 → ``(0, l1 cos b,
+            l1 sin b)`` the elbow point E; joint 3 → ``(2, F, atan2(f_y, f_x))``.
+        bounded: Per joint ``(index, sign, offset, mid, half)`` of the joints with limits.
+    """
+
+    l1: float
+    l2: float
+    l3: float
+    crossings: tuple[tuple[int, float, float], ...]
+    bounded: tuple[tuple[int, float, float, float, float], ...]
+
+
+_CONSTANTS: dict[tuple[object, ...], FamilyConstants] = {}
+
+
+def family_constants(chain: Chain) -> FamilyConstants:
+    """The chain's :class:`FamilyConstants`, computed once per chain value."""
+    key = chain.key
+    got = _CONSTANTS.get(key)
+    if got is not None:
+        return got
+    l1, l2, l3 = (float(v) for v in chain.lengths)
+    signs, offsets = chain.plane.signs, chain.plane.offsets
+    crossings: list[tuple[int, float, float]] = []
+    bounded: list[tuple[int, float, float, float, float]] = []
+    for i in range(3):
+        if chain.full_circle[i]:
+            continue
+        lo, hi = float(chain.lower[i]), float(chain.upper[i])
+        bounded.append((i, float(signs[i]), float(offsets[i]), 0.5 * (lo + hi), 0.5 * (hi - lo)))
+        for bound in (lo, hi):
+            b = signs[i] * bound + offsets[i]
+            if i == 1:
+                crossings.append((1, 2.0 * l1 * l2 * math.cos(b), 0.0))
+            elif i == 0:
+                crossings.append((0, l1 * math.cos(b), l1 * math.sin(b)))
+            else:
+                fx, fy = l2 * math.cos(b) + l3, -l2 * math.sin(b)
+                crossings.append((2, math.hypot(fx, fy), math.atan2(fy, fx)))
+    got = FamilyConstants(l1, l2, l3, tuple(crossings), tuple(bounded))
+    if len(_CONSTANTS) >= CONSTANTS_MAX:
+        _CONSTANTS.pop(next(iter(_CONSTANTS)))
+    _CONSTANTS[key] = got
+    return got
+
+
+def existence_arcs(r: float, beta: float, l1: float, l2: float, l3: float) -> list[Interval]:
+    """φ intervals [rad] on which the wrist centre is RR-reachable, ascending (at most two)."""
+    total = l1 + l2 + l3
+    if r < 1e-12:  # |w| = l3 for every φ: all or nothing
+        return [(-math.pi, math.pi)] if abs(l1 - l2) <= l3 <= l1 + l2 else []
+    cmin = (r * r + l3 * l3 - (l1 + l2) ** 2) / (2.0 * r * l3)
+    cmax = (r * r + l3 * l3 - (l1 - l2) ** 2) / (2.0 * r * l3)
+    if (
+        r > total + 1e-9 * total
+        or cmin > 1.0 + COS_TOL
+        or cmax < -1.0 - COS_TOL
+        or cmin > cmax + COS_TOL
+    ):
+        return []
+    a_out = math.acos(min(max(cmin, -1.0), 1.0))  # |ψ| <= a_out
+    a_in = math.acos(min(max(cmax, -1.0), 1.0))  # |ψ| >= a_in
+    if a_in <= 0.0 and a_out >= math.pi:
+        return [(beta - math.pi, beta + math.pi)]
+    if a_in <= 0.0:
+        return [(beta - a_out, beta + a_out)]
+    if a_out >= math.pi:
+        return [(beta + a_in, beta + TWO_PI - a_in)]
+    return [(beta - a_out, beta - a_in), (beta + a_in, beta + a_out)]
+
+
+def crossing_roots(k: FamilyConstants, x: float, y: float) -> list[float]:
+    """Every φ [rad] at which some joint of some elbow sits on a bound (at most 12)."""
+    l1, l2, l3 = k.l1, k.l2, k.l3
+    r = math.hypot(x, y)
+    beta = math.atan2(y, x)
+    out: list[float] = []
+    for joint, a, b in k.crossings:
+        if joint == 1:
+            amp = 2.0 * r * l3
+            rhs = r * r + l3 * l3 - l1 * l1 - l2 * l2 - a
+            delta = beta
+        elif joint == 0:
+            dx, dy = x - a, y - b
+            dist = math.hypot(dx, dy)
+            amp = 2.0 * l3 * dist
+            rhs = dist * dist + l3 * l3 - l2 * l2
+            delta = math.atan2(dy, dx)
+        else:
+            amp = 2.0 * r * a
+            rhs = r * r + a * a - l1 * l1
+            delta = beta - b
+        if amp > 1e-15:
+            ratio = rhs / amp
+            if abs(ratio) <= 1.0:
+                c = math.acos(ratio)
+                out.extend((delta + c, delta - c))
+    return out
+
+
+def legal_at(k: FamilyConstants, x: float, y: float, phi: float) -> tuple[bool, bool]:
+    """Whether (x, y, φ) is legal for elbow_down and for elbow_up (every margin ≥ 0)."""
+    l1, l2, l3 = k.l1, k.l2, k.l3
+    wx = x - l3 * math.cos(phi)
+    wy = y - l3 * math.sin(phi)
+    c2 = (wx * wx + wy * wy - (l1 * l1 + l2 * l2)) * (1.0 / (2.0 * l1 * l2))
+    if not abs(c2) <= 1.0 + 1e-12:
+        return False, False
+    c2 = min(max(c2, -1.0), 1.0)
+    s2 = math.sqrt(1.0 - c2 * c2)
+    k1 = l1 + l2 * c2
+    a, b = wy * k1, wx * k1
+    t2 = math.atan2(s2, c2)
+    k2 = l2 * s2
+    t1 = math.atan2(a - wx * k2, b + wy * k2)
+    down = _inside(k.bounded, t1, t2, phi - t1 - t2)
+    t1 = math.atan2(a + wx * k2, b - wy * k2)
+    return down, _inside(k.bounded, t1, -t2, phi - t1 + t2)
+
+
+def _inside(bounded: tuple[tuple[int, float, float, float, float], ...], *theta: float) -> bool:
+    """Whether standard angles θ [rad] lie within every bounded joint's range."""
+    pi = math.pi
+    for i, s, o, mid, half in bounded:
+        if not abs((s * (theta[i] - o) - mid + pi) % TWO_PI - pi) <= half:
+            return False
+    return True
+
+
+def _arc_pieces(
+    k: FamilyConstants, x: float, y: float, lo: float, hi: float, roots: list[float]
+) -> tuple[list[list[float]], list[list[float]]]:
+    """Per elbow, the merged legal pieces [rad] of the arc [lo, hi] (a single φ if lo = hi)."""
+    inside = sorted(s for s in (lo + (v - lo) % TWO_PI for v in roots) if lo < s < hi)
+    cuts = [lo, *inside, hi]
+    mine: tuple[list[list[float]], list[list[float]]] = ([], [])
+    for a, b in itertools.pairwise(cuts):
+        if b <= a and lo != hi:
+            continue  # a repeated root: an empty piece
+        for e, ok in enumerate(legal_at(k, x, y, 0.5 * (a + b))):
+            if not ok:
+                continue
+            if mine[e] and mine[e][-1][1] == a:
+                mine[e][-1][1] = b
+            else:
+                mine[e].append([a, b])
+    if hi - lo >= TWO_PI - 1e-12:
+        for m in mine:
+            if len(m) > 1 and m[0][0] == lo and m[-1][1] == hi:
+                first = m.pop(0)  # legal across the arc's seam: one interval
+                m[-1][1] = first[1] + TWO_PI
+    return mine
+
+
+def legal_intervals(
+    chain: Chain, x: float, y: float
+) -> tuple[list[Interval], tuple[list[Interval], list[Interval]]]:
+    """The existence arcs and, per elbow (down, up), the legal φ intervals [rad] of (x, y) [m]."""
+    k = family_constants(chain)
+    arcs = existence_arcs(math.hypot(x, y), math.atan2(y, x), k.l1, k.l2, k.l3)
+    roots = crossing_roots(k, x, y)
+    down: list[Interval] = []
+    up: list[Interval] = []
+    for lo, hi in arcs:
+        d, u = _arc_pieces(k, x, y, lo, hi, roots)
+        down.extend((a, b) for a, b in d)
+        up.extend((a, b) for a, b in u)
+    return arcs, (down, up)
+
+
+def family_q(chain: Chain, x: float, y: float, phi: float, elbow_down: bool) -> list[float]:
+    """Model q [rad] of one elbow at end-effector angle φ (principal values; NaN if absent)."""
+    k = family_constants(chain)
+    l1, l2, l3 = k.l1, k.l2, k.l3
+    wx = x - l3 * math.cos(phi)
+    wy = y - l3 * math.sin(phi)
+    c2 = (wx * wx + wy * wy - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+    if not abs(c2) <= 1.0 + 1e-12:
+        return [math.nan] * 3
+    c2 = min(max(c2, -1.0), 1.0)
+    s2 = (1.0 if elbow_down else -1.0) * math.sqrt(1.0 - c2 * c2)
+    k1 = l1 + l2 * c2
+    k2 = l2 * s2
+    t1 = math.atan2(wy * k1 - wx * k2, wx * k1 + wy * k2)
+    t2 = math.atan2(s2, c2)
+    theta = (t1, t2, phi - t1 - t2)
+    signs, offsets = chain.plane.signs, chain.plane.offsets
+    return [(signs[i] * (theta[i] - offsets[i]) + math.pi) % TWO_PI - math.pi for i in range(3)]
