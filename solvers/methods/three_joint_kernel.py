@@ -155,33 +155,56 @@ def _qp_step(
     """
     pose = len(e) == 3
     step_max = cfg.step_max
+    (lo0, hi0, circ0), (lo1, hi1, circ1), (lo2, hi2, circ2) = cfg.bounds
+    q0, q1, q2 = q
     if cfg.shortcut:
         d = _step_pose(u, v, s, e[0], e[1], e[2], lam2) if pose else _step_position(
             u[0], u[1], u[2], v[0], v[1], v[2], e[0], e[1], lam2)  # fmt: skip
-        if d is not None and all(
-            abs(dv) <= step_max and (circ or lo <= x + dv <= hi)
-            for x, dv, (lo, hi, circ) in zip(q, d, cfg.bounds, strict=True)
-        ):
-            return d
-    cols: list[tuple[float, ...]] = [(u[k], v[k], s[k]) if pose else (u[k], v[k]) for k in range(3)]
-    P = [[0.0] * 3 for _ in range(3)]
-    for c in range(3):
-        for r in range(c + 1):
-            a, b = cols[r], cols[c]
-            val = a[0] * b[0] + a[1] * b[1] + a[2] * b[2] if pose else a[0] * b[0] + a[1] * b[1]
-            if r == c:
-                P[r][c] = val + lam2
-            else:
-                P[r][c] = P[c][r] = val
-    cv = [-(col[0] * e[0] + col[1] * e[1] + col[2] * e[2]) if pose
-          else -(col[0] * e[0] + col[1] * e[1]) for col in cols]  # fmt: skip
+        if d is not None:
+            d0, d1, d2 = d
+            if (
+                abs(d0) <= step_max and (circ0 or lo0 <= q0 + d0 <= hi0)
+                and abs(d1) <= step_max and (circ1 or lo1 <= q1 + d1 <= hi1)
+                and abs(d2) <= step_max and (circ2 or lo2 <= q2 + d2 <= hi2)
+            ):  # fmt: skip
+                return d
+    # build_qp's P = JᵀJ + λ²I (entry (r, c) = column r · column c, summed row by row)
+    # and c = −Jᵀe, written out
+    u0, u1, u2 = u
+    v0, v1, v2 = v
+    if pose:
+        s0, s1, s2 = s
+        e0, e1, e2 = e
+        p01 = u0 * u1 + v0 * v1 + s0 * s1
+        p02 = u0 * u2 + v0 * v2 + s0 * s2
+        p12 = u1 * u2 + v1 * v2 + s1 * s2
+        P = [
+            [u0 * u0 + v0 * v0 + s0 * s0 + lam2, p01, p02],
+            [p01, u1 * u1 + v1 * v1 + s1 * s1 + lam2, p12],
+            [p02, p12, u2 * u2 + v2 * v2 + s2 * s2 + lam2],
+        ]
+        cv = [-(u0 * e0 + v0 * e1 + s0 * e2), -(u1 * e0 + v1 * e1 + s1 * e2),
+              -(u2 * e0 + v2 * e1 + s2 * e2)]  # fmt: skip
+    else:
+        e0, e1 = e
+        p01 = u0 * u1 + v0 * v1
+        p02 = u0 * u2 + v0 * v2
+        p12 = u1 * u2 + v1 * v2
+        P = [
+            [u0 * u0 + v0 * v0 + lam2, p01, p02],
+            [p01, u1 * u1 + v1 * v1 + lam2, p12],
+            [p02, p12, u2 * u2 + v2 * v2 + lam2],
+        ]
+        cv = [-(u0 * e0 + v0 * e1), -(u1 * e0 + v1 * e1), -(u2 * e0 + v2 * e1)]
     lb = [
-        -step_max if circ else max(lo - x, -step_max)
-        for x, (lo, _, circ) in zip(q, cfg.bounds, strict=True)
+        -step_max if circ0 else max(lo0 - q0, -step_max),
+        -step_max if circ1 else max(lo1 - q1, -step_max),
+        -step_max if circ2 else max(lo2 - q2, -step_max),
     ]
     ub = [
-        step_max if circ else min(hi - x, step_max)
-        for x, (_, hi, circ) in zip(q, cfg.bounds, strict=True)
+        step_max if circ0 else min(hi0 - q0, step_max),
+        step_max if circ1 else min(hi1 - q1, step_max),
+        step_max if circ2 else min(hi2 - q2, step_max),
     ]
     x = solve_box_qp_small(P, cv, lb, ub, cfg.shortcut)
     if x is None or not all(map(math.isfinite, x)):

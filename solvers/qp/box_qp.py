@@ -64,10 +64,14 @@ def _scales(c: FloatArray, lb: FloatArray, ub: FloatArray) -> tuple[FloatArray, 
 def _scales_small(c: list[float], lb: list[float], ub: list[float]) -> tuple[list[float], float]:
     """:func:`_scales` of one QP, on floats (the same bits)."""
     slack = []
+    top = 0.0
     for ci, lo, hi in zip(c, lb, ub, strict=True):
-        scale = 1.0 + max(abs(lo), abs(hi))
-        slack.append(FEASIBLE_TOL * (scale if math.isfinite(scale) else 1.0 + abs(ci)))
-    return slack, 1e-12 * (1.0 + max(abs(v) for v in c))
+        alo, ahi, aci = abs(lo), abs(hi), abs(ci)
+        scale = 1.0 + (ahi if ahi > alo else alo)
+        slack.append(FEASIBLE_TOL * (scale if math.isfinite(scale) else 1.0 + aci))
+        if aci > top:
+            top = aci
+    return slack, 1e-12 * (1.0 + top)
 
 
 def _face_rhs(P: Any, c: Any, x: Any, free: list[int], act: list[int]) -> list[Any]:
@@ -150,6 +154,7 @@ def solve_box_qp(
 
 
 _FACE_PLANS: dict[int, list[tuple[tuple[int, ...], list[int], list[int]]]] = {}
+_PLAN_OF: dict[int, dict[tuple[int, ...], tuple[list[int], list[int]]]] = {}
 
 
 def _face_plans(n: int) -> list[tuple[tuple[int, ...], list[int], list[int]]]:
@@ -159,7 +164,118 @@ def _face_plans(n: int) -> list[tuple[tuple[int, ...], list[int], list[int]]]:
             (f, [i for i in range(n) if f[i] == 0], [i for i in range(n) if f[i] != 0])
             for f in faces(n)
         ]
+        _PLAN_OF[n] = {f: (free, act) for f, free, act in _FACE_PLANS[n]}
     return _FACE_PLANS[n]
+
+
+def _point_small(
+    P: list[list[float]],
+    c: list[float],
+    lb: list[float],
+    ub: list[float],
+    face: tuple[int, ...],
+    free: list[int],
+    act: list[int],
+    slack: list[float],
+) -> tuple[list[float], bool] | None:
+    """One face's minimiser on floats and whether it is feasible (None: unusable or singular)."""
+    n = len(c)
+    x = [0.0] * n
+    for i in act:
+        v = lb[i] if face[i] < 0 else ub[i]
+        if not math.isfinite(v):
+            return None
+        x[i] = v
+    if free:
+        try:
+            if act:
+                sol = sym_solve(
+                    [[P[i][j] for j in free] for i in free], _face_rhs(P, c, x, free, act)
+                )
+            else:  # the free face: P itself, right-hand side -c
+                sol = sym_solve(P, [-v for v in c])
+        except ZeroDivisionError:
+            return None
+        for i, v in zip(free, sol, strict=True):
+            x[i] = v
+    for i in range(n):
+        if not lb[i] - slack[i] <= x[i] <= ub[i] + slack[i]:
+            return x, False
+    return x, True
+
+
+def _gradient_small(P: list[list[float]], c: list[float], x: list[float]) -> list[float]:
+    """:func:`_gradient` on floats: dot(P[i], x) + c[i], summed from j = 0."""
+    n = len(c)
+    g = []
+    for i in range(n):
+        row = P[i]
+        acc = row[0] * x[0]
+        for j in range(1, n):
+            acc = acc + row[j] * x[j]
+        g.append(acc + c[i])
+    return g
+
+
+def _kkt_small(face: tuple[int, ...], act: list[int], g: list[float], gtol: float) -> bool:
+    """Whether every active bound's multiplier has the right sign (within ``gtol``)."""
+    for i in act:
+        if not face[i] * g[i] <= gtol:
+            return False
+    return True
+
+
+def _clamp_face(
+    x: list[float], lb: list[float], ub: list[float], slack: list[float]
+) -> tuple[int, ...]:
+    """The face that clamps each bound ``x`` violates (beyond the slack)."""
+    return tuple(
+        -1 if v < lo - sl else 1 if v > hi + sl else 0
+        for v, lo, hi, sl in zip(x, lb, ub, slack, strict=True)
+    )
+
+
+def _guess_small(
+    P: list[list[float]],
+    c: list[float],
+    lb: list[float],
+    ub: list[float],
+    slack: list[float],
+    gtol: float,
+    skip_free: bool,
+) -> list[float] | None:
+    """The KKT point, if one of two guessed faces holds it (else None: enumerate).
+
+    The guess: clamp the bounds that the free face's minimiser violates; then, from
+    that face's minimiser, free the bounds with a multiplier of the wrong sign and clamp
+    the newly violated ones. The QP's KKT point is unique, so a face that passes the
+    KKT test here is the one the enumeration would stop at.
+    """
+    n = len(c)
+    plans = _PLAN_OF[n]
+    got = _point_small(P, c, lb, ub, (0,) * n, list(range(n)), [], slack)
+    if got is None:
+        return None
+    x, feasible = got
+    if feasible:
+        return None if skip_free else x  # the free face: the enumeration's first
+    tried = {(0,) * n}
+    face = _clamp_face(x, lb, ub, slack)
+    for _ in range(2):
+        if face in tried:
+            return None
+        tried.add(face)
+        free, act = plans[face]
+        got = _point_small(P, c, lb, ub, face, free, act, slack)
+        if got is None:
+            return None
+        x, feasible = got
+        g = _gradient_small(P, c, x)
+        if feasible and _kkt_small(face, act, g, gtol):
+            return x
+        clamp = _clamp_face(x, lb, ub, slack)
+        face = tuple((f if f * g[i] <= gtol else 0) if f else clamp[i] for i, f in enumerate(face))
+    return None
 
 
 def solve_box_qp_small(
@@ -168,13 +284,15 @@ def solve_box_qp_small(
     lb: list[float],
     ub: list[float],
     skip_free: bool = False,
+    guess: bool = True,
 ) -> list[float] | None:
     """The minimiser of one box QP (lists) by the faces of :func:`solve_box_qp`; None if none.
 
-    The same faces in the same order, each with the same arithmetic on floats, so a
-    per-target solve returns the bits of the batched one; the first face whose
-    minimiser satisfies the KKT conditions ends the search. (The sums of
-    :func:`_gradient` and of the objective are written out: the same order, no lists.)
+    First (with ``guess``) two guessed faces (:func:`_guess_small`: nine in ten IK steps
+    end there), then the faces of :func:`solve_box_qp` in its order, each with the same
+    arithmetic on floats, so a per-target solve returns the bits of the batched one; the
+    first face whose minimiser satisfies the KKT conditions ends the search. (Only a
+    degenerate QP, a bound met with a zero multiplier to 1e-12, has two such faces.)
     """
     n = len(c)
     isfinite = math.isfinite
@@ -186,56 +304,27 @@ def solve_box_qp_small(
             if not isfinite(v):
                 return None
     slack, gtol = _scales_small(c, lb, ub)
+    _face_plans(n)
+    x = _guess_small(P, c, lb, ub, slack, gtol, skip_free) if guess else None
+    if x is not None:
+        return [min(max(v, lo), hi) for v, lo, hi in zip(x, lb, ub, strict=True)]
     best: list[float] | None = None
     best_f = math.inf
-    rng = range(n)
     for face, free, act in _face_plans(n):
         if skip_free and not act:
             continue
-        x = [0.0] * n
-        usable = True
-        for i in act:
-            v = lb[i] if face[i] < 0 else ub[i]
-            if not isfinite(v):
-                usable = False
-                break
-            x[i] = v
-        if not usable:
+        got = _point_small(P, c, lb, ub, face, free, act, slack)
+        if got is None or not got[1]:
             continue
-        if free:
-            sub = [[P[i][j] for j in free] for i in free]
-            try:
-                sol = sym_solve(sub, _face_rhs(P, c, x, free, act))
-            except ZeroDivisionError:
-                continue
-            for i, v in zip(free, sol, strict=True):
-                x[i] = v
-        feasible = True
-        for i in rng:
-            if not lb[i] - slack[i] <= x[i] <= ub[i] + slack[i]:
-                feasible = False
-                break
-        if not feasible:
-            continue
-        g = []
-        for i in rng:  # _gradient: dot(P[i], x) + c[i], summed from j = 0
-            row = P[i]
-            acc = row[0] * x[0]
-            for j in range(1, n):
-                acc = acc + row[j] * x[j]
-            g.append(acc + c[i])
+        x = got[0]
+        g = _gradient_small(P, c, x)
         f = x[0] * (g[0] + c[0])  # 0.5 · dot(x, g + c), summed in order
         for i in range(1, n):
             f = f + x[i] * (g[i] + c[i])
         f = 0.5 * f
         if f < best_f:
             best, best_f = x, f
-        kkt = True
-        for i in act:
-            if not face[i] * g[i] <= gtol:
-                kkt = False
-                break
-        if kkt:
+        if _kkt_small(face, act, g, gtol):
             return [min(max(v, lo), hi) for v, lo, hi in zip(x, lb, ub, strict=True)]
     if best is None:
         return None

@@ -33,6 +33,7 @@ import numpy as np
 
 from ikcompare.compare.verify import verify_many
 from ikcompare.models import Chain, ChainModel, load_chain
+from ikcompare.models.exceptions import IKCompareError
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.provenance import provenance, provenance_lines
 from ikcompare.solvers import closed_form
@@ -69,13 +70,31 @@ MAX_SCALAR_TARGETS = 100_000
 Row = dict[str, Any]
 
 
-def bench_targets(chain: Chain, n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """``n`` targets (x, y) reachable within limits and ``n`` random legal starts, (n, ·)."""
+class BenchError(IKCompareError, ValueError):
+    """A benchmark that cannot be run as asked (exit 2 on the command line).
+
+    Attributes:
+        value: The offending value.
+    """
+
+    def __init__(self, message: str, value: object = None) -> None:
+        super().__init__(message)
+        self.value = value
+
+
+def bench_targets(
+    chain: Chain, n: int, seed: int, pose: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
+    """``n`` targets reachable within limits and ``n`` random legal starts, (n, ·).
+
+    The targets are (x, y) [m], or (x, y, φ) [m, m, rad] when ``pose`` (the FK of
+    the same q*: the pose targets' positions are the position targets).
+    """
     model = chain.build()
     rng = np.random.default_rng(seed)
     lo, hi = chain.lower, chain.upper
     q_star = lo + rng.random((n, chain.n)) * (hi - lo)
-    targets = model.fk_many(q_star)[:, :2]
+    targets = model.fk_many(q_star)[:, : 3 if pose else 2]
     q0 = lo + rng.random((n, chain.n)) * (hi - lo)
     return targets, q0
 
@@ -116,11 +135,17 @@ def closed_form_rows(
     """The closed form's rows: per call, and vectorised where it exists (RR, RRR)."""
     rows: list[Row] = []
     n = targets.shape[0]
-    family = chain.topology == "RRR"
-    name = "closed_form (family)" if family else "closed_form"
+    pose = targets.shape[1] == 3
+    family = chain.topology == "RRR" and not pose
+    name = "closed_form (family)" if family else "closed_form pose" if pose else "closed_form"
     small = [tuple(t) for t in targets[:k].tolist()]
     us = _scalar_us(lambda t: closed_form.solve(model, t, verify=False), small)
     rows.append(_row(name, "scalar", k, float(np.median(us)), None, p95=_p95(us)))
+    if pose:
+        x, y, phi = targets.T
+        us_b = _timed_batch(lambda: rr_vectorized(chain, x, y, phi), n)
+        rows.append(_row(name, "batch", n, us_b, None))
+        return rows
     if chain.topology == "RR":
         us_b = _timed_batch(lambda: rr_vectorized(chain, targets[:, 0], targets[:, 1]), n)
         rows.append(_row(name, "batch", n, us_b, None))
@@ -286,14 +311,26 @@ def bench_chain(
     tolerances: Tolerances | None = None,
     scalar_targets: int = 1000,
     grid_targets: int = GRID_TARGETS,
+    pose: bool = False,
 ) -> list[Row]:
-    """Rows of one chain: the closed form, then every solver."""
+    """Rows of one chain: the closed form, then every solver that takes the targets.
+
+    With ``pose`` the targets are (x, y, φ) (an RRR chain; else :class:`BenchError`), and
+    a solver that takes positions only (IKPy) is left out, as in the reports.
+    """
     tol = tolerances or Tolerances()
+    if pose and chain.topology != "RRR":
+        raise BenchError(
+            f"--pose: chain {chain.name!r} is {chain.topology}; pose targets (x, y, phi) "
+            "need an RRR chain",
+            value=chain.name,
+        )
     model = chain.build()
-    targets, q0 = bench_targets(chain, n, seed)
+    targets, q0 = bench_targets(chain, n, seed, pose)
     k = min(n, scalar_targets)
     rows = closed_form_rows(chain, model, targets, k, grid_targets)
     built = [make_solver(model, spec, common) for spec in solvers]
+    built = [s for s in built if targets.shape[1] in s.target_sizes]
     for solver in built:  # warm-up: lazy imports and library set-up are not a solve's cost
         solver.solve(targets[0], q0[0])
     timed = latency_pass(built, targets, q0, k)
@@ -311,14 +348,17 @@ def run_bench(
     tolerances: Tolerances | None = None,
     scalar_targets: int = 1000,
     grid_targets: int = GRID_TARGETS,
+    pose: bool = False,
 ) -> list[tuple[Chain, list[Row]]]:
-    """The benchmark rows of every chain (one process, one run)."""
+    """The benchmark rows of every chain (one process, one run); pose targets if ``pose``."""
     out = []
     for item in chains or DEFAULT_CHAINS:
         chain = load_chain(item) if isinstance(item, str) else item
         rows = bench_chain(
-            chain, n, seed, solvers, common, tolerances, scalar_targets, grid_targets
+            chain, n, seed, solvers, common, tolerances, scalar_targets, grid_targets, pose
         )
+        for r in rows:
+            r["task_space"] = "pose" if pose else "position"
         out.append((chain, rows))
     return out
 
@@ -367,8 +407,10 @@ def format_bench(
 ) -> str:
     """The whole benchmark as text."""
     out = ["# ikcompare bench", *provenance_lines(provenance(argv)), ""]
+    pose = any(r.get("task_space") == "pose" for _, rows in results for r in rows)
     out.append(
-        f"targets: {n} reachable within limits (FK of uniform legal q, seed {seed}), uniform "
+        f"targets: {n} {'poses (x, y, phi)' if pose else 'positions (x, y)'} "
+        f"reachable within limits (FK of uniform legal q, seed {seed}), uniform "
         f"random legal starts; batch rows solve all {n} in one call (time per target = call "
         f"time / {n}), scalar rows solve the first {min(n, scalar_targets)} one by one "
         f"(median and p95 per call); 'on K': a batch row's success on the scalar rows' targets; "
@@ -403,7 +445,7 @@ def format_record(rows: Sequence[Row]) -> str:
 
 
 #: The keys of every ``bench --json`` row (docs/JSON.md).
-JSON_KEYS = ("solver", "mode", "targets", "us_per_target_p50", "success")
+JSON_KEYS = ("solver", "mode", "targets", "us_per_target_p50", "success", "task_space")
 
 
 #: The speed record's keys on every ``bench --json`` row (null on the closed form's rows).

@@ -19,13 +19,15 @@ def test_bench_rows_json_and_success_tolerance() -> None:
     assert rows[("dls", "scalar")]["targets"] == 30 and rows[("dls", "batch")]["targets"] == 300
     for r in doc["rr_limited"]:
         assert set(r) == {"solver", "mode", "targets", "us_per_target_p50", "success",
-                          "latency_us_p50", "latency_us_p95", "latency_targets", "throughput_us",
-                          "throughput_mode", "latency_ratio_to_reference"}  # fmt: skip
+                          "task_space", "latency_us_p50", "latency_us_p95", "latency_targets",
+                          "throughput_us", "throughput_mode",
+                          "latency_ratio_to_reference"}  # fmt: skip
         assert r["us_per_target_p50"] > 0
     # the speed record: latency from the scalar row, throughput from the fastest mode
     for s in ("dls", "qp[backend=osqp]"):
         sc = rows[(s, "scalar")]
-        assert sc["latency_us_p50"] == sc["us_per_target_p50"] and sc["latency_targets"] == 30
+        assert sc["latency_us_p50"] == sc["us_per_target_p50"]
+        assert sc["latency_targets"] == sc["targets"]  # 30, or 20 where a solve took > 500 µs
         assert sc["latency_us_p95"] >= sc["latency_us_p50"]
         assert sc["latency_ratio_to_reference"] is None  # roboticstoolbox was not run
     assert rows[("dls", "batch")]["throughput_us"] == rows[("dls", "batch")]["us_per_target_p50"]
@@ -63,3 +65,40 @@ def test_the_speed_record_names_the_reference_ratio() -> None:
     assert ratio == record["dls"]["latency_us_p50"] / record["peer:rtb_ik_LM"]["latency_us_p50"]
     text = format_bench([(load_chain("rr_limited"), rows)], 40, 0, Tolerances(), [], 20)
     assert "speed record" in text and "peer:rtb_ik_LM" in text
+
+
+def test_bench_on_pose_targets(capsys) -> None:
+    """``bench rrr --pose``: pose targets verified as poses; a position-only peer left out."""
+    import json
+
+    import numpy as np
+
+    from ikcompare.bench import bench_targets
+    from ikcompare.cli.main import main
+    from ikcompare.compare.verify import verify_many
+    from ikcompare.solvers.solver import make_solver
+
+    chain = load_chain("rrr")
+    targets, q0 = bench_targets(chain, 40, 0, pose=True)
+    position, _ = bench_targets(chain, 40, 0)
+    assert targets.shape == (40, 3) and np.array_equal(targets[:, :2], position)
+    solvers = ["dls", "qp", "peer:rtb_ik_LM", "peer:ikpy"]
+    assert main(["bench", "rrr", "--pose", "--targets", "40", "--scalar-targets", "20",
+                 "--solvers", ",".join(solvers), "--json"]) == 0  # fmt: skip
+    rows = json.loads(capsys.readouterr().out)["rrr"]
+    names = {(r["solver"], r["mode"]) for r in rows}
+    assert {("closed_form pose", "scalar"), ("closed_form pose", "batch"), ("dls", "batch"),
+            ("qp", "scalar"), ("peer:rtb_ik_LM", "scalar")} <= names  # fmt: skip
+    assert not any(r["solver"] == "peer:ikpy" for r in rows)  # it takes positions only
+    assert not any("family" in r["solver"] for r in rows)
+    assert {r["task_space"] for r in rows} == {"pose"}
+    # a bench pose success is a pose success: the scalar row's figure, recomputed here
+    model = chain.build()
+    dls = make_solver(model, "dls")
+    q = np.array([dls.solve(targets[i], q0[i]).q for i in range(20)])
+    conv, within = verify_many(model, q, targets[:20], Tolerances())
+    row = {(r["solver"], r["mode"]): r for r in rows}[("dls", "scalar")]
+    assert row["success"] == float((conv & within).mean())
+    assert main(["bench", "rr_limited", "--pose", "--targets", "10"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "'rr_limited' is RR" in err[0] and "RRR" in err[0]

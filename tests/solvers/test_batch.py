@@ -235,6 +235,35 @@ def test_exact_box_qp_matches_daqp(n) -> None:
         assert np.all(x[i] >= lb[i]) and np.all(x[i] <= ub[i])
 
 
+@pytest.mark.parametrize("n", [2, 3])
+def test_guessed_faces_return_the_enumerations_bits(n) -> None:
+    """The per-target box QP's two guessed faces change no answer: 3000 random QPs, IK-like.
+
+    The guess ends most QPs (checked: the test sees it work), the answer has the
+    bits of the face enumeration (``guess=False``) and of the batched solver.
+    """
+    rng = np.random.default_rng(30 + n)
+    m = 3000
+    jac = rng.normal(size=(m, 3, n))
+    P = jac.transpose(0, 2, 1) @ jac + rng.uniform(1e-4, 1e-1, (m, 1, 1)) * np.eye(n)
+    c = -(jac.transpose(0, 2, 1) @ rng.normal(size=(m, 3, 1)))[..., 0]
+    lb, ub = -rng.uniform(0.0, 0.4, (m, n)), rng.uniform(0.0, 0.4, (m, n))
+    lb[:100, 0], ub[:100, 0] = -np.inf, np.inf
+    batched = solve_box_qp(np.moveaxis(P, 0, -1), c.T, lb.T, ub.T, skip_free=True).T
+    from ikcompare.solvers.qp import box_qp
+
+    ended = 0
+    for i in range(m):
+        args = (P[i].tolist(), c[i].tolist(), lb[i].tolist(), ub[i].tolist())
+        for skip in (False, True):
+            got = solve_box_qp_small(*args, skip_free=skip)
+            assert got == solve_box_qp_small(*args, skip_free=skip, guess=False), (i, skip)
+        assert np.array_equal(got, batched[i]), i
+        slack, gtol = box_qp._scales_small(args[1], args[2], args[3])
+        ended += box_qp._guess_small(*args, slack, gtol, True) is not None
+    assert ended > 0.5 * m
+
+
 KERNEL_SPECS = [
     "dls",
     "dls_fixed",

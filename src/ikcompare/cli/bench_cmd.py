@@ -39,6 +39,11 @@ def add_parser(sub: Any) -> None:
         help=f"comma list of solver specs [{','.join(BENCH_SOLVERS)}, and every installed "
         "peer:NAME]",
     )
+    p.add_argument(
+        "--pose",
+        action="store_true",
+        help="pose targets (x, y, phi) for RRR chains; position-only solvers are left out",
+    )
     p.add_argument("--json", action="store_true", help="print one JSON object (docs/JSON.md)")
     p.epilog = f"default chains: {', '.join(DEFAULT_CHAINS)}"
     add_solver_args(p)
@@ -65,7 +70,9 @@ def run(args: argparse.Namespace) -> int:
     chains = [chain_from_args(c, args) for c in (args.chains or DEFAULT_CHAINS)]
     seed = seed_from_args(args)
     tol = tolerances_from_args(args)
-    results = run_bench(chains, args.targets, seed, solvers, common, tol, args.scalar_targets)
+    results = run_bench(
+        chains, args.targets, seed, solvers, common, tol, args.scalar_targets, pose=args.pose
+    )
     if args.json:
         print(json.dumps(bench_json(results)))
     else:
