@@ -29,6 +29,7 @@ import numpy as np
 
 from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.solvers.batch.result import limit_violations
+from ikcompare.solvers.core.crossing import PIN_TOL, descent_columns, pick_columns
 from ikcompare.solvers.core.kinematics import PlanarKinematics
 from ikcompare.solvers.core.loop_options import LoopOptions
 from ikcompare.solvers.core.method import BatchStepper
@@ -142,11 +143,15 @@ def _run_block(
     best_code = np.full(m, _MAXIT)
     total = np.zeros(m, dtype=np.int64)
     restarts = np.zeros(m, dtype=np.int64)
+    crossings = np.zeros(m, dtype=np.int64)
+    used = np.zeros(m, dtype=np.int64)
     done = np.zeros(m, dtype=bool)
     handed = np.zeros(m, dtype=bool)
-    rng: np.random.Generator | None = None
+    draws = _Draws(limits, loop.seed)
+    n_cross = loop.crossings if limited and any(limits.crossable) else 0
     lim_lo, lim_hi = limits.lower, limits.upper
-    for attempt in range(loop.restarts + 1):
+    first = True
+    while True:
         idx = np.nonzero(~done)[0]
         if idx.size == 0:
             break
@@ -166,25 +171,15 @@ def _run_block(
         total[idx] += its
         inside = limit_violations(q.T, lim_lo, lim_hi) <= LIMIT_TOL
         ok = (code == _CONV) & (inside if limited else True)
-        better = ok | (err < best_err[idx]) | (attempt == 0)
+        better = ok | (err < best_err[idx]) | first
+        first = False
         sel = idx[better]
         best_q[:, sel] = q[:, better]
         best_err[sel] = err[better]
         best_code[sel] = code[better]
         done[idx[ok]] = True
-        if loop.budget:
-            spent = ~ok & (total[idx] >= loop.budget)
-            gone = idx[spent]
-            if attempt < loop.restarts:
-                best_code[gone] = np.where(best_code[gone] == _CONV, _CONV, _BUDGET)
-            done[gone] = True
-        if attempt < loop.restarts:
-            left = idx[~done[idx]]
-            restarts[left] += 1
-            if rng is None:
-                rng = np.random.default_rng(loop.seed)
-            start = start.copy()
-            start[:, left] = limits.random_legal(rng)[:, None]
+        state = _Rows(start, total, restarts, crossings, used, done, best_code)
+        start = _next_starts(kin, limits, loop, targets, state, idx, q, code, ok, n_cross, draws)
     sl = slice(offset, offset + m)
     out.q[sl] = best_q.T
     out.code[sl] = best_code
@@ -197,6 +192,98 @@ def _run_block(
         tq, tcode, terr, tits, trest = tail(targets[:, rows].T, q0[:, rows].T)
         out.q[at], out.code[at], out.error[at] = tq, tcode, terr
         out.iterations[at], out.restarts[at] = tits, trest
+
+
+class _Rows:
+    """A block's per-row state between starts (arrays aligned with the block's columns)."""
+
+    def __init__(
+        self,
+        start: FloatArray,
+        total: np.ndarray,
+        restarts: np.ndarray,
+        crossings: np.ndarray,
+        used: np.ndarray,
+        done: np.ndarray,
+        best_code: np.ndarray,
+    ) -> None:
+        self.start, self.total, self.restarts, self.crossings = start, total, restarts, crossings
+        self.used, self.done, self.best_code = used, done, best_code
+
+
+def _next_starts(
+    kin: PlanarKinematics,
+    limits: JointBox,
+    loop: LoopOptions,
+    targets: FloatArray,
+    st: _Rows,
+    idx: np.ndarray,
+    q: FloatArray,
+    code: np.ndarray,
+    ok: np.ndarray,
+    n_cross: int,
+    draws: _Draws,
+) -> FloatArray:
+    """Each failed row's next start, in the per-target loop's order (the new ``start``).
+
+    A limit crossing where one applies (:mod:`crossing`), else the row's next random
+    restart (its k-th: draw k), else the row is done; a row whose budget is spent is
+    done, ``budget_exhausted`` if another start would have followed.
+    """
+    joint = np.full(idx.size, -1, dtype=np.int64)
+    may = ~ok & ((code == _STALL) | (code == _MAXIT)) & (st.crossings[idx] < n_cross)
+    if may.any():
+        e, jac, _ = residual(kin, targets[:, idx[may]], q[:, may])
+        j, bits = pick_columns(
+            q[:, may], descent_columns(e, jac), limits.lo, limits.hi, limits.crossable,
+            st.used[idx[may]],
+        )  # fmt: skip
+        joint[may] = j
+        st.used[idx[may]] |= np.where(j >= 0, bits, 0)
+    cross = joint >= 0
+    if loop.budget:
+        spent = ~ok & (st.total[idx] >= loop.budget)
+        gone = idx[spent]
+        more = cross[spent] | (st.restarts[gone] < loop.restarts)  # another start would follow
+        bc = st.best_code
+        bc[gone] = np.where(more & (bc[gone] != _CONV), _BUDGET, bc[gone])
+        st.done[gone] = True
+        cross &= ~spent
+    start = st.start.copy()
+    rows = idx[cross]
+    if rows.size:
+        st.crossings[rows] += 1
+        moved = q[:, cross].copy()
+        at = joint[cross]
+        cols = np.arange(rows.size)
+        on_lo = np.abs(moved[at, cols] - limits.lower[at]) <= PIN_TOL
+        moved[at, cols] = np.where(on_lo, limits.upper[at], limits.lower[at])
+        start[:, rows] = moved
+    rest = idx[~cross & ~st.done[idx]]
+    again = rest[st.restarts[rest] < loop.restarts]
+    st.done[rest[st.restarts[rest] >= loop.restarts]] = True
+    for k in np.unique(st.restarts[again]):  # the k-th restart of each row: draw k
+        these = again[st.restarts[again] == k]
+        start[:, these] = draws.get(int(k))[:, None]
+    st.restarts[again] += 1
+    return start
+
+
+class _Draws:
+    """The restarts' random legal starts, ``default_rng(seed)``'s draws in order, kept."""
+
+    def __init__(self, limits: JointBox, seed: int) -> None:
+        self.limits, self.seed = limits, seed
+        self.rng: np.random.Generator | None = None
+        self.draws: list[FloatArray] = []
+
+    def get(self, k: int) -> FloatArray:
+        """Draw ``k`` (0-based)."""
+        while len(self.draws) <= k:
+            if self.rng is None:
+                self.rng = np.random.default_rng(self.seed)
+            self.draws.append(self.limits.random_legal(self.rng))
+        return self.draws[k]
 
 
 #: The working set is compacted when fewer than this share of its columns still iterate.

@@ -10,10 +10,12 @@ subproblem failed (``qp_failed``) or a number overflowed (``non_finite``).
 Otherwise the method proposes :math:`\Delta q`, scaled down to ``step_max``;
 :math:`q' = \Pi(q + \Delta q)` is evaluated and kept if the method accepts it.
 
-After a failed start, random restarts (uniform inside the limits, seeded by
-``seed``) follow until one succeeds, ``restarts`` are used up, or the budget
-or time runs out (``budget_exhausted`` / ``time_limit``). The result is the
-first success, else the start with the smallest error.
+After a failed start of a limit-aware method, a limit crossing (:mod:`crossing`:
+the start continues from a pinned joint's other bound) follows while ``crossings``
+last and one applies; else a random restart (uniform inside the limits, seeded by
+``seed``), until one succeeds, both are used up, or the budget or time runs out
+(``budget_exhausted`` / ``time_limit``). The result is the first success, else
+the start with the smallest error.
 """
 
 from __future__ import annotations
@@ -24,9 +26,10 @@ import time
 import numpy as np
 
 from ikcompare.models.tolerances import LIMIT_TOL
+from ikcompare.solvers.core.crossing import CROSSABLE, crossed, descent, pick
 from ikcompare.solvers.core.loop_options import LoopOptions
 from ikcompare.solvers.core.method import IKMethod, StartRunner
-from ikcompare.solvers.core.problem import IKProblem
+from ikcompare.solvers.core.problem import IKProblem, JointBox
 from ikcompare.solvers.core.result import (
     BUDGET,
     CONVERGED,
@@ -62,13 +65,11 @@ def run(problem: IKProblem, method: IKMethod, loop: LoopOptions, name: str) -> I
     limited = method.limited
     q_start = limits.project(problem.q0) if limited else problem.q0.copy()
     rng: np.random.Generator | None = None
-    total = 0
+    total = restarts = qp_failures = crossings = used = 0
     trace: list[float] | None = [] if loop.trace else None
     best: tuple[float, FloatArray, str] | None = None
-    restarts = 0
-    qp_failures = 0
     runner = method if runs_starts(type(method)) else None
-    for attempt in range(loop.restarts + 1):
+    while True:
         cap = loop.max_iterations
         if loop.budget:
             cap = min(cap, loop.budget - total)
@@ -90,19 +91,47 @@ def run(problem: IKProblem, method: IKMethod, loop: LoopOptions, name: str) -> I
         if status == TIME_LIMIT:
             best = (best[0], best[1], TIME_LIMIT if best[2] != CONVERGED else best[2])
             break
+        cross = None
+        if limited and crossings < loop.crossings and status in CROSSABLE:
+            e, jac, _ = problem.residual(q.tolist())
+            cross = pick(q.tolist(), descent(e, jac), limits.lo, limits.hi, limits.crossable, used)
         if loop.budget and total >= loop.budget:
-            if attempt < loop.restarts:
+            if cross is not None or restarts < loop.restarts:  # another start would follow
                 best = (best[0], best[1], BUDGET if best[2] != CONVERGED else best[2])
             break
-        if attempt < loop.restarts:
+        if cross is not None:
+            crossings += 1
+            used |= cross[1]
+            q_start = np.array(crossed(q.tolist(), cross[0], limits.lo, limits.hi))
+        elif restarts < loop.restarts:
             restarts += 1
             if rng is None:
                 rng = np.random.default_rng(loop.seed)
             q_start = limits.random_legal(rng)
+        else:
+            break
+    return _result(name, method, limits, best, total, restarts, crossings, qp_failures, t0, trace)
+
+
+def _result(
+    name: str,
+    method: IKMethod,
+    limits: JointBox,
+    best: tuple[float, FloatArray, str] | None,
+    total: int,
+    restarts: int,
+    crossings: int,
+    qp_failures: int,
+    t0: float,
+    trace: list[float] | None,
+) -> IKResult:
+    """The solve's :class:`IKResult`: its best start, its counts and its time."""
     assert best is not None  # the loop runs at least once
     err, q, status = best
     violation = limit_violation(q, limits.lower, limits.upper)
     extras: dict[str, object] = {"qp_failures": qp_failures} if qp_failures else {}
+    if crossings:
+        extras["crossings"] = crossings
     if method.backend_name:
         extras["backend"] = method.backend_name
     return IKResult(
@@ -110,7 +139,7 @@ def run(problem: IKProblem, method: IKMethod, loop: LoopOptions, name: str) -> I
         q=q,
         status=status,
         # a limit-unaware solver claims success on convergence alone
-        claimed_success=status == CONVERGED and (violation <= LIMIT_TOL or not limited),
+        claimed_success=status == CONVERGED and (violation <= LIMIT_TOL or not method.limited),
         error=err,
         iterations=total,
         time_s=time.perf_counter() - t0,

@@ -20,6 +20,8 @@ from ikcompare.solvers.core.option_fields import validate
 KINEMATICS = ("planar", "pinocchio")
 #: Largest number of random restarts accepted.
 MAX_RESTARTS = 10_000
+#: Largest number of limit crossings accepted.
+MAX_CROSSINGS = 100
 #: Largest iteration cap of one start, and of a budget.
 MAX_ITERATIONS = 1_000_000
 #: Largest number of iterations one solve may take over all its starts.
@@ -36,6 +38,11 @@ class LoopOptions:
             (:class:`~ikcompare.models.tolerances.Tolerances`).
         max_iterations: Iteration cap of one start.
         restarts: Random restarts (uniform inside the limits) after a failed start.
+        crossings: Limit crossings per solve (:mod:`~ikcompare.solvers.core.crossing`):
+            after a start of a limit-aware method that stalled or hit its cap with a
+            revolute joint on a bound of a range narrower than 2π, the next start
+            begins there with that joint on its other bound (0: none). They come
+            before the random restarts and share the budget.
         budget: Iterations over all starts (0: ``max_iterations`` per start, no total).
         seed: Seed of the restart generator.
         stall_window: Iterations without a relative error decrease of
@@ -56,6 +63,7 @@ class LoopOptions:
     tol: float = field(default=1e-6, metadata={"positive": True, "inf": False})
     max_iterations: int = field(default=100, metadata={"min": 1, "max": MAX_ITERATIONS})
     restarts: int = field(default=0, metadata={"max": MAX_RESTARTS})
+    crossings: int = field(default=3, metadata={"max": MAX_CROSSINGS})
     budget: int = field(default=0, metadata={"max": MAX_ITERATIONS})
     seed: int = field(default=0, metadata={"max": 2**63 - 1})
     stall_window: int = field(default=10, metadata={"max": MAX_ITERATIONS})
@@ -69,10 +77,11 @@ class LoopOptions:
     def __post_init__(self) -> None:
         """Validate every field and the solve's total iterations; :class:`SolverError`."""
         validate(self, "loop options")
-        total = self.budget or (self.restarts + 1) * self.max_iterations
+        starts = self.restarts + self.crossings + 1
+        total = self.budget or starts * self.max_iterations
         if total > MAX_TOTAL_ITERATIONS:
             raise SolverError(
-                f"loop options: (restarts + 1) × max_iterations = {self.restarts + 1} × "
+                f"loop options: (restarts + crossings + 1) × max_iterations = {starts} × "
                 f"{self.max_iterations} = {total} iterations per solve; expected at most "
                 f"{MAX_TOTAL_ITERATIONS} (set a budget, or fewer restarts or iterations)",
                 value=total,

@@ -40,6 +40,8 @@ class JointBox:
         circle: Per joint, whether it is wrapped (full circle and wrapping on).
         box: ``~circle``.
         mid: Middle of each range.
+        crossable: Per joint (a list), whether a start may cross its range's gap: a
+            revolute box joint whose range is narrower than 2π (:mod:`crossing`).
     """
 
     def __init__(self, model: ChainModel, wrap_full_circle: bool) -> None:
@@ -53,6 +55,9 @@ class JointBox:
         self.lo = self.lower.tolist()
         self.hi = self.upper.tolist()
         self.circ = self.circle.tolist()
+        revolute = np.array(model.chain.revolute, dtype=bool)
+        narrow = self.upper - self.lower < TWO_PI - 1e-9
+        self.crossable: list[bool] = (revolute & self.box & narrow).tolist()
 
     def project_list(self, q: list[float]) -> list[float]:
         """Clip box joints to their limits; wrap full-circle joints into [l, l + 2π)."""

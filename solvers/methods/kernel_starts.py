@@ -4,9 +4,10 @@ The rules of :func:`ik_loop.run` (:mod:`~ikcompare.solvers.core.loop`) for the
 two- and three-joint kernels, in plain floats: the first start from ``q0``
 (projected onto the limits for a limit-aware method), then seeded random legal
 restarts (``default_rng(seed)``, the same sequence for every solve, drawn once and
-kept) until one succeeds within the limits, the restarts are used up or the budget
-runs out (``budget_exhausted``). The result is the first success, else the start
-with the smallest error.
+kept), each failed start followed by a limit crossing where one applies
+(:mod:`~ikcompare.solvers.core.crossing`) before a restart, until one succeeds
+within the limits, both are used up or the budget runs out (``budget_exhausted``).
+The result is the first success, else the start with the smallest error.
 """
 
 from __future__ import annotations
@@ -18,11 +19,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ikcompare.models.tolerances import LIMIT_TOL
+from ikcompare.solvers.core.angles import TWO_PI
+from ikcompare.solvers.core.crossing import CROSSABLE, crossed, descent, pick
 from ikcompare.solvers.core.result import BUDGET, CONVERGED, QP_FAILED, IKResult
 
 if TYPE_CHECKING:
     from ikcompare.solvers.core.loop_options import LoopOptions
-    from ikcompare.solvers.core.problem import JointBox
+    from ikcompare.solvers.core.problem import JointBox, Kinematics
 
 Q = tuple[float, ...]
 #: ``start(target, q, cap) -> (q, status, error, iterations)``: one start of a kernel.
@@ -37,14 +40,18 @@ def make_solve(
     loop: LoopOptions,
     name: str,
     backend: str = "",
+    kinematics: Kinematics | None = None,
 ) -> Callable[[Sequence[float], Q], IKResult]:
     """``solve(target, q0)``: the starts of ``start`` under ``loop`` (see the module).
 
     ``backend``: a QP method's backend name, recorded in the result's extras with the
-    number of starts whose QP failed, as the general loop records them.
+    number of starts whose QP failed, as the general loop records them. ``kinematics``:
+    the FK and Jacobian rows the limit crossings' descent direction is taken from
+    (:mod:`~ikcompare.solvers.core.crossing`; None: no crossings).
     """
     bounds = list(zip(limits.lo, limits.hi, strict=True))
     max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
+    n_cross = loop.crossings if limited and kinematics is not None and any(limits.crossable) else 0
     draws: list[Q] = []
     rng: list[np.random.Generator] = []
 
@@ -55,52 +62,72 @@ def make_solve(
             draws.append(tuple(limits.random_legal(rng[0]).tolist()))
         return draws[attempt]
 
-    def violation(q: Q) -> float:
-        out = 0.0  # max(0, lo1 − q1, q1 − hi1, lo2 − q2, ...), in that order
-        for v, (lo, hi) in zip(q, bounds, strict=True):
-            out = max(out, lo - v, v - hi)
-        return out
+    def cross(target: Sequence[float], q: Q, used: int) -> tuple[int, int] | None:
+        assert kinematics is not None
+        e, jac = task_error(kinematics, target, q)
+        return pick(q, descent(e, jac), limits.lo, limits.hi, limits.crossable, used)
 
     def solve(target: Sequence[float], q0: Q) -> IKResult:
         t0 = time.perf_counter()
         q = project(*q0) if limited else q0
-        total = restarts = qp_failures = 0
+        total = restarts = qp_failures = crossings = used = 0
         best: tuple[float, Q, str] | None = None
-        for attempt in range(n_restarts + 1):
+        while True:
             cap = min(max_it, budget - total) if budget else max_it
             qe, status, err, its = start(target, q, cap)
             total += its
             if status == QP_FAILED:
                 qp_failures += 1
-            ok = status == CONVERGED and ((not limited) or violation(qe) <= LIMIT_TOL)
+            ok = status == CONVERGED and ((not limited) or _violation(qe, bounds) <= LIMIT_TOL)
             if best is None or ok or err < best[0]:
                 best = (err, qe, status)
             if ok:
                 break
+            nxt = cross(target, qe, used) if crossings < n_cross and status in CROSSABLE else None
             if budget and total >= budget:
-                if attempt < n_restarts and best[2] != CONVERGED:
+                if (nxt is not None or restarts < n_restarts) and best[2] != CONVERGED:
                     best = (best[0], best[1], BUDGET)
                 break
-            if attempt < n_restarts:
+            if nxt is not None:
+                crossings += 1
+                used |= nxt[1]
+                q = tuple(crossed(qe, nxt[0], limits.lo, limits.hi))
+            elif restarts < n_restarts:
+                q = restart_start(restarts)
                 restarts += 1
-                q = restart_start(attempt)
+            else:
+                break
         assert best is not None
         err, qe, status = best
-        viol = violation(qe)
+        viol = _violation(qe, bounds)
         extras: dict[str, object] = {"qp_failures": qp_failures} if qp_failures else {}
+        if crossings:
+            extras["crossings"] = crossings
         if backend:
             extras["backend"] = backend
-        return IKResult(
-            solver=name,
-            q=np.array(qe),
-            status=status,
-            claimed_success=status == CONVERGED and (viol <= LIMIT_TOL or not limited),
-            error=err,
-            iterations=total,
-            time_s=time.perf_counter() - t0,
-            max_limit_violation=viol,
-            restarts=restarts,
-            extras=extras,
-        )
+        ok = status == CONVERGED and (viol <= LIMIT_TOL or not limited)
+        return IKResult(name, np.array(qe), status, ok, err, total,
+                        time.perf_counter() - t0, viol, restarts, extras=extras)  # fmt: skip
 
     return solve
+
+
+def _violation(q: Q, bounds: list[tuple[float, float]]) -> float:
+    """max(0, lo1 − q1, q1 − hi1, lo2 − q2, ...), in that order."""
+    out = 0.0
+    for v, (lo, hi) in zip(q, bounds, strict=True):
+        out = max(out, lo - v, v - hi)
+    return out
+
+
+def task_error(
+    kinematics: Kinematics, target: Sequence[float], q: Q
+) -> tuple[list[float], list[list[float]]]:
+    """``IKProblem.residual``'s task error and Jacobian rows at ``q`` (its arithmetic)."""
+    fk, jac = kinematics(list(q))
+    ex = target[0] - fk[0]
+    ey = target[1] - fk[1]
+    if len(target) == 3:
+        d = target[2] - fk[2]
+        return [ex, ey, d - TWO_PI * float(round(d / TWO_PI))], jac
+    return [ex, ey], jac[:2]

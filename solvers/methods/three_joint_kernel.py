@@ -79,7 +79,7 @@ def make_kernel(
     start = _start_function(kin, project, opt, loop, limits)
     limited = getattr(opt, "limits", "project") == "project"
     backend = two_joint_kernel.exact_backend_name(opt)
-    return make_solve(start, project, limits, limited, loop, name, backend)
+    return make_solve(start, project, limits, limited, loop, name, backend, kin.fk_jacobian_lists)
 
 
 def _projector(limits: JointBox) -> Callable[[float, float, float], Q3]:

@@ -105,7 +105,9 @@ def make_kernel(
 
     limited = getattr(opt, "limits", "project") == "project"
     backend = exact_backend_name(opt)
-    solve = make_solve(start, _clipper(limits), limits, limited, loop, name, backend)
+    solve = make_solve(
+        start, _clipper(limits), limits, limited, loop, name, backend, kin.fk_jacobian_lists
+    )
     return lambda x, y, a, b: solve((x, y), (a, b))
 
 

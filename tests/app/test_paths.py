@@ -95,7 +95,9 @@ def test_a_flip_where_the_exact_track_needs_none_is_avoidable() -> None:
 
 def test_a_forced_switch_is_counted_forced_and_its_window_reported() -> None:
     chain = load_chain("rr", limits=[(-math.pi / 2, math.pi / 2), (-2.6, 2.6)])
-    doc = compare_path(chain, ARC, ["dls", "qp", "dls_restarts"], start="elbow_up")
+    doc = compare_path(
+        chain, ARC, ["dls", "dls[crossings=0]", "qp", "dls_restarts"], start="elbow_up"
+    )
     e = doc["exact"]
     assert e["switches"] == 1 and len(e["windows_s"]) == 1
     a, b = e["windows_s"][0]
@@ -108,8 +110,11 @@ def test_a_forced_switch_is_counted_forced_and_its_window_reported() -> None:
         assert r["flips_forced"] == 1 or (
             r["first_failure_s"] is not None and r["first_failure_s"] <= b + 1e-9
         )
-    assert per["dls"]["flips"] == 0 and per["dls"]["first_failure_s"] == pytest.approx(b)
-    assert per["qp"]["flips_forced"] == 1
+    # without limit crossings DLS stays on elbow_up and fails where it stops being legal;
+    # with them (a start from a pinned joint's other bound) it reaches elbow_down: forced
+    plain = per["dls[crossings=0]"]
+    assert plain["flips"] == 0 and plain["first_failure_s"] == pytest.approx(b)
+    assert per["dls"]["flips_forced"] == 1 and per["qp"]["flips_forced"] == 1
 
 
 def test_a_line_across_the_seam_dls_wraps_and_dls_box_fails() -> None:
