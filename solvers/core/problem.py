@@ -134,13 +134,20 @@ class IKProblem:
 
     def residual(self, q: list[float]) -> tuple[list[float], list[list[float]], float]:
         """Task error ``e`` (rows), Jacobian ``J`` (rows × n, lists) and ``‖e‖_task`` at ``q``."""
-        fk, jac = self.kinematics(q)
-        ex = self.target[0] - fk[0]
-        ey = self.target[1] - fk[1]
-        err = math.sqrt(ex * ex + ey * ey)  # the batched engine's arithmetic, bit for bit
-        if self.space.has_angle:
-            d = self.target[2] - fk[2]
-            ephi = d - TWO_PI * float(round(d / TWO_PI))
-            err = max(err, abs(ephi))
-            return [ex, ey, ephi], jac, err
-        return [ex, ey], jac[:2], err
+        return residual(self.kinematics, self.target, q)
+
+
+def residual(
+    kinematics: Kinematics, target: Sequence[float], q: list[float]
+) -> tuple[list[float], list[list[float]], float]:
+    """:meth:`IKProblem.residual` for a target of 2 (position) or 3 (pose) values."""
+    fk, jac = kinematics(q)
+    ex = target[0] - fk[0]
+    ey = target[1] - fk[1]
+    err = math.sqrt(ex * ex + ey * ey)  # the batched engine's arithmetic, bit for bit
+    if len(target) == 3:
+        d = target[2] - fk[2]
+        ephi = d - TWO_PI * float(round(d / TWO_PI))
+        err = max(err, abs(ephi))
+        return [ex, ey, ephi], jac, err
+    return [ex, ey], jac[:2], err

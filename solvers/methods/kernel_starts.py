@@ -19,8 +19,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ikcompare.models.tolerances import LIMIT_TOL
-from ikcompare.solvers.core.angles import TWO_PI
 from ikcompare.solvers.core.crossing import CROSSABLE, crossed, descent, pick
+from ikcompare.solvers.core.problem import residual
 from ikcompare.solvers.core.result import BUDGET, CONVERGED, QP_FAILED, IKResult
 
 if TYPE_CHECKING:
@@ -64,7 +64,7 @@ def make_solve(
 
     def cross(target: Sequence[float], q: Q, used: int) -> tuple[int, int] | None:
         assert kinematics is not None
-        e, jac = task_error(kinematics, target, q)
+        e, jac, _ = residual(kinematics, target, list(q))
         return pick(q, descent(e, jac), limits.lo, limits.hi, limits.crossable, used)
 
     def solve(target: Sequence[float], q0: Q) -> IKResult:
@@ -118,16 +118,3 @@ def _violation(q: Q, bounds: list[tuple[float, float]]) -> float:
     for v, (lo, hi) in zip(q, bounds, strict=True):
         out = max(out, lo - v, v - hi)
     return out
-
-
-def task_error(
-    kinematics: Kinematics, target: Sequence[float], q: Q
-) -> tuple[list[float], list[list[float]]]:
-    """``IKProblem.residual``'s task error and Jacobian rows at ``q`` (its arithmetic)."""
-    fk, jac = kinematics(list(q))
-    ex = target[0] - fk[0]
-    ey = target[1] - fk[1]
-    if len(target) == 3:
-        d = target[2] - fk[2]
-        return [ex, ey, d - TWO_PI * float(round(d / TWO_PI))], jac
-    return [ex, ey], jac[:2]

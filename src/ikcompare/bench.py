@@ -33,7 +33,7 @@ import numpy as np
 
 from ikcompare.compare.verify import verify_many
 from ikcompare.models import Chain, ChainModel, load_chain
-from ikcompare.models.exceptions import IKCompareError
+from ikcompare.models.exceptions import ChainError
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.provenance import provenance, provenance_lines
 from ikcompare.solvers import closed_form
@@ -68,18 +68,6 @@ MAX_TARGETS = 1_000_000
 MAX_SCALAR_TARGETS = 100_000
 
 Row = dict[str, Any]
-
-
-class BenchError(IKCompareError, ValueError):
-    """A benchmark that cannot be run as asked (exit 2 on the command line).
-
-    Attributes:
-        value: The offending value.
-    """
-
-    def __init__(self, message: str, value: object = None) -> None:
-        super().__init__(message)
-        self.value = value
 
 
 def bench_targets(
@@ -315,12 +303,12 @@ def bench_chain(
 ) -> list[Row]:
     """Rows of one chain: the closed form, then every solver that takes the targets.
 
-    With ``pose`` the targets are (x, y, φ) (an RRR chain; else :class:`BenchError`), and
+    With ``pose`` the targets are (x, y, φ) (an RRR chain; else :class:`ChainError`), and
     a solver that takes positions only (IKPy) is left out, as in the reports.
     """
     tol = tolerances or Tolerances()
     if pose and chain.topology != "RRR":
-        raise BenchError(
+        raise ChainError(
             f"--pose: chain {chain.name!r} is {chain.topology}; pose targets (x, y, phi) "
             "need an RRR chain",
             value=chain.name,
