@@ -10,6 +10,7 @@ import json
 import os
 import shutil
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -20,7 +21,7 @@ from ikcompare.models.arrays import FloatArray
 from ikcompare.provenance import provenance
 from ikcompare.report.atomic import staged_folder
 from ikcompare.report.render import render
-from ikcompare.results.csv_io import RESULTS, save, to_csv, write_table
+from ikcompare.results.csv_io import RESULTS, save_table, to_csv
 from ikcompare.results.map_io import map_bytes
 from ikcompare.results.rows import (
     BranchRow,
@@ -138,10 +139,15 @@ def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) ->
     n = spec.chain.n
     clean_stale(out_dir)
     with staged_folder(out_dir) as tmp:  # replaces out_dir at the end, or leaves it
-        save(tmp / RESULTS, write_table(output.rows, index="row"))
-        (tmp / "timings.csv").write_text(write_table(timing_table(output.timings, n)))
         rows, latency = output.latency
-        (tmp / "latency.csv").write_text(write_table(timing_table(latency, n, rows)))
+        written: dict[str, Table[Any]] = {
+            RESULTS: output.rows,
+            "timings.csv": timing_table(output.timings, n),
+            "latency.csv": timing_table(latency, n, rows),
+        }
+        save_table(tmp / RESULTS, output.rows, index="row")
+        for name in ("timings.csv", "latency.csv"):
+            save_table(tmp / name, written[name])
         for name, data, cls in (
             ("branches.csv", output.branches, BranchRow),
             ("traces.csv", output.traces, TraceRow),
@@ -154,6 +160,6 @@ def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) ->
             (tmp / map_file(dense)).write_bytes(map_bytes(dense))
         doc = {**run_description(spec, output), "provenance": provenance(argv)}
         (tmp / "run.json").write_text(json.dumps(doc, indent=2) + "\n")
-        render(tmp)
+        render(tmp, written)  # the tables as written, not parsed back
         keep_unchanged(tmp, out_dir)
     return out_dir

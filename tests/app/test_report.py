@@ -407,3 +407,19 @@ def test_results_are_compressed_deterministically_and_an_old_folder_still_reads(
     new_summary = json.loads((report_dir / "summary.json").read_text())
     old_summary = render(old)
     assert old_summary["solvers"] == new_summary["solvers"]
+
+
+def test_the_report_rendered_at_publish_equals_one_rendered_from_its_files(
+    report_dir: Path, tmp_path: Path
+) -> None:
+    """``publish`` renders from the tables it has just written, not from the parsed files;
+    rendering the folder again from its files alone gives the same summary and documents."""
+    import shutil
+
+    from ikcompare.report.render import render
+
+    again = tmp_path / "again"
+    shutil.copytree(report_dir, again)
+    render(again)
+    for name in ("summary.json", "report.md", "report.html"):
+        assert (again / name).read_bytes() == (report_dir / name).read_bytes(), name

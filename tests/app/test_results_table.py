@@ -81,3 +81,41 @@ def test_a_missing_or_empty_file_is_a_results_file_error(tmp_path: Path) -> None
     (tmp_path / "empty.csv").write_text("")
     with pytest.raises(ResultsFileError, match="empty file"):
         read_table(tmp_path / "empty.csv", BranchRow)
+
+
+def test_a_table_is_written_and_read_block_by_block_with_the_same_bytes(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Blocks of 3 rows: the streamed file has the bytes of the whole text saved at once
+    (gzip too), blocks with and without a quoted field mix, the table reads back equal,
+    and a bad value in a later block is named by its line in the file."""
+    from ikcompare.results import csv_io
+
+    monkeypatch.setattr(csv_io, "BLOCK", 3)
+    rows = [_row(k, solver="dls" if k < 4 else "qp[a=1,b=2]") for k in range(8)]
+    table = Table.from_rows(ResultRow, rows, 2)
+    text = write_table(table, index="row")
+    monkeypatch.setattr(csv_io, "BLOCK", 1 << 15)
+    assert write_table(table, index="row") == text  # the block size changes no byte
+    monkeypatch.setattr(csv_io, "BLOCK", 3)
+    assert text.count('"qp[a=1,b=2]"') == 4 and ',dls,' in text
+    for name in ("results.csv.gz", "results.csv"):
+        streamed, whole = tmp_path / name, tmp_path / f"whole_{name}"
+        csv_io.save_table(streamed, table, index="row")
+        csv_io.save(whole, text)
+        assert streamed.read_bytes() == whole.read_bytes()
+        back = read_table(streamed, ResultRow, index="row")
+        assert [repr(r) for r in back.rows()] == [repr(r) for r in rows]
+        assert back["solver"][0] is back["solver"][1]  # a repeated label is one object
+    lines = text.splitlines()
+    lines[7] = lines[7].replace(",true,", ",maybe,", 1)  # row 6, in the third block
+    (tmp_path / "bad.csv").write_text("\n".join(lines) + "\n")
+    with pytest.raises(ResultsFileError, match="line 8: column 'claimed_success' = 'maybe'"):
+        read_table(tmp_path / "bad.csv", ResultRow, index="row")
+    lines = text.splitlines()
+    lines[6] = "9" + lines[6][1:]
+    (tmp_path / "order.csv").write_text("\n".join(lines) + "\n")
+    with pytest.raises(ResultsFileError, match="line 7: row = '9', expected 5"):
+        read_table(tmp_path / "order.csv", ResultRow, index="row")
+    (tmp_path / "header.csv").write_text(lines[0] + "\n")
+    assert len(read_table(tmp_path / "header.csv", ResultRow, index="row")) == 0

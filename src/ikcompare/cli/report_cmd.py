@@ -8,6 +8,7 @@ import hashlib
 import json
 import sys
 import time
+from concurrent.futures import Future
 from pathlib import Path
 from typing import Any
 
@@ -277,13 +278,19 @@ def _publish_cleanly(items: list[Any], out: Path, workers: int | None) -> None:
 
 
 def _publish_all(items: list[Any], out: Path, workers: int | None) -> None:
-    """Run every report; each is written and rendered in a second process while the next runs."""
+    """Run every report; each is written and rendered in a second process while the next runs.
+
+    The last one is written and rendered in this process: nothing runs beside it, and
+    handing its rows to a second process would hold them twice.
+    """
     from ikcompare.compare.default_set import Suite
     from ikcompare.compare.pool import pool
     from ikcompare.paths.report import publish_paths, run_study
     from ikcompare.paths.study import PathStudy
     from ikcompare.publish import publish
 
+    units = [p for i in items for p in (i.parts if isinstance(i, Suite) else [i])]
+    last = units[-1] if units and not isinstance(units[-1], PathStudy) else None
     with pool(1) as publisher:
         pending = []
         for item in items:
@@ -307,9 +314,15 @@ def _publish_all(items: list[Any], out: Path, workers: int | None) -> None:
                     file=sys.stderr,
                 )
                 output = _run_one(spec, workers)
+                if spec is last:  # nothing runs after it: no copy to a second process
+                    done: Future[Path] = Future()
+                    done.set_result(publish(spec, output, folder, sys.argv[1:]))
+                    futures.append((output.wall_s, done))
+                    continue
                 futures.append(
                     (output.wall_s, publisher.submit(publish, spec, output, folder, sys.argv[1:]))
                 )
+                del output  # the publisher's copy is the one kept
             pending.append((item, futures))
         for item, futures in pending:
             for wall_s, future in futures:

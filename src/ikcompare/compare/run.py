@@ -104,10 +104,10 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
                 if show:
                     _progress(i + 1, len(tasks), started)
     n = spec.chain.n
-    outs = [results[("chunk", c.index, "", 0)] for c in chunks]
+    outs = [results.pop(("chunk", c.index, "", 0)) for c in chunks]
     n_main = sum(len(o[0]) for o in outs)
     if ("sample", 0, "", 0) in results:
-        outs.append(results[("sample", 0, "", 0)])  # the sample solvers' rows follow
+        outs.append(results.pop(("sample", 0, "", 0)))  # the sample solvers' rows follow
     output = RunOutput(
         Table.concat(ResultRow, [o[0] for o in outs], n),
         np.concatenate([o[1] for o in outs]) if outs else np.empty(0),
@@ -118,6 +118,7 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
         [],
         targets,
     )
+    del outs  # the chunks' tables, now concatenated
     for i, plan in enumerate(plans):
         solves: list[MapSolve] = [
             merge([results[("map", i, s, b)] for b in range(blocks[(i, s)])]) for s in spec.solvers

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -38,7 +39,7 @@ from ikcompare.report.summary import (
     success_probability,
     summarise,
 )
-from ikcompare.results.csv_io import read_csv, read_table, results_path
+from ikcompare.results.csv_io import RESULTS, read_csv, read_table, results_path
 from ikcompare.results.map_data import MapData
 from ikcompare.results.map_io import read_map
 from ikcompare.results.rows import (
@@ -652,15 +653,31 @@ class ReportFiles:
         return Tolerances.from_dict(self.run.get("tolerances"))
 
 
-def read_files(folder: Path) -> ReportFiles:
-    """Read a report folder's files (``ChainFileError`` when it is not one, or they disagree)."""
+#: The files whose tables the writer may hand over (:func:`read_files`'s ``written``).
+TABLE_FILES = (RESULTS, "timings.csv", "latency.csv")
+
+
+def read_files(folder: Path, written: Mapping[str, Table[Any]] | None = None) -> ReportFiles:
+    """Read a report folder's files (``ChainFileError`` when it is not one, or they disagree).
+
+    ``written``: file name (of :data:`TABLE_FILES`) → the table just written to that file
+    by the caller, used as it is instead of parsing the file again. The table a file is
+    parsed into equals the one written (floats round-trip through ``repr``; a test renders
+    both ways), so a report rendered while it is published and one rendered again from
+    its folder are the same; the publisher is spared reading back a million rows.
+    """
     folder = Path(folder)
     run_path = folder / "run.json"
     if not run_path.is_file():
         raise ChainFileError(f"{str(run_path)!r} does not exist: not a report folder")
     run = json.loads(run_path.read_text())
-    rows = read_table(results_path(folder), ResultRow, index="row")
-    timing_rows = read_table(folder / "timings.csv", TimingRow)
+    given = dict(written or {})
+    rows = given.get(RESULTS)
+    if rows is None:
+        rows = read_table(results_path(folder), ResultRow, index="row")
+    timing_rows = given.get("timings.csv")
+    if timing_rows is None:
+        timing_rows = read_table(folder / "timings.csv", TimingRow)
     if len(timing_rows) != len(rows):
         raise ChainFileError(
             f"{folder}: timings.csv has {len(timing_rows)} rows, results.csv.gz {len(rows)}"
@@ -676,16 +693,19 @@ def read_files(folder: Path) -> ReportFiles:
         _load(folder, "intervals.csv", IntervalRow),
         _load(folder, "family.csv", FamilyRow),
         maps,
-        _latency(folder, len(rows)),
+        _latency(folder, len(rows), given.get("latency.csv")),
     )
 
 
-def _latency(folder: Path, n_rows: int) -> Table[TimingRow] | None:
+def _latency(
+    folder: Path, n_rows: int, table: Table[TimingRow] | None = None
+) -> Table[TimingRow] | None:
     """``latency.csv`` (None for a report made before it existed); rows checked."""
     path = folder / "latency.csv"
-    if not path.exists():
-        return None
-    table = read_table(path, TimingRow)
+    if table is None:
+        if not path.exists():
+            return None
+        table = read_table(path, TimingRow)
     at = table["row"]
     if at.size and (at.min() < 0 or at.max() >= n_rows or np.any(np.diff(at) <= 0)):
         raise ChainFileError(f"{path}: row numbers outside results.csv.gz or not increasing")
@@ -734,12 +754,13 @@ SECTIONS = (
 )
 
 
-def render(folder: Path) -> dict[str, Any]:
+def render(folder: Path, written: Mapping[str, Table[Any]] | None = None) -> dict[str, Any]:
     """Render ``summary.json``, ``report.md``, ``report.html`` and plots from the files alone.
 
-    Read the files, summarise, write each section, write the documents.
+    Read the files, summarise, write each section, write the documents. ``written``: the
+    tables the caller has just written to the folder's table files (:func:`read_files`).
     """
-    f = read_files(folder)
+    f = read_files(folder, written)
     summary = report_summary(f)
     write_atomic(f.folder / "summary.json", json.dumps(summary, indent=2) + "\n")
     run = f.run

@@ -21,8 +21,9 @@ from __future__ import annotations
 import csv
 import gzip
 import io
+import itertools
 import re
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -41,6 +42,7 @@ __all__ = [
     "read_table",
     "results_path",
     "save",
+    "save_table",
     "to_csv",
     "write_table",
 ]
@@ -51,6 +53,8 @@ RESULTS = "results.csv.gz"
 OLD_RESULTS = "results.csv"
 #: gzip's level for results files: 6 (9 is 2× slower for 3 % less).
 LEVEL = 6
+#: Rows formatted or parsed at a time (the text of one block is all that is held).
+BLOCK = 1 << 15
 
 
 def results_path(folder: Path) -> Path:
@@ -105,20 +109,78 @@ def _texts(typ: str, col: np.ndarray) -> list[str]:
     return ["" if v is None else str(int(v)) for v in values]
 
 
-def write_table(table: Table[Any], index: str | None = None) -> str:
-    """CSV text of ``table``, optionally with an index column (0, 1, …) first."""
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(([index] if index else []) + columns(table.cls, table.n))
-    cols: list[list[str]] = [[str(i) for i in range(len(table))]] if index else []
+#: A field csv quotes (QUOTE_MINIMAL): one holding the delimiter, the quote or a line end.
+_QUOTED = re.compile(r'[,"\r\n]')
+
+
+def _block_records(
+    table: Table[Any], index: str | None, start: int, stop: int
+) -> tuple[Iterator[tuple[str, ...]], bool]:
+    """The CSV records of rows ``start`` to ``stop`` (each field formatted column by column).
+
+    And whether no field needs quoting: numbers never do, so only the text columns'
+    distinct values are looked at.
+    """
+    cols: list[list[str]] = [[str(i) for i in range(start, stop)]] if index else []
+    plain = True
     for name, typ in fields(table.cls):
-        col = table.columns[name]
+        col = table.columns[name][start:stop]
         if typ == VECTOR:
             cols.extend(_floats(col[:, j].tolist()) for j in range(table.n))
         else:
-            cols.append(_texts(typ, col))
-    writer.writerows(zip(*cols, strict=True))
-    return buf.getvalue()
+            texts = _texts(typ, col)
+            if typ.startswith("str"):
+                plain = plain and not any(_QUOTED.search(t) for t in set(texts))
+            cols.append(texts)
+    return zip(*cols, strict=True), plain and len(cols) > 1
+
+
+def _text_blocks(table: Table[Any], index: str | None = None) -> Iterator[str]:
+    """The CSV text of ``table``: its header line, then :data:`BLOCK` rows at a time.
+
+    Only one block's fields exist as text at once, so writing a million rows costs the
+    memory of :data:`BLOCK` rows, not of the file. A block with no field to quote is
+    joined directly (the text csv would write, 30 × faster); else csv writes it.
+    """
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(([index] if index else []) + columns(table.cls, table.n))
+    yield buf.getvalue()
+    for start in range(0, len(table), BLOCK):
+        records, plain = _block_records(table, index, start, min(start + BLOCK, len(table)))
+        if plain:
+            yield "".join([",".join(r) + "\n" for r in records])
+            continue
+        buf.seek(0)
+        buf.truncate()
+        writer.writerows(records)
+        yield buf.getvalue()
+
+
+def write_table(table: Table[Any], index: str | None = None) -> str:
+    """CSV text of ``table``, optionally with an index column (0, 1, …) first."""
+    return "".join(_text_blocks(table, index))
+
+
+def save_table(path: Path, table: Table[Any], index: str | None = None) -> None:
+    """Write ``table`` to ``path`` as :func:`save` writes its text, streamed block by block.
+
+    The bytes equal ``save(path, write_table(table, index))``: the same text, and for a
+    ``.gz`` name the same deterministic gzip stream (no name, time stamp 0, :data:`LEVEL`;
+    deflate's output does not depend on how its input is split, and nothing is flushed
+    before the end).
+    """
+    path = Path(path)
+    with path.open("wb") as raw:
+        if path.name.endswith(".gz"):
+            with gzip.GzipFile(
+                filename="", mode="wb", fileobj=raw, mtime=0, compresslevel=LEVEL
+            ) as gz:
+                for text in _text_blocks(table, index):
+                    gz.write(text.encode("utf-8"))
+        else:
+            for text in _text_blocks(table, index):
+                raw.write(text.encode("utf-8"))
 
 
 def to_csv(rows: Sequence[Any], cls: type, n: int, index: str | None = None) -> str:
@@ -145,6 +207,12 @@ def _parse_one(typ: str, text: str) -> object:
     return text
 
 
+def _shared(texts: Sequence[str]) -> list[str]:
+    """``texts`` with equal strings made one object (a column repeats a few labels)."""
+    seen: dict[str, str] = {}
+    return [seen.setdefault(t, t) for t in texts]
+
+
 def _parse_column(typ: str, texts: Sequence[str]) -> np.ndarray:
     """One column's values (raises ValueError or KeyError at a bad field)."""
     if typ == "float" or typ == VECTOR:
@@ -160,9 +228,9 @@ def _parse_column(typ: str, texts: Sequence[str]) -> np.ndarray:
             raise ValueError("not a boolean")
         return true
     if typ == "str":
-        return column_array(typ, texts)
+        return column_array(typ, _shared(texts))
     if typ == "str | None":
-        return column_array(typ, [t or None for t in texts])
+        return column_array(typ, [t or None for t in _shared(texts)])
     if typ == "bool | None":
         table = {"true": True, "false": False, "": None}
         return column_array(typ, [table[t] for t in texts])  # KeyError: not a boolean
@@ -184,24 +252,19 @@ def _first_bad(typ: str, texts: Sequence[str]) -> int:
     return 0
 
 
-def _records(path: Path, cls: Any, index: str | None) -> tuple[list[list[str]], list[str], int]:
-    """The header-checked records of a CSV file, its header and its number of joints."""
+def _open_text(path: Path) -> Any:
+    """``path`` opened for reading as text (gunzipped if its name ends in ``.gz``)."""
+    if path.name.endswith(".gz"):
+        return gzip.open(path, mode="rt", newline="", encoding="utf-8")
+    return path.open(newline="", encoding="utf-8")
+
+
+def _header(reader: Any, path: Path, cls: Any, index: str | None) -> tuple[list[str], int]:
+    """The checked header of a CSV file of row type ``cls``, and its number of joints."""
     where = str(path)
-    if not path.is_file():
-        raise ResultsFileError(f"results file {where!r} does not exist", path=where)
-    try:
-        if path.name.endswith(".gz"):
-            f: Any = gzip.open(path, mode="rt", newline="", encoding="utf-8")
-        else:
-            f = path.open(newline="", encoding="utf-8")
-        with f:
-            reader = csv.reader(f)
-            header = next(reader, None)
-            if header is None:
-                raise ResultsFileError(f"{where}: empty file (no header)", path=where)
-            records = list(reader)
-    except (UnicodeDecodeError, csv.Error, OSError, EOFError) as exc:
-        raise ResultsFileError(f"{where}: not a CSV file ({exc})", path=where) from exc
+    header = next(reader, None)
+    if header is None:
+        raise ResultsFileError(f"{where}: empty file (no header)", path=where)
     vec = [name for name, typ in fields(cls) if typ == VECTOR]
     n = 0
     if vec:
@@ -212,27 +275,34 @@ def _records(path: Path, cls: Any, index: str | None) -> tuple[list[list[str]], 
         raise ResultsFileError(
             f"{where}: columns {header} do not match {cls.__name__} ({expected})", path=where
         )
-    for line, rec in enumerate(records, start=2):
+    return header, n
+
+
+def _parse_block(
+    records: list[list[str]],
+    header: list[str],
+    cls: Any,
+    n: int,
+    index: str | None,
+    start: int,
+    where: str,
+) -> dict[str, np.ndarray]:
+    """The columns of the records of file lines ``start + 2``, … (checked field by field)."""
+    for line, rec in enumerate(records, start=start + 2):
         if len(rec) != len(header):
             raise ResultsFileError(
                 f"{where}, line {line}: {len(rec)} fields, expected {len(header)}", path=where
             )
-    return records, header, n
-
-
-def read_table(path: Path, cls: type[R], index: str | None = None) -> Table[R]:
-    """The rows of a CSV file of row type ``cls`` as a table (its ``n`` from the header)."""
-    path = Path(path)
-    where = str(path)
-    records, header, n = _records(path, cls, index)
     texts: list[Sequence[str]] = list(zip(*records, strict=True)) if records else [()] * len(header)
     k = 0
     if index:
-        want = [str(i) for i in range(len(records))]
+        want = [str(i) for i in range(start, start + len(records))]
         if list(texts[0]) != want:
             bad = next(i for i, (a, b) in enumerate(zip(texts[0], want, strict=True)) if a != b)
             raise ResultsFileError(
-                f"{where}, line {bad + 2}: {index} = {texts[0][bad]!r}, expected {bad}", path=where
+                f"{where}, line {start + bad + 2}: {index} = {texts[0][bad]!r}, "
+                f"expected {start + bad}",
+                path=where,
             )
         k = 1
     cols: dict[str, np.ndarray] = {}
@@ -253,10 +323,43 @@ def read_table(path: Path, cls: type[R], index: str | None = None) -> Table[R]:
     if errors:
         line, j, typ = min(errors)
         raise ResultsFileError(
-            f"{where}, line {line}: column {header[j]!r} = {records[line - 2][j]!r} is not {typ}",
+            f"{where}, line {start + line}: column {header[j]!r} = "
+            f"{records[line - 2][j]!r} is not {typ}",
             path=where,
         )
-    return Table(cls, n, cols)
+    return cols
+
+
+def read_table(path: Path, cls: type[R], index: str | None = None) -> Table[R]:
+    """The rows of a CSV file of row type ``cls`` as a table (its ``n`` from the header).
+
+    The file is parsed :data:`BLOCK` records at a time, so reading a million rows costs the
+    memory of the table and of one block's text, not of the file's text.
+    """
+    path = Path(path)
+    where = str(path)
+    if not path.is_file():
+        raise ResultsFileError(f"results file {where!r} does not exist", path=where)
+    blocks: list[dict[str, np.ndarray]] = []
+    try:
+        with _open_text(path) as f:
+            reader = csv.reader(f)
+            header, n = _header(reader, path, cls, index)
+            start = 0
+            while True:
+                records = list(itertools.islice(reader, BLOCK))
+                if not records and blocks:
+                    break
+                blocks.append(_parse_block(records, header, cls, n, index, start, where))
+                if not records:
+                    break
+                start += len(records)
+    except (UnicodeDecodeError, csv.Error, OSError, EOFError) as exc:
+        raise ResultsFileError(f"{where}: not a CSV file ({exc})", path=where) from exc
+    if len(blocks) == 1:
+        return Table(cls, n, blocks[0])
+    names = [name for name, _ in fields(cls)]
+    return Table(cls, n, {k: np.concatenate([b[k] for b in blocks]) for k in names})
 
 
 def read_csv(path: Path, cls: Any, index: str | None = None) -> tuple[list[Any], int]:
