@@ -6,7 +6,7 @@ kinematics, for RRR chains: position targets (two task rows, the damped minimum-
 step on the redundant chain) and pose targets (three rows); DLS with ``error``,
 ``fixed`` or ``none`` damping and no secondary objective, LM with any rule, or QP IK
 with the exact box QP (``qp``: the damped step when it respects every bound, else
-the box QP of ``build_qp`` solved by ``solve_box_qp_small``); no trace and no time
+the box QP of ``build_qp`` solved by ``solve_box_qp3``); no trace and no time
 limit. With :math:`\Theta_k = \sum_{i \le k} (s_i q_i + o_i)` and :math:`a_k` the
 axis of joint :math:`k`:
 
@@ -47,7 +47,7 @@ from ikcompare.solvers.methods.dls import DLSOptions
 from ikcompare.solvers.methods.kernel_starts import make_solve
 from ikcompare.solvers.methods.lm import LMOptions
 from ikcompare.solvers.methods.two_joint_kernel import damping_rule
-from ikcompare.solvers.qp.box_qp import solve_box_qp_small
+from ikcompare.solvers.qp.box_qp3 import solve_box_qp3
 
 cos, sin, sqrt, isfinite, pi = math.cos, math.sin, math.sqrt, math.isfinite, math.pi
 
@@ -169,47 +169,47 @@ def _qp_step(
             ):  # fmt: skip
                 return d
     # build_qp's P = JᵀJ + λ²I (entry (r, c) = column r · column c, summed row by row)
-    # and c = −Jᵀe, written out
+    # and c = −Jᵀe, written out; P as its upper triangle
     u0, u1, u2 = u
     v0, v1, v2 = v
     if pose:
         s0, s1, s2 = s
         e0, e1, e2 = e
-        p01 = u0 * u1 + v0 * v1 + s0 * s1
-        p02 = u0 * u2 + v0 * v2 + s0 * s2
-        p12 = u1 * u2 + v1 * v2 + s1 * s2
-        P = [
-            [u0 * u0 + v0 * v0 + s0 * s0 + lam2, p01, p02],
-            [p01, u1 * u1 + v1 * v1 + s1 * s1 + lam2, p12],
-            [p02, p12, u2 * u2 + v2 * v2 + s2 * s2 + lam2],
-        ]
-        cv = [-(u0 * e0 + v0 * e1 + s0 * e2), -(u1 * e0 + v1 * e1 + s1 * e2),
-              -(u2 * e0 + v2 * e1 + s2 * e2)]  # fmt: skip
+        p = (
+            u0 * u0 + v0 * v0 + s0 * s0 + lam2,
+            u0 * u1 + v0 * v1 + s0 * s1,
+            u0 * u2 + v0 * v2 + s0 * s2,
+            u1 * u1 + v1 * v1 + s1 * s1 + lam2,
+            u1 * u2 + v1 * v2 + s1 * s2,
+            u2 * u2 + v2 * v2 + s2 * s2 + lam2,
+        )
+        cv = (-(u0 * e0 + v0 * e1 + s0 * e2), -(u1 * e0 + v1 * e1 + s1 * e2),
+              -(u2 * e0 + v2 * e1 + s2 * e2))  # fmt: skip
     else:
         e0, e1 = e
-        p01 = u0 * u1 + v0 * v1
-        p02 = u0 * u2 + v0 * v2
-        p12 = u1 * u2 + v1 * v2
-        P = [
-            [u0 * u0 + v0 * v0 + lam2, p01, p02],
-            [p01, u1 * u1 + v1 * v1 + lam2, p12],
-            [p02, p12, u2 * u2 + v2 * v2 + lam2],
-        ]
-        cv = [-(u0 * e0 + v0 * e1), -(u1 * e0 + v1 * e1), -(u2 * e0 + v2 * e1)]
-    lb = [
+        p = (
+            u0 * u0 + v0 * v0 + lam2,
+            u0 * u1 + v0 * v1,
+            u0 * u2 + v0 * v2,
+            u1 * u1 + v1 * v1 + lam2,
+            u1 * u2 + v1 * v2,
+            u2 * u2 + v2 * v2 + lam2,
+        )
+        cv = (-(u0 * e0 + v0 * e1), -(u1 * e0 + v1 * e1), -(u2 * e0 + v2 * e1))
+    lb = (
         -step_max if circ0 else max(lo0 - q0, -step_max),
         -step_max if circ1 else max(lo1 - q1, -step_max),
         -step_max if circ2 else max(lo2 - q2, -step_max),
-    ]
-    ub = [
+    )
+    ub = (
         step_max if circ0 else min(hi0 - q0, step_max),
         step_max if circ1 else min(hi1 - q1, step_max),
         step_max if circ2 else min(hi2 - q2, step_max),
-    ]
-    x = solve_box_qp_small(P, cv, lb, ub, cfg.shortcut)
-    if x is None or not all(map(math.isfinite, x)):
+    )
+    x = solve_box_qp3(p, cv, lb, ub, cfg.shortcut)
+    if x is None or not (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2])):
         return None
-    return x[0], x[1], x[2]
+    return x
 
 
 def _step_position(
