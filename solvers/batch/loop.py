@@ -357,7 +357,7 @@ def _batch_start(
             if method.limited:
                 q_new = limits.project_columns(q_new)
             e_new, jac_new, err_new = residual(kin, w.targets, q_new)
-            acc = method.batch_accept(w.err, err_new)
+            acc = method.batch_accept(w.e, e_new)
             if acc.all():
                 w.q, w.e, w.jac, w.err = q_new, e_new, jac_new, err_new
             else:

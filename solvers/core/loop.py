@@ -193,6 +193,6 @@ def _single_start(
         if limited:
             q_new = project(q_new)
         e_new, jac_new, err_new = problem.residual(q_new)
-        if method.accept(err, err_new):
+        if method.accept(e, e_new):
             q, e, jac, err = q_new, e_new, jac_new, err_new
     raise AssertionError("unreachable")  # pragma: no cover

@@ -65,8 +65,8 @@ class IKMethod:
         """
         raise NotImplementedError(f"{type(self).__name__} runs whole starts (run_start)")
 
-    def accept(self, err: float, err_new: float) -> bool:
-        """Whether to keep a step that takes the error from ``err`` to ``err_new``."""
+    def accept(self, e: list[float], e_new: list[float]) -> bool:
+        """Whether to keep a step that takes the task error vector from ``e`` to ``e_new``."""
         return True
 
 
@@ -122,8 +122,8 @@ class BatchStepper(Protocol):
         """The working set keeps the columns where ``keep`` is true."""
         ...
 
-    def batch_accept(self, err: FloatArray, err_new: FloatArray) -> np.ndarray:
-        """(M,) whether to keep each step (batched :meth:`IKMethod.accept`)."""
+    def batch_accept(self, e: FloatArray, e_new: FloatArray) -> np.ndarray:
+        """(M,) whether to keep each step (batched :meth:`IKMethod.accept`; rows × M)."""
         ...
 
 
@@ -136,9 +136,9 @@ class BatchDefaults:
     def batch_select(self, keep: np.ndarray) -> None:
         """The working set keeps the columns where ``keep`` is true (no state to narrow)."""
 
-    def batch_accept(self, err: FloatArray, err_new: FloatArray) -> np.ndarray:
+    def batch_accept(self, e: FloatArray, e_new: FloatArray) -> np.ndarray:
         """(M,) every step kept."""
-        return np.ones(err.shape, dtype=bool)
+        return np.ones(e.shape[1], dtype=bool)
 
 
 def always(options: Any) -> bool:

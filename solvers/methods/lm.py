@@ -1,4 +1,4 @@
-r"""Levenberg–Marquardt IK: a damped Gauss–Newton step, kept only if it reduces the error.
+r"""Levenberg–Marquardt IK: a damped Gauss–Newton step, kept only if it reduces :math:`\|e\|`.
 
 Each iteration proposes
 
@@ -9,7 +9,9 @@ Each iteration proposes
 3×3 system) with :math:`\lambda^2 = \mu\,w(e)` [m²]: a rule :math:`w` times an
 adaptive multiplier :math:`\mu`. The loop takes :math:`q' = \Pi(q + \Delta q)`
 (projected onto the limits, full-circle joints wrapped) and the method keeps it
-only if :math:`\|e(q')\| < \|e(q)\|`; then :math:`\mu \leftarrow
+only if :math:`\|e(q')\|^2 < \|e(q)\|^2` (the Euclidean norm of the task rows, whose
+square the step minimises; on pose targets not the reported error max(‖Δp‖, |Δφ|),
+which a good small step may raise); then :math:`\mu \leftarrow
 \max(\mu\,\rho_{down}, \mu_{min})`, else the step is rejected and
 :math:`\mu \leftarrow \mu\,\rho_{up}` (Marquardt 1963's multiplier update).
 A start whose steps keep being rejected stalls (the loop's stall rule), and one
@@ -40,7 +42,7 @@ import numpy as np
 
 from ikcompare.solvers.core.method import IKMethod, MethodEntry, always
 from ikcompare.solvers.core.option_fields import validate
-from ikcompare.solvers.core.small_linalg import dot
+from ikcompare.solvers.core.small_linalg import dot, dot_rows
 from ikcompare.solvers.methods.dls import LIMIT_MODES, dls_step, dls_step_batch
 
 if TYPE_CHECKING:
@@ -113,10 +115,14 @@ class LMMethod(IKMethod):
         lam2 = self._mu * rule_weight(self.options, dot(e, e))
         return dls_step(e, jac, lam2)
 
-    def accept(self, err: float, err_new: float) -> bool:
-        r"""Keep a step that reduces the error; adapt :math:`\mu` either way."""
+    def accept(self, e: list[float], e_new: list[float]) -> bool:
+        r"""Keep a step that reduces the cost :math:`\|e\|^2`; adapt :math:`\mu` either way.
+
+        The cost the step minimises, not the task error's norm: on pose targets that is
+        max(‖Δp‖, |Δφ|), which a small step down :math:`\|e\|^2` may raise.
+        """
         opt = self.options
-        if err_new < err:
+        if dot(e_new, e_new) < dot(e, e):
             self._mu = max(self._mu * opt.mu_down, opt.mu_min)
             return True
         self._mu *= opt.mu_up
@@ -143,10 +149,10 @@ class LMMethod(IKMethod):
         w = rule_weight(self.options, dot(e, e))
         return dls_step_batch(e, jac, self._mus * w), np.zeros(q.shape[1], dtype=bool)
 
-    def batch_accept(self, err: FloatArray, err_new: FloatArray) -> np.ndarray:
-        """:meth:`accept` for M problems."""
+    def batch_accept(self, e: FloatArray, e_new: FloatArray) -> np.ndarray:
+        """:meth:`accept` for M problems (``e``, ``e_new``: rows × M)."""
         opt = self.options
-        acc = err_new < err
+        acc = dot_rows(e_new, e_new) < dot_rows(e, e)
         self._mus = np.where(
             acc, np.maximum(self._mus * opt.mu_down, opt.mu_min), self._mus * opt.mu_up
         )

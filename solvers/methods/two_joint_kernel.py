@@ -295,7 +295,8 @@ def _start_function(
             qy = l1 * m1 + l2 * sin(u12)
             fx, fy = tx - qx, ty - qy
             err_new = sqrt(fx * fx + fy * fy)
-            if not lm or err_new < err:
+            # LM keeps a step that lowers ‖e‖² (LMMethod.accept: dot's order)
+            if not lm or fx * fx + fy * fy < ex * ex + ey * ey:
                 if lm:
                     mu = max(mu * mu_down, mu_min)
                 a, b, c1, n1, px, py, ex, ey, err = na, nb, k1, m1, qx, qy, fx, fy, err_new

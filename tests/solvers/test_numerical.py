@@ -355,3 +355,32 @@ def test_lsq_records_its_trace(rr_lim) -> None:
     assert res.trace[-1] == pytest.approx(res.error, rel=1e-9, abs=1e-15)
     assert res.trace[0] > res.trace[-1]
     assert np.all(np.diff(res.trace) <= 0.0)  # TRF's accepted iterates reduce the cost here
+
+
+def test_lm_accepts_by_the_cost_it_minimises_on_pose_targets() -> None:
+    """LM keeps a step that lowers ‖e‖², even when max(‖Δp‖, |Δφ|) rises; on RRR pose
+    targets no start is left stalled where it began (17 in 500 were, when LM compared
+    the max-norm), and every success is a legal exact branch."""
+    from ikcompare.models import load_chain
+    from ikcompare.solvers.methods.lm import LMMethod, LMOptions
+
+    chain = load_chain("rrr")
+    model = chain.build()
+    lm = LMMethod(LMOptions(), model)
+    assert lm.accept([0.1, 0.0, 0.09], [0.105, 0.0, 0.0])  # max-norm up, ‖e‖² down
+    assert not lm.accept([0.1, 0.0, 0.0], [0.1, 0.0, 0.01])
+    rng = np.random.default_rng(11)
+    solver = make_solver(model, "lm")
+    successes = 0
+    for _ in range(200):
+        target = model.fk(chain.lower + rng.random(3) * (chain.upper - chain.lower))[:3]
+        q0 = chain.lower + rng.random(3) * (chain.upper - chain.lower)
+        res = solver.solve(target, q0)
+        assert not (res.status == "stalled" and np.array_equal(res.q, q0)), (target, q0)
+        br = closed_form.solve(chain, tuple(target), model=model)
+        v = verify(model, br, res, target, q0)
+        assert not v.false_success and v.within_limits
+        if v.success:
+            successes += 1
+            assert v.branch in br.legal_labels
+    assert successes >= 0.8 * 200
