@@ -285,16 +285,8 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
             d = tphi - ((cum + pi) % TWO_PI - pi)
             fp = d - TWO_PI * float(round(d / TWO_PI))
             err_new = max(err_new, abs(fp))
-        # LM keeps a step that lowers ‖e‖² (LMMethod.accept: dot's order)
-        if (
-            first
-            or not lm
-            or (
-                (fx * fx + fy * fy + fp * fp < ex * ex + ey * ey + ep * ep)
-                if pose
-                else (fx * fx + fy * fy < ex * ex + ey * ey)
-            )
-        ):
+        # LM keeps a step that lowers ‖e‖² (dot's order; + 0.0 · 0.0 changes no position bit)
+        if first or not lm or fx * fx + fy * fy + fp * fp < ex * ex + ey * ey + ep * ep:
             if lm and not first:
                 mu = max(mu * mu_down, mu_min)
             a, b, c, px, py, x2, y2, x3, y3 = na, nb, nc, qx, qy, qx2, qy2, qx3, qy3
