@@ -22,7 +22,7 @@ from ikcompare.compare.plan import RunSpec, basin_targets, exact_solutions, make
 from ikcompare.compare.pool import pool
 from ikcompare.compare.targets import Target, initial_guesses, make_targets
 from ikcompare.compare.verify import SINGULAR_FRACTION, default_q0, sigma_min, zero_q0
-from ikcompare.compare.worker import Task, target_rng, work
+from ikcompare.compare.worker import Task, Work, target_rng, work
 from ikcompare.interrupt import checkpoint
 from ikcompare.models import Chain, ChainModel
 from ikcompare.results.map_data import MapData
@@ -88,7 +88,7 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
     n_workers = max(1, min(n_workers, len(tasks)))
     show = sys.stderr.isatty() if progress is None else progress
     results: dict[Task, Any] = {}
-    args = [(spec, t, plans, chunks) for t in tasks]
+    args: list[Work] = [(spec, t, plans[t[1]] if t[0] == "map" else chunks[t[1]]) for t in tasks]
     if n_workers <= 1:
         for i, a in enumerate(args):
             checkpoint()  # a Ctrl-C that something swallowed ends the run here

@@ -147,17 +147,22 @@ def solve_items(
 Task = tuple[str, int, str, int]
 
 
-def run_task(
-    spec: RunSpec, task: Task, plans: list[MapPlan], chunks: list[Chunk]
-) -> ChunkOutput | MapSolve:
-    """The output of one task."""
-    kind, index, solver, block = task
+def run_task(spec: RunSpec, task: Task, part: MapPlan | Chunk) -> ChunkOutput | MapSolve:
+    """The output of one task; ``part``: its map plan, its chunk, or (sample) the first chunk."""
+    kind, _, solver, block = task
     if kind == "map":
-        return solve_map(spec, plans[index], solver, chunk_model(spec), block)
-    return run_chunk(spec, chunks[index], sample=kind == "sample")
+        assert isinstance(part, MapPlan)
+        return solve_map(spec, part, solver, chunk_model(spec), block)
+    assert isinstance(part, Chunk)
+    return run_chunk(spec, part, sample=kind == "sample")
 
 
-def work(args: tuple[RunSpec, Task, list[MapPlan], list[Chunk]]) -> tuple[Task, object]:
+#: What a pool worker receives: the spec, the task and the one plan or chunk it needs
+#: (not every chunk: that would pickle the whole run once per task).
+Work = tuple[RunSpec, Task, MapPlan | Chunk]
+
+
+def work(args: Work) -> tuple[Task, object]:
     """A pool worker's entry point: ``(task, its output)``."""
-    spec, task, plans, chunks = args
-    return task, run_task(spec, task, plans, chunks)
+    spec, task, part = args
+    return task, run_task(spec, task, part)
