@@ -98,7 +98,7 @@ def test_a_table_is_written_and_read_block_by_block_with_the_same_bytes(
     monkeypatch.setattr(csv_io, "BLOCK", 1 << 15)
     assert write_table(table, index="row") == text  # the block size changes no byte
     monkeypatch.setattr(csv_io, "BLOCK", 3)
-    assert text.count('"qp[a=1,b=2]"') == 4 and ',dls,' in text
+    assert text.count('"qp[a=1,b=2]"') == 4 and ",dls," in text
     for name in ("results.csv.gz", "results.csv"):
         streamed, whole = tmp_path / name, tmp_path / f"whole_{name}"
         csv_io.save_table(streamed, table, index="row")

@@ -7,8 +7,10 @@ import numpy as np
 from ikcompare.solvers.qp.box_qp import solve_box_qp_small
 from ikcompare.solvers.qp.box_qp3 import solve_box_qp3
 
+QP = tuple[list[list[float]], list[float], list[float], list[float]]
 
-def _qps(seed: int, m: int) -> list[tuple[list[list[float]], list[float], list[float], list[float]]]:
+
+def _qps(seed: int, m: int) -> list[QP]:
     """IK-like QPs: P = JᵀJ + λ²I (exactly symmetric), some with infinite or pinned bounds."""
     rng = np.random.default_rng(seed)
     out = []
