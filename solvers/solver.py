@@ -108,13 +108,14 @@ class Solver:
         )
         self._kernel = self._kernel3 = None
         opts, loop = config.options, config.loop
+        backend = getattr(self.method, "backend", None)  # a QP method's: its warm state
         if planar is not None and two_joint_kernel.applies(planar, opts, loop):
             self._kernel = two_joint_kernel.make_kernel(
-                planar, self._limits, opts, loop, config.spec
+                planar, self._limits, opts, loop, config.spec, backend
             )
         if planar is not None and three_joint_kernel.applies(planar, opts, loop):
             self._kernel3 = three_joint_kernel.make_kernel(
-                planar, self._limits, opts, loop, config.spec
+                planar, self._limits, opts, loop, config.spec, backend
             )
 
     @property

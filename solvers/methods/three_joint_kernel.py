@@ -48,6 +48,7 @@ from ikcompare.solvers.methods.kernel_starts import make_solve
 from ikcompare.solvers.methods.lm import LMOptions
 from ikcompare.solvers.methods.two_joint_kernel import damping_rule
 from ikcompare.solvers.qp.box_qp3 import solve_box_qp3
+from ikcompare.solvers.qp.problem import QPStep
 
 cos, sin, sqrt, isfinite, pi = math.cos, math.sin, math.sqrt, math.isfinite, math.pi
 
@@ -56,6 +57,7 @@ if TYPE_CHECKING:
     from ikcompare.solvers.core.loop_options import LoopOptions
     from ikcompare.solvers.core.problem import JointBox
     from ikcompare.solvers.methods.qp import QPOptions
+    from ikcompare.solvers.qp.backend import QPBackend
 
 Q3 = tuple[float, float, float]
 #: ``start(target, q, cap) -> (q, status, error, iterations)``: one start.
@@ -73,13 +75,18 @@ def make_kernel(
     opt: DLSOptions | LMOptions | QPOptions,
     loop: LoopOptions,
     name: str,
+    backend: QPBackend | None = None,
 ) -> Callable[[Sequence[float], Q3], IKResult]:
-    """``solve(target, q0) -> IKResult`` for this chain and configuration (floats in)."""
+    """``solve(target, q0) -> IKResult`` for this chain and configuration (floats in).
+
+    ``backend``: a QP method's backend object (None or the exact one: the written-out box QP).
+    """
+    backend = two_joint_kernel.external_backend(backend)
     project = _projector(limits)
-    start = _start_function(kin, project, opt, loop, limits)
+    start = _start_function(kin, project, opt, loop, limits, backend)
     limited = getattr(opt, "limits", "project") == "project"
-    backend = two_joint_kernel.exact_backend_name(opt)
-    return make_solve(start, project, limits, limited, loop, name, backend, kin.fk_jacobian_lists)
+    name_of = two_joint_kernel.backend_name(opt, backend)
+    return make_solve(start, project, limits, limited, loop, name, name_of, kin.fk_jacobian_lists)
 
 
 def _projector(limits: JointBox) -> Callable[[float, float, float], Q3]:
@@ -114,6 +121,7 @@ class _Config:
     qp: bool = False  # QP IK: the exact box QP (after the shortcut, if on)
     shortcut: bool = False
     bounds: tuple[tuple[float, float, bool], ...] = ()  # (lo, hi, full circle) per joint
+    backend: QPBackend | None = None  # an external QP backend (None: the exact box QP)
 
 
 def _start_function(
@@ -122,6 +130,7 @@ def _start_function(
     opt: DLSOptions | LMOptions | QPOptions,
     loop: LoopOptions,
     limits: JointBox,
+    backend: QPBackend | None = None,
 ) -> Start:
     """One start of the loop (see the module), its stop rule inlined."""
     lm, fixed, bias, lam_fixed, mu = damping_rule(opt)
@@ -141,6 +150,7 @@ def _start_function(
         qp,
         bool(getattr(opt, "shortcut", False)),
         tuple(zip(limits.lo, limits.hi, (bool(c) for c in limits.circ), strict=True)),
+        backend,
     )
     return functools.partial(_start, cfg)
 
@@ -206,6 +216,11 @@ def _qp_step(
         step_max if circ1 else min(hi1 - q1, step_max),
         step_max if circ2 else min(hi2 - q2, step_max),
     )
+    if cfg.backend is not None:  # build_qp's QP; a non-finite step ends it non_finite
+        p00, p01, p02, p11, p12, p22 = p
+        P = [[p00, p01, p02], [p01, p11, p12], [p02, p12, p22]]
+        got = cfg.backend.solve(QPStep(P, list(cv), list(lb), list(ub)))
+        return None if got is None else (got[0], got[1], got[2])
     x = solve_box_qp3(p, cv, lb, ub, cfg.shortcut)
     if x is None or not (math.isfinite(x[0]) and math.isfinite(x[1]) and math.isfinite(x[2])):
         return None

@@ -46,6 +46,7 @@ if TYPE_CHECKING:
     from ikcompare.solvers.core.problem import JointBox
     from ikcompare.solvers.methods.dls import DLSOptions
     from ikcompare.solvers.methods.lm import LMOptions
+    from ikcompare.solvers.qp.backend import QPBackend
 
 
 def covers(
@@ -76,16 +77,17 @@ def covers(
 def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions, joints: int = 2) -> bool:
     """Whether a kernel of ``joints`` joints implements the configuration exactly.
 
-    DLS (three dampings) and LM as :func:`covers` says, and QP IK with the exact box QP
-    (``error`` or ``fixed`` damping, the solver's own settings).
+    DLS (three dampings) and LM as :func:`covers` says, and QP IK with ``error`` or
+    ``fixed`` damping at the solver's own settings: the exact box QP written out, any other
+    backend called on ``build_qp``'s QP (the solver's backend object, so its warm state
+    is the one the general loop would leave).
     """
     from ikcompare.solvers.methods.dls import DLSOptions
     from ikcompare.solvers.methods.qp import QPOptions
-    from ikcompare.solvers.qp.registry import EXACT
 
     if isinstance(opt, QPOptions):
-        exact = opt.backend == EXACT and not opt.defaults and opt.damping in ("error", "fixed")
-        return exact and covers(kin, DLSOptions(), loop, joints, ("error",))
+        own = not opt.defaults and opt.damping in ("error", "fixed")
+        return own and covers(kin, DLSOptions(), loop, joints, ("error",))
     return covers(kin, opt, loop, joints, ("error", "fixed", "none"))
 
 
@@ -95,28 +97,42 @@ def make_kernel(
     opt: DLSOptions | LMOptions,
     loop: LoopOptions,
     name: str,
+    backend: QPBackend | None = None,
 ) -> Callable[[float, float, float, float], IKResult]:
-    """``solve(x, y, q1, q2) -> IKResult`` for this chain and configuration."""
-    one = _start_function(kin, limits, opt, loop)
+    """``solve(x, y, q1, q2) -> IKResult`` for this chain and configuration.
+
+    ``backend``: a QP method's backend object (None or the exact one: the written-out box QP).
+    """
+    backend = external_backend(backend)
+    one = _start_function(kin, limits, opt, loop, backend)
 
     def start(t: Sequence[float], q: tuple[float, ...], cap: int) -> tuple[Q, str, float, int]:
         a, b, status, err, its = one(t[0], t[1], q[0], q[1], cap)
         return (a, b), status, err, its
 
     limited = getattr(opt, "limits", "project") == "project"
-    backend = exact_backend_name(opt)
+    name_of = backend_name(opt, backend)
     solve = make_solve(
-        start, _clipper(limits), limits, limited, loop, name, backend, kin.fk_jacobian_lists
+        start, _clipper(limits), limits, limited, loop, name, name_of, kin.fk_jacobian_lists
     )
     return lambda x, y, a, b: solve((x, y), (a, b))
 
 
-def exact_backend_name(opt: object) -> str:
+def external_backend(backend: QPBackend | None) -> QPBackend | None:
+    """``backend`` unless it is the exact one (which the kernels write out): None then."""
+    from ikcompare.solvers.qp.exact_backend import ExactBackend
+
+    return None if backend is None or isinstance(backend, ExactBackend) else backend
+
+
+def backend_name(opt: object, backend: QPBackend | None = None) -> str:
     """A QP method's backend name as the general loop records it (``""``: DLS or LM)."""
     from ikcompare.solvers.methods.qp import QPOptions
     from ikcompare.solvers.qp.exact_backend import ExactBackend
 
-    return ExactBackend.name if isinstance(opt, QPOptions) else ""
+    if not isinstance(opt, QPOptions):
+        return ""
+    return backend.name if backend is not None else ExactBackend.name
 
 
 def _clipper(limits: JointBox) -> Callable[[float, float], tuple[float, float]]:
@@ -178,14 +194,18 @@ def _step(
     return j00 * w0 + j10 * w1, j01 * w0 + j11 * w1
 
 
-def _qp_step_function(limits: JointBox, opt: object, step_max: float) -> Any:
-    """QP IK's step with the exact backend (``QPMethod.step``), or None for DLS and LM.
+def _qp_step_function(
+    limits: JointBox, opt: object, step_max: float, backend: QPBackend | None = None
+) -> Any:
+    """QP IK's step (``QPMethod.step``), or None for DLS and LM.
 
     The shortcut (the damped step, when it respects every bound), else the box QP of
-    ``build_qp``, in its arithmetic, solved by ``solve_box_qp_small`` (None: it failed).
+    ``build_qp``, in its arithmetic, solved by ``solve_box_qp_small`` or by ``backend``
+    (an external one) (None: it failed).
     """
     from ikcompare.solvers.methods.qp import QPOptions
     from ikcompare.solvers.qp.box_qp import solve_box_qp_small
+    from ikcompare.solvers.qp.problem import QPStep
 
     if not isinstance(opt, QPOptions):
         return None
@@ -217,6 +237,9 @@ def _qp_step_function(limits: JointBox, opt: object, step_max: float) -> Any:
             step_max if w1 else min(hi1 - a, step_max),
             step_max if w2 else min(hi2 - b, step_max),
         ]
+        if backend is not None:  # as the general loop: a non-finite step ends it non_finite
+            got = backend.solve(QPStep(P, c, lb, ub))
+            return None if got is None else (got[0], got[1])
         x = solve_box_qp_small(P, c, lb, ub, shortcut)
         if x is None or not (isfinite(x[0]) and isfinite(x[1])):
             return None
@@ -230,14 +253,18 @@ Start = Callable[[float, float, float, float, int], tuple[float, float, str, flo
 
 
 def _start_function(
-    kin: PlanarKinematics, limits: JointBox, opt: DLSOptions | LMOptions, loop: LoopOptions
+    kin: PlanarKinematics,
+    limits: JointBox,
+    opt: DLSOptions | LMOptions,
+    loop: LoopOptions,
+    backend: QPBackend | None = None,
 ) -> Start:
     """``start(x, y, q1, q2, cap) -> (q1, q2, status, error, iterations)``: one start."""
     (l1, l2), (s1, s2), (o1, o2) = (kin.lengths.tolist(), kin.signs.tolist(), kin.offsets.tolist())
     limited, clip = getattr(opt, "limits", "project") == "project", _clipper(limits)
     lm, fixed, bias, lam_fixed, (mu_init, mu_up, mu_down, mu_min) = damping_rule(opt)
     tol, window, keep, step_max = loop.tol, loop.stall_window, 1.0 - loop.stall_ratio, loop.step_max
-    qp = _qp_step_function(limits, opt, step_max)  # None: DLS or LM
+    qp = _qp_step_function(limits, opt, step_max, backend)  # None: DLS or LM
 
     def start(tx: float, ty: float, a: float, b: float, cap: int) -> StartOut:
         hist: list[float] = []

@@ -351,7 +351,7 @@ def test_three_joint_kernel_equals_the_general_loop(chain_name, pose, spec) -> N
 @pytest.mark.parametrize(
     "spec",
     ["dls[secondary=mid_range]", "dls_sigma", "dls[time_limit_ms=50]", "dls[kinematics=pinocchio]",
-     "qp[backend=osqp]", "qp[damping=sigma]", "qp_qpsolvers[backend=daqp]"],
+     "qp[damping=sigma]", "qp[backend=osqp,defaults=true]"],
 )  # fmt: skip
 def test_options_the_three_joint_kernel_does_not_cover_run_the_general_path(spec) -> None:
     solver = make_solver(load_chain("rrr").build(), spec)
@@ -373,3 +373,38 @@ def test_a_string_target_is_refused() -> None:
     solver = make_solver(load_chain("rr").build(), "dls")
     with pytest.raises(TargetError, match="is a string"):
         solver.solve("12", [0.0, 0.0])
+
+
+@pytest.mark.parametrize(
+    ("chain_name", "pose"),
+    [("rr_limited", False), ("rrr", False), ("rrr", True), ("random_2", True)],
+)
+@pytest.mark.parametrize(
+    "spec", ["qp[backend=osqp]", "qp[backend=daqp]", "qp_osqp", "qp_qpsolvers[backend=daqp]"]
+)
+def test_kernels_with_an_external_qp_backend_equal_the_general_loop(chain_name, pose, spec) -> None:
+    """QP IK with OSQP, DAQP or qpsolvers runs in the kernels, the backend called on
+    ``build_qp``'s QP: the same bits as the general loop. A warm-started backend keeps
+    state between solves, so the general loop runs on a second solver of the same spec
+    that sees the same QPs in the same order."""
+    from ikcompare.solvers.core.loop import run
+    from ikcompare.solvers.core.problem import IKProblem
+
+    chain = _random_rrr(2) if chain_name == "random_2" else load_chain(chain_name)
+    model, targets, q0 = work(chain, 50, seed=9, pose=pose)
+    fast, general = make_solver(model, spec), make_solver(model, spec)
+    assert fast.path == "kernel"
+    failed_qps = 0
+    for t, q in zip(targets, q0, strict=True):
+        got = fast.solve(t, q)
+        ref = run(IKProblem(model, general._limits, t, q, general._kin), general.method,
+                  general.config.loop, spec)  # fmt: skip
+        assert (got.status, got.iterations, got.restarts) == (
+            ref.status,
+            ref.iterations,
+            ref.restarts,
+        )
+        assert np.array_equal(got.q, ref.q) and got.error == ref.error
+        assert got.extras == ref.extras and got.extras["backend"] == general.method.backend_name
+        failed_qps += got.status == "qp_failed"
+    assert failed_qps <= len(targets) // 10
