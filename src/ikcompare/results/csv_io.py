@@ -140,7 +140,7 @@ def _text_blocks(table: Table[Any], index: str | None = None) -> Iterator[str]:
 
     Only one block's fields exist as text at once, so writing a million rows costs the
     memory of :data:`BLOCK` rows, not of the file. A block with no field to quote is
-    joined directly (the text csv would write, 30 × faster); else csv writes it.
+    joined directly (the text csv would write, without its per-row calls); else csv writes it.
     """
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
