@@ -14,6 +14,7 @@ import os
 import signal
 import sys
 from types import FrameType
+from typing import Any
 
 #: The exit status of an interrupted command (128 + SIGINT).
 EXIT_INTERRUPTED = 130
@@ -28,10 +29,24 @@ def on_sigint(signum: int, frame: FrameType | None) -> None:
     raise KeyboardInterrupt
 
 
+def _unraisable(info: Any) -> None:
+    """``sys.unraisablehook``: no traceback for a Ctrl-C Python could not raise.
+
+    A KeyboardInterrupt raised where nothing can catch it (a weakref callback of the
+    import machinery, a ``__del__``) is passed to this hook, which prints a traceback.
+    :func:`on_sigint` has recorded it, and :func:`checkpoint` raises it again, so it is
+    dropped quietly; anything else is printed as Python prints it.
+    """
+    if info.exc_type is KeyboardInterrupt and _received:
+        return
+    sys.__unraisablehook__(info)
+
+
 def install() -> None:
     """Make :func:`on_sigint` the SIGINT handler, unless SIGINT is ignored or handled."""
     if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
         signal.signal(signal.SIGINT, on_sigint)
+        sys.unraisablehook = _unraisable
 
 
 def received() -> bool:

@@ -164,3 +164,28 @@ def test_a_worker_is_forked_with_sigint_blocked(monkeypatch) -> None:
         assert list(executor.map(abs, [-1, -2])) == [1, 2]
     assert len(masks) == 2 and all(signal.SIGINT in m for m in masks)
     assert signal.SIGINT not in signal.pthread_sigmask(signal.SIG_BLOCK, [])
+
+
+def test_a_ctrl_c_that_python_cannot_raise_prints_no_traceback() -> None:
+    """A Ctrl-C landing in a weakref callback (as in the import machinery's) cannot be
+    raised; Python hands it to ``sys.unraisablehook``, which would print a traceback. It
+    is recorded (a later checkpoint raises it) and dropped quietly; another error is not."""
+    code = (
+        "import os, signal, sys, weakref\n"
+        "from ikcompare import interrupt\n"
+        "interrupt.install()\n"
+        "class A: pass\n"
+        "def cb(_):\n"
+        "    os.kill(os.getpid(), signal.SIGINT)\n"
+        "    for _ in range(10**6): pass\n"  # the handler runs here, inside the callback
+        "def bad(_): raise ValueError('kept')\n"
+        "a = A(); r = weakref.ref(a, cb); del a\n"
+        "print('received', interrupt.received(), flush=True)\n"
+        "b = A(); s = weakref.ref(b, bad); del b\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False
+    )
+    assert proc.stdout == "received True\n"
+    assert "KeyboardInterrupt" not in proc.stderr
+    assert "ValueError: kept" in proc.stderr  # other unraisable errors still printed
