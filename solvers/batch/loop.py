@@ -52,7 +52,8 @@ from ikcompare.solvers.core.task_space import TASK_SPACES
 #: Targets per block.
 BLOCK = 32768
 #: At most this many problems still iterating in a start: they go to the per-target
-#: solver (``tail``). Measured with ``ikcompare bench --tail`` (see ``docs/DECISIONS.md``).
+#: solver (``tail``). Measured (``docs/DECISIONS.md``): on 2000 RRR targets from random
+#: starts, 0, 16, 64, 256 and 1024 in one process, 16 is fastest at the default cap.
 TAIL = 16
 #: Code of a problem handed to the per-target solver (not a status).
 _HANDED = -2
