@@ -41,7 +41,7 @@ from ikcompare.solvers.core.loop import run
 from ikcompare.solvers.core.method import BatchStepper
 from ikcompare.solvers.core.problem import IKProblem, JointBox, Kinematics, pinocchio_kinematics
 from ikcompare.solvers.core.result import CONVERGED, STATUS_CODES, FloatArray, IKResult
-from ikcompare.solvers.core.targets import target_sizes
+from ikcompare.solvers.core.targets import plain_values, target_sizes
 from ikcompare.solvers.methods import three_joint_kernel, two_joint_kernel
 from ikcompare.solvers.methods.registry import METHODS
 from ikcompare.solvers.peers.config import PeerConfig
@@ -50,25 +50,6 @@ from ikcompare.solvers.solver_protocol import AnySolver
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
-
-#: The containers and number types the two-joint fast path takes as they are; anything
-#: else goes through the validation of the general path.
-_REALS = frozenset({float, int, np.float64, np.float32, np.int64, np.int32})
-
-
-def _plain(v: object) -> list[Any] | tuple[Any, ...] | None:
-    """``v`` as a flat sequence of plain real numbers, or None (then the general path checks)."""
-    kind = type(v)
-    if kind is np.ndarray:
-        if v.ndim != 1:  # type: ignore[attr-defined]
-            return None
-        v = v.tolist()  # type: ignore[attr-defined]
-    elif kind is not tuple and kind is not list:
-        return None
-    for x in v:  # type: ignore[attr-defined]
-        if type(x) not in _REALS:
-            return None
-    return v  # type: ignore[return-value]
 
 
 #: Largest number of solvers :func:`run_solver` keeps per model.
@@ -147,7 +128,7 @@ class Solver:
             TargetError, SolverError: the target or ``q0`` is malformed.
         """
         if self._kernel is not None or self._kernel3 is not None:
-            t, q = _plain(target), _plain(q0)
+            t, q = plain_values(target), plain_values(q0)
             if t is not None and q is not None and math.isfinite(sum(t) + sum(q)):
                 if self._kernel is not None and len(t) == 2 and len(q) == 2:
                     return self._kernel(float(t[0]), float(t[1]), float(q[0]), float(q[1]))

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -61,5 +62,21 @@ class IKResult:
 
 
 def limit_violation(q: FloatArray, lower: FloatArray, upper: FloatArray) -> float:
-    """Largest distance of ``q`` outside ``[lower, upper]`` (0 when inside)."""
+    r"""Largest distance of ``q`` outside ``[lower, upper]`` (0 when inside).
+
+    :math:`\max(0, \max_i (l_i - q_i), \max_i (q_i - u_i))`, in plain floats for one
+    finite 1-D ``q`` (the same differences and maxima as numpy's, without its per-call
+    cost), else with numpy (NaN, a batch).
+    """
+    if type(q) is np.ndarray and q.ndim == 1 and q.size <= _PLAIN_MAX:
+        qs, lo, hi = q.tolist(), lower.tolist(), upper.tolist()
+        if len(lo) == len(qs) == len(hi) and math.isfinite(sum(qs)):
+            below = max([a - b for a, b in zip(lo, qs, strict=True)], default=-math.inf)
+            above = max([b - a for a, b in zip(hi, qs, strict=True)], default=-math.inf)
+            if math.isfinite(below) and math.isfinite(above):
+                return float(max(0.0, below, above))
     return float(max(0.0, float(np.max(lower - q)), float(np.max(q - upper))))
+
+
+#: Largest q the plain-float :func:`limit_violation` takes (a planar chain's joints).
+_PLAIN_MAX = 16

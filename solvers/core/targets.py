@@ -18,6 +18,31 @@ from ikcompare.models.exceptions import SolverError, TargetError
 MAX_BATCH = 10_000_000
 
 
+#: The number types the fast paths (the kernels, the peers) take as they are; anything
+#: else goes through the full validation.
+_REALS = frozenset({float, int, np.float64, np.float32, np.int64, np.int32})
+
+
+def plain_values(v: object) -> list[Any] | tuple[Any, ...] | None:
+    """``v`` as a flat sequence of plain real numbers, or None (then the full checks run).
+
+    A 1-D float or int array, list or tuple of :data:`_REALS` passes (an array as its
+    ``tolist()``); a string, a bool, a complex number, a nested or other container does
+    not. Finiteness is the caller's test (one ``math.isfinite`` of a sum).
+    """
+    kind = type(v)
+    if kind is np.ndarray:
+        if v.ndim != 1:  # type: ignore[attr-defined]
+            return None
+        v = v.tolist()  # type: ignore[attr-defined]
+    elif kind is not tuple and kind is not list:
+        return None
+    for x in v:  # type: ignore[attr-defined]
+        if type(x) not in _REALS:
+            return None
+    return v  # type: ignore[return-value]
+
+
 #: Array kinds that hold real numbers (float, signed and unsigned integers).
 REAL_KINDS = "fiu"
 

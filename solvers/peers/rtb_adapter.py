@@ -9,7 +9,9 @@ so ``tol = ½ tol²`` is :math:`\|e\| \le` tol. With joint limits, a search that
 converges outside them is rejected and a new one starts from a random q,
 up to ``slimit`` searches: S = 1 is one search (``rtb_ik_LM``), S = 100 is
 roboticstoolbox's default (``rtb_ik_LM_restarts``, its own restarts). On
-failure the C++ solver returns a random q, not its last iterate.
+failure the C++ solver returns a random q, not its last iterate. The wall time of the
+``ik_LM`` call alone is kept in the result's extras (:data:`CALL_TIME`): ``bench``
+compares every solver's whole ``solve`` call with it.
 
 **Reproducible.** The C++ solver draws its random restarts and the q it returns on
 failure from the C library's ``rand()``, which nothing seeds. Before every call the
@@ -25,6 +27,8 @@ import ctypes.util
 import functools
 import io
 import math
+import struct
+import time
 import zlib
 from typing import TYPE_CHECKING, Any
 
@@ -37,6 +41,9 @@ if TYPE_CHECKING:
     from ikcompare.models import ChainModel
     from ikcompare.solvers.core.result import FloatArray
 
+#: The result's extras key of the library call's own wall time [s]: ``ETS.ik_LM`` alone,
+#: without the adapter's conversions and seeding (the bench's reference latency).
+CALL_TIME = "library_call_s"
 #: roboticstoolbox's own default number of searches.
 RTB_SLIMIT = 100
 MASK = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
@@ -56,9 +63,13 @@ _LIBC = _libc()
 
 
 def call_seed(target: tuple[float, ...], q0: FloatArray) -> int:
-    """The ``srand`` seed of one call: CRC-32 of its target and start (as float64 bytes)."""
-    data = np.concatenate([np.asarray(target, np.float64), np.asarray(q0, np.float64)])
-    return zlib.crc32(data.tobytes())
+    """The ``srand`` seed of one call: CRC-32 of its target and start (as float64 bytes).
+
+    The bytes are numpy's float64 ``tobytes()`` of target then q0 (native order), packed
+    by :mod:`struct` (a few µs less per call than concatenating arrays).
+    """
+    values = [*map(float, target), *np.asarray(q0, np.float64).tolist()]
+    return zlib.crc32(struct.pack(f"={len(values)}d", *values))
 
 
 class RtbCore:
@@ -87,6 +98,7 @@ class RtbCore:
         s = self.settings
         if _LIBC is not None:  # its restarts and its failure q come from rand(): seed it
             _LIBC.srand(call_seed(target, q0))
+        start = time.perf_counter()
         sol = self.ets.ik_LM(
             tep,
             q0=np.asarray(q0, dtype=np.float64),
@@ -96,6 +108,7 @@ class RtbCore:
             mask=POSE_MASK if pose else MASK,
             joint_limits=True,
         )
+        call_s = time.perf_counter() - start
         q = np.array(sol.q, dtype=np.float64)
         ok = bool(sol.success)
         # its residual is E = 1/2 e^T W e: |e| = sqrt(2E), by its own FK (on failure, of the
@@ -115,7 +128,7 @@ class RtbCore:
             err,
             int(sol.iterations),
             max(0, int(sol.searches) - 1),
-            {"reason": str(sol.reason)},
+            {"reason": str(sol.reason), CALL_TIME: call_s},
         )
 
 

@@ -8,14 +8,17 @@ target. Only position targets (its config: :mod:`peer_config`).
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from ikcompare.models.exceptions import PeerNotInstalledError, SolverError
 from ikcompare.solvers.batch.result import BatchResult, batch_inputs, solve_each
 from ikcompare.solvers.core.result import FloatArray, IKResult, limit_violation
-from ikcompare.solvers.core.targets import check_q0, check_target, target_sizes
+from ikcompare.solvers.core.targets import check_q0, check_target, plain_values, target_sizes
 from ikcompare.solvers.peers.config import PEER_KEYS, PeerConfig, resolve_peer
 from ikcompare.solvers.peers.info import PeerCore
 from ikcompare.solvers.peers.registry import missing
@@ -77,12 +80,7 @@ class PeerSolver:
 
     def solve(self, target: Sequence[float], q0: Sequence[float] | FloatArray) -> IKResult:
         """Run the library once for ``target`` (a position, or a pose where it takes one)."""
-        t = check_target(target)
-        if len(t) not in self.target_sizes:
-            kind = {(2,): "position targets (x, y) only", (3,): "pose targets (x, y, phi) only"}
-            what = kind.get(self.target_sizes, "no target of this chain")
-            raise SolverError(f"target {list(t)}: {self.spec} takes {what} here", value=t)
-        q = check_q0(q0, self.model.nq, self.model.chain.name)
+        t, q = self._inputs(target, q0)
         start = time.perf_counter()
         out = self.core.solve(t, q)
         elapsed = time.perf_counter() - start
@@ -100,3 +98,30 @@ class PeerSolver:
             restarts=out.restarts,
             extras=extras,
         )
+
+    def _inputs(
+        self, target: Sequence[float], q0: Sequence[float] | FloatArray
+    ) -> tuple[tuple[float, ...], FloatArray]:
+        """The checked target (floats) and q0 (a float64 array).
+
+        Plain finite numbers of the right lengths pass at once (as the solvers' kernels
+        take them, so a peer's latency does not carry ikcompare's slower checks);
+        anything else gets the full validation and its error message.
+        """
+        t, q = plain_values(target), plain_values(q0)
+        if (
+            t is not None
+            and q is not None
+            and len(t) in self.target_sizes
+            and len(q) == self.model.nq
+            and math.isfinite(sum(t) + sum(q))
+        ):
+            return tuple(float(v) for v in t), np.array(q, dtype=np.float64)
+        checked = check_target(target)
+        if len(checked) not in self.target_sizes:
+            kind = {(2,): "position targets (x, y) only", (3,): "pose targets (x, y, phi) only"}
+            what = kind.get(self.target_sizes, "no target of this chain")
+            raise SolverError(
+                f"target {list(checked)}: {self.spec} takes {what} here", value=checked
+            )
+        return checked, check_q0(q0, self.model.nq, self.model.chain.name)

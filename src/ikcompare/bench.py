@@ -3,8 +3,9 @@
 It is the project's speed record: per solver its **latency** (one ``solve`` call, p50
 and p95, the solvers interleaved target by target, as the reports define it), its
 **throughput** (time per target in its fastest mode) and its latency's ratio to
-``peer:rtb_ik_LM``'s when that peer is installed (roboticstoolbox's C++ ``ik_LM``,
-timed through ikcompare's adapter, as every peer is judged).
+``peer:rtb_ik_LM``'s when that peer is installed: roboticstoolbox's C++ ``ik_LM``, its
+library call alone, timed inside the adapter on the same targets and starts in the same
+interleaved pass (:func:`speed_record`).
 
 Per chain, on seeded targets reachable within the limits (:math:`t = FK(q^*)`,
 :math:`q^*` uniform in the limits) from uniform random legal starts:
@@ -39,6 +40,7 @@ from ikcompare.provenance import provenance, provenance_lines
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.closed_form.vectorized import rr_vectorized
 from ikcompare.solvers.config.presets import PRESETS
+from ikcompare.solvers.peers.rtb_adapter import CALL_TIME
 from ikcompare.solvers.qp.registry import DIRECT_BACKENDS, EXACT
 from ikcompare.solvers.solver import make_solver
 
@@ -223,6 +225,9 @@ def solver_rows(
         iterations=float(np.median([r.iterations for r in results])) if kk else None,
         violations=int((~within).sum()),
     )
+    calls = [r.extras[CALL_TIME] * 1e6 for r in results if CALL_TIME in r.extras]
+    if calls and len(calls) == kk:
+        scalar["library_call_us_p50"] = float(np.median(calls))
     if not solver.batch_reason:
         holder: list[Any] = []
 
@@ -253,15 +258,30 @@ def solver_rows(
 REFERENCE_PEER = "peer:rtb_ik_LM"
 
 
+def _reference_us(row: Row | None) -> float | None:
+    """The reference latency [µs]: ``ETS.ik_LM``'s own call, p50 (its whole solve if untimed)."""
+    if row is None:
+        return None
+    call = row.get("library_call_us_p50")
+    return float(call if call is not None else row["us_per_target_p50"])
+
+
 def speed_record(rows: Sequence[Row]) -> list[Row]:
-    """Per solver: latency (p50, p95 of one call), throughput, ratio to :data:`REFERENCE_PEER`.
+    """Per solver: latency (p50, p95 of one call), throughput, ratio to the reference.
 
     Throughput: the batch row's time per target where the solver batches, else its
     latency p50 (a per-target solver's fastest mode is one call per target).
+
+    The reference is :data:`REFERENCE_PEER`'s library call alone: ``ETS.ik_LM`` timed
+    inside the adapter (:data:`~ikcompare.solvers.peers.rtb_adapter.CALL_TIME`), without
+    the adapter's input checks, conversions and seeding, in the same interleaved pass. A
+    solver's ratio is its whole ``solve`` call over that call (the peer's own ratio is
+    above 1 by its adapter's cost): the strict comparison, which no adapter overhead of
+    ikcompare's can flatter.
     """
     scalar = {r["solver"]: r for r in rows if r["mode"] == "scalar" and r["success"] is not None}
     batch = {r["solver"]: r for r in rows if r["mode"] == "batch" and r["success"] is not None}
-    ref = scalar.get(REFERENCE_PEER)
+    ref = _reference_us(scalar.get(REFERENCE_PEER))
     out = []
     for name, r in scalar.items():
         b = batch.get(name)
@@ -275,9 +295,8 @@ def speed_record(rows: Sequence[Row]) -> list[Row]:
                 "throughput_us": float(b["us_per_target_p50"]) if b else lat,
                 "throughput_mode": "batch" if b else "scalar",
                 "success": r["success"],
-                "latency_ratio_to_reference": (
-                    lat / float(ref["us_per_target_p50"]) if ref is not None else None
-                ),
+                "latency_ratio_to_reference": lat / ref if ref is not None else None,
+                "reference_us_p50": ref,
             }
         )
     return out
@@ -415,14 +434,17 @@ def format_bench(
 
 def format_record(rows: Sequence[Row]) -> str:
     """The speed record of one chain: latency, throughput and the ratio to the reference."""
+    record = speed_record(rows)
+    ref = record[0]["reference_us_p50"] if record else None
     lines = [
         f"speed record: latency = one solve call, solvers interleaved target by target; "
         f"throughput = time per target in the fastest mode; x ref = latency / "
-        f"{REFERENCE_PEER}'s (through ikcompare's adapter)",
+        f"{REFERENCE_PEER}'s library call alone (ETS.ik_LM timed inside the adapter"
+        + (f": {ref:.2f} us p50)" if ref is not None else "; not run)"),
         f"{'solver':<38} {'latency p50':>11} {'p95':>9} {'throughput':>10} {'mode':<6} "
         f"{'x ref':>6} {'success':>8}",
     ]
-    for r in speed_record(rows):
+    for r in record:
         ratio = r["latency_ratio_to_reference"]
         lines.append(
             f"{r['solver']:<38} {r['latency_us_p50']:>11.2f} {r['latency_us_p95']:>9.1f} "
@@ -444,6 +466,7 @@ RECORD_KEYS = (
     "throughput_us",
     "throughput_mode",
     "latency_ratio_to_reference",
+    "reference_us_p50",
 )
 
 

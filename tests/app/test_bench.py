@@ -21,7 +21,7 @@ def test_bench_rows_json_and_success_tolerance() -> None:
         assert set(r) == {"solver", "mode", "targets", "us_per_target_p50", "success",
                           "task_space", "latency_us_p50", "latency_us_p95", "latency_targets",
                           "throughput_us", "throughput_mode",
-                          "latency_ratio_to_reference"}  # fmt: skip
+                          "latency_ratio_to_reference", "reference_us_p50"}  # fmt: skip
         assert r["us_per_target_p50"] > 0
     # the speed record: latency from the scalar row, throughput from the fastest mode
     for s in ("dls", "qp[backend=osqp]"):
@@ -30,6 +30,7 @@ def test_bench_rows_json_and_success_tolerance() -> None:
         assert sc["latency_targets"] == sc["targets"]  # 30, or 20 where a solve took > 500 µs
         assert sc["latency_us_p95"] >= sc["latency_us_p50"]
         assert sc["latency_ratio_to_reference"] is None  # roboticstoolbox was not run
+        assert sc["reference_us_p50"] is None
     assert rows[("dls", "batch")]["throughput_us"] == rows[("dls", "batch")]["us_per_target_p50"]
     assert rows[("dls", "scalar")]["throughput_mode"] == "batch"
     osqp = rows[("qp[backend=osqp]", "scalar")]
@@ -60,11 +61,22 @@ def test_the_speed_record_names_the_reference_ratio() -> None:
 
     rows = run_bench(["rr_limited"], 40, 0, ["dls", "peer:rtb_ik_LM"], scalar_targets=20)[0][1]
     record = {r["solver"]: r for r in speed_record(rows)}
-    assert record["peer:rtb_ik_LM"]["latency_ratio_to_reference"] == 1.0
-    ratio = record["dls"]["latency_ratio_to_reference"]
-    assert ratio == record["dls"]["latency_us_p50"] / record["peer:rtb_ik_LM"]["latency_us_p50"]
+    # the reference is ik_LM's library call alone, timed inside the adapter: below the
+    # peer's whole solve call, so the peer's own ratio is above 1 by its adapter's cost
+    peer = {(r["solver"], r["mode"]): r for r in rows}[("peer:rtb_ik_LM", "scalar")]
+    ref = peer["library_call_us_p50"]
+    assert 0 < ref < record["peer:rtb_ik_LM"]["latency_us_p50"]
+    assert record["peer:rtb_ik_LM"]["latency_ratio_to_reference"] > 1.0
+    for name in ("dls", "peer:rtb_ik_LM"):
+        assert record[name]["reference_us_p50"] == ref
+        ratio = record[name]["latency_ratio_to_reference"]
+        assert ratio == record[name]["latency_us_p50"] / ref
+    assert (
+        "library_call_us_p50" not in {(r["solver"], r["mode"]): r for r in rows}[("dls", "scalar")]
+    )
     text = format_bench([(load_chain("rr_limited"), rows)], 40, 0, Tolerances(), [], 20)
     assert "speed record" in text and "peer:rtb_ik_LM" in text
+    assert f"library call alone (ETS.ik_LM timed inside the adapter: {ref:.2f} us p50)" in text
 
 
 def test_bench_on_pose_targets(capsys) -> None:

@@ -12,7 +12,12 @@ import pytest
 
 from ikcompare.compare.verify import verify
 from ikcompare.models import load_chain, make_chain
-from ikcompare.models.exceptions import ChainError, SolverError, UnknownSolverError
+from ikcompare.models.exceptions import (
+    ChainError,
+    SolverError,
+    TargetError,
+    UnknownSolverError,
+)
 from ikcompare.models.urdf_writer import TIP_LINK, chain_urdf
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.peers.registry import PEERS, missing, peer_names
@@ -112,6 +117,49 @@ def test_rtb_own_flag_and_restarts_are_recorded() -> None:
     assert all(r.claimed_success for r in outs)
     pink = make_solver(model, "peer:pink").solve((1.2, 0.4), np.array([0.0, 0.1]))
     assert pink.extras["own_flag"] is None  # pink has no success flag of its own
+
+
+def test_the_peer_fast_path_equals_the_checked_path_and_refuses_bad_input() -> None:
+    """Plain numbers (list, tuple, 1-D array) take the fast path with the same answer;
+    anything else (NaN, a string, a bool, a wrong length, a 2-D array) the full checks."""
+    model = load_chain("rrr").build()
+    solver = make_solver(model, "peer:rtb_ik_LM")
+    rng = np.random.default_rng(3)
+    for _ in range(20):
+        t = rng.uniform(-1.5, 1.5, 2)
+        q = rng.uniform(-2.5, 2.5, 3)
+        ref = solver.solve(t.reshape(1, 2)[0].copy(), q.reshape(3, 1))  # (3, 1): full checks
+        for tt, qq in ((t, q), (t.tolist(), q.tolist()), (tuple(t), tuple(q))):
+            r = solver.solve(tt, qq)
+            assert np.array_equal(r.q, ref.q) and (r.status, r.iterations) == (
+                ref.status, ref.iterations,
+            )  # fmt: skip
+            assert r.max_limit_violation == ref.max_limit_violation
+        assert r.extras["library_call_s"] > 0
+    for bad, what in (([1.0, math.nan], "finite"), ([1.0, True], "True"), ("ab", "string"),
+                      ([1.0, 0.2, 0.3, 0.4], "4 values")):  # fmt: skip
+        with pytest.raises((SolverError, TargetError), match=what):
+            solver.solve(bad, np.zeros(3))
+    with pytest.raises(SolverError, match="expected 3"):
+        solver.solve([1.0, 0.2], [0.0, 0.0])
+    with pytest.raises(SolverError, match="finite"):
+        solver.solve([1.0, 0.2], [0.0, math.inf, 0.0])
+
+
+def test_limit_violation_in_plain_floats_equals_numpys() -> None:
+    """The one-q path gives numpy's value bit for bit, inside, outside, NaN and ±inf."""
+    from ikcompare.solvers.core.result import limit_violation
+
+    rng = np.random.default_rng(5)
+    lower, upper = np.array([-2.5, 0.1, -math.pi]), np.array([2.5, 2.6, math.pi])
+    cases = [rng.uniform(-4, 4, 3) for _ in range(500)]
+    cases += [np.array([math.nan, 0.0, 0.0]), np.array([math.inf, 0.0, 0.0]), lower, upper]
+    for q in cases:
+        ref = float(max(0.0, float(np.max(lower - q)), float(np.max(q - upper))))
+        got = limit_violation(q, lower, upper)
+        assert (got == ref) or (math.isnan(got) and math.isnan(ref))
+    half = (np.array([-math.inf, 0.0]), np.array([math.inf, 1.0]))
+    assert limit_violation(np.array([5.0, 1.5]), *half) == 0.5
 
 
 def test_peer_specs_and_misuse() -> None:
