@@ -61,6 +61,22 @@ class IKResult:
         return self.status == CONVERGED
 
 
+#: The extras key [s] under which an adapter keeps its library's own call time, when it
+#: can time that call alone (roboticstoolbox's ``ETS.ik_LM``).
+LIBRARY_CALL_S = "library_call_s"
+
+
+def call_latency_s(result: IKResult, wall_s: float) -> float:
+    """The latency [s] of the call that returned ``result``, whose wall time was ``wall_s``.
+
+    A peer whose adapter timed its library's own call (:data:`LIBRARY_CALL_S`) is charged
+    that call alone: what a user of that library pays, without ikcompare's Python around
+    it. Every other solver is charged the whole ``solve`` call.
+    """
+    call = result.extras.get(LIBRARY_CALL_S)
+    return float(call) if isinstance(call, float) else wall_s
+
+
 def limit_violation(q: FloatArray, lower: FloatArray, upper: FloatArray) -> float:
     r"""Largest distance of ``q`` outside ``[lower, upper]`` (0 when inside).
 

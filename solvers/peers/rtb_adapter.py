@@ -10,8 +10,9 @@ converges outside them is rejected and a new one starts from a random q,
 up to ``slimit`` searches: S = 1 is one search (``rtb_ik_LM``), S = 100 is
 roboticstoolbox's default (``rtb_ik_LM_restarts``, its own restarts). On
 failure the C++ solver returns a random q, not its last iterate. The wall time of the
-``ik_LM`` call alone is kept in the result's extras (:data:`CALL_TIME`): ``bench``
-compares every solver's whole ``solve`` call with it.
+``ik_LM`` call alone is kept in the result's extras (``LIBRARY_CALL_S``): it is this
+peer's latency and time per solve in the reports and in ``bench``, without ikcompare's
+Python around it.
 
 **Reproducible.** The C++ solver draws its random restarts and the q it returns on
 failure from the C library's ``rand()``, which nothing seeds. Before every call the
@@ -34,16 +35,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ikcompare.solvers.core.result import CONVERGED, MAX_ITERATIONS
+from ikcompare.solvers.core.result import CONVERGED, LIBRARY_CALL_S, MAX_ITERATIONS
 from ikcompare.solvers.peers.info import PeerInfo, PeerOutcome, PeerSettings
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
     from ikcompare.solvers.core.result import FloatArray
 
-#: The result's extras key of the library call's own wall time [s]: ``ETS.ik_LM`` alone,
-#: without the adapter's conversions and seeding (the bench's reference latency).
-CALL_TIME = "library_call_s"
 #: roboticstoolbox's own default number of searches.
 RTB_SLIMIT = 100
 MASK = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0])
@@ -128,7 +126,7 @@ class RtbCore:
             err,
             int(sol.iterations),
             max(0, int(sol.searches) - 1),
-            {"reason": str(sol.reason), CALL_TIME: call_s},
+            {"reason": str(sol.reason), LIBRARY_CALL_S: call_s},
         )
 
 

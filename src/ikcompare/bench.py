@@ -5,7 +5,8 @@ and p95, the solvers interleaved target by target, as the reports define it), it
 **throughput** (time per target in its fastest mode) and its latency's ratio to
 ``peer:rtb_ik_LM``'s when that peer is installed: roboticstoolbox's C++ ``ik_LM``, its
 library call alone, timed inside the adapter on the same targets and starts in the same
-interleaved pass (:func:`speed_record`).
+interleaved pass (:func:`speed_record`); its whole call through ikcompare's adapter is
+given beside it.
 
 Per chain, on seeded targets reachable within the limits (:math:`t = FK(q^*)`,
 :math:`q^*` uniform in the limits) from uniform random legal starts:
@@ -40,7 +41,7 @@ from ikcompare.provenance import provenance, provenance_lines
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.closed_form.vectorized import rr_vectorized
 from ikcompare.solvers.config.presets import PRESETS
-from ikcompare.solvers.peers.rtb_adapter import CALL_TIME
+from ikcompare.solvers.core.result import LIBRARY_CALL_S, call_latency_s
 from ikcompare.solvers.qp.registry import DIRECT_BACKENDS, EXACT
 from ikcompare.solvers.solver import make_solver
 
@@ -172,19 +173,21 @@ def _p95(us: Sequence[float]) -> float:
 
 def latency_pass(
     solvers: Sequence[Any], targets: np.ndarray, q0: np.ndarray, k: int
-) -> list[tuple[list[Any], list[float]]]:
-    """Per solver, its results and one-call times [µs] on the first targets, interleaved.
+) -> list[tuple[list[Any], list[float], list[float]]]:
+    """Per solver, its results, latencies and whole-call times [µs] on the first targets.
 
     The reports' latency (DEFINITIONS.md): one ``solve`` call timed call by call, the
     solvers taking turns target by target (their order rotates), so a slow phase of a
-    shared machine falls on all of them alike. A solver slower than :data:`SLOW_US`
-    (median of its first :data:`PROBE` calls) stops at :data:`SLOW_FRACTION` of ``k``.
+    shared machine falls on all of them alike; a peer whose adapter times its library's
+    own call is charged that call (:func:`call_latency_s`), and the whole call through the
+    adapter is kept beside it. A solver slower than :data:`SLOW_US` (median of its first
+    :data:`PROBE` calls) stops at :data:`SLOW_FRACTION` of ``k``.
     """
-    out: list[tuple[list[Any], list[float]]] = [([], []) for _ in solvers]
+    out: list[tuple[list[Any], list[float], list[float]]] = [([], [], []) for _ in solvers]
     stop = [k] * len(solvers)
     for i in range(k):
         if i == min(k, PROBE):
-            for j, (_, us) in enumerate(out):
+            for j, (_, us, _) in enumerate(out):
                 if us and float(np.median(us)) > SLOW_US:
                     stop[j] = min(k, max(PROBE, int(k * SLOW_FRACTION)))
         for turn in range(len(solvers)):
@@ -193,8 +196,10 @@ def latency_pass(
                 continue
             start = time.perf_counter_ns()
             res = solvers[j].solve(targets[i], q0[i])
-            out[j][1].append((time.perf_counter_ns() - start) / 1e3)
+            wall = (time.perf_counter_ns() - start) / 1e9
             out[j][0].append(res)
+            out[j][1].append(call_latency_s(res, wall) * 1e6)
+            out[j][2].append(wall * 1e6)
     return out
 
 
@@ -206,8 +211,13 @@ def solver_rows(
     targets: np.ndarray,
     q0: np.ndarray,
     tol: Tolerances,
+    wall_us: Sequence[float] = (),
 ) -> list[Row]:
-    """A solver's rows: batched on all targets (where it can), and its latency pass."""
+    """A solver's rows: batched on all targets (where it can), and its latency pass.
+
+    ``us``: its latencies; ``wall_us``: the whole calls' wall times (they differ for a peer
+    charged its library's own call, whose scalar row then gives ``adapter_call_us_p50``).
+    """
     rows: list[Row] = []
     spec = solver.spec
     n, kk = targets.shape[0], len(results)
@@ -225,9 +235,8 @@ def solver_rows(
         iterations=float(np.median([r.iterations for r in results])) if kk else None,
         violations=int((~within).sum()),
     )
-    calls = [r.extras[CALL_TIME] * 1e6 for r in results if CALL_TIME in r.extras]
-    if calls and len(calls) == kk:
-        scalar["library_call_us_p50"] = float(np.median(calls))
+    if kk and any(LIBRARY_CALL_S in r.extras for r in results):
+        scalar[ADAPTER_KEY] = float(np.median(wall_us))
     if not solver.batch_reason:
         holder: list[Any] = []
 
@@ -258,30 +267,22 @@ def solver_rows(
 REFERENCE_PEER = "peer:rtb_ik_LM"
 
 
-def _reference_us(row: Row | None) -> float | None:
-    """The reference latency [µs]: ``ETS.ik_LM``'s own call, p50 (its whole solve if untimed)."""
-    if row is None:
-        return None
-    call = row.get("library_call_us_p50")
-    return float(call if call is not None else row["us_per_target_p50"])
-
-
 def speed_record(rows: Sequence[Row]) -> list[Row]:
     """Per solver: latency (p50, p95 of one call), throughput, ratio to the reference.
 
     Throughput: the batch row's time per target where the solver batches, else its
     latency p50 (a per-target solver's fastest mode is one call per target).
 
-    The reference is :data:`REFERENCE_PEER`'s library call alone: ``ETS.ik_LM`` timed
-    inside the adapter (:data:`~ikcompare.solvers.peers.rtb_adapter.CALL_TIME`), without
-    the adapter's input checks, conversions and seeding, in the same interleaved pass. A
-    solver's ratio is its whole ``solve`` call over that call (the peer's own ratio is
-    above 1 by its adapter's cost): the strict comparison, which no adapter overhead of
-    ikcompare's can flatter.
+    The reference is :data:`REFERENCE_PEER`'s latency, which is its library call alone:
+    ``ETS.ik_LM`` timed inside the adapter (``LIBRARY_CALL_S``), without the adapter's
+    input checks, conversions and seeding, in the same interleaved pass. A solver's ratio
+    is its whole ``solve`` call over that call: no Python of ikcompare's around the
+    library can flatter it.
     """
     scalar = {r["solver"]: r for r in rows if r["mode"] == "scalar" and r["success"] is not None}
     batch = {r["solver"]: r for r in rows if r["mode"] == "batch" and r["success"] is not None}
-    ref = _reference_us(scalar.get(REFERENCE_PEER))
+    ref_row = scalar.get(REFERENCE_PEER)
+    ref = float(ref_row["us_per_target_p50"]) if ref_row is not None else None
     out = []
     for name, r in scalar.items():
         b = batch.get(name)
@@ -341,8 +342,8 @@ def bench_chain(
     for solver in built:  # warm-up: lazy imports and library set-up are not a solve's cost
         solver.solve(targets[0], q0[0])
     timed = latency_pass(built, targets, q0, k)
-    for solver, (results, us) in zip(built, timed, strict=True):
-        rows.extend(solver_rows(model, solver, results, us, targets, q0, tol))
+    for solver, (results, us, wall_us) in zip(built, timed, strict=True):
+        rows.extend(solver_rows(model, solver, results, us, targets, q0, tol, wall_us))
     return rows
 
 
@@ -436,11 +437,18 @@ def format_record(rows: Sequence[Row]) -> str:
     """The speed record of one chain: latency, throughput and the ratio to the reference."""
     record = speed_record(rows)
     ref = record[0]["reference_us_p50"] if record else None
+    adapter = next(
+        (r.get(ADAPTER_KEY) for r in rows
+         if r["solver"] == REFERENCE_PEER and r["mode"] == "scalar"),
+        None,
+    )  # fmt: skip
+    via = f"; its whole call through ikcompare's adapter {adapter:.2f} us" if adapter else ""
     lines = [
-        f"speed record: latency = one solve call, solvers interleaved target by target; "
-        f"throughput = time per target in the fastest mode; x ref = latency / "
-        f"{REFERENCE_PEER}'s library call alone (ETS.ik_LM timed inside the adapter"
-        + (f": {ref:.2f} us p50)" if ref is not None else "; not run)"),
+        f"speed record: latency = one solve call (a peer's library call alone where its "
+        f"adapter times it), solvers interleaved target by target; throughput = time per "
+        f"target in the fastest mode; x ref = latency / {REFERENCE_PEER}'s, its ETS.ik_LM call "
+        f"timed inside the adapter"
+        + (f": {ref:.2f} us p50{via}" if ref is not None else " (not run)"),
         f"{'solver':<38} {'latency p50':>11} {'p95':>9} {'throughput':>10} {'mode':<6} "
         f"{'x ref':>6} {'success':>8}",
     ]
@@ -458,6 +466,9 @@ def format_record(rows: Sequence[Row]) -> str:
 JSON_KEYS = ("solver", "mode", "targets", "us_per_target_p50", "success", "task_space")
 
 
+#: A peer's whole call through ikcompare's adapter [µs], p50, on its scalar row when its
+#: latency is its library's own call.
+ADAPTER_KEY = "adapter_call_us_p50"
 #: The speed record's keys on every ``bench --json`` row (null on the closed form's rows).
 RECORD_KEYS = (
     "latency_us_p50",
@@ -473,7 +484,8 @@ RECORD_KEYS = (
 def bench_json(results: Sequence[tuple[Chain, list[Row]]]) -> dict[str, Any]:
     """``bench --json``: per chain, its rows, each with its solver's speed record.
 
-    Row keys: :data:`JSON_KEYS`, then :data:`RECORD_KEYS` (:func:`speed_record`).
+    Row keys: :data:`JSON_KEYS`, then :data:`RECORD_KEYS` (:func:`speed_record`), and on
+    the scalar row of a peer charged its library's own call, ``adapter_call_us_p50``.
     """
     doc: dict[str, Any] = {}
     for chain, rows in results:
@@ -482,6 +494,7 @@ def bench_json(results: Sequence[tuple[Chain, list[Row]]]) -> dict[str, Any]:
             {
                 **{k: r[k] for k in JSON_KEYS},
                 **{k: record.get(r["solver"], {}).get(k) for k in RECORD_KEYS},
+                **({ADAPTER_KEY: r[ADAPTER_KEY]} if ADAPTER_KEY in r else {}),
             }
             for r in rows
         ]

@@ -61,22 +61,22 @@ def test_the_speed_record_names_the_reference_ratio() -> None:
 
     rows = run_bench(["rr_limited"], 40, 0, ["dls", "peer:rtb_ik_LM"], scalar_targets=20)[0][1]
     record = {r["solver"]: r for r in speed_record(rows)}
-    # the reference is ik_LM's library call alone, timed inside the adapter: below the
-    # peer's whole solve call, so the peer's own ratio is above 1 by its adapter's cost
+    # the reference is ik_LM's library call alone, timed inside the adapter: the peer's
+    # latency, below its whole call through ikcompare's adapter (kept beside it)
     peer = {(r["solver"], r["mode"]): r for r in rows}[("peer:rtb_ik_LM", "scalar")]
-    ref = peer["library_call_us_p50"]
-    assert 0 < ref < record["peer:rtb_ik_LM"]["latency_us_p50"]
-    assert record["peer:rtb_ik_LM"]["latency_ratio_to_reference"] > 1.0
+    ref = record["peer:rtb_ik_LM"]["latency_us_p50"]
+    assert 0 < ref < peer["adapter_call_us_p50"]
+    assert record["peer:rtb_ik_LM"]["latency_ratio_to_reference"] == 1.0
     for name in ("dls", "peer:rtb_ik_LM"):
         assert record[name]["reference_us_p50"] == ref
         ratio = record[name]["latency_ratio_to_reference"]
         assert ratio == record[name]["latency_us_p50"] / ref
     assert (
-        "library_call_us_p50" not in {(r["solver"], r["mode"]): r for r in rows}[("dls", "scalar")]
+        "adapter_call_us_p50" not in {(r["solver"], r["mode"]): r for r in rows}[("dls", "scalar")]
     )
     text = format_bench([(load_chain("rr_limited"), rows)], 40, 0, Tolerances(), [], 20)
     assert "speed record" in text and "peer:rtb_ik_LM" in text
-    assert f"library call alone (ETS.ik_LM timed inside the adapter: {ref:.2f} us p50)" in text
+    assert f"timed inside the adapter: {ref:.2f} us p50; its whole call" in text
 
 
 def test_bench_on_pose_targets(capsys) -> None:

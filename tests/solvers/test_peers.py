@@ -135,7 +135,8 @@ def test_the_peer_fast_path_equals_the_checked_path_and_refuses_bad_input() -> N
                 ref.status, ref.iterations,
             )  # fmt: skip
             assert r.max_limit_violation == ref.max_limit_violation
-        assert r.extras["library_call_s"] > 0
+        # its time is the library's own call, which is its latency in the reports
+        assert r.time_s == r.extras["library_call_s"] > 0
     for bad, what in (([1.0, math.nan], "finite"), ([1.0, True], "True"), ("ab", "string"),
                       ([1.0, 0.2, 0.3, 0.4], "4 values")):  # fmt: skip
         with pytest.raises((SolverError, TargetError), match=what):
@@ -144,6 +145,38 @@ def test_the_peer_fast_path_equals_the_checked_path_and_refuses_bad_input() -> N
         solver.solve([1.0, 0.2], [0.0, 0.0])
     with pytest.raises(SolverError, match="finite"):
         solver.solve([1.0, 0.2], [0.0, math.inf, 0.0])
+
+
+def test_a_peer_that_times_its_library_is_charged_that_call(monkeypatch) -> None:
+    """``call_latency_s``: the library's own call where the adapter timed it, else the wall
+    time. With 20 ms of adapter work outside ``ik_LM`` (its seed), the reports' latency
+    sample and the bench still charge roboticstoolbox its ``ik_LM`` call alone."""
+    import time
+
+    from ikcompare.bench import bench_json, run_bench
+    from ikcompare.compare.latency import latency_sample
+    from ikcompare.compare.plan import RunSpec, exact_solutions, make_chunks
+    from ikcompare.compare.targets import make_targets
+    from ikcompare.solvers.core.result import LIBRARY_CALL_S, call_latency_s
+    from ikcompare.solvers.peers import rtb_adapter
+
+    model = load_chain("rr_limited").build()
+    rtb = make_solver(model, "peer:rtb_ik_LM").solve((1.2, 0.4), [0.0, 0.1])
+    dls = make_solver(model, "dls").solve((1.2, 0.4), [0.0, 0.1])
+    assert call_latency_s(rtb, 1.0) == rtb.extras[LIBRARY_CALL_S] == rtb.time_s < 1.0
+    assert call_latency_s(dls, 1.0) == 1.0
+    seed = rtb_adapter.call_seed
+    monkeypatch.setattr(rtb_adapter, "call_seed", lambda t, q: (time.sleep(0.02), seed(t, q))[1])
+    chain = load_chain("rr_limited")
+    spec = RunSpec("rr_limited", chain, ("dls", "peer:rtb_ik_LM"), n_legal=2, n_disc=1)
+    targets = make_targets(chain, model, 2, 1, 0, False, 0)
+    chunks = make_chunks(spec, targets, exact_solutions(model, targets))
+    rows, us = latency_sample(spec, chunks, 10**9)
+    assert rows.size == us.size > 0
+    assert np.all(us < 15_000) and np.all(us > 0)  # µs: neither pays the 20 ms
+    doc = bench_json(run_bench([chain], 4, 0, ["peer:rtb_ik_LM"], scalar_targets=4))
+    row = {(r["solver"], r["mode"]): r for r in doc["rr_limited"]}[("peer:rtb_ik_LM", "scalar")]
+    assert row["latency_us_p50"] < 15_000 and row["adapter_call_us_p50"] >= 20_000
 
 
 def test_limit_violation_in_plain_floats_equals_numpys() -> None:

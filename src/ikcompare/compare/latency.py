@@ -4,11 +4,13 @@ The *latency sample* is the first :data:`LATENCY_TARGETS` targets of the run wit
 their start kinds (the first rows of ``results.csv.gz``). After every other task of the run
 has finished, in the main process alone, each item of the sample is solved by every
 solver once more, one ``solve(target, q0)`` call each, timed with
-:func:`time.perf_counter`; the solvers take turns item by item (their order rotates), so
-a slow phase of a shared machine falls on all of them alike. The call gives the result
-already in ``results.csv.gz`` (batched and per-target paths agree bit for bit), so only the
-time is kept: ``latency.csv``, one row per sampled ``results.csv.gz`` row. A sample solver
-(:class:`~ikcompare.compare.plan.RunSpec` ``sampled``) takes its turns on the items it ran.
+:func:`time.perf_counter` (a peer whose adapter times its library's own call is charged
+that call: :func:`~ikcompare.solvers.core.result.call_latency_s`); the solvers take
+turns item by item (their order rotates), so a slow phase of a shared machine falls on
+all of them alike. The call gives the result already in ``results.csv.gz`` (batched and
+per-target paths agree bit for bit), so only the time is kept: ``latency.csv``, one row
+per sampled ``results.csv.gz`` row. A sample solver (:class:`~ikcompare.compare.plan.RunSpec`
+``sampled``) takes its turns on the items it ran.
 
 *Throughput* (``timings.csv``) is the other figure: the time per target when the solver
 solves the whole target set in its fastest mode (a batched call's time divided by its
@@ -26,6 +28,7 @@ from ikcompare.compare.plan import Chunk, RunSpec
 from ikcompare.compare.worker import chunk_items, chunk_model, sample_chunk
 from ikcompare.interrupt import checkpoint
 from ikcompare.models.arrays import FloatArray
+from ikcompare.solvers.core.result import call_latency_s
 
 #: Targets of the latency sample (all their start kinds).
 LATENCY_TARGETS = 50
@@ -65,8 +68,8 @@ def latency_sample(
             for turn in range(len(turns)):
                 solver, row = turns[(k + turn) % len(turns)]  # the order rotates item by item
                 start = time.perf_counter()
-                solver.solve(target.values, q0)
-                times.append((time.perf_counter() - start) * 1e6)
+                res = solver.solve(target.values, q0)
+                times.append(call_latency_s(res, time.perf_counter() - start) * 1e6)
                 rows.append(row)
         first += len(items) * n_s
     order = np.argsort(np.array(rows, dtype=np.int64), kind="stable")
