@@ -66,6 +66,15 @@ class PeerSettings:
     max_iterations: int = 100
 
 
+#: :attr:`PeerInfo.timed` of an adapter whose loop drives the library (as a user calls it).
+WHOLE_CALL = "the adapter's whole solve call (its loop is how the library is called)"
+#: :attr:`PeerInfo.timed` of an adapter that times its library's one call alone.
+LIBRARY_CALL = (
+    "the library's call alone, timed inside the adapter (not ikcompare's input checks, "
+    "conversions, seeding and result around it)"
+)
+
+
 @dataclass(frozen=True)
 class PeerInfo:
     """An adapter and how it configures its library (documented in ``run.json``).
@@ -88,6 +97,9 @@ class PeerInfo:
         reproducible: Whether the same call returns the same q in every run (a library
             that races threads or stops on wall time does not: it is left out of the
             committed reports).
+        timed: What its latency and time per solve cover: the library's own call where
+            the adapter times it alone (its result's extra ``library_call_s``), else the
+            adapter's whole ``solve`` call.
     """
 
     name: str
@@ -104,6 +116,7 @@ class PeerInfo:
     make: Callable[[ChainModel, PeerSettings], PeerCore]
     target_sizes: tuple[int, ...] = (2,)
     reproducible: bool = True
+    timed: str = WHOLE_CALL
 
     def to_dict(self) -> dict[str, Any]:
         """The adapter's documentation (``config.adapter`` in ``run.json``)."""
@@ -116,4 +129,5 @@ class PeerInfo:
             "failure_signal": self.failure_signal,
             "on_failure": self.on_failure,
             "differs": self.differs,
+            "timed": self.timed,
         }

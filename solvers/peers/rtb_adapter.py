@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ikcompare.solvers.core.result import CONVERGED, LIBRARY_CALL_S, MAX_ITERATIONS
-from ikcompare.solvers.peers.info import PeerInfo, PeerOutcome, PeerSettings
+from ikcompare.solvers.peers.info import LIBRARY_CALL, PeerInfo, PeerOutcome, PeerSettings
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -163,6 +163,7 @@ def _info(name: str, slimit: int, summary: str) -> PeerInfo:
         ),
         make=functools.partial(_rtb_core, slimit),  # picklable: configs go to workers
         target_sizes=(2, 3),
+        timed=LIBRARY_CALL,
     )
 
 

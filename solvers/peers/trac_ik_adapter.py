@@ -20,12 +20,13 @@ from __future__ import annotations
 
 import functools
 import math
+import time
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ikcompare.solvers.core.result import CONVERGED, TIME_LIMIT
-from ikcompare.solvers.peers.info import PeerInfo, PeerOutcome, PeerSettings
+from ikcompare.solvers.core.result import CONVERGED, LIBRARY_CALL_S, TIME_LIMIT
+from ikcompare.solvers.peers.info import LIBRARY_CALL, PeerInfo, PeerOutcome, PeerSettings
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -54,14 +55,19 @@ class TracIkCore:
     def solve(self, target: tuple[float, ...], q0: FloatArray) -> PeerOutcome:
         """One ``pytracik.ik`` call from ``q0`` towards the pose ``target``."""
         x, y, phi = (float(v) for v in target)
-        out = self._ik(self.solver, np.asarray(q0, dtype=np.float64), x, y, 0.0, 0.0, 0.0,
-                       math.sin(0.5 * phi), math.cos(0.5 * phi))  # fmt: skip
+        start = np.asarray(q0, dtype=np.float64)
+        qz, qw = math.sin(0.5 * phi), math.cos(0.5 * phi)
+        began = time.perf_counter()
+        out = self._ik(self.solver, start, x, y, 0.0, 0.0, 0.0, qz, qw)
+        call_s = time.perf_counter() - began
         ok = float(out[0]) > 0.0
         q = np.array(out[1:], dtype=np.float64) if ok else np.asarray(q0, dtype=np.float64)
         tip = self._fk(self.solver, q)
         angle = math.remainder(phi - math.atan2(tip[1, 0], tip[0, 0]), 2.0 * math.pi)
         err = max(math.hypot(tip[0, 3] - x, tip[1, 3] - y), abs(angle))
-        return PeerOutcome(q, CONVERGED if ok else TIME_LIMIT, ok, ok, err, 0)
+        return PeerOutcome(
+            q, CONVERGED if ok else TIME_LIMIT, ok, ok, err, 0, extras={LIBRARY_CALL_S: call_s}
+        )
 
 
 def _core(solve_type: str, model: Any, settings: Any) -> TracIkCore:
@@ -85,6 +91,7 @@ def _info(name: str, solve_type: str) -> PeerInfo:
         make=functools.partial(_core, solve_type),
         target_sizes=(3,),
         reproducible=False,
+        timed=LIBRARY_CALL,
     )
 
 

@@ -159,12 +159,19 @@ def test_a_peer_that_times_its_library_is_charged_that_call(monkeypatch) -> None
     from ikcompare.compare.targets import make_targets
     from ikcompare.solvers.core.result import LIBRARY_CALL_S, call_latency_s
     from ikcompare.solvers.peers import rtb_adapter
+    from ikcompare.solvers.peers.info import LIBRARY_CALL, WHOLE_CALL
 
     model = load_chain("rr_limited").build()
     rtb = make_solver(model, "peer:rtb_ik_LM").solve((1.2, 0.4), [0.0, 0.1])
     dls = make_solver(model, "dls").solve((1.2, 0.4), [0.0, 0.1])
     assert call_latency_s(rtb, 1.0) == rtb.extras[LIBRARY_CALL_S] == rtb.time_s < 1.0
     assert call_latency_s(dls, 1.0) == 1.0
+    # run.json says what each peer's time covers (the report's Peer libraries table)
+    timed = {n: resolve_peer(f"peer:{n}").to_dict()["adapter"]["timed"] for n in PEERS}
+    assert timed["rtb_ik_LM"] == timed["trac_ik"] == LIBRARY_CALL
+    assert timed["pink"] == timed["ikpy"] == WHOLE_CALL
+    trac = make_solver(load_chain("rrr").build(), "peer:trac_ik").solve((1.2, 0.4, 0.3), [0.1] * 3)
+    assert trac.time_s == trac.extras[LIBRARY_CALL_S] > 0
     seed = rtb_adapter.call_seed
     monkeypatch.setattr(rtb_adapter, "call_seed", lambda t, q: (time.sleep(0.02), seed(t, q))[1])
     chain = load_chain("rr_limited")
@@ -249,3 +256,5 @@ def test_a_peers_report_is_byte_identical_run_twice(tmp_path) -> None:
     a = (tmp_path / "a" / "p" / "results.csv.gz").read_bytes()
     b = (tmp_path / "b" / "p" / "results.csv.gz").read_bytes()
     assert a == b and b"peer:rtb_ik_LM" in gzip.decompress(a)
+    report = (tmp_path / "a" / "p" / "report.md").read_text()
+    assert "| timed |" in report and "the library's call alone, timed inside the adapter" in report

@@ -135,10 +135,22 @@ def _peer_section(doc: Doc, run: dict[str, Any], per: dict[str, Any]) -> None:
         "Other IK libraries, each run on the URDF that ikcompare writes for this chain, with "
         "the same targets, initial guesses and limits, and judged by the same Pinocchio FK and "
         "limit check. Their own claim (a success flag where the library has one, else the "
-        "adapter's stop test on the library's own FK) is kept beside the verdict."
+        "adapter's stop test on the library's own FK) is kept beside the verdict. Its "
+        "latency and time per solve are what the column *timed* says: a library called "
+        "once per solve is charged that call alone, so no Python of ikcompare's around it "
+        "counts against it; the presets are charged their whole `solve` call."
     )
     doc.table(
-        ["solver", "version", "limits", "stop", "iteration cap", "failure signal", "on failure"],
+        [
+            "solver",
+            "version",
+            "limits",
+            "stop",
+            "iteration cap",
+            "failure signal",
+            "on failure",
+            "timed",
+        ],
         [
             [
                 f"`{e['solver']}`",
@@ -148,6 +160,7 @@ def _peer_section(doc: Doc, run: dict[str, Any], per: dict[str, Any]) -> None:
                 e["config"]["adapter"]["iteration_cap"],
                 e["config"]["adapter"]["failure_signal"],
                 e["config"]["adapter"]["on_failure"],
+                e["config"]["adapter"].get("timed", "the adapter's whole solve call"),
             ]
             for e in peers
         ],
