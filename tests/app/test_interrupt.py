@@ -184,8 +184,9 @@ def test_a_ctrl_c_that_python_cannot_raise_prints_no_traceback() -> None:
         "b = A(); s = weakref.ref(b, bad); del b\n"
     )
     proc = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False
-    )
+        [sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=False,
+        preexec_fn=_foreground,  # a background job's child inherits SIGINT ignored
+    )  # fmt: skip
     assert proc.stdout == "received True\n"
     assert "KeyboardInterrupt" not in proc.stderr
     assert "ValueError: kept" in proc.stderr  # other unraisable errors still printed
