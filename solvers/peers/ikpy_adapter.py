@@ -12,13 +12,14 @@ stop test on IKPy's own FK, and the iterations are IKPy's FK evaluations.
 from __future__ import annotations
 
 import io
+import time
 import warnings
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ikcompare.solvers.core.result import CONVERGED, STALLED
-from ikcompare.solvers.peers.info import PeerInfo, PeerOutcome, PeerSettings
+from ikcompare.solvers.core.result import CONVERGED, LIBRARY_CALL_S, STALLED
+from ikcompare.solvers.peers.info import LIBRARY_CALL, PeerInfo, PeerOutcome, PeerSettings
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -60,13 +61,17 @@ class IkpyCore:
         self.calls = 0
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")  # "initial position outside the bounds: clipped"
+            began = time.perf_counter()
             out = self.chain.inverse_kinematics(goal, initial_position=full)
+            call_s = time.perf_counter() - began
         calls = self.calls
         q = np.array(out[1 : 1 + self.n], dtype=np.float64)
         p = self.chain.forward_kinematics(out)[:3, 3]
         err = float(np.hypot(p[0] - goal[0], p[1] - goal[1]))
         ok = err <= self.settings.tol
-        return PeerOutcome(q, CONVERGED if ok else STALLED, ok, None, err, calls)
+        return PeerOutcome(
+            q, CONVERGED if ok else STALLED, ok, None, err, calls, extras={LIBRARY_CALL_S: call_s}
+        )
 
 
 INFO = PeerInfo(
@@ -84,4 +89,5 @@ INFO = PeerInfo(
     on_failure="SciPy's last iterate",
     differs="run with IKPy's defaults; position only (no orientation_mode)",
     make=IkpyCore,
+    timed=LIBRARY_CALL,
 )

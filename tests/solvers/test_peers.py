@@ -168,8 +168,10 @@ def test_a_peer_that_times_its_library_is_charged_that_call(monkeypatch) -> None
     assert call_latency_s(dls, 1.0) == 1.0
     # run.json says what each peer's time covers (the report's Peer libraries table)
     timed = {n: resolve_peer(f"peer:{n}").to_dict()["adapter"]["timed"] for n in PEERS}
-    assert timed["rtb_ik_LM"] == timed["trac_ik"] == LIBRARY_CALL
-    assert timed["pink"] == timed["ikpy"] == WHOLE_CALL
+    assert timed["rtb_ik_LM"] == timed["trac_ik"] == timed["ikpy"] == LIBRARY_CALL
+    assert timed["pink"] == timed["mink"] == WHOLE_CALL  # their adapter's loop drives them
+    ikpy = make_solver(model, "peer:ikpy").solve((1.2, 0.4), [0.0, 0.1])
+    assert ikpy.time_s == ikpy.extras[LIBRARY_CALL_S] > 0
     trac = make_solver(load_chain("rrr").build(), "peer:trac_ik").solve((1.2, 0.4, 0.3), [0.1] * 3)
     assert trac.time_s == trac.extras[LIBRARY_CALL_S] > 0
     seed = rtb_adapter.call_seed
