@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -73,7 +74,12 @@ def call_latency_s(result: IKResult, wall_s: float) -> float:
     that call alone: what a user of that library pays, without ikcompare's Python around
     it. Every other solver is charged the whole ``solve`` call.
     """
-    call = result.extras.get(LIBRARY_CALL_S)
+    return call_time_s(result.extras, wall_s)
+
+
+def call_time_s(extras: Mapping[str, object], wall_s: float) -> float:
+    """The library's own call time [s] in ``extras`` where an adapter timed it, else ``wall_s``."""
+    call = extras.get(LIBRARY_CALL_S)
     return float(call) if isinstance(call, float) else wall_s
 
 

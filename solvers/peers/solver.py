@@ -17,7 +17,7 @@ import numpy as np
 
 from ikcompare.models.exceptions import PeerNotInstalledError, SolverError
 from ikcompare.solvers.batch.result import BatchResult, batch_inputs, solve_each
-from ikcompare.solvers.core.result import LIBRARY_CALL_S, FloatArray, IKResult, limit_violation
+from ikcompare.solvers.core.result import FloatArray, IKResult, call_time_s, limit_violation
 from ikcompare.solvers.core.targets import check_q0, check_target, plain_values, target_sizes
 from ikcompare.solvers.peers.config import PEER_KEYS, PeerConfig, resolve_peer
 from ikcompare.solvers.peers.info import PeerCore
@@ -93,7 +93,7 @@ class PeerSolver:
             claimed_success=out.claimed_success,
             error=out.error,
             iterations=out.iterations,
-            time_s=call_latency_s_of(out.extras, elapsed),
+            time_s=call_time_s(out.extras, elapsed),
             max_limit_violation=viol,
             restarts=out.restarts,
             extras=extras,
@@ -125,9 +125,3 @@ class PeerSolver:
                 f"target {list(checked)}: {self.spec} takes {what} here", value=checked
             )
         return checked, check_q0(q0, self.model.nq, self.model.chain.name)
-
-
-def call_latency_s_of(extras: dict[str, object], elapsed: float) -> float:
-    """The library's own call time [s] where the adapter timed it, else ``elapsed``."""
-    call = extras.get(LIBRARY_CALL_S)
-    return float(call) if isinstance(call, float) else elapsed
