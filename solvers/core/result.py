@@ -63,22 +63,19 @@ class IKResult:
 
 
 #: The extras key [s] under which an adapter keeps its library's own call time, when it
-#: can time that call alone (roboticstoolbox's ``ETS.ik_LM``).
+#: calls the library once per solve and times that call alone (roboticstoolbox, TRAC-IK,
+#: IKPy).
 LIBRARY_CALL_S = "library_call_s"
 
 
-def call_latency_s(result: IKResult, wall_s: float) -> float:
-    """The latency [s] of the call that returned ``result``, whose wall time was ``wall_s``.
-
-    A peer whose adapter timed its library's own call (:data:`LIBRARY_CALL_S`) is charged
-    that call alone: what a user of that library pays, without ikcompare's Python around
-    it. Every other solver is charged the whole ``solve`` call.
-    """
-    return call_time_s(result.extras, wall_s)
-
-
 def call_time_s(extras: Mapping[str, object], wall_s: float) -> float:
-    """The library's own call time [s] in ``extras`` where an adapter timed it, else ``wall_s``."""
+    """The time [s] a solve is charged: its library's own call, else ``wall_s``.
+
+    ``extras`` [:data:`LIBRARY_CALL_S`] where the adapter timed it; ``wall_s`` is the
+    whole call's wall time. A peer whose adapter timed its library's call is charged that
+    call alone: what a user of that library pays, without ikcompare's Python around it.
+    Every other solver is charged its whole ``solve`` call.
+    """
     call = extras.get(LIBRARY_CALL_S)
     return float(call) if isinstance(call, float) else wall_s
 

@@ -41,7 +41,7 @@ from ikcompare.provenance import provenance, provenance_lines
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.closed_form.vectorized import rr_vectorized
 from ikcompare.solvers.config.presets import PRESETS
-from ikcompare.solvers.core.result import LIBRARY_CALL_S, call_latency_s
+from ikcompare.solvers.core.result import LIBRARY_CALL_S, call_time_s
 from ikcompare.solvers.qp.registry import DIRECT_BACKENDS, EXACT
 from ikcompare.solvers.solver import make_solver
 
@@ -179,7 +179,7 @@ def latency_pass(
     The reports' latency (DEFINITIONS.md): one ``solve`` call timed call by call, the
     solvers taking turns target by target (their order rotates), so a slow phase of a
     shared machine falls on all of them alike; a peer whose adapter times its library's
-    own call is charged that call (:func:`call_latency_s`), and the whole call through the
+    own call is charged that call (:func:`call_time_s`), and the whole call through the
     adapter is kept beside it. A solver slower than :data:`SLOW_US` (median of its first
     :data:`PROBE` calls) stops at :data:`SLOW_FRACTION` of ``k``.
     """
@@ -198,7 +198,7 @@ def latency_pass(
             res = solvers[j].solve(targets[i], q0[i])
             wall = (time.perf_counter_ns() - start) / 1e9
             out[j][0].append(res)
-            out[j][1].append(call_latency_s(res, wall) * 1e6)
+            out[j][1].append(call_time_s(res.extras, wall) * 1e6)
             out[j][2].append(wall * 1e6)
     return out
 

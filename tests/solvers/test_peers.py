@@ -148,7 +148,7 @@ def test_the_peer_fast_path_equals_the_checked_path_and_refuses_bad_input() -> N
 
 
 def test_a_peer_that_times_its_library_is_charged_that_call(monkeypatch) -> None:
-    """``call_latency_s``: the library's own call where the adapter timed it, else the wall
+    """``call_time_s``: the library's own call where the adapter timed it, else the wall
     time. With 20 ms of adapter work outside ``ik_LM`` (its seed), the reports' latency
     sample and the bench still charge roboticstoolbox its ``ik_LM`` call alone."""
     import time
@@ -157,15 +157,15 @@ def test_a_peer_that_times_its_library_is_charged_that_call(monkeypatch) -> None
     from ikcompare.compare.latency import latency_sample
     from ikcompare.compare.plan import RunSpec, exact_solutions, make_chunks
     from ikcompare.compare.targets import make_targets
-    from ikcompare.solvers.core.result import LIBRARY_CALL_S, call_latency_s
+    from ikcompare.solvers.core.result import LIBRARY_CALL_S, call_time_s
     from ikcompare.solvers.peers import rtb_adapter
     from ikcompare.solvers.peers.info import LIBRARY_CALL, WHOLE_CALL
 
     model = load_chain("rr_limited").build()
     rtb = make_solver(model, "peer:rtb_ik_LM").solve((1.2, 0.4), [0.0, 0.1])
     dls = make_solver(model, "dls").solve((1.2, 0.4), [0.0, 0.1])
-    assert call_latency_s(rtb, 1.0) == rtb.extras[LIBRARY_CALL_S] == rtb.time_s < 1.0
-    assert call_latency_s(dls, 1.0) == 1.0
+    assert call_time_s(rtb.extras, 1.0) == rtb.extras[LIBRARY_CALL_S] == rtb.time_s < 1.0
+    assert call_time_s(dls.extras, 1.0) == 1.0
     # run.json says what each peer's time covers (the report's Peer libraries table)
     timed = {n: resolve_peer(f"peer:{n}").to_dict()["adapter"]["timed"] for n in PEERS}
     assert timed["rtb_ik_LM"] == timed["trac_ik"] == timed["ikpy"] == LIBRARY_CALL

@@ -5,7 +5,7 @@ their start kinds (the first rows of ``results.csv.gz``). After every other task
 has finished, in the main process alone, each item of the sample is solved by every
 solver once more, one ``solve(target, q0)`` call each, timed with
 :func:`time.perf_counter` (a peer whose adapter times its library's own call is charged
-that call: :func:`~ikcompare.solvers.core.result.call_latency_s`); the solvers take
+that call: :func:`~ikcompare.solvers.core.result.call_time_s`); the solvers take
 turns item by item (their order rotates), so a slow phase of a shared machine falls on
 all of them alike. The call gives the result already in ``results.csv.gz`` (batched and
 per-target paths agree bit for bit), so only the time is kept: ``latency.csv``, one row
@@ -28,7 +28,7 @@ from ikcompare.compare.plan import Chunk, RunSpec
 from ikcompare.compare.worker import chunk_items, chunk_model, sample_chunk
 from ikcompare.interrupt import checkpoint
 from ikcompare.models.arrays import FloatArray
-from ikcompare.solvers.core.result import call_latency_s
+from ikcompare.solvers.core.result import call_time_s
 
 #: Targets of the latency sample (all their start kinds).
 LATENCY_TARGETS = 50
@@ -69,7 +69,7 @@ def latency_sample(
                 solver, row = turns[(k + turn) % len(turns)]  # the order rotates item by item
                 start = time.perf_counter()
                 res = solver.solve(target.values, q0)
-                times.append(call_latency_s(res, time.perf_counter() - start) * 1e6)
+                times.append(call_time_s(res.extras, time.perf_counter() - start) * 1e6)
                 rows.append(row)
         first += len(items) * n_s
     order = np.argsort(np.array(rows, dtype=np.int64), kind="stable")
