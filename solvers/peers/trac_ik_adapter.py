@@ -36,6 +36,17 @@ if TYPE_CHECKING:
 TIMEOUT_S = 0.005
 
 
+def eps(tol: float) -> float:
+    r"""TRAC-IK's ``eps`` for ikcompare's ``tol``: :math:`\mathrm{tol}/\sqrt 2`.
+
+    TRAC-IK bounds each component of its pose error by ``eps``; the verdict bounds
+    :math:`\max(\|(\Delta x, \Delta y)\|, |\Deltaarphi|)` by ``tol``. With ``eps = tol``
+    a claimed success could lie up to :math:`\sqrt 2\,\mathrm{tol}` off (seen: 1.06e-6
+    against 1e-6, on a loaded machine); with ``tol/√2`` its claim holds under the verdict.
+    """
+    return tol / math.sqrt(2.0)
+
+
 class TracIkCore:
     """TRAC-IK prepared on one chain."""
 
@@ -48,7 +59,7 @@ class TracIkCore:
         kind = {"speed": pytracik.SolveType.Speed, "distance": pytracik.SolveType.Distance}
         self._ik, self._fk = pytracik.ik, pytracik.fk
         self.solver = pytracik.TRAC_IK(
-            "base_link", TIP_LINK, chain_urdf(model.chain), TIMEOUT_S, settings.tol,
+            "base_link", TIP_LINK, chain_urdf(model.chain), TIMEOUT_S, eps(settings.tol),
             kind[solve_type],
         )  # fmt: skip
 
@@ -82,7 +93,8 @@ def _info(name: str, solve_type: str) -> PeerInfo:
         module="pytracik",
         summary=f"TRAC-IK (solve type {solve_type}), pose targets only; not reproducible",
         limits="the URDF limits, inside TRAC-IK's solvers",
-        stop=f"eps = tol on the pose (its own measure); timeout {TIMEOUT_S * 1e3:g} ms",
+        stop="eps = tol/sqrt(2), bounding each component of its pose error, so that "
+        f"|(dx, dy)| <= tol [m] and |dphi| <= tol [rad]; timeout {TIMEOUT_S * 1e3:g} ms",
         iteration_cap=f"the timeout ({TIMEOUT_S * 1e3:g} ms per solve); no iteration count",
         failure_signal="flag <= 0 (no solution within the timeout)",
         on_failure="nothing: the adapter reports q0 (status time_limit)",
