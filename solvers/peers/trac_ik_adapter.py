@@ -40,7 +40,7 @@ def eps(tol: float) -> float:
     r"""TRAC-IK's ``eps`` for ikcompare's ``tol``: :math:`\mathrm{tol}/\sqrt 2`.
 
     TRAC-IK bounds each component of its pose error by ``eps``; the verdict bounds
-    :math:`\max(\|(\Delta x, \Delta y)\|, |\Deltaarphi|)` by ``tol``. With ``eps = tol``
+    :math:`\max(\|(\Delta x, \Delta y)\|, |\Delta\varphi|)` by ``tol``. With ``eps = tol``
     a claimed success could lie up to :math:`\sqrt 2\,\mathrm{tol}` off (seen: 1.06e-6
     against 1e-6, on a loaded machine); with ``tol/√2`` its claim holds under the verdict.
     """
