@@ -61,7 +61,7 @@ def add_parser(sub: Any) -> None:
     p.add_argument("--solvers", help="comma list of solver specs NAME[key=value,...]")
     p.add_argument(
         "--sample-solvers",
-        help="comma list of solver specs run on the sample only (the first 20 targets; "
+        help="comma list of solver specs run on the sample only (the first 10 targets; "
         "'' for none) [qp_qpsolvers[backend=osqp]; none with --solvers]",
     )
     p.add_argument("--pose", action="store_true", help="pose targets (x, y, phi) for RRR chains")

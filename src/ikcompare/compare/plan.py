@@ -32,8 +32,10 @@ BASE_SOLVERS = ("dls", "dls_restarts", "dls_nolimits", "qp", "qp[backend=osqp]")
 #: The sample solvers beside :data:`BASE_SOLVERS` (a study or CHAIN report that names no
 #: solvers): QP IK through qpsolvers with OSQP (milliseconds per solve).
 BASE_SAMPLED = ("qp_qpsolvers[backend=osqp]",)
-#: Targets of the sample (the run's first ones, with all their initial guesses).
-SAMPLE_TARGETS = 20
+#: Targets of the sample (the run's first ones, with all their initial guesses): a sample
+#: solver takes milliseconds per solve, and 10 targets with all their guesses (about 60 runs)
+#: show its success, its agreement and its cost.
+SAMPLE_TARGETS = 10
 #: Targets per chunk (each with all its guesses; a batched call per solver).
 CHUNK = 100
 

@@ -12,7 +12,7 @@
     solvers = ["dls", "lm", "qp[backend=daqp]"]
     sample_solvers = ["qp_qpsolvers[backend=osqp]"]  # on the sample only (the default
                                          # without solvers; none when solvers is given)
-    sample_targets = 20                  # the sample: the first targets (at most 100)
+    sample_targets = 10                  # the sample: the first targets (at most 100)
     pose = false                         # pose targets (RRR only)
     legal_targets = 200                  # reachable within limits
     disc_targets = 200                   # uniform over the disc
