@@ -126,11 +126,14 @@ def timing_table(times_us: FloatArray, n: int, rows: np.ndarray | None = None) -
     return Table(TimingRow, n, {"row": at, "time_us": np.array(times, dtype=np.float64)})
 
 
-def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) -> Path:
+def publish(
+    spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str], workers: int = 1
+) -> Path:
     """Write the results files of ``output`` and render the report into ``out_dir``.
 
     ``out_dir`` is replaced only if it is absent, empty or an earlier report
     (:func:`ikcompare.folders.check_replaceable`); its name passes the report-name rule.
+    ``workers``: processes that draw the figures (the same files for any number).
     """
     out_dir = Path(out_dir)
     check_name(out_dir.name, "report folder")
@@ -160,6 +163,6 @@ def publish(spec: RunSpec, output: RunOutput, out_dir: Path, argv: list[str]) ->
             (tmp / map_file(dense)).write_bytes(map_bytes(dense))
         doc = {**run_description(spec, output), "provenance": provenance(argv)}
         (tmp / "run.json").write_text(json.dumps(doc, indent=2) + "\n")
-        render(tmp, written)  # the tables as written, not parsed back
+        render(tmp, written, workers)  # the tables as written, not parsed back
         keep_unchanged(tmp, out_dir)
     return out_dir

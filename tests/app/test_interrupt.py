@@ -136,7 +136,7 @@ def test_one_ctrl_c_ends_every_command(tmp_path: Path, argv: list[str]) -> None:
 
 def test_a_failed_pool_leaves_the_callers_sigint_handler_as_it_was() -> None:
     """An API user's session keeps its Ctrl-C after a run that failed inside a pool."""
-    from ikcompare.compare.pool import pool
+    from ikcompare.pool import pool
 
     before = signal.getsignal(signal.SIGINT)
     with pytest.raises(ZeroDivisionError), pool(2) as executor:
@@ -150,7 +150,7 @@ def test_a_worker_is_forked_with_sigint_blocked(monkeypatch) -> None:
     import signal
     from concurrent.futures import ProcessPoolExecutor
 
-    from ikcompare.compare.pool import pool
+    from ikcompare.pool import pool
 
     masks: list[set[int]] = []
     spawn = ProcessPoolExecutor._spawn_process  # type: ignore[attr-defined]

@@ -319,7 +319,7 @@ def test_pool_workers_die_with_their_parent(tmp_path: Path) -> None:
         textwrap.dedent(
             """
             import os, time
-            from ikcompare.compare.pool import pool
+            from ikcompare.pool import pool
 
             def f(_):
                 time.sleep(0.2)

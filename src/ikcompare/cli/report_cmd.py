@@ -6,6 +6,7 @@ import argparse
 import dataclasses
 import hashlib
 import json
+import os
 import sys
 import time
 from concurrent.futures import Future
@@ -281,16 +282,20 @@ def _publish_all(items: list[Any], out: Path, workers: int | None) -> None:
     """Run every report; each is written and rendered in a second process while the next runs.
 
     The last one is written and rendered in this process: nothing runs beside it, and
-    handing its rows to a second process would hold them twice.
+    handing its rows to a second process would hold them twice; its figures are drawn by
+    as many forked processes as the run has workers (:mod:`ikcompare.report.figures`). The
+    others' figures are drawn by their publisher alone, which runs beside the next report's
+    latency sample: more processes there would take turns with the timed calls.
     """
     from ikcompare.compare.default_set import Suite
-    from ikcompare.compare.pool import pool
     from ikcompare.paths.report import publish_paths, run_study
     from ikcompare.paths.study import PathStudy
+    from ikcompare.pool import pool
     from ikcompare.publish import publish
 
     units = [p for i in items for p in (i.parts if isinstance(i, Suite) else [i])]
     last = units[-1] if units and not isinstance(units[-1], PathStudy) else None
+    drawers = workers if workers is not None else (os.cpu_count() or 1)
     with pool(1) as publisher:
         pending = []
         for item in items:
@@ -316,12 +321,12 @@ def _publish_all(items: list[Any], out: Path, workers: int | None) -> None:
                 output = _run_one(spec, workers)
                 if spec is last:  # nothing runs after it: no copy to a second process
                     done: Future[Path] = Future()
-                    done.set_result(publish(spec, output, folder, sys.argv[1:]))
+                    done.set_result(publish(spec, output, folder, sys.argv[1:], drawers))
                     futures.append((output.wall_s, done))
                     continue
-                futures.append(
-                    (output.wall_s, publisher.submit(publish, spec, output, folder, sys.argv[1:]))
-                )
+                # one process draws: the next run's latency sample is timed beside it
+                job = publisher.submit(publish, spec, output, folder, sys.argv[1:], 1)
+                futures.append((output.wall_s, job))
                 del output  # the publisher's copy is the one kept
             pending.append((item, futures))
         for item, futures in pending:

@@ -19,12 +19,12 @@ import numpy as np
 from ikcompare.compare.latency import latency_sample
 from ikcompare.compare.maps import MapPlan, MapSolve, assemble, map_blocks, merge
 from ikcompare.compare.plan import RunSpec, basin_targets, exact_solutions, make_chunks
-from ikcompare.compare.pool import pool
 from ikcompare.compare.targets import Target, initial_guesses, make_targets
 from ikcompare.compare.verify import SINGULAR_FRACTION, default_q0, sigma_min, zero_q0
 from ikcompare.compare.worker import Task, Work, target_rng, work
 from ikcompare.interrupt import checkpoint
 from ikcompare.models import Chain, ChainModel
+from ikcompare.pool import pool
 from ikcompare.results.map_data import MapData
 from ikcompare.results.rows import BranchRow, FamilyRow, IntervalRow, ResultRow, TraceRow
 from ikcompare.results.table import Table

@@ -13,9 +13,10 @@ The verdict's tolerances and the solvers' configs are read from ``run.json``.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -30,6 +31,7 @@ from ikcompare.report import plots
 from ikcompare.report.agreement import qp_agreement
 from ikcompare.report.atomic import write_atomic
 from ikcompare.report.document import Doc, pct
+from ikcompare.report.figures import draw_all
 from ikcompare.report.findings import failure_causes, findings
 from ikcompare.report.recommend import recommendations
 from ikcompare.report.summary import (
@@ -472,15 +474,12 @@ def _map_notes(run: dict[str, Any], solvers: list[str]) -> tuple[str, str]:
     return coarse_note, success_note
 
 
-def _probability_figure(f: ReportFiles) -> tuple[str | None, str]:
-    """The success-probability map's figure and caption (no figure without the map)."""
-    prob = next((m for e, m in f.maps.values() if e["kind"] == "probability"), None)
-    return (
-        plots.probability_map(prob, f.mapped, f.folder),
-        "Success probability: per target cell, the share of random legal starts (seeded per "
-        "cell) from which the solver succeeds; grey: no legal solution; white: not run (a "
-        "per-target or multi-start solver runs on a sub-grid).",
-    )
+#: The success-probability map's caption.
+PROBABILITY_CAPTION = (
+    "Success probability: per target cell, the share of random legal starts (seeded per "
+    "cell) from which the solver succeeds; grey: no legal solution; white: not run (a "
+    "per-target or multi-start solver runs on a sub-grid)."
+)
 
 
 #: A joint this close to a limit [rad] at an interval's end is the one that cuts it.
@@ -535,59 +534,63 @@ def _family_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
     doc.bullets(lines)
 
 
-def _plots_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
-    """The plots section."""
-    run = f.run
-    solvers, mapped = f.solvers, f.mapped
-    tol = f.tol
+#: A figure to draw: the drawing (the PNG file names it wrote, or None), and the caption of
+#: a file it wrote.
+Figure = tuple[Callable[[], str | list[str] | None], Callable[[str], str]]
+
+
+def _figures(f: ReportFiles) -> list[Figure]:
+    """The report's figures in the order shown (each drawn from the files alone)."""
+    run, mapped, folder, tol = f.run, f.mapped, f.folder, f.tol
     maps = f.maps
-    folder = f.folder
-    branches = f.branches
-    rows = f.rows
-    timings = f.timings
-    trace_rows = f.traces
-    intervals = f.intervals
-    family = f.family
-    doc.h(2, "Plots")
     success = next((m for e, m in maps.values() if e["kind"] == "success"), None)
+    prob = next((m for e, m in maps.values() if e["kind"] == "probability"), None)
     coarse_note, success_note = _map_notes(run, mapped)
-    figs: list[tuple[str | None, str]] = [
+    figs: list[Figure] = [
         (
-            plots.workspace_map(success, folder, float(run["reach"])),
-            "Workspace: target classes and the set of legal branches over the map's target "
-            "grid (closed form).",
+            lambda: plots.workspace_map(success, folder, float(run["reach"])),
+            lambda _: (
+                "Workspace: target classes and the set of legal branches over the map's "
+                "target grid (closed form)."
+            ),
         ),
         (
-            plots.success_map(success, mapped, folder),
-            "Per solver: outcome on each grid target from the fixed initial guess." + success_note,
+            lambda: plots.success_map(success, mapped, folder),
+            lambda _: (
+                "Per solver: outcome on each grid target from the fixed initial guess."
+                + success_note
+            ),
         ),
         (
-            plots.arm_drawings(branches, rows, run, folder),
-            "Every exact branch of an example target, drawn as an arm; wedges: joint ranges.",
+            lambda: plots.arm_drawings(f.branches, f.rows, run, folder),
+            lambda _: (
+                "Every exact branch of an example target, drawn as an arm; wedges: joint ranges."
+            ),
         ),
+        (lambda: plots.probability_map(prob, mapped, folder), lambda _: PROBABILITY_CAPTION),
     ]
-    figs.append(_probability_figure(f))
     for entry, data in maps.values():
         if entry["kind"] == "basin":
             figs.append(
                 (
-                    plots.basin_map(data, entry, mapped, folder, _units(run)),
-                    "Basin of attraction: initial guess (q1, q2) → branch reached." + coarse_note,
+                    functools.partial(plots.basin_map, data, entry, mapped, folder, _units(run)),
+                    lambda _: (
+                        "Basin of attraction: initial guess (q1, q2) → branch reached."
+                        + coarse_note
+                    ),
                 )
             )
-    for name in plots.family_plot(family, intervals, rows, solvers, folder):
-        figs.append(
-            (
-                name,
-                "Self-motion family of an example target: joint angles against φ for both "
-                "elbows; "
-                "bold and shaded: within limits; black: solver results.",
-            )
-        )
-    for name in plots.distributions(rows, timings, solvers, folder, tol.success):
-        figs.append(
-            (
-                name,
+    figs += [
+        (
+            lambda: plots.family_plot(f.family, f.intervals, f.rows, f.solvers, folder),
+            lambda _: (
+                "Self-motion family of an example target: joint angles against φ for "
+                "both elbows; bold and shaded: within limits; black: solver results."
+            ),
+        ),
+        (
+            lambda: plots.distributions(f.rows, f.timings, f.solvers, folder, tol.success),
+            lambda name: (
                 "Distribution of "
                 + (
                     "the verified error of every run on a feasible target (legal, disc and "
@@ -595,18 +598,28 @@ def _plots_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
                     if "error" in name
                     else "the time per target of every run (legal, disc and special sets; "
                     "see Headline)."
-                ),
-            )
-        )
-    figs.append(
+                )
+            ),
+        ),
         (
-            plots.traces(trace_rows, mapped, folder, tol.success),
-            f"Convergence traces on example targets; dashed: success tolerance {tol.success:g}.",
-        )
-    )
-    for fig_name, caption in figs:
-        if fig_name:
-            doc.image(fig_name, caption)
+            lambda: plots.traces(f.traces, mapped, folder, tol.success),
+            lambda _: (
+                f"Convergence traces on example targets; dashed: success tolerance {tol.success:g}."
+            ),
+        ),
+    ]
+    return figs
+
+
+def _plots_section(doc: Doc, f: ReportFiles, summary: dict[str, Any], workers: int = 1) -> None:
+    """The plots section: every figure, drawn by up to ``workers`` processes."""
+    doc.h(2, "Plots")
+    figs = _figures(f)
+    drawn = draw_all([draw for draw, _ in figs], workers)
+    for names, (_, caption) in zip(drawn, figs, strict=True):
+        for name in [names] if isinstance(names, str) else names or []:
+            if name:
+                doc.image(name, caption(name))
 
 
 def _files_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None:
@@ -767,11 +780,15 @@ SECTIONS = (
 )
 
 
-def render(folder: Path, written: Mapping[str, Table[Any]] | None = None) -> dict[str, Any]:
+def render(
+    folder: Path, written: Mapping[str, Table[Any]] | None = None, workers: int = 1
+) -> dict[str, Any]:
     """Render ``summary.json``, ``report.md``, ``report.html`` and plots from the files alone.
 
     Read the files, summarise, write each section, write the documents. ``written``: the
     tables the caller has just written to the folder's table files (:func:`read_files`).
+    ``workers``: processes that draw the figures (:mod:`~ikcompare.report.figures`); the
+    files are the same bytes for any number.
     """
     f = read_files(folder, written)
     summary = report_summary(f)
@@ -786,7 +803,10 @@ def render(folder: Path, written: Mapping[str, Table[Any]] | None = None) -> dic
         ]
     )
     for section in SECTIONS:
-        section(doc, f, summary)
+        if section is _plots_section:
+            _plots_section(doc, f, summary, workers)
+        else:
+            section(doc, f, summary)
     write_atomic(f.folder / "report.md", doc.markdown())
     write_atomic(f.folder / "report.html", doc.html(f.folder, run["title"]))
     return summary
