@@ -18,7 +18,9 @@ from ikcompare.models.exceptions import PeerNotInstalledError
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.peers.registry import PEERS, check_installed
 
-SOLVERS = "qp,qp_qpsolvers[backend=osqp,defaults=true],peer:rtb_ik_LM"
+# a backend at its own defaults through qpsolvers: DAQP (about 80 µs per QP here; OSQP
+# through qpsolvers takes about 2.4 ms, and was 70 % of this module's time)
+SOLVERS = "qp,qp_qpsolvers[backend=daqp,defaults=true],peer:rtb_ik_LM"
 
 
 @pytest.fixture(scope="module")
@@ -34,7 +36,7 @@ def test_extended_set_writes_the_suite_and_the_peer_reports(extended: Path) -> N
         assert (extended / "qp_backends" / part / "report.md").is_file()
     page = (extended / "qp_backends" / "report.md").read_text()
     assert "(rr_limited/report.md)" in page and "(rrr_position/report.md)" in page
-    assert "`qp_qpsolvers[backend=osqp,defaults=true]`" in page
+    assert "`qp_qpsolvers[backend=daqp,defaults=true]`" in page
     assert "steps taken unclipped" in page
     suite = json.loads((extended / "qp_backends" / "summary.json").read_text())
     assert set(suite["parts"]) == {"rr_limited", "rrr_position"}

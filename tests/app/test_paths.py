@@ -268,3 +268,22 @@ def test_the_family_track_is_legal_on_the_family_and_its_jumps_add_up() -> None:
         assert exact.least_travel <= exact.travel + 1e-12
         labels = [lab for lab in exact.track if lab]
         assert sum(a != b for a, b in itertools.pairwise(labels)) == switches
+
+
+@pytest.mark.parametrize("circle", [(False, False, False), (True, False, True), (True,) * 3])
+def test_the_family_tracks_jumps_are_the_joint_jump_of_every_pair(circle) -> None:
+    from ikcompare.paths.exact_track import _jumps
+
+    rng = np.random.default_rng(7)
+    a, b = rng.uniform(-7.0, 7.0, (9, 3)), rng.uniform(-7.0, 7.0, (11, 3))
+    got = _jumps(np.array(circle), a, b)
+    want = [  # joint_jump's rule, pair by pair
+        [
+            max(abs(math.remainder(y - x, 2 * math.pi) if c else y - x)
+                for x, y, c in zip(qa, qb, circle, strict=True))
+            for qb in b
+        ]
+        for qa in a
+    ]  # fmt: skip
+    assert got.shape == (9, 11)
+    assert np.allclose(got, want, rtol=0.0, atol=1e-12)

@@ -188,10 +188,17 @@ def _grid_states(chain: Chain, sol: Family) -> tuple[list[str], np.ndarray]:
 
 
 def _jumps(circle: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """:func:`joint_jump` of every pair of rows of ``a`` (S1, n) and ``b`` (S2, n): (S1, S2)."""
-    d = b[None, :, :] - a[:, None, :]
-    d = np.where(circle, np.remainder(d + math.pi, 2.0 * math.pi) - math.pi, d)
-    out: np.ndarray = np.abs(d).max(axis=2)
+    """:func:`joint_jump` of every pair of rows of ``a`` (S1, n) and ``b`` (S2, n): (S1, S2).
+
+    Joint by joint on (S1, S2) arrays, the angle wrapped on full-circle joints only: the
+    same values as the (S1, S2, n) difference, without it.
+    """
+    out = np.zeros((a.shape[0], b.shape[0]))
+    for j in range(a.shape[1]):
+        d = b[None, :, j] - a[:, j, None]
+        if circle[j]:
+            d = np.remainder(d + math.pi, 2.0 * math.pi) - math.pi
+        np.maximum(out, np.abs(d), out=out)
     return out
 
 
