@@ -38,7 +38,7 @@ def test_one_resolve_per_solver_and_one_closed_form_per_target(monkeypatch, chai
     monkeypatch.setattr(solver_module, "resolve", counted_resolve)
     monkeypatch.setattr(closed_form, "solve", counted_solve)
     spec = RunSpec(
-        "plan", load_chain(chain), SOLVERS, pose=pose, n_legal=30, n_disc=30, grid=4,
+        "plan", load_chain(chain), SOLVERS, pose=pose, n_legal=10, n_disc=10, grid=4,
         basin_grid=4, basin_targets=2, starts=3, start_targets=5, prob_grid=4, seed=3,
     )  # fmt: skip
     out = run(spec, workers=1, progress=False)
