@@ -126,10 +126,46 @@ def _panel_grid(n: int, right: float, pad: float) -> tuple[plt.Figure, Any, floa
     fig, axes = plt.subplots(nrows, cols, figsize=(3.6 * cols, height), squeeze=False)
     # a fixed layout: laying out 9 panels automatically costs seconds per figure
     fig.subplots_adjust(
-        left=0.08, right=right, bottom=0.75 / height, top=1 - 0.85 / height, wspace=0.35,
-        hspace=0.5,
+        left=0.08, right=right, bottom=0.75 / height, top=1 - 0.85 / height, wspace=0.12,
+        hspace=0.3,
     )  # fmt: skip
     return fig, axes, height
+
+
+def _map_extent(data: MapData) -> tuple[float, float, float, float]:
+    """The (x0, x1, y0, y1) a map's full cell grid covers (half a cell past the centres)."""
+    ux, uy = np.unique(np.asarray(data.u)), np.unique(np.asarray(data.v))
+    dx = float(ux[-1] - ux[0]) / (ux.size - 1) if ux.size > 1 else 1.0
+    dy = float(uy[-1] - uy[0]) / (uy.size - 1) if uy.size > 1 else 1.0
+    x0, x1, y0, y1 = float(ux[0]), float(ux[-1]), float(uy[0]), float(uy[-1])
+    return x0 - dx / 2, x1 + dx / 2, y0 - dy / 2, y1 + dy / 2
+
+
+def _small_multiples(
+    axes: Any, n: int, titles: Sequence[str], extent: tuple[float, ...], labels: tuple[str, str]
+) -> None:
+    """Panels on one shared frame: the same limits, tick labels on the outer panels only.
+
+    A panel has x ticks where no panel is below it, and y ticks in the first column; the
+    others have none (the ticks of 24 axes are most of the time of drawing a map figure).
+    """
+    cols = axes.shape[1]
+    for k, ax in enumerate(axes.flat):
+        if k >= n:
+            ax.axis("off")
+            continue
+        ax.set_title(titles[k], fontsize=9, y=1.0)  # a fixed y: no title-layout pass
+        ax.set_xlim(extent[0], extent[1])
+        ax.set_ylim(extent[2], extent[3])
+        ax.tick_params(labelsize=7)
+        if k + cols < n:
+            ax.set_xticks([])
+        else:
+            ax.set_xlabel(labels[0], fontsize=7)
+        if k % cols:
+            ax.set_yticks([])
+        else:
+            ax.set_ylabel(labels[1], fontsize=7)
 
 
 def _panels(
@@ -148,12 +184,7 @@ def _panels(
             _categorical(
                 ax, [u[k] for k in keep], [v[k] for k in keep], [outs[k] for k in keep], colours
             )
-        ax.set_title(s, fontsize=9)
-        ax.set_xlabel(labels[0], fontsize=7)
-        ax.set_ylabel(labels[1], fontsize=7)
-        ax.tick_params(labelsize=7)
-    for ax in list(axes.flat)[n:]:
-        ax.axis("off")
+    _small_multiples(axes, n, solvers, _map_extent(data), labels)
     fig.legend(
         handles=[Patch(color=c, label=k) for k, c in colours.items()],
         loc="lower center",
@@ -207,12 +238,7 @@ def probability_map(data: MapData | None, solvers: Sequence[str], out: Path) -> 
         image = ax.imshow(grid.reshape(side, side), origin="lower", extent=extent,
                           cmap="RdYlGn", vmin=0.0, vmax=1.0, interpolation="nearest",
                           aspect="auto")  # fmt: skip
-        ax.set_title(s, fontsize=9)
-        ax.set_xlabel("x [m]", fontsize=7)
-        ax.set_ylabel("y [m]", fontsize=7)
-        ax.tick_params(labelsize=7)
-    for ax in list(axes.flat)[n:]:
-        ax.axis("off")
+    _small_multiples(axes, n, solvers, extent, ("x [m]", "y [m]"))
     if image is not None:
         bar = fig.add_axes((0.92, 0.75 / height, 0.015, 1 - 1.6 / height))
         fig.colorbar(image, cax=bar, label=f"share of {k} random starts that succeed")
@@ -384,13 +410,14 @@ def _histograms(
     fig, axes = plt.subplots(
         rows, cols, figsize=(3.0 * cols, 1.9 * rows + 0.6), sharex=True, squeeze=False
     )
+    # x tick labels where no panel is below (a sample solver has fewer runs: own y scale)
     for k, (ax, s) in enumerate(zip(axes.flat, solvers, strict=False)):
         if len(values[s]):
             ax.stairs(counts[s], edges, fill=True, color=solver_style(k)["color"], alpha=0.8)
         if marker is not None:
             ax.axvline(marker, color="k", ls="--", lw=0.8)
-        ax.set_title(s, fontsize=8)
-        ax.tick_params(labelsize=7)
+        ax.set_title(s, fontsize=8, y=1.0)
+        ax.tick_params(labelsize=7, labelbottom=k + cols >= len(solvers))
     for ax in list(axes.flat)[len(solvers) :]:
         ax.axis("off")
     for ax in axes[:, 0]:
