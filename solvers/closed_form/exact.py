@@ -269,5 +269,56 @@ def classify(model: ChainModel, targets: FloatArray) -> tuple[list[str], list[st
             classes.append(FEASIBLE if names else LIMIT_BLOCKED if ex else UNREACHABLE)
             labels.append(";".join(names))
         return classes, labels
+    topology = chain.compiled.topology
+    if (topology, targets.shape[1]) in (("RR", 2), ("RRR", 3)) and len(targets):
+        return _classify_wrist(chain, model, targets)
     sols = [solve(model, t, verify=False) for t in targets.tolist()]
     return [s.target_class for s in sols], [";".join(s.legal_labels) for s in sols]
+
+
+#: Distance [m, rad] from every tolerance's edge (the workspace circles, the origin, a
+#: joint limit) beyond which the vectorised RR answer is the scalar one for certain.
+CLEAR = 1e-9
+
+
+def _classify_wrist(
+    chain: Chain, model: ChainModel, targets: FloatArray
+) -> tuple[list[str], list[str]]:
+    r""":func:`classify` of RR positions or RRR poses: vectorised, the scalar form near an edge.
+
+    :func:`~ikcompare.solvers.closed_form.vectorized.rr_vectorized` gives both branches
+    (the wrist centre's, for a pose) and whether each has a legal representative. Its
+    formulas differ from :func:`rr_standard`'s by rounding (:math:`10^{-15}`), so a target
+    is taken from it only where no decision is within :data:`CLEAR` of its threshold: the
+    wrist centre's distance :math:`r` from both workspace circles and from the origin,
+    and every joint angle of both branches from both limits (modulo :math:`2\pi`). Every
+    other target (the boundary, the singular origin, a branch at a limit) is solved by
+    :func:`solve`, so the answers are :func:`solve`'s, target by target (tested).
+    """
+    from ikcompare.solvers.closed_form.vectorized import rr_vectorized
+
+    x, y = targets[:, 0], targets[:, 1]
+    phi = targets[:, 2] if targets.shape[1] == 3 else None
+    vb = rr_vectorized(chain, x, y, phi)
+    l1, l2 = (float(v) for v in chain.lengths[:2])
+    if phi is not None:
+        l3 = float(chain.lengths[2])
+        x, y = x - l3 * np.cos(phi), y - l3 * np.sin(phi)
+    r = np.hypot(x, y)
+    clear = (np.abs(r - (l1 + l2)) > CLEAR) & (np.abs(abs(l1 - l2) - r) > CLEAR) & (r > CLEAR)
+    lower, upper = chain.lower, chain.upper
+    for q in (vb.q_down, vb.q_up):
+        for edge in (lower, upper):
+            d = np.remainder(q - edge + np.pi, 2 * np.pi) - np.pi  # signed, modulo 2π
+            clear &= np.all(np.abs(d) > CLEAR, axis=1)
+    down = vb.reachable & vb.legal_down
+    up = vb.reachable & vb.legal_up
+    names = np.array(["", "elbow_down", "elbow_up", "elbow_down;elbow_up"], dtype=object)
+    labels = names[down.astype(int) + 2 * up.astype(int)].tolist()
+    classes = np.where(
+        down | up, FEASIBLE, np.where(vb.reachable, LIMIT_BLOCKED, UNREACHABLE)
+    ).tolist()
+    for k in np.flatnonzero(~clear).tolist():
+        sol = solve(model, targets[k].tolist(), verify=False)
+        classes[k], labels[k] = sol.target_class, ";".join(sol.legal_labels)
+    return classes, labels
