@@ -159,10 +159,11 @@ def publish(
         ):
             if data:
                 (tmp / name).write_text(to_csv(data, cls, n))
-        for dense in output.maps:
-            (tmp / map_file(dense)).write_bytes(map_bytes(dense))
+        maps = {map_file(dense): dense for dense in output.maps}
+        for name, dense in maps.items():
+            (tmp / name).write_bytes(map_bytes(dense))
         doc = {**run_description(spec, output), "provenance": provenance(argv)}
         (tmp / "run.json").write_text(json.dumps(doc, indent=2) + "\n")
-        render(tmp, written, workers)  # the tables as written, not parsed back
+        render(tmp, written, workers, maps)  # the tables and maps as written, not parsed back
         keep_unchanged(tmp, out_dir)
     return out_dir

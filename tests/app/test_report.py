@@ -412,14 +412,20 @@ def test_results_are_compressed_deterministically_and_an_old_folder_still_reads(
 def test_the_report_rendered_at_publish_equals_one_rendered_from_its_files(
     report_dir: Path, tmp_path: Path
 ) -> None:
-    """``publish`` renders from the tables it has just written, not from the parsed files;
-    rendering the folder again from its files alone gives the same summary and documents."""
+    """``publish`` renders from the tables and maps it has just written, not from the parsed
+    files; rendering the folder again from its files alone gives the same summary, documents
+    and figures."""
     import shutil
 
     from ikcompare.report.render import render
 
     again = tmp_path / "again"
     shutil.copytree(report_dir, again)
+    for png in again.glob("*.png"):
+        png.unlink()
     render(again)
-    for name in ("summary.json", "report.md", "report.html"):
+    names = ["summary.json", "report.md", "report.html"]
+    names += sorted(p.name for p in report_dir.glob("*.png"))
+    assert any(n.startswith("basin_") for n in names) and "success_map.png" in names
+    for name in names:
         assert (again / name).read_bytes() == (report_dir / name).read_bytes(), name

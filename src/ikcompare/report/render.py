@@ -683,14 +683,20 @@ class ReportFiles:
 TABLE_FILES = (RESULTS, "timings.csv", "latency.csv")
 
 
-def read_files(folder: Path, written: Mapping[str, Table[Any]] | None = None) -> ReportFiles:
+def read_files(
+    folder: Path,
+    written: Mapping[str, Table[Any]] | None = None,
+    maps: Mapping[str, MapData] | None = None,
+) -> ReportFiles:
     """Read a report folder's files (``ChainFileError`` when it is not one, or they disagree).
 
     ``written``: file name (of :data:`TABLE_FILES`) → the table just written to that file
-    by the caller, used as it is instead of parsing the file again. The table a file is
-    parsed into equals the one written (floats round-trip through ``repr``; a test renders
-    both ways), so a report rendered while it is published and one rendered again from
-    its folder are the same; the publisher is spared reading back a million rows.
+    by the caller, used as it is instead of parsing the file again; ``maps``: map file
+    name → the map just written to it, likewise. What a file is parsed into equals what
+    was written (floats round-trip through ``repr``; a test renders both ways and compares
+    every file, the figures included), so a report rendered while it is published and one
+    rendered again from its folder are the same; the publisher is spared reading back a
+    million rows and every map.
     """
     folder = Path(folder)
     run_path = folder / "run.json"
@@ -708,7 +714,11 @@ def read_files(folder: Path, written: Mapping[str, Table[Any]] | None = None) ->
         raise ChainFileError(
             f"{folder}: timings.csv has {len(timing_rows)} rows, results.csv.gz {len(rows)}"
         )
-    maps = {e["file"]: (e, read_map(folder / e["file"], e["kind"])) for e in run.get("maps", [])}
+    given_maps = dict(maps or {})
+    dense = {
+        e["file"]: (e, given_maps.get(e["file"]) or read_map(folder / e["file"], e["kind"]))
+        for e in run.get("maps", [])
+    }
     return ReportFiles(
         folder,
         run,
@@ -718,7 +728,7 @@ def read_files(folder: Path, written: Mapping[str, Table[Any]] | None = None) ->
         _load(folder, "traces.csv", TraceRow),
         _load(folder, "intervals.csv", IntervalRow),
         _load(folder, "family.csv", FamilyRow),
-        maps,
+        dense,
         _latency(folder, len(rows), given.get("latency.csv")),
     )
 
@@ -781,16 +791,20 @@ SECTIONS = (
 
 
 def render(
-    folder: Path, written: Mapping[str, Table[Any]] | None = None, workers: int = 1
+    folder: Path,
+    written: Mapping[str, Table[Any]] | None = None,
+    workers: int = 1,
+    maps: Mapping[str, MapData] | None = None,
 ) -> dict[str, Any]:
     """Render ``summary.json``, ``report.md``, ``report.html`` and plots from the files alone.
 
     Read the files, summarise, write each section, write the documents. ``written``: the
-    tables the caller has just written to the folder's table files (:func:`read_files`).
+    tables the caller has just written to the folder's table files, ``maps`` the maps
+    (:func:`read_files`).
     ``workers``: processes that draw the figures (:mod:`~ikcompare.report.figures`); the
     files are the same bytes for any number.
     """
-    f = read_files(folder, written)
+    f = read_files(folder, written, maps)
     summary = report_summary(f)
     write_atomic(f.folder / "summary.json", json.dumps(summary, indent=2) + "\n")
     run = f.run
