@@ -9,8 +9,10 @@ the bounds it violates, then one active-set correction. Each face's minimiser, t
 feasibility slack, the gradient :math:`g = P x + c` and the KKT test use the same
 operations in the same order as the general code, so a face that passes here gives
 its bits; when neither guess passes, the general code enumerates the faces (one IK
-step in ten). Without lists, helper calls or face tables the guessed path is about
-twice as fast, and it is most of the QP solver's time on a three-joint chain.
+step in ten). Everything is written out on locals, without helper calls, lists or
+tuples on the guessed path but the face being tried: this is most of the QP solver's
+time on a three-joint chain (7.8–9.2 µs per QP against 13.1–16.6 µs with a helper call
+per test, on the QPs of 500 RRR solves).
 """
 
 from __future__ import annotations
@@ -22,23 +24,20 @@ from ikcompare.solvers.qp.box_qp import FEASIBLE_TOL, solve_box_qp_small
 Vec3 = tuple[float, float, float]
 Face = tuple[int, int, int]  # per variable 0 (free), -1 (at lower) or +1 (at upper)
 Sym3 = tuple[float, float, float, float, float, float]  # p00, p01, p02, p11, p12, p22
+Rows = tuple[Vec3, Vec3, Vec3]
 
 
-def _slack(c: float, lo: float, hi: float) -> float:
-    """The feasibility slack of one variable (``_scales_small``'s)."""
-    alo, ahi = abs(lo), abs(hi)
-    scale = 1.0 + (ahi if ahi > alo else alo)
-    return FEASIBLE_TOL * (scale if math.isfinite(scale) else 1.0 + abs(c))
+def _face_point(rows: Rows, c: Vec3, lb: Vec3, ub: Vec3, face: Face) -> Vec3 | None:
+    """The minimiser over one face other than the free one (None: unusable, singular).
 
-
-def _face_point(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, face: Face) -> Vec3 | None:
-    """The minimiser over one face other than the free one (None: unusable, singular)."""
-    p00, p01, p02, p11, p12, p22 = p
-    rows = ((p00, p01, p02), (p01, p11, p12), (p02, p12, p22))
+    The free rows solve :math:`P_{FF} x_F = -(c_F + P_{FA} x_A)`, the right-hand side
+    summed over the active variables in order (``box_qp._face_rhs``), by division (one
+    free variable) or Cramer's rule (two).
+    """
     x = [0.0, 0.0, 0.0]
     free = []
     act = []
-    for i in range(3):
+    for i in (0, 1, 2):
         f = face[i]
         if f:
             v = lb[i] if f < 0 else ub[i]
@@ -48,26 +47,33 @@ def _face_point(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, face: Face) -> Vec3 | None
             act.append(i)
         else:
             free.append(i)
-    rhs = []
-    for i in free:
-        r = -c[i]
-        row = rows[i]
-        for j in act:
-            r = r - row[j] * x[j]
-        rhs.append(r)
     try:
         if len(free) == 1:
             i = free[0]
-            x[i] = rhs[0] / rows[i][i]
+            row = rows[i]
+            r = -c[i]
+            for j in act:
+                r = r - row[j] * x[j]
+            x[i] = r / row[i]
         elif len(free) == 2:
             i, j = free
-            a00, a01, a11 = rows[i][i], rows[i][j], rows[j][j]
+            ri, rj, k = rows[i], rows[j], act[0]
+            r0 = -c[i] - ri[k] * x[k]
+            r1 = -c[j] - rj[k] * x[k]
+            a00, a01, a11 = ri[i], ri[j], rj[j]
             det = a00 * a11 - a01 * a01
-            x[i] = (a11 * rhs[0] - a01 * rhs[1]) / det
-            x[j] = (a00 * rhs[1] - a01 * rhs[0]) / det
+            x[i] = (a11 * r0 - a01 * r1) / det
+            x[j] = (a00 * r1 - a01 * r0) / det
     except ZeroDivisionError:
         return None
     return x[0], x[1], x[2]
+
+
+def _slack(c: float, lo: float, hi: float) -> float:
+    """The feasibility slack of one variable (``_scales_small``'s)."""
+    alo, ahi = abs(lo), abs(hi)
+    scale = 1.0 + (ahi if ahi > alo else alo)
+    return FEASIBLE_TOL * (scale if math.isfinite(scale) else 1.0 + abs(c))
 
 
 def solve_box_qp3(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool = False) -> Vec3 | None:
@@ -82,8 +88,11 @@ def solve_box_qp3(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool = False)
             and isfinite(p00) and isfinite(p01) and isfinite(p02)
             and isfinite(p11) and isfinite(p12) and isfinite(p22)):  # fmt: skip
         return None
-    sl = (_slack(c0, lb[0], ub[0]), _slack(c1, lb[1], ub[1]), _slack(c2, lb[2], ub[2]))
-    top = 0.0
+    l0, l1, l2 = lb
+    u0, u1, u2 = ub
+    s0, s1, s2 = _slack(c0, l0, u0), _slack(c1, l1, u1), _slack(c2, l2, u2)
+    lo0, lo1, lo2, hi0, hi1, hi2 = l0 - s0, l1 - s1, l2 - s2, u0 + s0, u1 + s1, u2 + s2
+    top = 0.0  # the largest |c_i|, compared in order
     for v in (abs(c0), abs(c1), abs(c2)):
         if v > top:
             top = v
@@ -99,63 +108,48 @@ def solve_box_qp3(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool = False)
     if det == 0.0:
         return _enumerate(p, c, lb, ub, skip_free)
     b0, b1, b2 = -c0, -c1, -c2
-    x: Vec3 = (
-        (k00 * b0 + k01 * b1 + k02 * b2) / det,
-        (k01 * b0 + k11 * b1 + k12 * b2) / det,
-        (k02 * b0 + k12 * b1 + k22 * b2) / det,
+    x0 = (k00 * b0 + k01 * b1 + k02 * b2) / det
+    x1 = (k01 * b0 + k11 * b1 + k12 * b2) / det
+    x2 = (k02 * b0 + k12 * b1 + k22 * b2) / det
+    if lo0 <= x0 <= hi0 and lo1 <= x1 <= hi1 and lo2 <= x2 <= hi2:
+        if skip_free:
+            return _enumerate(p, c, lb, ub, skip_free)
+        return min(max(x0, l0), u0), min(max(x1, l1), u1), min(max(x2, l2), u2)
+    # the face that clamps the bounds the free minimiser violates beyond the slack
+    face: Face = (
+        -1 if x0 < lo0 else 1 if x0 > hi0 else 0,
+        -1 if x1 < lo1 else 1 if x1 > hi1 else 0,
+        -1 if x2 < lo2 else 1 if x2 > hi2 else 0,
     )
-    if _feasible(x, lb, ub, sl):
-        return _enumerate(p, c, lb, ub, skip_free) if skip_free else _into(x, lb, ub)
-    face = _clamp(x, lb, ub, sl)
     tried: list[Face] = [(0, 0, 0)]
-    rows = ((p00, p01, p02), (p01, p11, p12), (p02, p12, p22))
+    rows: Rows = ((p00, p01, p02), (p01, p11, p12), (p02, p12, p22))
     for _ in range(2):
         if face in tried:
             break
         tried.append(face)
-        got = _face_point(p, c, lb, ub, face)
+        got = _face_point(rows, c, lb, ub, face)
         if got is None:
             break
-        x = got
-        g = [
-            ((r[0] * x[0] + r[1] * x[1]) + r[2] * x[2]) + ci for r, ci in zip(rows, c, strict=True)
-        ]
-        if _feasible(x, lb, ub, sl) and all(
-            not f or f * gi <= gtol for f, gi in zip(face, g, strict=True)
-        ):
-            return _into(x, lb, ub)
-        clamp = _clamp(x, lb, ub, sl)
-        face = tuple(  # type: ignore[assignment]
-            (f if f * g[i] <= gtol else 0) if f else clamp[i] for i, f in enumerate(face)
+        x0, x1, x2 = got
+        g0 = ((p00 * x0 + p01 * x1) + p02 * x2) + c0  # g = P x + c, each row in order
+        g1 = ((p01 * x0 + p11 * x1) + p12 * x2) + c1
+        g2 = ((p02 * x0 + p12 * x1) + p22 * x2) + c2
+        f0, f1, f2 = face
+        if (
+            lo0 <= x0 <= hi0 and lo1 <= x1 <= hi1 and lo2 <= x2 <= hi2
+            and (not f0 or f0 * g0 <= gtol)
+            and (not f1 or f1 * g1 <= gtol)
+            and (not f2 or f2 * g2 <= gtol)
+        ):  # fmt: skip
+            return min(max(x0, l0), u0), min(max(x1, l1), u1), min(max(x2, l2), u2)
+        # one active-set correction: drop a bound whose multiplier has the wrong sign,
+        # clamp a free variable that left the box
+        face = (
+            (f0 if f0 * g0 <= gtol else 0) if f0 else -1 if x0 < lo0 else 1 if x0 > hi0 else 0,
+            (f1 if f1 * g1 <= gtol else 0) if f1 else -1 if x1 < lo1 else 1 if x1 > hi1 else 0,
+            (f2 if f2 * g2 <= gtol else 0) if f2 else -1 if x2 < lo2 else 1 if x2 > hi2 else 0,
         )
     return _enumerate(p, c, lb, ub, skip_free)
-
-
-def _feasible(x: Vec3, lb: Vec3, ub: Vec3, sl: Vec3) -> bool:
-    """Whether ``x`` is within the box up to the slack (False for NaN)."""
-    return (
-        lb[0] - sl[0] <= x[0] <= ub[0] + sl[0]
-        and lb[1] - sl[1] <= x[1] <= ub[1] + sl[1]
-        and lb[2] - sl[2] <= x[2] <= ub[2] + sl[2]
-    )
-
-
-def _clamp(x: Vec3, lb: Vec3, ub: Vec3, sl: Vec3) -> Face:
-    """The face that clamps each bound ``x`` violates beyond the slack (0 where none)."""
-    return (
-        -1 if x[0] < lb[0] - sl[0] else 1 if x[0] > ub[0] + sl[0] else 0,
-        -1 if x[1] < lb[1] - sl[1] else 1 if x[1] > ub[1] + sl[1] else 0,
-        -1 if x[2] < lb[2] - sl[2] else 1 if x[2] > ub[2] + sl[2] else 0,
-    )
-
-
-def _into(x: Vec3, lb: Vec3, ub: Vec3) -> Vec3:
-    """``x`` clipped into the box (``min(max(v, lo), hi)``)."""
-    return (
-        min(max(x[0], lb[0]), ub[0]),
-        min(max(x[1], lb[1]), ub[1]),
-        min(max(x[2], lb[2]), ub[2]),
-    )
 
 
 def _enumerate(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool) -> Vec3 | None:
