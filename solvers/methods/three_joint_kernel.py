@@ -206,15 +206,19 @@ def _qp_step(
             u2 * u2 + v2 * v2 + lam2,
         )
         cv = (-(u0 * e0 + v0 * e1), -(u1 * e0 + v1 * e1), -(u2 * e0 + v2 * e1))
+    # max(a, b) and min(a, b) written out: ``b if b > a else a``, ``b if b < a else a``
+    neg = -step_max
+    a0, a1, a2 = lo0 - q0, lo1 - q1, lo2 - q2
+    b0, b1, b2 = hi0 - q0, hi1 - q1, hi2 - q2
     lb = (
-        -step_max if circ0 else max(lo0 - q0, -step_max),
-        -step_max if circ1 else max(lo1 - q1, -step_max),
-        -step_max if circ2 else max(lo2 - q2, -step_max),
+        neg if circ0 or neg > a0 else a0,
+        neg if circ1 or neg > a1 else a1,
+        neg if circ2 or neg > a2 else a2,
     )
     ub = (
-        step_max if circ0 else min(hi0 - q0, step_max),
-        step_max if circ1 else min(hi1 - q1, step_max),
-        step_max if circ2 else min(hi2 - q2, step_max),
+        step_max if circ0 or step_max < b0 else b0,
+        step_max if circ1 or step_max < b1 else b1,
+        step_max if circ2 or step_max < b2 else b2,
     )
     if cfg.backend is not None:  # build_qp's QP; a non-finite step ends it non_finite
         p00, p01, p02, p11, p12, p22 = p

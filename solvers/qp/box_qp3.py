@@ -114,7 +114,7 @@ def solve_box_qp3(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool = False)
     if lo0 <= x0 <= hi0 and lo1 <= x1 <= hi1 and lo2 <= x2 <= hi2:
         if skip_free:
             return _enumerate(p, c, lb, ub, skip_free)
-        return min(max(x0, l0), u0), min(max(x1, l1), u1), min(max(x2, l2), u2)
+        return _into(x0, x1, x2, lb, ub)
     # the face that clamps the bounds the free minimiser violates beyond the slack
     face: Face = (
         -1 if x0 < lo0 else 1 if x0 > hi0 else 0,
@@ -141,7 +141,7 @@ def solve_box_qp3(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool = False)
             and (not f1 or f1 * g1 <= gtol)
             and (not f2 or f2 * g2 <= gtol)
         ):  # fmt: skip
-            return min(max(x0, l0), u0), min(max(x1, l1), u1), min(max(x2, l2), u2)
+            return _into(x0, x1, x2, lb, ub)
         # one active-set correction: drop a bound whose multiplier has the wrong sign,
         # clamp a free variable that left the box
         face = (
@@ -150,6 +150,16 @@ def solve_box_qp3(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool = False)
             (f2 if f2 * g2 <= gtol else 0) if f2 else -1 if x2 < lo2 else 1 if x2 > hi2 else 0,
         )
     return _enumerate(p, c, lb, ub, skip_free)
+
+
+def _into(x0: float, x1: float, x2: float, lb: Vec3, ub: Vec3) -> Vec3:
+    """``(min(max(x_i, l_i), u_i))``, written out (``max(a, b)`` is ``b if b > a else a``)."""
+    l0, l1, l2 = lb
+    u0, u1, u2 = ub
+    m0 = l0 if l0 > x0 else x0
+    m1 = l1 if l1 > x1 else x1
+    m2 = l2 if l2 > x2 else x2
+    return (u0 if u0 < m0 else m0), (u1 if u1 < m1 else m1), (u2 if u2 < m2 else m2)
 
 
 def _enumerate(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool) -> Vec3 | None:
