@@ -160,3 +160,50 @@ def test_random_starts_statistics_count_only_the_targets_a_solver_ran() -> None:
         "starts": 2, "targets": 1, "mean_success": 0.5, "p10_success": 0.5,
         "all_starts": 0.0, "no_start": 0.0,
     }  # fmt: skip
+
+
+def test_the_median_interval_has_its_ranks_and_its_coverage() -> None:
+    """Ranks 40 and 61 of 100 (the normal approximation); about 95 % coverage of the true
+    median on 2000 samples of 300 skewed times; no values, no interval."""
+    import numpy as np
+
+    from ikcompare.report.summary import median_interval
+
+    assert median_interval(np.arange(1.0, 101.0)) == [40.0, 61.0]
+    assert median_interval([7.0]) == [7.0, 7.0]
+    assert median_interval([]) is None
+    rng = np.random.default_rng(3)
+    true = 50.0  # the lognormal's median: e^μ
+    hits = 0
+    for _ in range(2000):
+        lo, hi = median_interval(np.exp(rng.normal(np.log(50.0), 0.6, 300)))  # type: ignore[misc]
+        hits += lo <= true <= hi
+    assert 0.93 <= hits / 2000 <= 0.97, hits
+
+
+def timed(rate, p50, lo, hi, runs=1000):
+    """A solver entry with a latency p50 and its 95 % interval [µs]."""
+    out = solver(rate, p50, runs=runs)
+    out["latency_us"] = {"p50": p50, "p50_ci": [lo, hi], "p95": hi, "max": hi}
+    return out
+
+
+def test_fastest_names_every_candidate_as_fast_within_the_latency_intervals() -> None:
+    """``b`` is 4 % slower than ``a`` inside both intervals: tied; ``c`` is apart: not named;
+    without intervals (an older report) nothing is tied on speed."""
+    summary = {
+        "solvers": {
+            "a": timed(1.0, 50.0, 47.0, 53.0),
+            "b": timed(1.0, 52.0, 49.5, 55.0),
+            "c": timed(1.0, 60.0, 56.0, 64.0),
+        }
+    }
+    run = [entry(s) for s in summary["solvers"]]
+    fast = next(line for line in findings(summary, run) if line.startswith("Fastest"))
+    assert fast.startswith("Fastest within 5 points of that success (tied): `a`, 50.0 µs")
+    assert "as fast within the 95 % intervals of the latency p50: `b` (52.0 µs" in fast
+    assert "`c`" not in fast
+    for s in summary["solvers"].values():
+        del s["latency_us"]["p50_ci"]
+    fast = next(line for line in findings(summary, run) if line.startswith("Fastest"))
+    assert fast.startswith("Fastest within 5 points of that success: `a`") and "`b`" not in fast

@@ -58,3 +58,29 @@ def test_no_candidate_is_said_plainly() -> None:
     assert all("no candidate ran" in line for line in lines)
     alone = recommendations({"solvers": {"dls": solver(0.9, 1.0, 1.0)}}, [entry("dls")])
     assert "the only candidate" in alone[0]
+
+
+def test_equal_latencies_within_their_intervals_are_named_together() -> None:
+    """Tied on success, ``qp`` 3 % slower than ``dls`` inside both 95 % intervals: named as
+    good, and the runner-up is the next one; ``lm`` (apart) stays the runner-up."""
+
+    def timed(rate, p50, lo, hi):
+        out = solver(rate, p50, 1.0)
+        out["latency_us"]["p50_ci"] = [lo, hi]
+        return out
+
+    summary = {
+        "solvers": {
+            "dls": timed(1.0, 30.4, 29.0, 32.5),
+            "qp": timed(1.0, 31.4, 30.0, 33.0),
+            "lm": timed(1.0, 40.0, 38.0, 42.0),
+        }
+    }
+    one = recommendations(summary, [entry("dls"), entry("qp"), entry("lm")])[0]
+    assert one.startswith("**One start:** `dls`, 100.0 % success, 30.4 µs per call")
+    equal = "as good (tied on success, latency equal within its 95 % interval): `qp` (31.4 µs)"
+    assert equal in one
+    assert "runner-up `lm`, 100.0 % (0.0 points lower) at 40.0 µs" in one
+    summary["solvers"]["qp"]["latency_us"]["p50_ci"] = [32.6, 33.0]  # apart: qp is the runner-up
+    one = recommendations(summary, [entry("dls"), entry("qp"), entry("lm")])[0]
+    assert "as good" not in one and "runner-up `qp`" in one

@@ -28,7 +28,10 @@ limits are never named "best" or "fastest"; they have findings of their own.
 
 **Ties.** Solvers whose success differs by less than one run (at the larger of their
 run counts), or by less than the report's resolution (0.1 points), are named together,
-with their counts.
+with their counts. Latencies are equal when the 95 % intervals of their p50s overlap
+(``latency_us.p50_ci``, :func:`~ikcompare.report.summary.median_interval`): "fastest" then
+names every candidate as fast as the fastest, and a latency difference inside the
+sample's own spread decides nothing (it would flip from one run to the next).
 
 **Rules** (:func:`findings`), margin :data:`MARGIN` (5 percentage points):
 
@@ -178,6 +181,20 @@ class Candidates:
         t = lat.get("p50") if lat.get("p50") is not None else self.per[s]["time_shgeom_us"]
         return float(t) if t is not None else float("inf")
 
+    def speed_interval(self, s: str) -> tuple[float, float] | None:
+        """The 95 % interval of the latency p50 [µs] (``latency_us.p50_ci``), or None."""
+        ci = (self.per[s].get("latency_us") or {}).get("p50_ci")
+        return (float(ci[0]), float(ci[1])) if ci else None
+
+    def same_speed(self, a: str, b: str) -> bool:
+        """Whether the latency p50s of ``a`` and ``b`` are equal within their 95 % intervals.
+
+        The intervals overlap (see the module, Ties); False where either has none (a
+        report without ``latency.csv``, or made before the intervals).
+        """
+        ia, ib = self.speed_interval(a), self.speed_interval(b)
+        return ia is not None and ib is not None and ia[0] <= ib[1] and ib[0] <= ia[1]
+
     def speed_text(self, s: str) -> tuple[str, str]:
         """The figure :meth:`speed` uses, with its name and its summary field."""
         lat = self.per[s].get("latency_us") or {}
@@ -261,10 +278,17 @@ def _best_lines(t: Candidates, one: list[str], multi: list[str]) -> list[str]:
         close = [s for s in one if t.rate(s) >= t.rate(best) - MARGIN]
         fast = min(close, key=t.speed)
         text, field = t.speed_text(fast)
-        out.append(
-            f"Fastest within {100 * MARGIN:.0f} points of that success: `{fast}`, {text}, "
-            f"{pct(t.rate(fast))} success {_cite(fast, field)}."
+        same = [s for s in sorted(close, key=t.speed) if s != fast and t.same_speed(fast, s)]
+        line = (
+            f"Fastest within {100 * MARGIN:.0f} points of that success"
+            f"{' (tied)' if same else ''}: `{fast}`, {text}, "
+            f"{pct(t.rate(fast))} success {_cite(fast, field)}"
         )
+        if same:
+            line += "; as fast within the 95 % intervals of the latency p50: " + ", ".join(
+                f"`{s}` ({t.speed(s):.1f} µs, {pct(t.rate(s))} success)" for s in same
+            )
+        out.append(line + ".")
     if multi:
         bm = max(multi, key=lambda s: (t.rate(s), -t.speed(s)))
         ties = tied(bm, multi, t.rate, t.runs)

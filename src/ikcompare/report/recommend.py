@@ -7,7 +7,9 @@ geometric mean for a report without it); throughput is the time per target in th
 fastest mode (shifted geometric mean of ``timings.csv``).
 
 * **One start:** the one-start candidate with the highest success; equal success (the
-  tie rule of the Findings): the lower latency.
+  tie rule of the Findings): the lower latency. The candidates tied with it on success
+  whose latency is equal within the 95 % intervals of the p50s (the Findings' rule) are
+  named beside it, as good for this job; the runner-up is the next one after them.
 * **With restarts allowed:** the same over every candidate, restarts or not.
 * **Throughput:** among the candidates within :data:`~ikcompare.report.findings.MARGIN`
   of the best success, the one with the lowest throughput time.
@@ -50,6 +52,15 @@ def _margin(c: Candidates, a: str, b: str, time: Callable[[str], float], what: s
     )
 
 
+def _equals(c: Candidates, ranked: list[str]) -> list[str]:
+    """The solvers as good as ``ranked[0]``: tied on success, latency equal within its interval."""
+    if not ranked:
+        return []
+    best = ranked[0]
+    same = tied(best, ranked, c.rate, c.runs)
+    return [s for s in ranked[1:] if s in same and c.same_speed(best, s)]
+
+
 def _line(
     job: str,
     c: Candidates,
@@ -57,14 +68,21 @@ def _line(
     time: Callable[[str], float],
     what: str,
     alone: str = "no runner-up (the only candidate)",
+    equals: list[str] | None = None,
 ) -> str:
     if not ranked:
         return f"**{job}:** no candidate ran in this report."
     best = ranked[0]
+    equals = equals or []
     text = f"**{job}:** `{best}`, {pct(c.rate(best))} success, {time(best):.1f} µs {what}"
-    if len(ranked) > 1:
-        text += "; " + _margin(c, best, ranked[1], time, what)
-    else:
+    if equals:
+        text += "; as good (tied on success, latency equal within its 95 % interval): " + (
+            ", ".join(f"`{s}` ({time(s):.1f} µs)" for s in equals)
+        )
+    rest = [s for s in ranked[1:] if s not in equals]
+    if rest:
+        text += "; " + _margin(c, best, rest[0], time, what)
+    elif not equals:
         text += f"; {alone}"
     return text + "."
 
@@ -77,9 +95,12 @@ def recommendations(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) 
     one = [e["solver"] for e in good if not c.multi_start(e)]
     every = [e["solver"] for e in good]
     latency_name = "per call (latency p50)" if c.has_latency() else "per target"
+    r_one, r_every = _ranked(c, one), _ranked(c, every)
     lines = [
-        _line("One start", c, _ranked(c, one), c.speed, latency_name),
-        _line("With restarts allowed", c, _ranked(c, every), c.speed, latency_name),
+        _line("One start", c, r_one, c.speed, latency_name, equals=_equals(c, r_one)),
+        _line(
+            "With restarts allowed", c, r_every, c.speed, latency_name, equals=_equals(c, r_every)
+        ),
     ]
     best_rate = max((c.rate(s) for s in every), default=0.0)
     close = [s for s in every if c.rate(s) >= best_rate - MARGIN]

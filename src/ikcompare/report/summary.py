@@ -177,9 +177,10 @@ def summarise(
 def latency_summary(
     rows: Table[ResultRow], latency: Table[TimingRow] | None, solvers: Sequence[str]
 ) -> dict[str, dict[str, Any]]:
-    """Per solver: ``latency_us`` (p50, p95, max [µs]) and ``latency_samples``.
+    """Per solver: ``latency_us`` (p50, p50_ci, p95, max [µs]) and ``latency_samples``.
 
-    Over its rows of the latency sample; empty when the report has no ``latency.csv``.
+    ``p50_ci``: the 95 % interval of the p50 (:func:`median_interval`). Over its rows of
+    the latency sample; empty when the report has no ``latency.csv``.
     """
     if latency is None or not len(latency):
         return {}
@@ -188,8 +189,33 @@ def latency_summary(
     out = {}
     for s in solvers:
         mine = times[solver == s]
-        out[s] = {"latency_us": _percentiles(mine), "latency_samples": int(mine.size)}
+        stats: dict[str, Any] = _percentiles(mine)
+        stats["p50_ci"] = median_interval(mine)
+        out[s] = {"latency_us": stats, "latency_samples": int(mine.size)}
     return out
+
+
+#: The normal quantile of the median's 95 % interval.
+Z95 = 1.959963984540054
+
+
+def median_interval(values: Sequence[float] | FloatArray) -> list[float] | None:
+    r"""A distribution-free 95 % confidence interval of the median: two order statistics.
+
+    With the n values sorted, :math:`[x_{(j)}, x_{(k)}]`, ranks (from 1)
+    :math:`j = \lfloor n/2 - z\sqrt{n}/2 \rfloor` and
+    :math:`k = \lceil 1 + n/2 + z\sqrt{n}/2 \rceil` (:math:`z = 1.96`; the normal
+    approximation of the binomial count below the median), clipped to [1, n]. It assumes
+    only that the values are independent draws of one distribution. None without values.
+    """
+    arr = np.sort(np.asarray(values, dtype=np.float64))
+    n = arr.size
+    if n == 0:
+        return None
+    half = Z95 * math.sqrt(n) / 2
+    j = min(max(math.floor(n / 2 - half), 1), n)
+    k = min(max(math.ceil(1 + n / 2 + half), 1), n)
+    return [float(arr[j - 1]), float(arr[k - 1])]
 
 
 def guess_kind(guess: str, legal_branches: str = "") -> str:
