@@ -36,8 +36,9 @@ sample's own spread decides nothing (it would flip from one run to the next).
 **Rules** (:func:`findings`), margin :data:`MARGIN` (5 percentage points):
 
 * the best one-start candidate by success on feasible targets, with its ties; the
-  fastest candidate within the margin of it (shifted geometric mean of the time per
-  target); the best multi-start candidate (restarts in its config, or a peer's own), with
+  fastest candidate within the margin of it (latency p50; the throughput's shifted
+  geometric mean in a report without ``latency.csv``), with the candidates as fast (Ties);
+  the best multi-start candidate (restarts in its config, or a peer's own), with
   its ties; the best correct rejection among the candidates, with its ties, and the worst
   of every solver;
 * every one-start non-baseline more than the margin below the best, with its dominant
