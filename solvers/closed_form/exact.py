@@ -140,12 +140,12 @@ def solve(
     tgt = check_target(target)
     pose = task_space_of(tgt).has_angle
     entry = CLOSED_FORMS[chain.compiled.topology]
+    if verify and model is None:
+        model = prepared_model(chain)
     if not pose and entry.position is None:
         from ikcompare.solvers.closed_form.family import solve_family
 
         return solve_family(chain, tgt, model=model, verify=verify)
-    if verify and model is None:
-        model = prepared_model(chain)
     lengths = chain.compiled.lengths
     pose_fn = entry.pose if pose else None
     fn = pose_fn or entry.position

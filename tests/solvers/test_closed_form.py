@@ -244,3 +244,13 @@ def test_a_chain_without_a_model_is_built_once_and_a_changed_chain_is_not_served
     c = make_chain("same_name", "RR", [0.9, 0.8], [(-3.0, 3.0), (0.2, 2.6)])  # other limits
     closed_form.solve(c, (1.2, 0.4))
     assert len(builds) == 3 and a.key != b.key != c.key
+    # the RRR family (position targets) is verified on the prepared model too
+    r = make_chain("arm3", "RRR", [1.0, 0.7, 0.4], [(-2.5, 2.5)] * 3)
+    fams = [closed_form.solve(r, (1.1, 0.6)) for _ in range(3)]
+    assert builds[3:] == ["arm3"]
+    errs = [e for f in fams[-1].family for e in f.fk_errors]
+    assert errs and all(e < 1e-12 for e in errs)
+    longer = make_chain("arm3", "RRR", [1.0, 0.7, 0.5], [(-2.5, 2.5)] * 3)  # same name
+    other = closed_form.solve(longer, (1.1, 0.6))
+    assert builds[3:] == ["arm3", "arm3"]
+    assert all(e < 1e-12 for f in other.family for e in f.fk_errors)
