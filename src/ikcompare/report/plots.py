@@ -64,11 +64,19 @@ def _categorical(
     rgba = np.ones((uy.size, ux.size, 4))
     for n, name in enumerate(names):
         rgba[img == n] = matplotlib.colors.to_rgba(colours[name])
-    dx = float(ux[-1] - ux[0]) / max(1, ux.size - 1) if ux.size > 1 else 1.0
-    dy = float(uy[-1] - uy[0]) / max(1, uy.size - 1) if uy.size > 1 else 1.0
-    x0, x1, y0, y1 = float(ux[0]), float(ux[-1]), float(uy[0]), float(uy[-1])
-    extent = (x0 - dx / 2, x1 + dx / 2, y0 - dy / 2, y1 + dy / 2)
+    extent = _cell_extent(ux, uy)
     ax.imshow(rgba, origin="lower", extent=extent, aspect="auto", interpolation="nearest")
+
+
+def _cell_extent(ux: FloatArray, uy: FloatArray) -> tuple[float, float, float, float]:
+    """The (x0, x1, y0, y1) that cells centred on the sorted values ``ux``, ``uy`` cover.
+
+    Half a cell past the first and last centres (a cell 1 wide where there is one value).
+    """
+    dx = float(ux[-1] - ux[0]) / (ux.size - 1) if ux.size > 1 else 1.0
+    dy = float(uy[-1] - uy[0]) / (uy.size - 1) if uy.size > 1 else 1.0
+    x0, x1, y0, y1 = float(ux[0]), float(ux[-1]), float(uy[0]), float(uy[-1])
+    return x0 - dx / 2, x1 + dx / 2, y0 - dy / 2, y1 + dy / 2
 
 
 #: Resolution of the map panels: 3.6 in at 75 dpi is 270 pixels for 200 cells.
@@ -132,15 +140,6 @@ def _panel_grid(n: int, right: float, pad: float) -> tuple[plt.Figure, Any, floa
     return fig, axes, height
 
 
-def _map_extent(data: MapData) -> tuple[float, float, float, float]:
-    """The (x0, x1, y0, y1) a map's full cell grid covers (half a cell past the centres)."""
-    ux, uy = np.unique(np.asarray(data.u)), np.unique(np.asarray(data.v))
-    dx = float(ux[-1] - ux[0]) / (ux.size - 1) if ux.size > 1 else 1.0
-    dy = float(uy[-1] - uy[0]) / (uy.size - 1) if uy.size > 1 else 1.0
-    x0, x1, y0, y1 = float(ux[0]), float(ux[-1]), float(uy[0]), float(uy[-1])
-    return x0 - dx / 2, x1 + dx / 2, y0 - dy / 2, y1 + dy / 2
-
-
 def _small_multiples(
     axes: Any, n: int, titles: Sequence[str], extent: tuple[float, ...], labels: tuple[str, str]
 ) -> None:
@@ -184,7 +183,8 @@ def _panels(
             _categorical(
                 ax, [u[k] for k in keep], [v[k] for k in keep], [outs[k] for k in keep], colours
             )
-    _small_multiples(axes, n, solvers, _map_extent(data), labels)
+    extent = _cell_extent(np.unique(np.asarray(data.u)), np.unique(np.asarray(data.v)))
+    _small_multiples(axes, n, solvers, extent, labels)
     fig.legend(
         handles=[Patch(color=c, label=k) for k, c in colours.items()],
         loc="lower center",
