@@ -265,6 +265,9 @@ def solver_rows(
 
 #: The peer every solver's latency is compared with (when it is installed and run).
 REFERENCE_PEER = "peer:rtb_ik_LM"
+#: The closed form's rows that get a speed record (its latency is one ``closed_form.solve``
+#: call with a built model, unverified): the pose or position closed form, or the RRR family.
+CLOSED_FORMS = ("closed_form", "closed_form pose", "closed_form (family)")
 
 
 def speed_record(rows: Sequence[Row]) -> list[Row]:
@@ -278,9 +281,14 @@ def speed_record(rows: Sequence[Row]) -> list[Row]:
     input checks, conversions and seeding, in the same interleaved pass. A solver's ratio
     is its whole ``solve`` call over that call: no Python of ikcompare's around the
     library can flatter it.
+
+    The closed form (:data:`CLOSED_FORMS`: its per-call row, and its vectorised row as
+    throughput) has a record too, with no success: the exact answer's cost beside the
+    numerical solves'. It is timed in its own pass, just before the solvers' pass.
     """
-    scalar = {r["solver"]: r for r in rows if r["mode"] == "scalar" and r["success"] is not None}
-    batch = {r["solver"]: r for r in rows if r["mode"] == "batch" and r["success"] is not None}
+    timed = [r for r in rows if r["success"] is not None or r["solver"] in CLOSED_FORMS]
+    scalar = {r["solver"]: r for r in timed if r["mode"] == "scalar"}
+    batch = {r["solver"]: r for r in timed if r["mode"] == "batch"}
     ref_row = scalar.get(REFERENCE_PEER)
     ref = float(ref_row["us_per_target_p50"]) if ref_row is not None else None
     out = []
@@ -469,7 +477,8 @@ JSON_KEYS = ("solver", "mode", "targets", "us_per_target_p50", "success", "task_
 #: A peer's whole call through ikcompare's adapter [µs], p50, on its scalar row when its
 #: latency is its library's own call.
 ADAPTER_KEY = "adapter_call_us_p50"
-#: The speed record's keys on every ``bench --json`` row (null on the closed form's rows).
+#: The speed record's keys on every ``bench --json`` row (null on the closed form's reference
+#: rows: its vectorised family on one target, and its grid method).
 RECORD_KEYS = (
     "latency_us_p50",
     "latency_us_p95",

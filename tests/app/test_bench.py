@@ -35,7 +35,11 @@ def test_bench_rows_json_and_success_tolerance() -> None:
     assert rows[("dls", "scalar")]["throughput_mode"] == "batch"
     osqp = rows[("qp[backend=osqp]", "scalar")]
     assert (osqp["throughput_mode"], osqp["throughput_us"]) == ("scalar", osqp["latency_us_p50"])
-    assert rows[("closed_form", "scalar")]["latency_us_p50"] is None
+    # the closed form has a record too (no success): its per call and its vectorised rows
+    cf = rows[("closed_form", "scalar")]
+    assert cf["latency_us_p50"] == cf["us_per_target_p50"] and cf["success"] is None
+    cf_batch = rows[("closed_form", "batch")]["us_per_target_p50"]
+    assert (cf["throughput_mode"], cf["throughput_us"]) == ("batch", cf_batch)
     assert rows[("dls", "scalar")]["success"] >= 0.9
     assert abs(rows[("dls", "batch")]["success"] - rows[("dls", "scalar")]["success"]) < 0.1
     # a solver stopped at 1e-3 is not a success at the default 1e-6 verdict ...
@@ -51,6 +55,10 @@ def test_bench_rows_json_and_success_tolerance() -> None:
     assert {("closed_form (family)", "batch"), ("closed_form (family)", "scalar"),
             ("closed_form (family, grid reference)", "scalar"),
             ("closed_form (family, vectorised)", "scalar")} <= names  # fmt: skip
+    family = {(r["solver"], r["mode"]): r for r in rrr["rrr"]}
+    assert family[("closed_form (family)", "scalar")]["latency_us_p50"] > 0
+    for ref_row in ("closed_form (family, vectorised)", "closed_form (family, grid reference)"):
+        assert family[(ref_row, "scalar")]["latency_us_p50"] is None  # references, not records
     text = format_bench(results, 300, 0, Tolerances(), [], 30)
     assert "qp[tol=1e-3]" in text and "<= 1e-06" in text
 
@@ -67,7 +75,7 @@ def test_the_speed_record_names_the_reference_ratio() -> None:
     ref = record["peer:rtb_ik_LM"]["latency_us_p50"]
     assert 0 < ref < peer["adapter_call_us_p50"]
     assert record["peer:rtb_ik_LM"]["latency_ratio_to_reference"] == 1.0
-    for name in ("dls", "peer:rtb_ik_LM"):
+    for name in ("closed_form", "dls", "peer:rtb_ik_LM"):
         assert record[name]["reference_us_p50"] == ref
         ratio = record[name]["latency_ratio_to_reference"]
         assert ratio == record[name]["latency_us_p50"] / ref
