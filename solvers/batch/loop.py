@@ -316,36 +316,34 @@ def _batch_start(
     code_out = np.empty(m, dtype=np.int64)
     err_out = np.empty(m)
     its_out = np.empty(m, dtype=np.int64)
-    window, ratio, tol, step_max = loop.stall_window, loop.stall_ratio, loop.tol, loop.step_max
-    slots = window + 1
+    if m == 0:
+        return q_out, code_out, err_out, its_out
     e, jac, err = residual(kin, targets, q)
-    w = _Working(np.arange(m), q, e, jac, err, targets, q0, cap, np.empty((slots, m)))
+    hist = np.empty((loop.stall_window + 1, m))
+    w = _Working(np.arange(m), q, e, jac, err, targets, q0, cap, hist)
     alive = np.ones(m, dtype=bool)
-    it = 0
+    it, cap_min = 0, int(cap.min())
     with np.errstate(all="ignore"):  # columns that stopped may overflow; they are ignored
         while True:
-            stop = np.full(w.ids.size, -1, dtype=np.int64)
-            if window:  # priorities as in the per-target loop: later assignments win
-                w.hist[it % slots] = w.err
-                if it >= window:
-                    stop[stalled(w.err, w.hist[(it - window) % slots], ratio)] = _STALL
-            stop[w.cap == it] = _MAXIT
-            stop[w.err <= tol] = _CONV
-            stop[~np.isfinite(w.err)] = _NONF
-            stop[~alive] = -1
-            alive = w.record(stop, it, alive, q_out, code_out, err_out, its_out)
-            if not alive.any():
-                break
+            ending = _error_ending(w, alive, it, cap_min, loop)
+            if ending.any():
+                stop = _error_stops(w, ending, it, loop.tol)
+                alive = w.record(stop, it, alive, q_out, code_out, err_out, its_out)
+                if not alive.any():
+                    break
             dq, failed = method.batch_step(limits, w.q, w.e, w.jac, w.err, w.q0)
             norm = np.sqrt(dot_rows(dq, dq))  # the per-target loop's sum, in order
-            stop = np.full(w.ids.size, -1, dtype=np.int64)
-            stop[norm <= VANISH] = _STALL
-            stop[~np.isfinite(norm)] = _NONF
-            stop[failed] = _QPF
-            stop[~alive] = -1
-            alive = w.record(stop, it, alive, q_out, code_out, err_out, its_out)
-            if not alive.any():
-                break
+            ending = alive & ~((norm > VANISH) & (norm < math.inf))
+            if failed.any():
+                ending |= alive & failed
+            if ending.any():
+                stop = np.full(w.ids.size, -1, dtype=np.int64)
+                stop[ending] = _STALL
+                stop[ending & ~np.isfinite(norm)] = _NONF
+                stop[ending & failed] = _QPF
+                alive = w.record(stop, it, alive, q_out, code_out, err_out, its_out)
+                if not alive.any():
+                    break
             left = int(alive.sum())
             if left <= tail_at:
                 stop = np.where(alive, _HANDED, -1)
@@ -354,7 +352,8 @@ def _batch_start(
             if left < COMPACT * alive.size:
                 w, dq, norm = w.select(alive, method), dq[:, alive], norm[alive]
                 alive = np.ones(w.ids.size, dtype=bool)
-            q_new = _step(w.q, dq, norm, step_max)
+                cap_min = int(w.cap.min())
+            q_new = _step(w.q, dq, norm, loop.step_max)
             if method.limited:
                 q_new = limits.project_columns(q_new)
             e_new, jac_new, err_new = residual(kin, w.targets, q_new)
@@ -368,6 +367,41 @@ def _batch_start(
                 w.err = np.where(acc, err_new, w.err)
             it += 1
     return q_out, code_out, err_out, its_out
+
+
+def _error_ending(
+    w: _Working, alive: np.ndarray, it: int, cap_min: int, loop: LoopOptions
+) -> np.ndarray:
+    """Which live columns stop at iteration ``it`` by rules 1-4 on the error.
+
+    :func:`_error_stops` gives their codes. The error goes into the stall window's
+    history first. ``cap_min``: the smallest cap of the working set (no column can
+    reach its cap before it).
+    """
+    window = loop.stall_window
+    if window:
+        w.hist[it % (window + 1)] = w.err
+    going = (w.err > loop.tol) & (w.err < math.inf)
+    if window and it >= window:
+        going &= ~stalled(w.err, w.hist[(it - window) % (window + 1)], loop.stall_ratio)
+    if it >= cap_min:
+        going &= w.cap != it
+    ending: np.ndarray = alive & ~going
+    return ending
+
+
+def _error_stops(w: _Working, ending: np.ndarray, it: int, tol: float) -> np.ndarray:
+    """The stop codes of the columns in ``ending`` at iteration ``it`` (-1 elsewhere).
+
+    The per-target loop's priorities: non-finite, else converged, else the iteration
+    cap, else stalled (``ending`` holds exactly the columns one of them applies to).
+    """
+    stop = np.full(w.ids.size, -1, dtype=np.int64)
+    stop[ending] = _STALL
+    stop[ending & (w.cap == it)] = _MAXIT
+    stop[ending & (w.err <= tol)] = _CONV
+    stop[ending & ~np.isfinite(w.err)] = _NONF
+    return stop
 
 
 def _step(q: FloatArray, dq: FloatArray, norm: FloatArray, step_max: float) -> FloatArray:

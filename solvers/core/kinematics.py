@@ -74,6 +74,12 @@ class PlanarKinematics:
                 strict=True,
             )
         )
+        self._all_revolute = all(self.revolute)
+        self._all_plain = all(self._plain)
+        self._unit_signs = bool(np.all(self.signs == 1.0))
+        self._signs_col = self.signs[:, None]
+        self._offsets_col = self.offsets[:, None]
+        self._lengths_col = self.lengths[:, None]
         self._check(model)
 
     def fk_jacobian_lists(self, q: list[float]) -> tuple[list[float], list[list[float]]]:
@@ -126,6 +132,8 @@ class PlanarKinematics:
         The batched engine's layout: every row is a contiguous (M,) array.
         ``rows = 2`` leaves out φ and its Jacobian row (position targets).
         """
+        if self._all_revolute:
+            return self._revolute_t(q, rows)
         m = q.shape[1]
         n = self.n
         jac = np.empty((rows, n, m))
@@ -179,6 +187,39 @@ class PlanarKinematics:
         fk[1] = py
         if rows == 3:
             fk[2] = np.remainder(cum + math.pi, TWO_PI) - math.pi
+        return fk, jac
+
+    def _revolute_t(self, q: FloatArray, rows: int) -> tuple[FloatArray, FloatArray]:
+        """:meth:`fk_jacobian_t` of an all-revolute chain, a few whole-array calls per joint.
+
+        The same sums in the same order as the general loop (from 0.0, joint by joint);
+        the cosines, sines and link vectors of all joints come from one call each.
+        """
+        n, m = self.n, q.shape[1]
+        theta = q if self._all_plain else q * self._signs_col + self._offsets_col
+        cum = np.empty((n, m))
+        np.add(theta[0], 0.0, out=cum[0])
+        for k in range(1, n):
+            np.add(cum[k - 1], theta[k], out=cum[k])
+        link = np.empty((2, n, m))  # per joint, its link's (y, x) components
+        np.sin(cum, out=link[0])
+        np.cos(cum, out=link[1])
+        link *= self._lengths_col
+        jac = np.empty((rows, n, m))
+        axes = jac[:2]  # joint k's axis (a_y, a_x): the sums of the links before it
+        axes[:, 0] = 0.0
+        for k in range(1, n):
+            np.add(axes[:, k - 1], link[:, k - 1], out=axes[:, k])
+        fk = np.empty((rows, m))
+        np.add(axes[:, n - 1], link[:, n - 1], out=fk[1::-1])  # (p_y, p_x)
+        ay, ax, px, py = jac[0], jac[1], fk[0], fk[1]
+        np.subtract(ay, py, out=ay)  # -(p_y - a_y)
+        np.subtract(px, ax, out=ax)  # p_x - a_x
+        if not self._unit_signs:
+            jac[:2] *= self._signs_col
+        if rows == 3:
+            jac[2] = self._signs_col
+            fk[2] = np.remainder(cum[n - 1] + math.pi, TWO_PI) - math.pi
         return fk, jac
 
     def _check(self, model: ChainModel) -> None:

@@ -58,6 +58,9 @@ class JointBox:
         revolute = np.array(model.chain.revolute, dtype=bool)
         narrow = self.upper - self.lower < TWO_PI - 1e-9
         self.crossable: list[bool] = (revolute & self.box & narrow).tolist()
+        self._lo_col = self.lower[:, None]
+        self._hi_col = self.upper[:, None]
+        self._circle_rows = [(k, self.lo[k]) for k, c in enumerate(self.circ) if c]
 
     def project_list(self, q: list[float]) -> list[float]:
         """Clip box joints to their limits; wrap full-circle joints into [l, l + 2π)."""
@@ -77,13 +80,14 @@ class JointBox:
         ]
 
     def project_columns(self, q: FloatArray) -> FloatArray:
-        """:meth:`project_list` on configurations ``q`` (n, M), the batch axis last."""
-        out = np.empty_like(q)
-        for k, (lo, hi, circ) in enumerate(zip(self.lo, self.hi, self.circ, strict=True)):
-            if circ:
-                out[k] = lo + np.remainder(q[k] - lo, TWO_PI)
-            else:
-                np.clip(q[k], lo, hi, out=out[k])
+        """:meth:`project_list` on configurations ``q`` (n, M), the batch axis last.
+
+        Every box joint is clipped by one call (elementwise, so the same values as
+        joint by joint); then each full-circle joint's row is wrapped.
+        """
+        out: FloatArray = np.clip(q, self._lo_col, self._hi_col)
+        for k, lo in self._circle_rows:
+            out[k] = lo + np.remainder(q[k] - lo, TWO_PI)
         return out
 
     def project(self, q: FloatArray) -> FloatArray:

@@ -92,14 +92,54 @@ def j_entries(jac: Sequence[Sequence[Any]], z: Sequence[Any]) -> list[Any]:
     return [dot(row, z) for row in jac]
 
 
+#: Widths (M) up to which the array functions multiply whole stacks at once: fewer numpy
+#: calls, which is what an iteration of a narrow working set costs; wider sets go row by
+#: row, with less memory traffic. Both compute the same products and sums in the same
+#: order, so the same bits (measured: the stacked form is 1.3-3x faster up to a few
+#: thousand columns and up to 2x slower at 32768).
+NARROW = 2048
+
+
 def dot_rows(a: FloatArray, b: FloatArray, out: FloatArray | None = None) -> FloatArray:
     r""":func:`dot` of rows (n, M): plain products and sums in order, into ``out`` (M,)."""
+    if a.shape[-1] <= NARROW:
+        return _sum_rows(np.multiply(a, b), out)
     res = np.multiply(a[0], b[0], out=out)
     if a.shape[0] > 1:
         tmp = np.empty_like(res)
         for k in range(1, a.shape[0]):
             np.multiply(a[k], b[k], out=tmp)
             np.add(res, tmp, out=res)
+    return res
+
+
+def _sum_rows(prod: FloatArray, out: FloatArray | None = None) -> FloatArray:
+    """``prod[0] + prod[1] + …`` along the first axis, added in that order, into ``out``."""
+    if prod.shape[0] == 1:
+        if out is None:
+            return prod[0].copy()
+        out[...] = prod[0]
+        return out
+    res = np.add(prod[0], prod[1], out=out)
+    for k in range(2, prod.shape[0]):
+        np.add(res, prod[k], out=res)
+    return res
+
+
+def _sum_along(prod: FloatArray, axis: int) -> FloatArray:
+    """The sum of ``prod`` over ``axis``, its entries added in order (k = 0, 1, …)."""
+    at: list[Any] = [slice(None)] * prod.ndim
+
+    def part(k: int) -> FloatArray:
+        at[axis] = k
+        out: FloatArray = prod[tuple(at)]
+        return out
+
+    if prod.shape[axis] == 1:
+        return part(0).copy()
+    res = np.add(part(0), part(1))
+    for k in range(2, prod.shape[axis]):
+        np.add(res, part(k), out=res)
     return res
 
 
@@ -114,15 +154,22 @@ def solve_spd(a: FloatArray, b: FloatArray) -> FloatArray:
 def gram(jac: FloatArray, lam2: FloatArray | float = 0.0) -> FloatArray:
     r""":math:`J J^T + \lambda^2 I`, (r, r, M), of Jacobians (r, n, M) and ``lam2`` (M,).
 
-    The arithmetic of :func:`gram_entries` (:func:`dot_rows` per entry).
+    The arithmetic of :func:`gram_entries`: each entry's products summed over k in order,
+    then :math:`\lambda^2` added to the diagonal. Up to :data:`NARROW` columns, every
+    product :math:`J_{ik} J_{jk}` comes from one multiply (both triangles: a product does
+    not depend on its order).
     """
-    r = jac.shape[0]
-    out = np.empty((r, r, jac.shape[2]))
+    r, m = jac.shape[0], jac.shape[2]
+    if m <= NARROW:
+        out = _sum_along(jac[:, None] * jac[None, :], 2)  # products (r, r, n, M)
+    else:
+        out = np.empty((r, r, m))
+        for i in range(r):
+            for j in range(i, r):
+                dot_rows(jac[i], jac[j], out=out[i, j])
+                if j > i:
+                    out[j, i] = out[i, j]
     for i in range(r):
-        for j in range(i, r):
-            dot_rows(jac[i], jac[j], out=out[i, j])
-            if j > i:
-                out[j, i] = out[i, j]
         out[i, i] += lam2
     return out
 
@@ -134,6 +181,8 @@ def normal(jac: FloatArray, lam2: FloatArray) -> FloatArray:
 
 def jt_times(jac: FloatArray, w: FloatArray) -> FloatArray:
     r""":math:`J^T w`, (n, M), for Jacobians (r, n, M) and ``w`` (r, M) (:func:`jt_entries`)."""
+    if w.shape[1] <= NARROW:
+        return _sum_rows(jac * w[:, None])
     n = jac.shape[1]
     out = np.empty((n, w.shape[1]))
     for k in range(n):
@@ -143,6 +192,8 @@ def jt_times(jac: FloatArray, w: FloatArray) -> FloatArray:
 
 def j_times(jac: FloatArray, z: FloatArray) -> FloatArray:
     r""":math:`J z`, (r, M), for Jacobians (r, n, M) and ``z`` (n, M) (:func:`j_entries`)."""
+    if z.shape[1] <= NARROW:
+        return _sum_along(jac * z[None], 1)  # products (r, n, M)
     r = jac.shape[0]
     out = np.empty((r, z.shape[1]))
     for i in range(r):
