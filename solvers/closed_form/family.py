@@ -39,6 +39,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ikcompare.solvers.closed_form.family_scalar import (
+    family_constants,
+    legal_intervals,
+    representative,
+)
 from ikcompare.solvers.closed_form.solutions import (
     FEASIBLE,
     LIMIT_BLOCKED,
@@ -48,7 +53,7 @@ from ikcompare.solvers.closed_form.solutions import (
     FloatArray,
     Interval,
 )
-from ikcompare.solvers.core.angles import TWO_PI, preferred_legal_q
+from ikcompare.solvers.core.angles import TWO_PI
 
 if TYPE_CHECKING:
     from ikcompare.models import Chain, ChainModel
@@ -338,25 +343,24 @@ def solve_family(
     roots and pieces as :func:`family_intervals`); each legal interval's
     representative is q at its middle, moved to its legal representative.
     """
-    from ikcompare.solvers.closed_form.family_scalar import family_q, legal_intervals
-
     x, y = float(target[0]), float(target[1])
     arcs, legal_by_elbow = legal_intervals(chain, x, y)
     if verify and model is None:
         model = chain.build()
+    k = family_constants(chain)
+    arcs_t = tuple(arcs)
     fams = []
     for e, elbow in enumerate(ELBOWS):
         legal = legal_by_elbow[e]
-        reps, errs = [], []
-        for lo, hi in legal:
-            q = np.array(preferred_legal_q(chain, family_q(chain, x, y, 0.5 * (lo + hi), e == 0)))
-            reps.append(q)
-            if verify and model is not None:
+        reps = tuple(np.array(representative(k, x, y, 0.5 * (lo + hi), e == 0)) for lo, hi in legal)
+        if verify and model is not None:
+            errs = []
+            for q in reps:
                 fx, fy, _ = model.fk(q)
                 errs.append(math.hypot(fx - x, fy - y))
-            else:
-                errs.append(float("nan"))
-        fams.append(FamilyBranch(elbow, tuple(arcs), tuple(legal), tuple(reps), tuple(errs)))
+        else:
+            errs = [math.nan] * len(reps)
+        fams.append(FamilyBranch(elbow, arcs_t, tuple(legal), reps, tuple(errs)))
     if not arcs:
         cls = UNREACHABLE
     elif any(f.legal for f in fams):

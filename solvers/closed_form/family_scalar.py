@@ -26,8 +26,9 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.solvers.closed_form.solutions import Interval
-from ikcompare.solvers.core.angles import TWO_PI
+from ikcompare.solvers.core.angles import TWO_PI, nearest_representative, revolute_representatives
 
 if TYPE_CHECKING:
     from ikcompare.models import Chain
@@ -48,6 +49,7 @@ class FamilyConstants:
             -2 l1 l2 cos b, 0)`` the constant part of C; joint 1 → ``(0, l1 cos b,
             l1 sin b)`` the elbow point E; joint 3 → ``(2, F, atan2(f_y, f_x))``.
         bounded: Per joint ``(index, sign, offset, mid, half)`` of the joints with limits.
+        joints: Per joint ``(sign, offset, lower, upper)`` (the plane map and the limits).
     """
 
     l1: float
@@ -55,6 +57,7 @@ class FamilyConstants:
     l3: float
     crossings: tuple[tuple[int, float, float], ...]
     bounded: tuple[tuple[int, float, float, float, float], ...]
+    joints: tuple[tuple[float, float, float, float], ...]
 
 
 _CONSTANTS: dict[tuple[object, ...], FamilyConstants] = {}
@@ -84,7 +87,11 @@ def family_constants(chain: Chain) -> FamilyConstants:
             else:
                 fx, fy = l2 * math.cos(b) + l3, -l2 * math.sin(b)
                 crossings.append((2, math.hypot(fx, fy), math.atan2(fy, fx)))
-    got = FamilyConstants(l1, l2, l3, tuple(crossings), tuple(bounded))
+    joints = tuple(
+        (float(signs[i]), float(offsets[i]), float(chain.lower[i]), float(chain.upper[i]))
+        for i in range(3)
+    )
+    got = FamilyConstants(l1, l2, l3, tuple(crossings), tuple(bounded), joints)
     if len(_CONSTANTS) >= CONSTANTS_MAX:
         _CONSTANTS.pop(next(iter(_CONSTANTS)))
     _CONSTANTS[key] = got
@@ -233,3 +240,40 @@ def family_q(chain: Chain, x: float, y: float, phi: float, elbow_down: bool) -> 
     theta = (t1, t2, phi - t1 - t2)
     signs, offsets = chain.plane.signs, chain.plane.offsets
     return [(signs[i] * (theta[i] - offsets[i]) + math.pi) % TWO_PI - math.pi for i in range(3)]
+
+
+def representative(k: FamilyConstants, x: float, y: float, phi: float, down: bool) -> list[float]:
+    r"""The preferred legal q [rad] of one elbow at φ: ``preferred_legal_q`` of :func:`family_q`.
+
+    The same values, on the chain's constants: per joint the principal value
+    :math:`v`, and its legal representative :math:`v + 2\pi m` nearest :math:`v`
+    (:func:`~ikcompare.solvers.core.angles.revolute_representatives`; when a joint has
+    none, the principal values as they are). On a legal interval every joint has one.
+    """
+    l1, l2, l3 = k.l1, k.l2, k.l3
+    wx = x - l3 * math.cos(phi)
+    wy = y - l3 * math.sin(phi)
+    c2 = (wx * wx + wy * wy - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+    if not abs(c2) <= 1.0 + 1e-12:
+        return [math.nan] * 3
+    c2 = min(max(c2, -1.0), 1.0)
+    s2 = (1.0 if down else -1.0) * math.sqrt(1.0 - c2 * c2)
+    k1 = l1 + l2 * c2
+    k2 = l2 * s2
+    t1 = math.atan2(wy * k1 - wx * k2, wx * k1 + wy * k2)
+    t2 = math.atan2(s2, c2)
+    pi = math.pi
+    q = [
+        (sg * (t - off) + pi) % TWO_PI - pi
+        for t, (sg, off, _, _) in zip((t1, t2, phi - t1 - t2), k.joints, strict=True)
+    ]
+    out = []
+    for v, (_, _, lo, hi) in zip(q, k.joints, strict=True):
+        first = v + TWO_PI * math.ceil((lo - LIMIT_TOL - v) / TWO_PI)
+        if first > hi + LIMIT_TOL:
+            return q  # no legal representative: q itself
+        if first + TWO_PI > hi + LIMIT_TOL:  # one: revolute_representatives' only entry
+            out.append(lo if first < lo else hi if first > hi else first)
+        else:
+            out.append(nearest_representative(v, revolute_representatives(v, lo, hi)))
+    return out

@@ -15,7 +15,12 @@ import pytest
 from ikcompare.models import make_chain
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.closed_form.family import ELBOWS, FamilyEval, family_intervals
-from ikcompare.solvers.closed_form.family_scalar import family_q, legal_intervals
+from ikcompare.solvers.closed_form.family_scalar import (
+    family_constants,
+    family_q,
+    legal_intervals,
+    representative,
+)
 from ikcompare.solvers.core.angles import legal_representatives, preferred_legal_q, preferred_q
 
 TOL = 1e-12
@@ -99,6 +104,10 @@ def test_scalar_q_equals_the_vectorised_q() -> None:
                     ref = preferred_q(chain, want[k], legal_representatives(chain, want[k]))
                     mine = preferred_legal_q(chain, [float(v) for v in want[k]])
                     assert mine == [float(v) for v in ref]
+                    # the fused form solve_family uses: the same floats
+                    fused = representative(family_constants(chain), float(x[i]), float(y[i]),
+                                           float(phi), e == 0)  # fmt: skip
+                    assert fused == preferred_legal_q(chain, got)
 
 
 def test_solve_returns_the_scalar_family_with_legal_representatives() -> None:
