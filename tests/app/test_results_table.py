@@ -119,3 +119,55 @@ def test_a_table_is_written_and_read_block_by_block_with_the_same_bytes(
         read_table(tmp_path / "order.csv", ResultRow, index="row")
     (tmp_path / "header.csv").write_text(lines[0] + "\n")
     assert len(read_table(tmp_path / "header.csv", ResultRow, index="row")) == 0
+
+
+def test_float_columns_are_written_as_repr_whether_or_not_their_values_repeat() -> None:
+    """The distinct-value shortcut gives repr's strings: repeats, NaN, ±inf, and a column
+    with both zeros (which numpy.unique merges) or with unique values only."""
+    from ikcompare.results.csv_io import _floats
+
+    rng = np.random.default_rng(3)
+    few = rng.choice([0.1, -1 / 3, 1e300, 5e-324, math.nan, math.inf, -math.inf, 0.0], 500)
+    cases = {
+        "repeats": few,
+        "both zeros": np.concatenate([few, [-0.0]]),
+        "negative zero only": np.where(few == 0.0, -0.0, few),
+        "unique": rng.normal(size=500),
+        "short": few[:10],
+    }
+    for name, col in cases.items():
+        assert _floats(col) == [repr(v) for v in col.tolist()], name
+    assert "-0.0" in _floats(cases["both zeros"]) and "0.0" in _floats(cases["both zeros"])
+    assert "-0.0" in _floats(cases["negative zero only"])
+
+
+def test_the_compressing_thread_ends_when_writing_or_formatting_fails() -> None:
+    """A failed write is raised to the caller; a failure while formatting stops the
+    thread too; the bytes of the blocks before it were written in order."""
+    import threading
+
+    from ikcompare.results.csv_io import _write_behind
+
+    def live() -> int:
+        return sum(t.name == "ikcompare-gzip" for t in threading.enumerate())
+
+    got: list[bytes] = []
+
+    def disk_full(data: bytes) -> None:
+        if len(got) == 3:
+            raise OSError("No space left on device")
+        got.append(data)
+
+    with pytest.raises(OSError, match="No space"):
+        _write_behind(disk_full, (f"block {k}\n" for k in range(1000)))
+    assert got == [b"block 0\n", b"block 1\n", b"block 2\n"] and live() == 0
+
+    def texts():
+        yield "a"
+        yield "b"
+        raise RuntimeError("formatting failed")
+
+    written: list[bytes] = []
+    with pytest.raises(RuntimeError, match="formatting failed"):
+        _write_behind(written.append, texts())
+    assert written == [b"a", b"b"] and live() == 0

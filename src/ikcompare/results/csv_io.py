@@ -22,8 +22,10 @@ import csv
 import gzip
 import io
 import itertools
+import queue
 import re
-from collections.abc import Iterator, Sequence
+import threading
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -55,6 +57,8 @@ OLD_RESULTS = "results.csv"
 LEVEL = 6
 #: Rows formatted or parsed at a time (the text of one block is all that is held).
 BLOCK = 1 << 15
+#: Formatted blocks that may wait for the compressing thread (:func:`_write_behind`).
+AHEAD = 2
 
 
 def results_path(folder: Path) -> Path:
@@ -86,18 +90,41 @@ def columns(cls: type, n: int) -> list[str]:
     return out
 
 
-def _floats(values: list[float]) -> list[str]:
-    return [repr(v) for v in values]  # repr(nan) is "nan", repr(inf) "inf"
+#: A float column of a block is formatted once per distinct value when at most this share
+#: of its values are distinct (a target's x and y repeat on every guess and solver).
+DISTINCT_SHARE = 0.75
+
+
+def _floats(col: np.ndarray) -> list[str]:
+    """``repr`` of every value of a float column (``nan``, ``inf``: repr's spelling).
+
+    ``repr`` is most of a million-row file's writing time, and many columns repeat their
+    values, so a column with few distinct values formats each once (``numpy.unique``).
+    The strings are repr's either way; a column holding both 0.0 and -0.0, which unique
+    would merge, is formatted value by value.
+    """
+    values = col.tolist()
+    if col.size < 64:
+        return list(map(repr, values))
+    distinct, at = np.unique(col, return_inverse=True)
+    if distinct.size > DISTINCT_SHARE * col.size:
+        return list(map(repr, values))
+    zero = col == 0.0
+    if zero.any() and np.unique(np.signbit(col[zero])).size > 1:
+        return list(map(repr, values))
+    texts = np.array(list(map(repr, distinct.tolist())), dtype=object)
+    out: list[str] = texts[at].tolist()
+    return out
 
 
 def _texts(typ: str, col: np.ndarray) -> list[str]:
     """The CSV fields of one column."""
     base = typ.removesuffix(" | None")
-    values = col.tolist()
     if typ == "float":
-        return _floats(values)
+        return _floats(col)
+    values = col.tolist()
     if typ == "int":
-        return [str(v) for v in values]
+        return list(map(str, values))
     if typ == "bool":
         return ["true" if v else "false" for v in values]
     if base == "str":
@@ -126,7 +153,7 @@ def _block_records(
     for name, typ in fields(table.cls):
         col = table.columns[name][start:stop]
         if typ == VECTOR:
-            cols.extend(_floats(col[:, j].tolist()) for j in range(table.n))
+            cols.extend(_floats(col[:, j]) for j in range(table.n))
         else:
             texts = _texts(typ, col)
             if typ.startswith("str"):
@@ -149,7 +176,7 @@ def _text_blocks(table: Table[Any], index: str | None = None) -> Iterator[str]:
     for start in range(0, len(table), BLOCK):
         records, plain = _block_records(table, index, start, min(start + BLOCK, len(table)))
         if plain:
-            yield "".join([",".join(r) + "\n" for r in records])
+            yield "\n".join(map(",".join, records)) + "\n"
             continue
         buf.seek(0)
         buf.truncate()
@@ -168,7 +195,8 @@ def save_table(path: Path, table: Table[Any], index: str | None = None) -> None:
     The bytes equal ``save(path, write_table(table, index))``: the same text, and for a
     ``.gz`` name the same deterministic gzip stream (no name, time stamp 0, :data:`LEVEL`;
     deflate's output does not depend on how its input is split, and nothing is flushed
-    before the end).
+    before the end). A ``.gz`` file is compressed by a second thread while the next
+    block is formatted (:func:`_write_behind`).
     """
     path = Path(path)
     with path.open("wb") as raw:
@@ -176,11 +204,44 @@ def save_table(path: Path, table: Table[Any], index: str | None = None) -> None:
             with gzip.GzipFile(
                 filename="", mode="wb", fileobj=raw, mtime=0, compresslevel=LEVEL
             ) as gz:
-                for text in _text_blocks(table, index):
-                    gz.write(text.encode("utf-8"))
+                _write_behind(gz.write, _text_blocks(table, index))
         else:
             for text in _text_blocks(table, index):
                 raw.write(text.encode("utf-8"))
+
+
+def _write_behind(write: Callable[[bytes], Any], texts: Iterator[str]) -> None:
+    """``write`` every text's UTF-8 bytes, in order, on a thread of its own.
+
+    zlib releases the GIL while it compresses, so deflating a block overlaps formatting
+    the next one (about half of a million-row file's writing time each). At most
+    :data:`AHEAD` blocks wait. The thread has ended when this returns or raises: a
+    failed write is raised here, and a failure or interrupt while formatting stops it.
+    """
+    pending: queue.Queue[bytes | None] = queue.Queue(maxsize=AHEAD)
+    failed: list[BaseException] = []
+
+    def drain() -> None:
+        while (data := pending.get()) is not None:
+            if failed:
+                continue  # a write failed: take the rest unwritten, so no put blocks
+            try:
+                write(data)
+            except BaseException as exc:  # raised again by the formatting thread
+                failed.append(exc)
+
+    worker = threading.Thread(target=drain, name="ikcompare-gzip", daemon=True)
+    worker.start()
+    try:
+        for text in texts:
+            if failed:
+                break
+            pending.put(text.encode("utf-8"))
+    finally:
+        pending.put(None)
+        worker.join()
+    if failed:
+        raise failed[0]
 
 
 def to_csv(rows: Sequence[Any], cls: type, n: int, index: str | None = None) -> str:
