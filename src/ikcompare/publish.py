@@ -21,7 +21,7 @@ from ikcompare.models.arrays import FloatArray
 from ikcompare.provenance import provenance
 from ikcompare.report.atomic import staged_folder
 from ikcompare.report.render import render
-from ikcompare.results.csv_io import RESULTS, save_table, to_csv
+from ikcompare.results.csv_io import RESULTS, save_table, to_csv, write_table
 from ikcompare.results.map_io import map_bytes
 from ikcompare.results.rows import (
     BranchRow,
@@ -151,8 +151,10 @@ def publish(
         save_table(tmp / RESULTS, output.rows, index="row")
         for name in ("timings.csv", "latency.csv"):
             save_table(tmp / name, written[name])
+        if output.branches:
+            written["branches.csv"] = Table.from_rows(BranchRow, output.branches, n)
+            (tmp / "branches.csv").write_text(write_table(written["branches.csv"]))
         for name, data, cls in (
-            ("branches.csv", output.branches, BranchRow),
             ("traces.csv", output.traces, TraceRow),
             ("intervals.csv", output.intervals, IntervalRow),
             ("family.csv", output.family, FamilyRow),

@@ -141,6 +141,34 @@ def test_failure_causes_in_their_order() -> None:
     assert cause(status="converged", converged=False) == "other"  # claimed, not verified
 
 
+def test_failure_causes_from_the_columns_equal_the_rule_row_by_row() -> None:
+    """The columnar causes (what reports use) are failure_cause's, on every combination."""
+    import itertools
+
+    import numpy as np
+
+    from ikcompare.report.findings import CAUSES, failure_cause_columns
+    from ikcompare.results.table import Table
+
+    lo, hi, box = [-3.14159, 0.1], [3.14159, 2.6], [False, True]
+    sing = ["zero"]
+    rows = [
+        row(converged=c, within_limits=w, across_seam=a, guess=g, status=st, error=e, q=q)
+        for c, w, a, g, st, e, q in itertools.product(
+            (False, True), (False, True), (False, True), ("zero", "random"),
+            ("stalled", "non_finite", "qp_failed", "time_limit", "max_iterations", "budget",
+             "converged"),
+            (2e-6, 0.1), ((0.3, 2.6), (3.14159, 0.7), (0.3, 0.1 + 5e-10)),
+        )
+    ]  # fmt: skip
+    table = Table.from_rows(ResultRow, rows, 2)
+    at = np.arange(len(rows))
+    got = failure_cause_columns(table, at, lo, hi, box, sing, 1e-6).tolist()
+    want = [failure_cause(r, lo, hi, box, sing, 1e-6) for r in rows]
+    assert got == want
+    assert set(want) == set(CAUSES)  # every cause is met
+
+
 def test_random_starts_statistics_count_only_the_targets_a_solver_ran() -> None:
     from types import SimpleNamespace
 

@@ -34,11 +34,8 @@ REFERENCE = "qp"
 
 def _keys(rows: Table[ResultRow], at: np.ndarray) -> list[tuple[Any, ...]]:
     """One key per row: (target id, guess kind, q0): the run's item."""
-    q0 = rows["q0"][at]
-    return [
-        (int(t), str(g), *(float(v) for v in q))
-        for t, g, q in zip(rows["target_id"][at], rows["guess"][at], q0, strict=True)
-    ]
+    cols = [rows["target_id"][at].tolist(), rows["guess"][at].tolist(), *rows["q0"][at].T.tolist()]
+    return list(zip(*cols, strict=True))
 
 
 def qp_agreement(rows: Table[ResultRow], run: dict[str, Any]) -> dict[str, Any]:

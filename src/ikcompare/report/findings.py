@@ -144,11 +144,50 @@ def failure_causes(
         & (rows["target_class"] == "feasible")
         & ~rows["success"]
     )
+    at = np.flatnonzero(failed)
+    causes = failure_cause_columns(rows, at, lower, upper, box, singular, tolerance)
     out: dict[str, dict[str, int]] = {}
-    for k in np.flatnonzero(failed).tolist():
-        cause = failure_cause(rows.row(k), lower, upper, box, singular, tolerance)
-        per = out.setdefault(str(rows["solver"][k]), {})
+    for solver, cause in zip(rows["solver"][at].tolist(), causes.tolist(), strict=True):
+        per = out.setdefault(str(solver), {})
         per[cause] = per.get(cause, 0) + 1
+    return out
+
+
+def failure_cause_columns(
+    rows: Table[ResultRow],
+    at: np.ndarray,
+    lower: Sequence[float],
+    upper: Sequence[float],
+    box: Sequence[bool],
+    singular: Sequence[str],
+    tolerance: float = Tolerances().success,
+) -> np.ndarray:
+    """:func:`failure_cause` of the rows ``at`` (indices), from the columns (object array).
+
+    The same tests in the same order: each cause applies where no earlier one did.
+    """
+    converged, status = rows["converged"][at], rows["status"][at]
+    q = rows["q"][at]
+    at_limit = np.zeros(at.size, dtype=bool)
+    for j, (lo, hi, is_box) in enumerate(zip(lower, upper, box, strict=True)):
+        if is_box:
+            at_limit |= (np.abs(q[:, j] - lo) <= LIMIT_TOL) | (np.abs(q[:, j] - hi) <= LIMIT_TOL)
+    stalled = status == "stalled"
+    tests = [
+        (converged & ~rows["within_limits"][at], "outside limits"),
+        (rows["across_seam"][at], "across ±π"),
+        (np.isin(rows["guess"][at], list(singular)), "singular start"),
+        *((status == st, cause) for st, cause in _BY_STATUS.items()),
+        (~stalled, "other"),
+        (rows["error"][at] <= NEAR * tolerance, "stalled near the tolerance"),
+        (at_limit, "stalled at a limit"),
+    ]
+    out = np.full(at.size, "stalled (local minimum)", dtype=object)
+    undecided = np.ones(at.size, dtype=bool)
+    for where, cause in tests:
+        hit = undecided & where
+        out[hit] = cause
+        undecided &= ~hit
     return out
 
 

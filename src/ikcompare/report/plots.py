@@ -297,13 +297,13 @@ def _arm_points(run: dict, q: Sequence[float]) -> tuple[list[float], list[float]
 
 
 def arm_drawings(
-    branches: Sequence[BranchRow], rows: Table[ResultRow], run: dict, out: Path
+    branches: Table[BranchRow], rows: Table[ResultRow], run: dict, out: Path
 ) -> str | None:
     """Each branch of an example target drawn as an arm, with the joint limits."""
     example = run.get("example_target")
     if example is None:
         return None
-    sel = [b for b in branches if b.target_id == example]
+    sel = [branches.row(int(i)) for i in np.flatnonzero(branches["target_id"] == example)]
     if not sel:
         return None
     n = len(run["chain"]["joints"])

@@ -644,7 +644,8 @@ class ReportFiles:
         run: ``run.json``.
         rows: ``results.csv.gz`` as columns.
         timings: ``timings.csv``: wall time per row [µs].
-        branches, traces, intervals, family: the other results files (typed rows).
+        branches: ``branches.csv`` as columns.
+        traces, intervals, family: the other results files (typed rows).
         maps: ``file → (run.json entry, map data)``.
     """
 
@@ -652,7 +653,7 @@ class ReportFiles:
     run: dict[str, Any]
     rows: Table[ResultRow]
     timings: FloatArray
-    branches: list[BranchRow]
+    branches: Table[BranchRow]
     traces: list[TraceRow]
     intervals: list[IntervalRow]
     family: list[FamilyRow]
@@ -681,7 +682,7 @@ class ReportFiles:
 
 
 #: The files whose tables the writer may hand over (:func:`read_files`'s ``written``).
-TABLE_FILES = (RESULTS, "timings.csv", "latency.csv")
+TABLE_FILES = (RESULTS, "timings.csv", "latency.csv", "branches.csv")
 
 
 def read_files(
@@ -725,13 +726,21 @@ def read_files(
         run,
         rows,
         timing_rows["time_us"],
-        _load(folder, "branches.csv", BranchRow),
+        _branches(folder, len(run["chain"]["joints"]), given.get("branches.csv")),
         _load(folder, "traces.csv", TraceRow),
         _load(folder, "intervals.csv", IntervalRow),
         _load(folder, "family.csv", FamilyRow),
         dense,
         _latency(folder, len(rows), given.get("latency.csv")),
     )
+
+
+def _branches(folder: Path, n: int, table: Table[BranchRow] | None) -> Table[BranchRow]:
+    """``branches.csv`` as columns (``table`` if given; no rows if the file is absent)."""
+    if table is not None:
+        return table
+    path = folder / "branches.csv"
+    return read_table(path, BranchRow) if path.exists() else Table.empty(BranchRow, n)
 
 
 def _latency(

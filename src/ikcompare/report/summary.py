@@ -25,7 +25,8 @@ Per solver, over the runs on the ``legal``, ``disc`` and ``special`` targets
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections import Counter
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any
 
 import numpy as np
@@ -61,15 +62,33 @@ def shifted_geomean(values: Sequence[float] | FloatArray, shift: float = SHIFT_U
     return float(np.exp(np.mean(np.log(arr + shift))) - shift)
 
 
+def _per_value(fn: Callable[..., Any], *columns: np.ndarray, dtype: Any = object) -> np.ndarray:
+    """``fn`` of each row's values of ``columns``, computed once per distinct combination.
+
+    A report's text columns hold a few labels over a million rows, so the Python
+    function runs a few times and each row costs one dictionary look-up.
+    """
+    keys = list(zip(*(c.tolist() for c in columns), strict=True))
+    value = {key: fn(*key) for key in dict.fromkeys(keys)}
+    return np.array(list(map(value.__getitem__, keys)), dtype=dtype)
+
+
+def _legal_count(legal_branches: str) -> int:
+    return legal_branches.count(";") + 1 if legal_branches else 0
+
+
 def _legal_counts(legal_branches: np.ndarray) -> np.ndarray:
     """(N,) number of legal branch labels of each row (``;``-separated, "" for none)."""
-    return np.array([t.count(";") + 1 if t else 0 for t in legal_branches.tolist()], dtype=int)
+    return _per_value(_legal_count, legal_branches, dtype=int)
+
+
+def _is_legal(branch: str | None, legal_branches: str) -> bool:
+    return branch is not None and bool(legal_branches) and branch in legal_branches.split(";")
 
 
 def _branch_is_legal(rows: Table[ResultRow]) -> np.ndarray:
     """(N,) whether each row's branch is one of its target's legal branches."""
-    pairs = zip(rows["branch"].tolist(), rows["legal_branches"].tolist(), strict=True)
-    return np.array([b is not None and bool(lb) and b in lb.split(";") for b, lb in pairs], bool)
+    return _per_value(_is_legal, rows["branch"], rows["legal_branches"], dtype=bool)
 
 
 def _solver_summary(rows: Table[ResultRow], times: FloatArray, cols: dict[str, Any]) -> dict:
@@ -87,11 +106,8 @@ def _solver_summary(rows: Table[ResultRow], times: FloatArray, cols: dict[str, A
     landed = branch[feas & success].tolist()
     per_branch = _counts(str(b) for b in landed if b)
     failed = feas & ~success
-    kinds = cols["kind"][feas].tolist()
-    ok = success[feas].tolist()
-    by_guess: dict[str, list[bool]] = {}
-    for k, v in zip(kinds, ok, strict=True):
-        by_guess.setdefault(k, []).append(bool(v))
+    kinds, ok = cols["kind"][feas], success[feas]
+    by_guess = {str(k): ok[kinds == k] for k in set(kinds.tolist())}
     viol = rows["max_limit_violation"]
     same_branch = (branch == rows["guess_branch"]) & two_success
     return {
@@ -106,7 +122,7 @@ def _solver_summary(rows: Table[ResultRow], times: FloatArray, cols: dict[str, A
         "max_limit_violation": float(viol.max()) if n else 0.0,
         "violations_above_tol": int((viol > LIMIT_TOL).sum()),
         "success_by_guess": {
-            k: {"runs": len(v), "success_rate": _rate(sum(v), len(v))}
+            k: {"runs": int(v.size), "success_rate": _rate(int(v.sum()), int(v.size))}
             for k, v in sorted(by_guess.items())
         },
         "feasible_failures": int(failed.sum()),
@@ -138,15 +154,7 @@ def summarise(
     cols = {
         "legal": _legal_counts(main["legal_branches"]),
         "branch_legal": _branch_is_legal(main),
-        "kind": np.array(
-            [
-                guess_kind(g, lb)
-                for g, lb in zip(
-                    main["guess"].tolist(), main["legal_branches"].tolist(), strict=True
-                )
-            ],
-            dtype=object,
-        ),
+        "kind": _per_value(guess_kind, main["guess"], main["legal_branches"]),
     }
     per_solver: dict[str, dict[str, Any]] = {}
     for s in solvers:
@@ -232,10 +240,7 @@ def guess_kind(guess: str, legal_branches: str = "") -> str:
 
 
 def _counts(values: Iterable[str]) -> dict[str, int]:
-    out: dict[str, int] = {}
-    for v in values:
-        out[v] = out.get(v, 0) + 1
-    return dict(sorted(out.items()))
+    return dict(sorted(Counter(values).items()))
 
 
 def random_starts(data: Any, solvers: Sequence[str]) -> dict[str, Any]:
