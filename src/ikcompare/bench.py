@@ -120,18 +120,51 @@ def _row(solver: str, mode: str, n: int, us: float, success: float | None, **ext
     }
 
 
+class ClosedFormCall:
+    """The closed form as a turn of :func:`latency_pass`: one unverified ``solve`` call.
+
+    Attributes:
+        spec: Its row's name (:func:`closed_form_name`).
+    """
+
+    def __init__(self, model: ChainModel, spec: str) -> None:
+        """The closed form of ``model``'s chain, named ``spec``."""
+        self.model, self.spec = model, spec
+        #: No library call of its own to charge (:func:`call_time_s`): the whole call counts.
+        self.extras: dict[str, Any] = {}
+
+    def solve(self, target: Any, q0: Any) -> ClosedFormCall:
+        """All exact solutions of ``target`` (``q0`` unused); itself as the result."""
+        closed_form.solve(self.model, target, verify=False)
+        return self
+
+
+def closed_form_name(chain: Chain, pose: bool) -> str:
+    """The closed form's row name on ``chain``: the family, the pose or the position form."""
+    if chain.topology == "RRR" and not pose:
+        return "closed_form (family)"
+    return "closed_form pose" if pose else "closed_form"
+
+
 def closed_form_rows(
-    chain: Chain, model: ChainModel, targets: np.ndarray, k: int, grid_targets: int
+    chain: Chain,
+    model: ChainModel,
+    targets: np.ndarray,
+    k: int,
+    grid_targets: int,
+    us: Sequence[float],
 ) -> list[Row]:
-    """The closed form's rows: per call, and vectorised where it exists (RR, RRR)."""
+    """The closed form's rows: per call, and vectorised where it exists (RR, RRR).
+
+    ``us``: its per-call times [µs], its turns in :func:`latency_pass`.
+    """
     rows: list[Row] = []
     n = targets.shape[0]
     pose = targets.shape[1] == 3
     family = chain.topology == "RRR" and not pose
-    name = "closed_form (family)" if family else "closed_form pose" if pose else "closed_form"
+    name = closed_form_name(chain, pose)
     small = [tuple(t) for t in targets[:k].tolist()]
-    us = _scalar_us(lambda t: closed_form.solve(model, t, verify=False), small)
-    rows.append(_row(name, "scalar", k, float(np.median(us)), None, p95=_p95(us)))
+    rows.append(_row(name, "scalar", len(us), float(np.median(us)), None, p95=_p95(us)))
     if pose:
         x, y, phi = targets.T
         us_b = _timed_batch(lambda: rr_vectorized(chain, x, y, phi), n)
@@ -284,7 +317,7 @@ def speed_record(rows: Sequence[Row]) -> list[Row]:
 
     The closed form (:data:`CLOSED_FORMS`: its per-call row, and its vectorised row as
     throughput) has a record too, with no success: the exact answer's cost beside the
-    numerical solves'. It is timed in its own pass, just before the solvers' pass.
+    numerical solves', its calls taking their turns in the same pass (:class:`ClosedFormCall`).
     """
     timed = [r for r in rows if r["success"] is not None or r["solver"] in CLOSED_FORMS]
     scalar = {r["solver"]: r for r in timed if r["mode"] == "scalar"}
@@ -344,13 +377,14 @@ def bench_chain(
     model = chain.build()
     targets, q0 = bench_targets(chain, n, seed, pose)
     k = min(n, scalar_targets)
-    rows = closed_form_rows(chain, model, targets, k, grid_targets)
     built = [make_solver(model, spec, common) for spec in solvers]
     built = [s for s in built if targets.shape[1] in s.target_sizes]
-    for solver in built:  # warm-up: lazy imports and library set-up are not a solve's cost
+    exact = ClosedFormCall(model, closed_form_name(chain, pose))
+    for solver in (exact, *built):  # warm-up: lazy imports and set-up are not a solve's cost
         solver.solve(targets[0], q0[0])
-    timed = latency_pass(built, targets, q0, k)
-    for solver, (results, us, wall_us) in zip(built, timed, strict=True):
+    timed = latency_pass([exact, *built], targets, q0, k)
+    rows = closed_form_rows(chain, model, targets, k, grid_targets, timed[0][1])
+    for solver, (results, us, wall_us) in zip(built, timed[1:], strict=True):
         rows.extend(solver_rows(model, solver, results, us, targets, q0, tol, wall_us))
     return rows
 

@@ -38,6 +38,7 @@ def test_bench_rows_json_and_success_tolerance() -> None:
     # the closed form has a record too (no success): its per call and its vectorised rows
     cf = rows[("closed_form", "scalar")]
     assert cf["latency_us_p50"] == cf["us_per_target_p50"] and cf["success"] is None
+    assert cf["latency_targets"] == rows[("dls", "scalar")]["targets"]  # the same pass
     cf_batch = rows[("closed_form", "batch")]["us_per_target_p50"]
     assert (cf["throughput_mode"], cf["throughput_us"]) == ("batch", cf_batch)
     assert rows[("dls", "scalar")]["success"] >= 0.9
