@@ -224,32 +224,11 @@ def legal_intervals(
 
 def family_q(chain: Chain, x: float, y: float, phi: float, elbow_down: bool) -> list[float]:
     """Model q [rad] of one elbow at end-effector angle φ (principal values; NaN if absent)."""
-    k = family_constants(chain)
-    l1, l2, l3 = k.l1, k.l2, k.l3
-    wx = x - l3 * math.cos(phi)
-    wy = y - l3 * math.sin(phi)
-    c2 = (wx * wx + wy * wy - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
-    if not abs(c2) <= 1.0 + 1e-12:
-        return [math.nan] * 3
-    c2 = min(max(c2, -1.0), 1.0)
-    s2 = (1.0 if elbow_down else -1.0) * math.sqrt(1.0 - c2 * c2)
-    k1 = l1 + l2 * c2
-    k2 = l2 * s2
-    t1 = math.atan2(wy * k1 - wx * k2, wx * k1 + wy * k2)
-    t2 = math.atan2(s2, c2)
-    theta = (t1, t2, phi - t1 - t2)
-    signs, offsets = chain.plane.signs, chain.plane.offsets
-    return [(signs[i] * (theta[i] - offsets[i]) + math.pi) % TWO_PI - math.pi for i in range(3)]
+    return _principal_q(family_constants(chain), x, y, phi, elbow_down)
 
 
-def representative(k: FamilyConstants, x: float, y: float, phi: float, down: bool) -> list[float]:
-    r"""The preferred legal q [rad] of one elbow at φ: ``preferred_legal_q`` of :func:`family_q`.
-
-    The same values, on the chain's constants: per joint the principal value
-    :math:`v`, and its legal representative :math:`v + 2\pi m` nearest :math:`v`
-    (:func:`~ikcompare.solvers.core.angles.revolute_representatives`; when a joint has
-    none, the principal values as they are). On a legal interval every joint has one.
-    """
+def _principal_q(k: FamilyConstants, x: float, y: float, phi: float, down: bool) -> list[float]:
+    """:func:`family_q` on the chain's constants."""
     l1, l2, l3 = k.l1, k.l2, k.l3
     wx = x - l3 * math.cos(phi)
     wy = y - l3 * math.sin(phi)
@@ -263,10 +242,23 @@ def representative(k: FamilyConstants, x: float, y: float, phi: float, down: boo
     t1 = math.atan2(wy * k1 - wx * k2, wx * k1 + wy * k2)
     t2 = math.atan2(s2, c2)
     pi = math.pi
-    q = [
+    return [
         (sg * (t - off) + pi) % TWO_PI - pi
         for t, (sg, off, _, _) in zip((t1, t2, phi - t1 - t2), k.joints, strict=True)
     ]
+
+
+def representative(k: FamilyConstants, x: float, y: float, phi: float, down: bool) -> list[float]:
+    r"""The preferred legal q [rad] of one elbow at φ: ``preferred_legal_q`` of :func:`family_q`.
+
+    The same values, on the chain's constants: per joint the principal value
+    :math:`v`, and its legal representative :math:`v + 2\pi m` nearest :math:`v`
+    (:func:`~ikcompare.solvers.core.angles.revolute_representatives`; when a joint has
+    none, the principal values as they are). On a legal interval every joint has one.
+    """
+    q = _principal_q(k, x, y, phi, down)
+    if math.isnan(q[0]):
+        return q  # no elbow at this φ
     out = []
     for v, (_, _, lo, hi) in zip(q, k.joints, strict=True):
         first = v + TWO_PI * math.ceil((lo - LIMIT_TOL - v) / TWO_PI)
@@ -274,6 +266,6 @@ def representative(k: FamilyConstants, x: float, y: float, phi: float, down: boo
             return q  # no legal representative: q itself
         if first + TWO_PI > hi + LIMIT_TOL:  # one: revolute_representatives' only entry
             out.append(lo if first < lo else hi if first > hi else first)
-        else:
-            out.append(nearest_representative(v, revolute_representatives(v, lo, hi)))
+            continue
+        out.append(nearest_representative(v, revolute_representatives(v, lo, hi)))
     return out

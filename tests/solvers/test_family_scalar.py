@@ -99,6 +99,9 @@ def test_scalar_q_equals_the_vectorised_q() -> None:
                     got = family_q(chain, float(x[i]), float(y[i]), float(phi), e == 0)
                     if np.isnan(want[k]).any():
                         assert all(math.isnan(v) for v in got)
+                        k3 = family_constants(chain)
+                        assert all(math.isnan(v) for v in representative(k3, float(x[i]),
+                                   float(y[i]), float(phi), e == 0))  # fmt: skip
                         continue
                     assert np.allclose(got, want[k], atol=TOL, rtol=0.0)
                     ref = preferred_q(chain, want[k], legal_representatives(chain, want[k]))
