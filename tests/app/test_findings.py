@@ -142,7 +142,7 @@ def test_failure_causes_in_their_order() -> None:
 
 
 def test_failure_causes_from_the_columns_equal_the_rule_row_by_row() -> None:
-    """The columnar causes (what reports use) are failure_cause's, on every combination."""
+    """Many rows at once (what reports use) give each row's cause alone, on every combination."""
     import itertools
 
     import numpy as np

@@ -104,25 +104,12 @@ def failure_cause(
     """The cause of one failed run on a feasible target (see the module).
 
     ``singular``: the guess kinds that are singular starts (``fixed``, ``zero``);
-    ``tolerance``: the verdict's success tolerance [m, rad].
+    ``tolerance``: the verdict's success tolerance [m, rad]. The rule is
+    :func:`failure_cause_columns`'s, on a table of this one row.
     """
-    if row.converged and not row.within_limits:
-        return "outside limits"
-    if row.across_seam:
-        return "across ±π"
-    if row.guess in singular:
-        return "singular start"
-    by_status = _BY_STATUS.get(row.status)
-    if by_status is not None:
-        return by_status
-    if row.status != "stalled":
-        return "other"
-    if row.error <= NEAR * tolerance:
-        return "stalled near the tolerance"
-    for q, lo, hi, is_box in zip(row.q, lower, upper, box, strict=True):
-        if is_box and (abs(q - lo) <= LIMIT_TOL or abs(q - hi) <= LIMIT_TOL):
-            return "stalled at a limit"
-    return "stalled (local minimum)"
+    table = Table.from_rows(ResultRow, [row], len(row.q))
+    cause = failure_cause_columns(table, np.arange(1), lower, upper, box, singular, tolerance)
+    return str(cause[0])
 
 
 def failure_causes(
@@ -162,9 +149,13 @@ def failure_cause_columns(
     singular: Sequence[str],
     tolerance: float = Tolerances().success,
 ) -> np.ndarray:
-    """:func:`failure_cause` of the rows ``at`` (indices), from the columns (object array).
+    """The failure cause of each row ``at`` (indices) of ``rows``, as an object array.
 
-    The same tests in the same order: each cause applies where no earlier one did.
+    The causes are tested in this order, each where no earlier one applies:
+    converged outside the limits; a start across ±π; a singular start; the status
+    (non-finite, QP failure, time limit, iteration cap or budget); any other status but
+    ``stalled``; stalled within :data:`NEAR` × ``tolerance``; stalled with a box joint
+    within ``LIMIT_TOL`` of a limit; else stalled in a local minimum.
     """
     converged, status = rows["converged"][at], rows["status"][at]
     q = rows["q"][at]
