@@ -49,8 +49,11 @@ def make_solve(
     the FK and Jacobian rows the limit crossings' descent direction is taken from
     (:mod:`~ikcompare.solvers.core.crossing`; None: no crossings).
     """
-    bounds = list(zip(limits.lo, limits.hi, strict=True))
+    violation = _violation_function(limits)
     max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
+    first_cap = min(max_it, budget) if budget else max_it
+    clock = time.perf_counter
+    own = {"backend": backend} if backend else {}
     n_cross = loop.crossings if limited and kinematics is not None and any(limits.crossable) else 0
     draws: list[Q] = []
     rng: list[np.random.Generator] = []
@@ -68,21 +71,24 @@ def make_solve(
         return pick(q, descent(e, jac), limits.lo, limits.hi, limits.crossable, used)
 
     def solve(target: Sequence[float], q0: Q) -> IKResult:
-        t0 = time.perf_counter()
+        t0 = clock()
         q = project(*q0) if limited else q0
-        total = restarts = qp_failures = crossings = used = 0
-        best: tuple[float, Q, str] | None = None
+        qe, status, err, its = start(target, q, first_cap)
+        if status == CONVERGED:  # most solves: the first start succeeds, nothing else runs
+            viol = violation(qe)
+            if not limited or viol <= LIMIT_TOL:
+                return IKResult(name, np.array(qe), status, True, err, its, clock() - t0, viol,
+                                0, extras=dict(own))  # fmt: skip
+        return more_starts(target, t0, qe, status, err, its)
+
+    def more_starts(
+        target: Sequence[float], t0: float, qe: Q, status: str, err: float, its: int
+    ) -> IKResult:
+        """The rest of :func:`solve` after a first start that did not succeed."""
+        total, restarts, crossings, used = its, 0, 0, 0
+        qp_failures = 1 if status == QP_FAILED else 0
+        best = (err, qe, status)
         while True:
-            cap = min(max_it, budget - total) if budget else max_it
-            qe, status, err, its = start(target, q, cap)
-            total += its
-            if status == QP_FAILED:
-                qp_failures += 1
-            ok = status == CONVERGED and ((not limited) or _violation(qe, bounds) <= LIMIT_TOL)
-            if best is None or ok or err < best[0]:
-                best = (err, qe, status)
-            if ok:
-                break
             nxt = cross(target, qe, used) if crossings < n_cross and status in CROSSABLE else None
             if budget and total >= budget:
                 if (nxt is not None or restarts < n_restarts) and best[2] != CONVERGED:
@@ -97,22 +103,69 @@ def make_solve(
                 restarts += 1
             else:
                 break
-        assert best is not None
+            cap = min(max_it, budget - total) if budget else max_it
+            qe, status, err, its = start(target, q, cap)
+            total += its
+            if status == QP_FAILED:
+                qp_failures += 1
+            ok = status == CONVERGED and ((not limited) or violation(qe) <= LIMIT_TOL)
+            if ok or err < best[0]:
+                best = (err, qe, status)
+            if ok:
+                break
         err, qe, status = best
-        viol = _violation(qe, bounds)
+        viol = violation(qe)
         extras: dict[str, object] = {"qp_failures": qp_failures} if qp_failures else {}
         if crossings:
             extras["crossings"] = crossings
-        if backend:
-            extras["backend"] = backend
+        extras.update(own)
         ok = status == CONVERGED and (viol <= LIMIT_TOL or not limited)
-        return IKResult(name, np.array(qe), status, ok, err, total,
-                        time.perf_counter() - t0, viol, restarts, extras=extras)  # fmt: skip
+        return IKResult(name, np.array(qe), status, ok, err, total, clock() - t0, viol,
+                        restarts, extras=extras)  # fmt: skip
 
     return solve
 
 
-def _violation(q: Q, bounds: list[tuple[float, float]]) -> float:
+def _violation_function(limits: JointBox) -> Callable[[Q], float]:
+    """``violation(q)``: max(0, lo1 − q1, q1 − hi1, lo2 − q2, ...), in that order.
+
+    Written out for two and three joints (``max(a, b)`` as ``b if b > a else a``:
+    the same value as the builtin's, a NaN included, which never replaces the maximum).
+    """
+    bounds = tuple(zip(limits.lo, limits.hi, strict=True))
+    if len(bounds) == 2:
+        (l1, h1), (l2, h2) = bounds
+
+        def two(q: Q) -> float:
+            a, b = q
+            out, x, y = 0.0, l1 - a, a - h1
+            out = x if x > out else out
+            out = y if y > out else out
+            x, y = l2 - b, b - h2
+            out = x if x > out else out
+            return y if y > out else out
+
+        return two
+    if len(bounds) == 3:
+        (l1, h1), (l2, h2), (l3, h3) = bounds
+
+        def three(q: Q) -> float:
+            a, b, c = q
+            out, x, y = 0.0, l1 - a, a - h1
+            out = x if x > out else out
+            out = y if y > out else out
+            x, y = l2 - b, b - h2
+            out = x if x > out else out
+            out = y if y > out else out
+            x, y = l3 - c, c - h3
+            out = x if x > out else out
+            return y if y > out else out
+
+        return three
+    return lambda q: _violation(q, bounds)
+
+
+def _violation(q: Q, bounds: Sequence[tuple[float, float]]) -> float:
     """max(0, lo1 − q1, q1 − hi1, lo2 − q2, ...), in that order."""
     out = 0.0
     for v, (lo, hi) in zip(q, bounds, strict=True):
