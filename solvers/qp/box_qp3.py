@@ -69,13 +69,6 @@ def _face_point(rows: Rows, c: Vec3, lb: Vec3, ub: Vec3, face: Face) -> Vec3 | N
     return x[0], x[1], x[2]
 
 
-def _slack(c: float, lo: float, hi: float) -> float:
-    """The feasibility slack of one variable (``_scales_small``'s)."""
-    alo, ahi = abs(lo), abs(hi)
-    scale = 1.0 + (ahi if ahi > alo else alo)
-    return FEASIBLE_TOL * (scale if math.isfinite(scale) else 1.0 + abs(c))
-
-
 def solve_box_qp3(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool = False) -> Vec3 | None:
     """``solve_box_qp_small`` of the 3 × 3 QP (``p``: P's upper triangle), the same bits.
 
@@ -84,18 +77,31 @@ def solve_box_qp3(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool = False)
     p00, p01, p02, p11, p12, p22 = p
     c0, c1, c2 = c
     isfinite = math.isfinite
-    if not (isfinite(c0) and isfinite(c1) and isfinite(c2)
-            and isfinite(p00) and isfinite(p01) and isfinite(p02)
-            and isfinite(p11) and isfinite(p12) and isfinite(p22)):  # fmt: skip
+    # a finite sum has finite terms; a sum that is not finite (a term, or an overflow)
+    # is settled term by term
+    if not isfinite(c0 + c1 + c2 + p00 + p01 + p02 + p11 + p12 + p22) and not (
+        isfinite(c0) and isfinite(c1) and isfinite(c2)
+        and isfinite(p00) and isfinite(p01) and isfinite(p02)
+        and isfinite(p11) and isfinite(p12) and isfinite(p22)
+    ):  # fmt: skip
         return None
     l0, l1, l2 = lb
     u0, u1, u2 = ub
-    s0, s1, s2 = _slack(c0, l0, u0), _slack(c1, l1, u1), _slack(c2, l2, u2)
+    # each variable's feasibility slack (``_scales_small``'s), written out
+    a, b, a0 = abs(l0), abs(u0), abs(c0)
+    w = 1.0 + (b if b > a else a)
+    s0 = FEASIBLE_TOL * (w if isfinite(w) else 1.0 + a0)
+    a, b, a1 = abs(l1), abs(u1), abs(c1)
+    w = 1.0 + (b if b > a else a)
+    s1 = FEASIBLE_TOL * (w if isfinite(w) else 1.0 + a1)
+    a, b, a2 = abs(l2), abs(u2), abs(c2)
+    w = 1.0 + (b if b > a else a)
+    s2 = FEASIBLE_TOL * (w if isfinite(w) else 1.0 + a2)
     lo0, lo1, lo2, hi0, hi1, hi2 = l0 - s0, l1 - s1, l2 - s2, u0 + s0, u1 + s1, u2 + s2
     top = 0.0  # the largest |c_i|, compared in order
-    for v in (abs(c0), abs(c1), abs(c2)):
-        if v > top:
-            top = v
+    top = a0 if a0 > top else top
+    top = a1 if a1 > top else top
+    top = a2 if a2 > top else top
     gtol = 1e-12 * (1.0 + top)
     # the free face: P x = -c by Cramer's rule (small_linalg.sym_solve's arithmetic)
     k00 = p11 * p22 - p12 * p12

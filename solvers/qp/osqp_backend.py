@@ -48,6 +48,7 @@ class OsqpBackend(QPBackend):
     def __init__(self) -> None:
         """No problem is set up until the first solve."""
         self._solvers: dict[int, osqp.OSQP] = {}
+        self._exts: dict[int, Any] = {}
 
     def _solver(self, n: int) -> osqp.OSQP:
         if n not in self._solvers:
@@ -66,24 +67,36 @@ class OsqpBackend(QPBackend):
         return self._solvers[n]
 
     def _ext(self, n: int) -> Any:
-        """The C solver object behind :meth:`_solver` (None if this OSQP hides it)."""
-        ext = getattr(self._solver(n), "_solver", None)
-        needed = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
-        return ext if ext is not None and all(hasattr(ext, a) for a in needed) else None
+        """The C solver object behind :meth:`_solver` (None if this OSQP hides it), kept."""
+        if n not in self._exts:
+            ext = getattr(self._solver(n), "_solver", None)
+            needed = ("update_data_vec", "update_data_mat", "solve", "info", "solution")
+            ok = ext is not None and all(hasattr(ext, a) for a in needed)
+            self._exts[n] = ext if ok else None
+        return self._exts[n]
 
     def solve(self, qp: QPStep) -> list[float] | None:
-        """Solve the scaled QP; None unless OSQP reports it solved."""
-        n = len(qp.c)
-        s = math.sqrt(sum(v * v for v in qp.c))
+        r"""Solve the scaled QP; None unless OSQP reports it solved.
+
+        The vectors are scaled by :math:`1/\|c\|` in floats (the bits of numpy's
+        elementwise product) and the bounds cut at ±1e30 as ``np.maximum`` and
+        ``np.minimum`` would (a NaN stays NaN); one array is made per vector.
+        """
+        c, n = qp.c, len(qp.c)
+        ss = 0.0  # sum(v * v for v in c), in order
+        for v in c:
+            ss += v * v
+        s = math.sqrt(ss)
         if s == 0.0:
             return [0.0] * n
         if not math.isfinite(s):  # overflow: the loop ends the start as non-finite
             return [math.nan] * n
         inv = 1.0 / s
-        px = np.array([qp.P[r][c] for c in range(n) for r in range(c + 1)])
-        cvec = np.array(qp.c) * inv
-        lvec = np.maximum(np.array(qp.lb) * inv, -_INFTY)
-        uvec = np.minimum(np.array(qp.ub) * inv, _INFTY)
+        P = qp.P
+        px = np.array([P[r][k] for k in range(n) for r in range(k + 1)])
+        cvec = np.array([v * inv for v in c])
+        lvec = np.array([-_INFTY if w < -_INFTY else w for w in [v * inv for v in qp.lb]])
+        uvec = np.array([_INFTY if w > _INFTY else w for w in [v * inv for v in qp.ub]])
         ext = self._ext(n)
         if ext is not None:
             ext.update_data_vec(q=cvec, l=lvec, u=uvec)
@@ -96,9 +109,12 @@ class OsqpBackend(QPBackend):
             solver.update(Px=px, q=cvec, l=lvec, u=uvec)
             res = solver.solve(raise_error=False)
             status, x = res.info.status_val, res.x
-        if status not in _OK or x is None or not np.all(np.isfinite(x)):
+        if status not in _OK or x is None:
             return None
-        return [float(v) * s for v in x]
+        xs = x.tolist()
+        if not math.isfinite(sum(xs)) and not all(math.isfinite(v) for v in xs):
+            return None  # (a finite sum has finite terms; else term by term)
+        return [v * s for v in xs]
 
 
 #: This backend's registry entry (gathered by :mod:`~ikcompare.solvers.qp.registry`).
