@@ -21,6 +21,8 @@ MAX_BATCH = 10_000_000
 #: The number types the fast paths (the kernels, the peers) take as they are; anything
 #: else goes through the full validation.
 _REALS = frozenset({float, int, np.float64, np.float32, np.int64, np.int32})
+#: The array types whose ``tolist()`` holds Python floats or ints only (no element test).
+_REAL_DTYPES = frozenset(np.dtype(t) for t in (np.float64, np.float32, np.int64, np.int32))
 
 
 def plain_values(v: object) -> list[Any] | tuple[Any, ...] | None:
@@ -34,6 +36,8 @@ def plain_values(v: object) -> list[Any] | tuple[Any, ...] | None:
     if kind is np.ndarray:
         if v.ndim != 1:  # type: ignore[attr-defined]
             return None
+        if v.dtype in _REAL_DTYPES:  # type: ignore[attr-defined]
+            return v.tolist()  # type: ignore[attr-defined]
         v = v.tolist()  # type: ignore[attr-defined]
     elif kind is not tuple and kind is not list:
         return None
