@@ -50,10 +50,43 @@ def make_solve(
     (:mod:`~ikcompare.solvers.core.crossing`; None: no crossings).
     """
     violation = _violation_function(limits)
-    max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
+    max_it, budget = loop.max_iterations, loop.budget
     first_cap = min(max_it, budget) if budget else max_it
     clock = time.perf_counter
-    own = {"backend": backend} if backend else {}
+    own: dict[str, object] = {"backend": backend} if backend else {}
+    more_starts = _more_starts_function(start, limits, limited, loop, name, own, kinematics)
+
+    def solve(target: Sequence[float], q0: Q) -> IKResult:
+        t0 = clock()
+        q = project(*q0) if limited else q0
+        qe, status, err, its = start(target, q, first_cap)
+        if status == CONVERGED:  # most solves: the first start succeeds, nothing else runs
+            viol = violation(qe)
+            if not limited or viol <= LIMIT_TOL:
+                return IKResult(name, np.array(qe), status, True, err, its, clock() - t0, viol,
+                                0, extras=dict(own))  # fmt: skip
+        return more_starts(target, t0, qe, status, err, its)
+
+    return solve
+
+
+def _more_starts_function(
+    start: Start,
+    limits: JointBox,
+    limited: bool,
+    loop: LoopOptions,
+    name: str,
+    own: dict[str, object],
+    kinematics: Kinematics | None,
+) -> Callable[[Sequence[float], float, Q, str, float, int], IKResult]:
+    """``more_starts(target, t0, q, status, error, iterations)``: a solve after its first start.
+
+    The crossings, restarts and budget of :func:`make_solve`, from a first start that did
+    not succeed; ``t0``: the solve's start time (:func:`time.perf_counter`).
+    """
+    violation = _violation_function(limits)
+    max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
+    clock = time.perf_counter
     n_cross = loop.crossings if limited and kinematics is not None and any(limits.crossable) else 0
     draws: list[Q] = []
     rng: list[np.random.Generator] = []
@@ -70,21 +103,9 @@ def make_solve(
         e, jac, _ = residual(kinematics, target, list(q))
         return pick(q, descent(e, jac), limits.lo, limits.hi, limits.crossable, used)
 
-    def solve(target: Sequence[float], q0: Q) -> IKResult:
-        t0 = clock()
-        q = project(*q0) if limited else q0
-        qe, status, err, its = start(target, q, first_cap)
-        if status == CONVERGED:  # most solves: the first start succeeds, nothing else runs
-            viol = violation(qe)
-            if not limited or viol <= LIMIT_TOL:
-                return IKResult(name, np.array(qe), status, True, err, its, clock() - t0, viol,
-                                0, extras=dict(own))  # fmt: skip
-        return more_starts(target, t0, qe, status, err, its)
-
     def more_starts(
         target: Sequence[float], t0: float, qe: Q, status: str, err: float, its: int
     ) -> IKResult:
-        """The rest of :func:`solve` after a first start that did not succeed."""
         total, restarts, crossings, used = its, 0, 0, 0
         qp_failures = 1 if status == QP_FAILED else 0
         best = (err, qe, status)
@@ -123,7 +144,7 @@ def make_solve(
         return IKResult(name, np.array(qe), status, ok, err, total, clock() - t0, viol,
                         restarts, extras=extras)  # fmt: skip
 
-    return solve
+    return more_starts
 
 
 def _violation_function(limits: JointBox) -> Callable[[Q], float]:

@@ -69,6 +69,33 @@ def _face_point(rows: Rows, c: Vec3, lb: Vec3, ub: Vec3, face: Face) -> Vec3 | N
     return x[0], x[1], x[2]
 
 
+def _widened(
+    c0: float, c1: float, c2: float, lb: Vec3, ub: Vec3
+) -> tuple[float, float, float, float, float, float, float]:
+    """The bounds widened by each variable's feasibility slack, and the sign tolerance.
+
+    ``_scales_small``'s arithmetic, written out: slack FEASIBLE_TOL · (1 + max(|l|, |u|))
+    (1 + |c| where a bound is infinite), tolerance 1e-12 · (1 + max |c|).
+    """
+    isfinite = math.isfinite
+    l0, l1, l2 = lb
+    u0, u1, u2 = ub
+    a, b, a0 = abs(l0), abs(u0), abs(c0)
+    w = 1.0 + (b if b > a else a)
+    s0 = FEASIBLE_TOL * (w if isfinite(w) else 1.0 + a0)
+    a, b, a1 = abs(l1), abs(u1), abs(c1)
+    w = 1.0 + (b if b > a else a)
+    s1 = FEASIBLE_TOL * (w if isfinite(w) else 1.0 + a1)
+    a, b, a2 = abs(l2), abs(u2), abs(c2)
+    w = 1.0 + (b if b > a else a)
+    s2 = FEASIBLE_TOL * (w if isfinite(w) else 1.0 + a2)
+    top = 0.0  # the largest |c_i|, compared in order
+    top = a0 if a0 > top else top
+    top = a1 if a1 > top else top
+    top = a2 if a2 > top else top
+    return l0 - s0, l1 - s1, l2 - s2, u0 + s0, u1 + s1, u2 + s2, 1e-12 * (1.0 + top)
+
+
 def solve_box_qp3(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool = False) -> Vec3 | None:
     """``solve_box_qp_small`` of the 3 × 3 QP (``p``: P's upper triangle), the same bits.
 
@@ -85,24 +112,7 @@ def solve_box_qp3(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool = False)
         and isfinite(p11) and isfinite(p12) and isfinite(p22)
     ):  # fmt: skip
         return None
-    l0, l1, l2 = lb
-    u0, u1, u2 = ub
-    # each variable's feasibility slack (``_scales_small``'s), written out
-    a, b, a0 = abs(l0), abs(u0), abs(c0)
-    w = 1.0 + (b if b > a else a)
-    s0 = FEASIBLE_TOL * (w if isfinite(w) else 1.0 + a0)
-    a, b, a1 = abs(l1), abs(u1), abs(c1)
-    w = 1.0 + (b if b > a else a)
-    s1 = FEASIBLE_TOL * (w if isfinite(w) else 1.0 + a1)
-    a, b, a2 = abs(l2), abs(u2), abs(c2)
-    w = 1.0 + (b if b > a else a)
-    s2 = FEASIBLE_TOL * (w if isfinite(w) else 1.0 + a2)
-    lo0, lo1, lo2, hi0, hi1, hi2 = l0 - s0, l1 - s1, l2 - s2, u0 + s0, u1 + s1, u2 + s2
-    top = 0.0  # the largest |c_i|, compared in order
-    top = a0 if a0 > top else top
-    top = a1 if a1 > top else top
-    top = a2 if a2 > top else top
-    gtol = 1e-12 * (1.0 + top)
+    lo0, lo1, lo2, hi0, hi1, hi2, gtol = _widened(c0, c1, c2, lb, ub)
     # the free face: P x = -c by Cramer's rule (small_linalg.sym_solve's arithmetic)
     k00 = p11 * p22 - p12 * p12
     k01 = p02 * p12 - p01 * p22
