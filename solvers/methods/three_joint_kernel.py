@@ -156,28 +156,26 @@ def _start_function(
 
 
 def _qp_step(
-    cfg: _Config, q: Q3, u: Q3, v: Q3, s: Q3, e: tuple[float, ...], lam2: float
+    cfg: _Config, q: Q3, u: Q3, v: Q3, s: Q3, e: tuple[float, ...], lam2: float, d: Q3 | None
 ) -> Q3 | None:
     """:meth:`QPMethod.step` with the exact backend (None: the QP failed).
 
-    The shortcut (the damped step, if it respects every bound), else the box QP with
-    ``build_qp``'s arithmetic; ``e``: (ex, ey) or (ex, ey, eφ).
+    The shortcut (``d``: the damped step, which the loop computes when the shortcut is
+    on, taken if it respects every bound), else the box QP with ``build_qp``'s
+    arithmetic; ``e``: (ex, ey) or (ex, ey, eφ).
     """
     pose = len(e) == 3
     step_max = cfg.step_max
     (lo0, hi0, circ0), (lo1, hi1, circ1), (lo2, hi2, circ2) = cfg.bounds
     q0, q1, q2 = q
-    if cfg.shortcut:
-        d = _step_pose(u, v, s, e[0], e[1], e[2], lam2) if pose else _step_position(
-            u[0], u[1], u[2], v[0], v[1], v[2], e[0], e[1], lam2)  # fmt: skip
-        if d is not None:
-            d0, d1, d2 = d
-            if (
-                abs(d0) <= step_max and (circ0 or lo0 <= q0 + d0 <= hi0)
-                and abs(d1) <= step_max and (circ1 or lo1 <= q1 + d1 <= hi1)
-                and abs(d2) <= step_max and (circ2 or lo2 <= q2 + d2 <= hi2)
-            ):  # fmt: skip
-                return d
+    if d is not None:
+        d0, d1, d2 = d
+        if (
+            abs(d0) <= step_max and (circ0 or lo0 <= q0 + d0 <= hi0)
+            and abs(d1) <= step_max and (circ1 or lo1 <= q1 + d1 <= hi1)
+            and abs(d2) <= step_max and (circ2 or lo2 <= q2 + d2 <= hi2)
+        ):  # fmt: skip
+            return d
     # build_qp's P = JᵀJ + λ²I (entry (r, c) = column r · column c, summed row by row)
     # and c = −Jᵀe, written out; P as its upper triangle
     u0, u1, u2 = u
@@ -276,7 +274,7 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
     (p1, s1, o1, l1), (p2, s2, o2, l2), (p3, s3, o3, l3) = cfg.joints
     project, lm, fixed, bias, lam_fixed = cfg.project, cfg.lm, cfg.fixed, cfg.bias, cfg.lam_fixed
     (mu, mu_up, mu_down, mu_min), tol, window, keep = cfg.mu, cfg.tol, cfg.window, cfg.keep
-    step_max, signs = cfg.step_max, (s1, s2, s3)
+    step_max, signs, damped = cfg.step_max, (s1, s2, s3), not cfg.qp or cfg.shortcut
     pose = len(t) == 3
     tx, ty, tphi = float(t[0]), float(t[1]), float(t[2]) if pose else 0.0
     hist: list[float] = []
@@ -330,16 +328,16 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
         lam2 = lam_fixed if fixed else 0.5 * e2 + bias  # LM's 0.0·e² + λ₀² is λ₀² (e finite)
         if lm:
             lam2 = mu * lam2
+        dq = None  # the damped step (DLS, LM, and QP IK's shortcut)
+        if damped:
+            dq = _step_pose((u0, u1, u2), (v0, v1, v2), signs, ex, ey, ep, lam2) if pose else (
+                _step_position(u0, u1, u2, v0, v1, v2, ex, ey, lam2))  # fmt: skip
         if cfg.qp:
             e3 = (ex, ey, ep) if pose else (ex, ey)
-            dq = _qp_step(cfg, (a, b, c), (u0, u1, u2), (v0, v1, v2), signs, e3, lam2)
+            dq = _qp_step(cfg, (a, b, c), (u0, u1, u2), (v0, v1, v2), signs, e3, lam2, dq)
             if dq is None:
                 return (a, b, c), QP_FAILED, err, it
-        elif pose:
-            dq = _step_pose((u0, u1, u2), (v0, v1, v2), signs, ex, ey, ep, lam2)
-        else:
-            dq = _step_position(u0, u1, u2, v0, v1, v2, ex, ey, lam2)
-        if dq is None:  # singular and undamped: no step
+        elif dq is None:  # singular and undamped: no step
             return (a, b, c), NON_FINITE, err, it
         d0, d1, d2 = dq
         norm = sqrt(d0 * d0 + d1 * d1 + d2 * d2)
