@@ -30,6 +30,7 @@ from ikcompare.solvers.core.option_fields import validate
 from ikcompare.solvers.core.small_linalg import jt_times, normal
 from ikcompare.solvers.methods.dls import dls_step, dls_step_batch
 from ikcompare.solvers.qp.box_qp import solve_box_qp
+from ikcompare.solvers.qp.box_qp_columns import COLUMNS, solve_box_qp_columns
 from ikcompare.solvers.qp.exact_backend import ExactBackend
 from ikcompare.solvers.qp.problem import build_qp
 from ikcompare.solvers.qp.registry import EXACT, INTERFACES, check_backend, make_backend
@@ -118,7 +119,12 @@ class ExactQPMethod(BatchDefaults, QPMethod):
         err: FloatArray,
         q0: FloatArray,
     ) -> tuple[FloatArray, np.ndarray]:
-        """:meth:`step` for M iterates, the QPs solved exactly (:mod:`box_qp`)."""
+        """:meth:`step` for M iterates, the QPs solved exactly.
+
+        Three joints, at most :data:`~ikcompare.solvers.qp.box_qp_columns.COLUMNS` QPs: column
+        by column as the per-target path does (:mod:`box_qp_columns`); else every face of
+        every QP at once (:mod:`box_qp`).
+        """
         lam2 = damping_lam2_batch(self.options, e, jac)
         m = q.shape[1]
         step_max = self.step_max
@@ -137,7 +143,8 @@ class ExactQPMethod(BatchDefaults, QPMethod):
             lb = np.where(circle, -step_max, np.maximum(lo - qr, -step_max))
             ub = np.where(circle, step_max, np.minimum(hi - qr, step_max))
             P, c = normal(jr, lam2[rest]), -jt_times(jr, e[:, rest])
-            dq[:, rest] = solve_box_qp(P, c, lb, ub, skip_free=self.options.shortcut)
+            box = solve_box_qp_columns if len(c) == 3 and rest.size <= COLUMNS else solve_box_qp
+            dq[:, rest] = box(P, c, lb, ub, skip_free=self.options.shortcut)
         failed = ~np.all(np.isfinite(dq), axis=0)
         return dq, failed
 

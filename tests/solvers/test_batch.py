@@ -115,6 +115,42 @@ def test_batched_and_per_target_paths_agree(chain_name, pose, spec, monkeypatch)
     assert "feasible" in classes and classes & {"unreachable", "limit_blocked"}
 
 
+@pytest.mark.parametrize("columns", [0, 10**9], ids=["enumerated", "column_by_column"])
+@pytest.mark.parametrize(
+    ("pose", "spec"), [(False, "qp"), (True, "qp"), (False, "qp[shortcut=false]"), (True, "qp_box")]
+)
+def test_batched_three_joint_qp_agrees_on_either_box_qp_path(
+    columns, pose, spec, monkeypatch
+) -> None:
+    """Three joints: the batch's box QPs enumerated (every face at once) or solved column by
+    column (the per-target arithmetic; at most ``COLUMNS`` of them) give the per-target rows."""
+    import ikcompare.solvers.methods.qp as qp_method
+
+    calls = {"columns": 0, "enumerated": 0}
+    by_columns, enumerated = qp_method.solve_box_qp_columns, qp_method.solve_box_qp
+
+    def count(name, fn):  # type: ignore[no-untyped-def]
+        def counted(*args, **kwargs):  # type: ignore[no-untyped-def]
+            calls[name] += 1
+            return fn(*args, **kwargs)
+
+        return counted
+
+    monkeypatch.setattr(qp_method, "COLUMNS", columns)
+    monkeypatch.setattr(qp_method, "solve_box_qp_columns", count("columns", by_columns))
+    monkeypatch.setattr(qp_method, "solve_box_qp", count("enumerated", enumerated))
+    monkeypatch.setattr(batch_loop, "TAIL", -1)
+    model, targets, q0 = work(load_chain("rrr"), 120, seed=11, pose=pose)
+    solver = make_solver(model, spec)
+    batch = solver.solve_batch(targets, q0, mode="batch")
+    scalar = solver.solve_batch(targets, q0, mode="scalar")
+    assert calls["columns" if columns else "enumerated"] > 0
+    assert calls["enumerated" if columns else "columns"] == 0
+    assert batch.status.tolist() == scalar.status.tolist()
+    assert batch.iterations.tolist() == scalar.iterations.tolist()
+    assert np.array_equal(batch.q, scalar.q) and np.array_equal(batch.error, scalar.error)
+
+
 @pytest.mark.parametrize(
     ("chain_name", "spec"),
     [("rr_limited", "dls"), ("rr_limited", "dls_restarts"), ("rrr", "lm"), ("rrr", "qp")],

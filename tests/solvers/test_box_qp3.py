@@ -65,3 +65,28 @@ def test_a_non_finite_qp_has_no_solution() -> None:
     assert solve_box_qp3(p, (float("nan"), 0.0, 0.0), *box) is None
     assert solve_box_qp3((1.0, float("inf"), 0.0, 1.0, 0.0, 1.0), (0.0, 0.0, 0.0), *box) is None
     assert solve_box_qp3(p, (0.5, 0.0, -3.0), *box) == (-0.5, 0.0, 1.0)
+
+
+def test_a_batch_column_by_column_is_the_per_target_solver_and_the_enumeration() -> None:
+    """``solve_box_qp_columns``: column k is ``solve_box_qp3`` of QP k (NaN where None), and
+    equals the vectorised enumeration's bits on these QPs (none degenerate)."""
+    from ikcompare.solvers.qp.box_qp import solve_box_qp
+    from ikcompare.solvers.qp.box_qp_columns import solve_box_qp_columns
+
+    qps = _qps(9, 600)
+    qps[3] = (qps[3][0], [float("nan"), 0.0, 0.0], qps[3][2], qps[3][3])  # no solution
+    P = np.stack([np.array(q[0]) for q in qps], axis=2)
+    c, lb, ub = (np.array([q[i] for q in qps]).T for i in (1, 2, 3))
+    for skip in (False, True):
+        got = solve_box_qp_columns(P, c, lb, ub, skip)
+        assert got.shape == (3, len(qps))
+        for k, (Pk, ck, lk, uk) in enumerate(qps):
+            p = (Pk[0][0], Pk[0][1], Pk[0][2], Pk[1][1], Pk[1][2], Pk[2][2])
+            want = solve_box_qp3(p, tuple(ck), tuple(lk), tuple(uk), skip)  # type: ignore[arg-type]
+            if want is None:
+                assert np.isnan(got[:, k]).all(), k
+            else:
+                assert tuple(got[:, k].tolist()) == want, (k, skip)
+        enumerated = solve_box_qp(P, c, lb, ub, skip_free=skip)
+        assert enumerated.tobytes() == got.tobytes()
+    assert np.isnan(got[:, 3]).all() and np.isfinite(np.delete(got, 3, axis=1)).all()
