@@ -121,9 +121,9 @@ class ExactQPMethod(BatchDefaults, QPMethod):
     ) -> tuple[FloatArray, np.ndarray]:
         """:meth:`step` for M iterates, the QPs solved exactly.
 
-        Three joints, at most :data:`~ikcompare.solvers.qp.box_qp_columns.COLUMNS` QPs: column
-        by column as the per-target path does (:mod:`box_qp_columns`); else every face of
-        every QP at once (:mod:`box_qp`).
+        Two or three joints and at most :data:`~ikcompare.solvers.qp.box_qp_columns.COLUMNS`
+        QPs: column by column as the per-target path does (:mod:`box_qp_columns`); else every
+        face of every QP at once (:mod:`box_qp`).
         """
         lam2 = damping_lam2_batch(self.options, e, jac)
         m = q.shape[1]
@@ -143,7 +143,7 @@ class ExactQPMethod(BatchDefaults, QPMethod):
             lb = np.where(circle, -step_max, np.maximum(lo - qr, -step_max))
             ub = np.where(circle, step_max, np.minimum(hi - qr, step_max))
             P, c = normal(jr, lam2[rest]), -jt_times(jr, e[:, rest])
-            box = solve_box_qp_columns if len(c) == 3 and rest.size <= COLUMNS else solve_box_qp
+            box = solve_box_qp_columns if rest.size <= COLUMNS.get(len(c), 0) else solve_box_qp
             dq[:, rest] = box(P, c, lb, ub, skip_free=self.options.shortcut)
         failed = ~np.all(np.isfinite(dq), axis=0)
         return dq, failed

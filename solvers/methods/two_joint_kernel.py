@@ -5,7 +5,7 @@ The same algorithm, options and statuses as :func:`ik_loop.run` with
 that dominates single solves: two revolute joints, a position target, DLS with
 ``error``, ``fixed`` or ``none`` damping (so ``gn``) and no secondary objective, LM
 with any rule, or QP IK with the exact box QP (:class:`QPMethod`: the damped step when
-it respects every bound, else ``build_qp``'s box QP solved by ``solve_box_qp_small``);
+it respects every bound, else ``build_qp``'s box QP solved by ``solve_box_qp2``);
 no trace and no time limit. LM keeps a step only if it reduces the error and
 adapts its multiplier :math:`\mu` (:mod:`lm_method`).
 With :math:`\theta_1 = s_1 q_1 + o_1`, :math:`\theta_{12} = \theta_1 + s_2 q_2 + o_2`:
@@ -200,11 +200,11 @@ def _qp_step_function(
     """QP IK's step (``QPMethod.step``), or None for DLS and LM.
 
     The shortcut (the damped step, when it respects every bound), else the box QP of
-    ``build_qp``, in its arithmetic, solved by ``solve_box_qp_small`` or by ``backend``
+    ``build_qp``, in its arithmetic, solved by ``solve_box_qp2`` or by ``backend``
     (an external one) (None: it failed).
     """
     from ikcompare.solvers.methods.qp import QPOptions
-    from ikcompare.solvers.qp.box_qp import solve_box_qp_small
+    from ikcompare.solvers.qp.box_qp2 import solve_box_qp2
     from ikcompare.solvers.qp.problem import QPStep
 
     if not isinstance(opt, QPOptions):
@@ -227,23 +227,23 @@ def _qp_step_function(
             ):
                 return d
         p01 = j00 * j01 + j10 * j11  # the columns' dots, as build_qp sums them
-        P = [[j00 * j00 + j10 * j10 + lam2, p01], [p01, j01 * j01 + j11 * j11 + lam2]]
-        c = [-(j00 * ex + j10 * ey), -(j01 * ex + j11 * ey)]
-        lb = [
+        p00, p11 = j00 * j00 + j10 * j10 + lam2, j01 * j01 + j11 * j11 + lam2
+        c = (-(j00 * ex + j10 * ey), -(j01 * ex + j11 * ey))
+        lb = (
             -step_max if w1 else max(lo1 - a, -step_max),
             -step_max if w2 else max(lo2 - b, -step_max),
-        ]
-        ub = [
+        )
+        ub = (
             step_max if w1 else min(hi1 - a, step_max),
             step_max if w2 else min(hi2 - b, step_max),
-        ]
+        )
         if backend is not None:  # as the general loop: a non-finite step ends it non_finite
-            got = backend.solve(QPStep(P, c, lb, ub))
+            got = backend.solve(QPStep([[p00, p01], [p01, p11]], list(c), list(lb), list(ub)))
             return None if got is None else (got[0], got[1])
-        x = solve_box_qp_small(P, c, lb, ub, shortcut)
+        x = solve_box_qp2(p00, p01, p11, c, lb, ub, shortcut)
         if x is None or not (isfinite(x[0]) and isfinite(x[1])):
             return None
-        return x[0], x[1]
+        return x
 
     return step
 

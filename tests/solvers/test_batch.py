@@ -115,15 +115,26 @@ def test_batched_and_per_target_paths_agree(chain_name, pose, spec, monkeypatch)
     assert "feasible" in classes and classes & {"unreachable", "limit_blocked"}
 
 
-@pytest.mark.parametrize("columns", [0, 10**9], ids=["enumerated", "column_by_column"])
 @pytest.mark.parametrize(
-    ("pose", "spec"), [(False, "qp"), (True, "qp"), (False, "qp[shortcut=false]"), (True, "qp_box")]
+    "columns", [{}, {2: 10**9, 3: 10**9}], ids=["enumerated", "column_by_column"]
 )
-def test_batched_three_joint_qp_agrees_on_either_box_qp_path(
-    columns, pose, spec, monkeypatch
+@pytest.mark.parametrize(
+    ("chain_name", "pose", "spec"),
+    [
+        ("rrr", False, "qp"),
+        ("rrr", True, "qp"),
+        ("rrr", False, "qp[shortcut=false]"),
+        ("rrr", True, "qp_box"),
+        ("rr_limited", False, "qp"),
+        ("rr_limited", False, "qp[shortcut=false]"),
+        ("rr", False, "qp_box"),
+    ],
+)
+def test_batched_qp_agrees_on_either_box_qp_path(
+    columns, chain_name, pose, spec, monkeypatch
 ) -> None:
-    """Three joints: the batch's box QPs enumerated (every face at once) or solved column by
-    column (the per-target arithmetic; at most ``COLUMNS`` of them) give the per-target rows."""
+    """Two and three joints: the batch's box QPs enumerated (every face at once) or solved
+    column by column (the per-target arithmetic, up to ``COLUMNS``) give the per-target rows."""
     import ikcompare.solvers.methods.qp as qp_method
 
     calls = {"columns": 0, "enumerated": 0}
@@ -140,7 +151,7 @@ def test_batched_three_joint_qp_agrees_on_either_box_qp_path(
     monkeypatch.setattr(qp_method, "solve_box_qp_columns", count("columns", by_columns))
     monkeypatch.setattr(qp_method, "solve_box_qp", count("enumerated", enumerated))
     monkeypatch.setattr(batch_loop, "TAIL", -1)
-    model, targets, q0 = work(load_chain("rrr"), 120, seed=11, pose=pose)
+    model, targets, q0 = work(load_chain(chain_name), 120, seed=11, pose=pose)
     solver = make_solver(model, spec)
     batch = solver.solve_batch(targets, q0, mode="batch")
     scalar = solver.solve_batch(targets, q0, mode="scalar")

@@ -1,4 +1,4 @@
-"""The written-out three-variable box QP returns the general per-target solver's bits."""
+"""The written-out two- and three-variable box QPs return the general per-target solver's bits."""
 
 from __future__ import annotations
 
@@ -90,3 +90,47 @@ def test_a_batch_column_by_column_is_the_per_target_solver_and_the_enumeration()
         enumerated = solve_box_qp(P, c, lb, ub, skip_free=skip)
         assert enumerated.tobytes() == got.tobytes()
     assert np.isnan(got[:, 3]).all() and np.isfinite(np.delete(got, 3, axis=1)).all()
+
+
+def _qps2(seed: int, m: int) -> list[QP]:
+    """Two-variable IK-like QPs (P = JᵀJ + λ²I), some with infinite, pinned or crossed bounds."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for k in range(m):
+        jac = rng.normal(size=(2, 2))
+        P = jac.T @ jac + rng.uniform(1e-6, 1e-1) * np.eye(2)
+        P[1, 0] = P[0, 1]
+        c = -(jac.T @ rng.normal(size=2))
+        lb, ub = -rng.uniform(0.0, 0.4, 2), rng.uniform(0.0, 0.4, 2)
+        if k % 7 == 0:
+            lb[0], ub[0] = -np.inf, np.inf
+        if k % 11 == 0:
+            lb[1] = ub[1] = 0.0
+        if k % 13 == 0:
+            c *= 1e-14
+        if k % 17 == 0:
+            lb[0], ub[0] = -np.inf, -0.5  # the free minimiser far above a one-sided bound
+        out.append((P.tolist(), c.tolist(), lb.tolist(), ub.tolist()))
+    return out
+
+
+def test_the_two_variable_qp_returns_the_bits_of_the_general_solver() -> None:
+    """``solve_box_qp2`` on 4000 QPs, with and without the free face: the general solver's
+    tuples, bit for bit; and None exactly where it gives None."""
+    from ikcompare.solvers.qp.box_qp2 import solve_box_qp2
+
+    for i, (P, c, lb, ub) in enumerate(_qps2(3, 4000)):
+        for skip in (False, True):
+            want = solve_box_qp_small(P, c, lb, ub, skip)
+            got = solve_box_qp2(P[0][0], P[0][1], P[1][1], (c[0], c[1]), (lb[0], lb[1]),
+                                (ub[0], ub[1]), skip)  # fmt: skip
+            assert (got is None) == (want is None), (i, skip)
+            if want is not None:
+                assert got == tuple(want), (i, skip, got, want)
+    nan, inf = float("nan"), float("inf")
+    box = (-1.0, -1.0), (1.0, 1.0)
+    assert solve_box_qp2(1.0, 0.0, 1.0, (nan, 0.0), *box) is None
+    assert solve_box_qp2(1.0, inf, 1.0, (0.0, 0.0), *box) is None
+    want = solve_box_qp_small([[0.0, 0.0], [0.0, 0.0]], [1.0, -1.0], [-1.0, -1.0], [1.0, 1.0])
+    got = solve_box_qp2(0.0, 0.0, 0.0, (1.0, -1.0), *box)
+    assert want is not None and got == tuple(want)  # singular P: the enumeration's corner
