@@ -99,14 +99,13 @@ class ChainModel:
         """(N, 3) :meth:`fk` of (N, nq) configurations: Pinocchio per row, projection vectorised."""
         q = np.asarray(q, dtype=np.float64)
         m = q.shape[0]
-        pos = np.empty((m, 3))
-        rot = np.empty((m, 3, 3))
+        placements = np.empty((m, 4, 4))  # one copy per row: the 4 × 4 homogeneous matrix
         model, data, fid = self.model, self.data, self.frame_id
-        for i in range(m):
-            pin.forwardKinematics(model, data, q[i])
-            oMf = pin.updateFramePlacement(model, data, fid)
-            pos[i] = oMf.translation
-            rot[i] = oMf.rotation
+        fk, place = pin.forwardKinematics, pin.updateFramePlacement
+        for i, qi in enumerate(q):
+            fk(model, data, qi)
+            placements[i] = place(model, data, fid).homogeneous
+        pos, rot = placements[:, :3, 3], placements[:, :3, :3]
         pl = self.plane
         d = pos - pl.origin
         v = rot @ pl.tip_axis
