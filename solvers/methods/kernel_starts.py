@@ -54,7 +54,9 @@ def make_solve(
     first_cap = min(max_it, budget) if budget else max_it
     clock = time.perf_counter
     own: dict[str, object] = {"backend": backend} if backend else {}
-    more_starts = _more_starts_function(start, limits, limited, loop, name, own, kinematics)
+    more_starts = _more_starts_function(
+        start, limits, limited, loop, name, own, kinematics, violation
+    )
 
     def solve(target: Sequence[float], q0: Q) -> IKResult:
         t0 = clock()
@@ -78,13 +80,14 @@ def _more_starts_function(
     name: str,
     own: dict[str, object],
     kinematics: Kinematics | None,
+    violation: Callable[[Q], float],
 ) -> Callable[[Sequence[float], float, Q, str, float, int], IKResult]:
     """``more_starts(target, t0, q, status, error, iterations)``: a solve after its first start.
 
     The crossings, restarts and budget of :func:`make_solve`, from a first start that did
-    not succeed; ``t0``: the solve's start time (:func:`time.perf_counter`).
+    not succeed; ``t0``: the solve's start time (:func:`time.perf_counter`); ``violation``:
+    :func:`_violation_function`'s.
     """
-    violation = _violation_function(limits)
     max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
     clock = time.perf_counter
     n_cross = loop.crossings if limited and kinematics is not None and any(limits.crossable) else 0

@@ -61,14 +61,23 @@ def _scales(c: FloatArray, lb: FloatArray, ub: FloatArray) -> tuple[FloatArray, 
     return FEASIBLE_TOL * scale, 1e-12 * (1.0 + np.abs(c).max(axis=0))
 
 
+def feasibility_slack(c: float, lo: float, hi: float) -> float:
+    """One variable's slack of the feasibility test, on floats (:func:`_scales`' bits).
+
+    :data:`FEASIBLE_TOL` · (1 + max(|lo|, |hi|)), or · (1 + |c|) where a bound is infinite.
+    """
+    alo, ahi = abs(lo), abs(hi)
+    scale = 1.0 + (ahi if ahi > alo else alo)
+    return FEASIBLE_TOL * (scale if math.isfinite(scale) else 1.0 + abs(c))
+
+
 def _scales_small(c: list[float], lb: list[float], ub: list[float]) -> tuple[list[float], float]:
     """:func:`_scales` of one QP, on floats (the same bits)."""
     slack = []
     top = 0.0
     for ci, lo, hi in zip(c, lb, ub, strict=True):
-        alo, ahi, aci = abs(lo), abs(hi), abs(ci)
-        scale = 1.0 + (ahi if ahi > alo else alo)
-        slack.append(FEASIBLE_TOL * (scale if math.isfinite(scale) else 1.0 + aci))
+        slack.append(feasibility_slack(ci, lo, hi))
+        aci = abs(ci)
         if aci > top:
             top = aci
     return slack, 1e-12 * (1.0 + top)

@@ -16,16 +16,9 @@ from __future__ import annotations
 
 import math
 
-from ikcompare.solvers.qp.box_qp import FEASIBLE_TOL, solve_box_qp_small
+from ikcompare.solvers.qp.box_qp import feasibility_slack, solve_box_qp_small
 
 Vec2 = tuple[float, float]
-
-
-def _slack(c: float, lo: float, hi: float) -> float:
-    """The feasibility slack of one variable (``_scales_small``'s)."""
-    alo, ahi = abs(lo), abs(hi)
-    scale = 1.0 + (ahi if ahi > alo else alo)
-    return FEASIBLE_TOL * (scale if math.isfinite(scale) else 1.0 + abs(c))
 
 
 def solve_box_qp2(
@@ -42,7 +35,7 @@ def solve_box_qp2(
         return None
     l0, l1 = lb
     u0, u1 = ub
-    s0, s1 = _slack(c0, l0, u0), _slack(c1, l1, u1)
+    s0, s1 = feasibility_slack(c0, l0, u0), feasibility_slack(c1, l1, u1)
     lo0, lo1, hi0, hi1 = l0 - s0, l1 - s1, u0 + s0, u1 + s1
     a0, a1 = abs(c0), abs(c1)
     top = a0 if a0 > 0.0 else 0.0  # the largest |c_i|, compared in order

@@ -74,8 +74,8 @@ def _widened(
 ) -> tuple[float, float, float, float, float, float, float]:
     """The bounds widened by each variable's feasibility slack, and the sign tolerance.
 
-    ``_scales_small``'s arithmetic, written out: slack FEASIBLE_TOL · (1 + max(|l|, |u|))
-    (1 + |c| where a bound is infinite), tolerance 1e-12 · (1 + max |c|).
+    ``_scales_small``'s arithmetic (``box_qp.feasibility_slack`` for each variable, 1e-12 ·
+    (1 + max |c|) for the sign), written out: three calls per QP were measurable here.
     """
     isfinite = math.isfinite
     l0, l1, l2 = lb
