@@ -245,9 +245,12 @@ def _step_position(
     return u0 * w0 + v0 * w1, u1 * w0 + v1 * w1, u2 * w0 + v2 * w1
 
 
-def _step_pose(u: Q3, v: Q3, s: Q3, ex: float, ey: float, ep: float, lam2: float) -> Q3 | None:
+def _step_pose(
+    u0: float, u1: float, u2: float, v0: float, v1: float, v2: float, s: Q3, ex: float,
+    ey: float, ep: float, lam2: float,
+) -> Q3 | None:  # fmt: skip
     """``gram_entries``, ``sym_solve`` (Cramer, upper triangle), ``jt_entries`` (None: singular)."""
-    (u0, u1, u2), (v0, v1, v2), (s1, s2, s3) = u, v, s
+    s1, s2, s3 = s
     g00 = u0 * u0 + u1 * u1 + u2 * u2 + lam2
     g01 = u0 * v0 + u1 * v1 + u2 * v2
     g02 = u0 * s1 + u1 * s2 + u2 * s3
@@ -301,7 +304,7 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
         if pose:
             d = tphi - ((cum + pi) % TWO_PI - pi)
             fp = d - TWO_PI * float(round(d / TWO_PI))
-            err_new = max(err_new, abs(fp))
+            err_new = afp if (afp := abs(fp)) > err_new else err_new  # max(), NaN included
         # LM keeps a step that lowers ‖e‖² (dot's order; + 0.0 · 0.0 changes no position bit)
         if first or not lm or fx * fx + fy * fy + fp * fp < ex * ex + ey * ey + ep * ep:
             if lm and not first:
@@ -330,7 +333,7 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
             lam2 = mu * lam2
         dq = None  # the damped step (DLS, LM, and QP IK's shortcut)
         if damped:
-            dq = _step_pose((u0, u1, u2), (v0, v1, v2), signs, ex, ey, ep, lam2) if pose else (
+            dq = _step_pose(u0, u1, u2, v0, v1, v2, signs, ex, ey, ep, lam2) if pose else (
                 _step_position(u0, u1, u2, v0, v1, v2, ex, ey, lam2))  # fmt: skip
         if cfg.qp:
             e3 = (ex, ey, ep) if pose else (ex, ey)
