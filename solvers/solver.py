@@ -28,7 +28,7 @@ import numpy as np
 
 from ikcompare.models.exceptions import SolverError
 from ikcompare.models.tolerances import LIMIT_TOL
-from ikcompare.solvers.batch.loop import run_batch
+from ikcompare.solvers.batch.loop import Handed, PerTarget, run_batch
 from ikcompare.solvers.batch.result import (
     BatchResult,
     batch_inputs,
@@ -40,9 +40,10 @@ from ikcompare.solvers.core.kinematics import planar_kinematics
 from ikcompare.solvers.core.loop import run
 from ikcompare.solvers.core.method import BatchStepper
 from ikcompare.solvers.core.problem import IKProblem, JointBox, Kinematics, pinocchio_kinematics
-from ikcompare.solvers.core.result import CONVERGED, STATUS_CODES, FloatArray, IKResult
+from ikcompare.solvers.core.result import CONVERGED, STATUS_CODES, STATUSES, FloatArray, IKResult
 from ikcompare.solvers.core.targets import plain_values, target_sizes
 from ikcompare.solvers.methods import three_joint_kernel, two_joint_kernel
+from ikcompare.solvers.methods.kernel_starts import Kernel, Resume, Start
 from ikcompare.solvers.methods.registry import METHODS
 from ikcompare.solvers.peers.config import PeerConfig
 from ikcompare.solvers.peers.solver import PeerSolver
@@ -88,16 +89,23 @@ class Solver:
             planar.fk_jacobian_lists if planar is not None else pinocchio_kinematics(model)
         )
         self._kernel = self._kernel3 = None
+        self._resume: Resume | None = None
+        self._start: Start | None = None
         opts, loop = config.options, config.loop
         backend = getattr(self.method, "backend", None)  # a QP method's: its warm state
+        kernel: Kernel | None = None
         if planar is not None and two_joint_kernel.applies(planar, opts, loop):
-            self._kernel = two_joint_kernel.make_kernel(
+            self._kernel, kernel = two_joint_kernel.make_kernel(
                 planar, self._limits, opts, loop, config.spec, backend
             )
         if planar is not None and three_joint_kernel.applies(planar, opts, loop):
-            self._kernel3 = three_joint_kernel.make_kernel(
+            kernel = three_joint_kernel.make_kernel(
                 planar, self._limits, opts, loop, config.spec, backend
             )
+            self._kernel3 = kernel.solve
+        if kernel is not None:
+            self._resume, self._start = kernel.resume, kernel.start
+        self._per_target = PerTarget(self._tail, self._finish if kernel is not None else None)
 
     @property
     def path(self) -> str:
@@ -143,17 +151,60 @@ class Solver:
         return self.config.batch_reason
 
     def _tail(
-        self, targets: FloatArray, q0: FloatArray
+        self, targets: FloatArray, q0: FloatArray, handed: Handed
     ) -> tuple[FloatArray, np.ndarray, FloatArray, np.ndarray, np.ndarray]:
-        """The per-target solves of a batch's last problems (``batch.loop.TAIL``)."""
-        results = [self.solve(t, q) for t, q in zip(targets.tolist(), q0.tolist(), strict=True)]
-        return (
-            np.array([r.q for r in results], dtype=np.float64).reshape(len(results), -1),
-            np.array([STATUS_CODES[r.status] for r in results], dtype=np.int64),
-            np.array([r.error for r in results], dtype=np.float64),
-            np.array([r.iterations for r in results], dtype=np.int64),
-            np.array([r.restarts for r in results], dtype=np.int64),
-        )
+        """The per-target solves of a batch's last problems (``batch.loop.TAIL``).
+
+        A problem handed over after its first start is taken up where it was, by the
+        kernel's ``resume`` (the general path has none: it solves from ``q0`` again).
+        """
+        k = targets.shape[0]
+        q = np.empty((k, q0.shape[1]))
+        code = np.empty(k, dtype=np.int64)
+        err = np.empty(k)
+        its = np.empty(k, dtype=np.int64)
+        rest = np.empty(k, dtype=np.int64)
+        resume = self._resume
+        names = STATUSES
+        for i, (t, g) in enumerate(zip(targets.tolist(), q0.tolist(), strict=True)):
+            if resume is None or handed.first[i]:
+                r = self.solve(t, g)
+                q[i], code[i], err[i], its[i], rest[i] = (
+                    r.q,
+                    STATUS_CODES[r.status],
+                    r.error,
+                    r.iterations,
+                    r.restarts,
+                )
+                continue
+            best = (
+                float(handed.best_error[i]),
+                tuple(handed.best_q[i].tolist()),
+                names[int(handed.best_code[i])],
+            )
+            qe, status, e, total, restarts = resume(
+                t, tuple(handed.start[i].tolist()), int(handed.total[i]),
+                int(handed.restarts[i]), int(handed.crossings[i]), int(handed.used[i]), best,
+            )  # fmt: skip
+            q[i], code[i], err[i], its[i], rest[i] = qe, STATUS_CODES[status], e, total, restarts
+        return q, code, err, its, rest
+
+    def _finish(
+        self, targets: FloatArray, q: FloatArray, caps: np.ndarray
+    ) -> tuple[FloatArray, np.ndarray, FloatArray, np.ndarray]:
+        """One start of each problem from ``q``, by the kernel (a batch's last problems)."""
+        start = self._start
+        assert start is not None
+        k = targets.shape[0]
+        q_out = np.empty((k, q.shape[1]))
+        code = np.empty(k, dtype=np.int64)
+        err = np.empty(k)
+        its = np.empty(k, dtype=np.int64)
+        rows = zip(targets.tolist(), q.tolist(), caps.tolist(), strict=True)
+        for i, (t, g, cap) in enumerate(rows):
+            qe, status, err[i], its[i] = start(t, tuple(g), cap)
+            q_out[i], code[i] = qe, STATUS_CODES[status]
+        return q_out, code, err, its
 
     def solve_batch(
         self,
@@ -185,7 +236,7 @@ class Solver:
             return solve_each(self, t, q)
         start = time.perf_counter()
         kin = planar_kinematics(self.model)
-        out = run_batch(kin, self._limits, method, self.config.loop, t, q, self._tail)
+        out = run_batch(kin, self._limits, method, self.config.loop, t, q, self._per_target)
         viol = limit_violations(out.q, self.model.lower, self.model.upper)
         status = out.status()
         limited = self.method.limited

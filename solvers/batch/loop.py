@@ -14,16 +14,23 @@ Not batched (the per-target loop runs instead): a time limit or a trace.
 **The tail.** A block pays numpy's per-call overhead on every iteration, however
 few of its problems still iterate: two problems that run to the iteration cap
 would keep a block of thousands going for a thousand more iterations. When at
-most :data:`TAIL` problems of a start still iterate, they leave the block and are
-solved again, whole (every start), by the per-target solver given as ``tail``.
-The per-target path gives the batched path's answer bit for bit (tested), so the
-rows do not change; only the time does.
+most :data:`TAIL` problems of a start still iterate, the per-target solver given as
+``tail`` (:class:`PerTarget`) finishes that start for them, one problem after
+another, and they go on to their next start in the block with the others. When at
+most :data:`TAIL` problems of the block are left (a multi-start solve's last ones),
+they leave the block: the per-target solver takes each up at the start it is at,
+with the counts and the best result of the starts before (:class:`Handed`), so no
+start is paid twice. On the general path (no per-target start of its own), the
+problems left in a start leave the block whole and are solved again from their
+initial guesses. The per-target path gives the batched path's answer bit for bit
+(tested), so the rows do not change; only the time does.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -55,14 +62,67 @@ BLOCK = 32768
 #: solver (``tail``). Measured (``docs/DECISIONS.md``): on 2000 RRR targets from random
 #: starts, 0, 16, 64, 256 and 1024 in one process, 16 is fastest at the default cap.
 TAIL = 16
+#: At most this many problems of a block left (between two starts): they leave the block,
+#: each taken up per target at the start it is at (where the kernel can resume).
+LAST = 128
 #: Code of a problem handed to the per-target solver (not a status).
 _HANDED = -2
 
-#: ``tail(targets (k, r), q0 (k, n))`` → ``(q (k, n), status codes, errors, iterations,
-#: restarts)``: the per-target solves of ``k`` problems, whole.
+
+class Handed:
+    """The state of ``k`` problems handed to the tail, at the start each was in.
+
+    Attributes:
+        first: (k,) bool: handed in its first start (solved again from ``q0``).
+        start: (k, n) where that start began.
+        total, restarts, crossings, used: (k,) int: iterations, restarts and limit
+            crossings of the starts before it, and the crossing bits they spent.
+        best_q, best_error, best_code: the best start before it (q (k, n), error,
+            status code), in the per-target loop's sense.
+    """
+
+    def __init__(
+        self,
+        rows: np.ndarray,
+        first: np.ndarray,
+        st: _Rows,
+        best: tuple[FloatArray, FloatArray, np.ndarray],
+    ) -> None:
+        """The state of the block's columns ``rows`` (``best``: ``(q (n, m), error, code)``)."""
+        self.first = first[rows]
+        self.start = st.start[:, rows].T
+        self.total, self.restarts = st.total[rows], st.restarts[rows]
+        self.crossings, self.used = st.crossings[rows], st.used[rows]
+        self.best_q, self.best_error = best[0][:, rows].T, best[1][rows]
+        self.best_code = best[2][rows]
+
+
+#: ``rows(targets (k, r), q0 (k, n), handed)`` → ``(q (k, n), status codes, errors,
+#: iterations, restarts)``: the per-target solves of ``k`` problems (see :class:`Handed`).
 Tail = Callable[
-    [FloatArray, FloatArray], tuple[FloatArray, np.ndarray, FloatArray, np.ndarray, np.ndarray]
+    [FloatArray, FloatArray, Handed],
+    tuple[FloatArray, np.ndarray, FloatArray, np.ndarray, np.ndarray],
 ]
+#: ``start(targets (k, r), q (k, n), caps (k,))`` → ``(q (k, n), status codes, errors,
+#: iterations)``: one start of ``k`` problems from ``q``, per target.
+Finish = Callable[
+    [FloatArray, FloatArray, np.ndarray], tuple[FloatArray, np.ndarray, FloatArray, np.ndarray]
+]
+
+
+@dataclass(frozen=True)
+class PerTarget:
+    """The per-target solver a block hands its last problems to (see the module).
+
+    Attributes:
+        rows: Solves problems whole, or takes them up at a later start.
+        start: Finishes one start of problems (the kernels' own start); None where
+            there is none (the general path), and problems then leave whole.
+    """
+
+    rows: Tail
+    start: Finish | None = None
+
 
 _CODE = STATUS_CODES
 _CONV, _MAXIT, _STALL = _CODE[CONVERGED], _CODE[MAX_ITERATIONS], _CODE[STALLED]
@@ -110,7 +170,7 @@ def run_batch(
     loop: LoopOptions,
     targets: FloatArray,
     q0: FloatArray,
-    tail: Tail | None = None,
+    tail: PerTarget | None = None,
 ) -> BatchOutput:
     """Solve every row of ``targets`` (N, r) from ``q0`` (N, n); never raises on failure.
 
@@ -134,7 +194,7 @@ def _run_block(
     q0: FloatArray,
     out: BatchOutput,
     offset: int,
-    tail: Tail | None,
+    tail: PerTarget | None,
 ) -> None:
     m = targets.shape[1]
     limited = method.limited
@@ -148,13 +208,19 @@ def _run_block(
     used = np.zeros(m, dtype=np.int64)
     done = np.zeros(m, dtype=bool)
     handed = np.zeros(m, dtype=bool)
+    handed_first = np.zeros(m, dtype=bool)
     draws = _Draws(limits, loop.seed)
     n_cross = loop.crossings if limited and any(limits.crossable) else 0
     lim_lo, lim_hi = limits.lower, limits.upper
     first = True
+    resumes = tail is not None and tail.start is not None
     while True:
         idx = np.nonzero(~done)[0]
         if idx.size == 0:
+            break
+        if resumes and idx.size <= LAST:  # the block's last problems: per target, from here
+            handed[idx] = done[idx] = True
+            handed_first[idx] = first
             break
         cap = np.full(idx.size, loop.max_iterations, dtype=np.int64)
         if loop.budget:
@@ -162,11 +228,12 @@ def _run_block(
         method.batch_begin(idx.size)
         q, code, err, its = _batch_start(
             kin, limits, method, loop, targets[:, idx], start[:, idx], q0[:, idx], cap,
-            TAIL if tail is not None else -1,
+            (TAIL, tail.start) if tail is not None else None,
         )  # fmt: skip
         gone_tail = code == _HANDED
         if gone_tail.any():
             handed[idx[gone_tail]] = done[idx[gone_tail]] = True
+            handed_first[idx[gone_tail]] = first
             keep = ~gone_tail
             idx, q, code, err, its = idx[keep], q[:, keep], code[keep], err[keep], its[keep]
         total[idx] += its
@@ -190,7 +257,9 @@ def _run_block(
     if tail is not None and handed.any():
         rows = np.flatnonzero(handed)
         at = offset + rows
-        tq, tcode, terr, tits, trest = tail(targets[:, rows].T, q0[:, rows].T)
+        state = _Rows(start, total, restarts, crossings, used, done, best_code)
+        given = Handed(rows, handed_first, state, (best_q, best_err, best_code))
+        tq, tcode, terr, tits, trest = tail.rows(targets[:, rows].T, q0[:, rows].T, given)
         out.q[at], out.code[at], out.error[at] = tq, tcode, terr
         out.iterations[at], out.restarts[at] = tits, trest
 
@@ -300,7 +369,7 @@ def _batch_start(
     q: FloatArray,
     q0: FloatArray,
     cap: np.ndarray,
-    tail_at: int = -1,
+    tail: tuple[int, Finish | None] | None = None,
 ) -> tuple[FloatArray, np.ndarray, FloatArray, np.ndarray]:
     """One start of every problem; ``(q (n, M), status code, error, iterations)``.
 
@@ -308,9 +377,11 @@ def _batch_start(
     null-space objective); ``q`` where this start begins. A problem that stops
     is recorded at once and no longer counts; its column leaves the arrays at
     the next compaction (when fewer than :data:`COMPACT` of them still iterate).
-    When at most ``tail_at`` problems still iterate, they stop with the code
-    ``_HANDED`` (for the per-target solver; see the module).
+    ``tail = (at, finish)``: when at most ``at`` problems still iterate, ``finish``
+    runs their start per target, or (None) they stop with the code ``_HANDED``
+    (for the per-target solver; see the module).
     """
+    tail_at, finish = tail if tail is not None else (-1, None)
     m = targets.shape[1]
     q_out = np.empty_like(q)
     code_out = np.empty(m, dtype=np.int64)
@@ -346,8 +417,7 @@ def _batch_start(
                     break
             left = int(alive.sum())
             if left <= tail_at:
-                stop = np.where(alive, _HANDED, -1)
-                w.record(stop, it, alive, q_out, code_out, err_out, its_out)
+                _leave(w, alive, it, q, finish, (q_out, code_out, err_out, its_out))
                 break
             if left < COMPACT * alive.size:
                 w, dq, norm = w.select(alive, method), dq[:, alive], norm[alive]
@@ -367,6 +437,29 @@ def _batch_start(
                 w.err = np.where(acc, err_new, w.err)
             it += 1
     return q_out, code_out, err_out, its_out
+
+
+def _leave(
+    w: _Working,
+    alive: np.ndarray,
+    it: int,
+    q_start: FloatArray,
+    finish: Finish | None,
+    out: tuple[FloatArray, np.ndarray, FloatArray, np.ndarray],
+) -> None:
+    """The ``alive`` columns leave the start, finished per target or handed over.
+
+    ``finish`` runs their start again from where it began (``q_start``, by original
+    column); without one, they are recorded as ``_HANDED``.
+    """
+    q_out, code_out, err_out, its_out = out
+    if finish is None:
+        w.record(np.where(alive, _HANDED, -1), it, alive, q_out, code_out, err_out, its_out)
+        return
+    ids = w.ids[alive]
+    fq, fcode, ferr, fits = finish(w.targets[:, alive].T, q_start[:, ids].T, w.cap[alive])
+    q_out[:, ids] = fq.T
+    code_out[ids], err_out[ids], its_out[ids] = fcode, ferr, fits
 
 
 def _error_ending(

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
@@ -32,6 +32,26 @@ Q = tuple[float, ...]
 Start = Callable[[Sequence[float], Q, int], tuple[Q, str, float, int]]
 
 
+#: ``resume(target, q, total, restarts, crossings, used, best) -> (q, status, error,
+#: iterations, restarts)``: a solve taken up at the start that begins at ``q``, after
+#: ``total`` iterations, ``restarts`` restarts and ``crossings`` crossings (``used``: the
+#: crossing bits spent), ``best`` = ``(error, q, status)`` of the starts before it.
+Resume = Callable[
+    [Sequence[float], Q, int, int, int, int, tuple[float, Q, str]], tuple[Q, str, float, int, int]
+]
+
+
+class Kernel(NamedTuple):
+    """A written-out kernel's entry points (see :func:`make_solve`).
+
+    A solve, the same solve taken up at a later start, and one start alone.
+    """
+
+    solve: Callable[[Sequence[float], Q], IKResult]
+    resume: Resume
+    start: Start
+
+
 def make_solve(
     start: Start,
     project: Callable[..., Q],
@@ -41,22 +61,28 @@ def make_solve(
     name: str,
     backend: str = "",
     kinematics: Kinematics | None = None,
-) -> Callable[[Sequence[float], Q], IKResult]:
-    """``solve(target, q0)``: the starts of ``start`` under ``loop`` (see the module).
+) -> Kernel:
+    """``solve(target, q0)`` (the starts of ``start`` under ``loop``) and its ``resume``.
+
+    ``solve`` runs the starts as the module says; ``resume`` the same solve taken up at a
+    later start.
 
     ``backend``: a QP method's backend name, recorded in the result's extras with the
     number of starts whose QP failed, as the general loop records them. ``kinematics``:
     the FK and Jacobian rows the limit crossings' descent direction is taken from
     (:mod:`~ikcompare.solvers.core.crossing`; None: no crossings).
+
+    ``resume`` is what the batched engine's tail calls for a row it hands over after its
+    first start (:mod:`~ikcompare.solvers.batch.loop`): given the state the starts before
+    had left, it runs the rest, so the earlier starts are not paid twice. Its answer is
+    ``solve``'s from ``q0``, bit for bit, when that state is the one ``solve`` reaches.
     """
     violation = _violation_function(limits)
     max_it, budget = loop.max_iterations, loop.budget
     first_cap = min(max_it, budget) if budget else max_it
     clock = time.perf_counter
     own: dict[str, object] = {"backend": backend} if backend else {}
-    more_starts = _more_starts_function(
-        start, limits, limited, loop, name, own, kinematics, violation
-    )
+    starts = _starts_function(start, limits, limited, loop, kinematics, violation)
 
     def solve(target: Sequence[float], q0: Q) -> IKResult:
         t0 = clock()
@@ -67,29 +93,62 @@ def make_solve(
             if not limited or viol <= LIMIT_TOL:
                 return IKResult(name, np.array(qe), status, True, err, its, clock() - t0, viol,
                                 0, extras=dict(own))  # fmt: skip
-        return more_starts(target, t0, qe, status, err, its)
+        failed = 1 if status == QP_FAILED else 0
+        (err, qe, status), total, restarts, crossings, failed = starts(
+            target, None, (qe, status), its, 0, 0, 0, failed, (err, qe, status)
+        )
+        viol = violation(qe)
+        extras: dict[str, object] = {"qp_failures": failed} if failed else {}
+        if crossings:
+            extras["crossings"] = crossings
+        extras.update(own)
+        ok = status == CONVERGED and (viol <= LIMIT_TOL or not limited)
+        return IKResult(name, np.array(qe), status, ok, err, total, clock() - t0, viol,
+                        restarts, extras=extras)  # fmt: skip
 
-    return solve
+    def resume(
+        target: Sequence[float],
+        q: Q,
+        total: int,
+        restarts: int,
+        crossings: int,
+        used: int,
+        best: tuple[float, Q, str],
+    ) -> tuple[Q, str, float, int, int]:
+        (err, qe, status), total, restarts, _, _ = starts(
+            target, q, None, total, restarts, crossings, used, 0, best
+        )
+        return qe, status, err, total, restarts
+
+    return Kernel(solve, resume, start)
 
 
-def _more_starts_function(
+#: ``starts(target, q, last, total, restarts, crossings, used, qp_failures, best)`` →
+#: ``(best, total, restarts, crossings, qp_failures)``; see :func:`_starts_function`.
+Starts = Callable[
+    [Sequence[float], Q | None, tuple[Q, str] | None, int, int, int, int, int,
+     tuple[float, Q, str]],
+    tuple[tuple[float, Q, str], int, int, int, int],
+]  # fmt: skip
+
+
+def _starts_function(
     start: Start,
     limits: JointBox,
     limited: bool,
     loop: LoopOptions,
-    name: str,
-    own: dict[str, object],
     kinematics: Kinematics | None,
     violation: Callable[[Q], float],
-) -> Callable[[Sequence[float], float, Q, str, float, int], IKResult]:
-    """``more_starts(target, t0, q, status, error, iterations)``: a solve after its first start.
+) -> Starts:
+    """The crossings, restarts and budget of :func:`make_solve`, from any point of a solve.
 
-    The crossings, restarts and budget of :func:`make_solve`, from a first start that did
-    not succeed; ``t0``: the solve's start time (:func:`time.perf_counter`); ``violation``:
-    :func:`_violation_function`'s.
+    ``starts(target, q, last, total, restarts, crossings, used, qp_failures, best)``:
+    either a start that begins at ``q`` runs first (``last`` None), or ``q`` is None and
+    ``last`` = ``(q, status)`` is the start that just ended without success, whose
+    crossing or restart comes next. The counts and ``best = (error, q, status)`` are
+    those of the starts before; ``violation``: :func:`_violation_function`'s.
     """
     max_it, budget, n_restarts, seed = loop.max_iterations, loop.budget, loop.restarts, loop.seed
-    clock = time.perf_counter
     n_cross = loop.crossings if limited and kinematics is not None and any(limits.crossable) else 0
     draws: list[Q] = []
     rng: list[np.random.Generator] = []
@@ -106,29 +165,40 @@ def _more_starts_function(
         e, jac, _ = residual(kinematics, target, list(q))
         return pick(q, descent(e, jac), limits.lo, limits.hi, limits.crossable, used)
 
-    def more_starts(
-        target: Sequence[float], t0: float, qe: Q, status: str, err: float, its: int
-    ) -> IKResult:
-        total, restarts, crossings, used = its, 0, 0, 0
-        qp_failures = 1 if status == QP_FAILED else 0
-        best = (err, qe, status)
+    def starts(
+        target: Sequence[float],
+        q: Q | None,
+        last: tuple[Q, str] | None,
+        total: int,
+        restarts: int,
+        crossings: int,
+        used: int,
+        qp_failures: int,
+        best: tuple[float, Q, str],
+    ) -> tuple[tuple[float, Q, str], int, int, int, int]:
+        qe, status = last if last is not None else ((), "")
         while True:
-            nxt = cross(target, qe, used) if crossings < n_cross and status in CROSSABLE else None
-            if budget and total >= budget:
-                if (nxt is not None or restarts < n_restarts) and best[2] != CONVERGED:
-                    best = (best[0], best[1], BUDGET)
-                break
-            if nxt is not None:
-                crossings += 1
-                used |= nxt[1]
-                q = tuple(crossed(qe, nxt[0], limits.lo, limits.hi))
-            elif restarts < n_restarts:
-                q = restart_start(restarts)
-                restarts += 1
-            else:
-                break
+            if q is None:  # the next start: a crossing, else a restart, else the end
+                nxt = (
+                    cross(target, qe, used) if crossings < n_cross and status in CROSSABLE
+                    else None
+                )  # fmt: skip
+                if budget and total >= budget:
+                    if (nxt is not None or restarts < n_restarts) and best[2] != CONVERGED:
+                        best = (best[0], best[1], BUDGET)
+                    break
+                if nxt is not None:
+                    crossings += 1
+                    used |= nxt[1]
+                    q = tuple(crossed(qe, nxt[0], limits.lo, limits.hi))
+                elif restarts < n_restarts:
+                    q = restart_start(restarts)
+                    restarts += 1
+                else:
+                    break
             cap = min(max_it, budget - total) if budget else max_it
             qe, status, err, its = start(target, q, cap)
+            q = None
             total += its
             if status == QP_FAILED:
                 qp_failures += 1
@@ -137,17 +207,9 @@ def _more_starts_function(
                 best = (err, qe, status)
             if ok:
                 break
-        err, qe, status = best
-        viol = violation(qe)
-        extras: dict[str, object] = {"qp_failures": qp_failures} if qp_failures else {}
-        if crossings:
-            extras["crossings"] = crossings
-        extras.update(own)
-        ok = status == CONVERGED and (viol <= LIMIT_TOL or not limited)
-        return IKResult(name, np.array(qe), status, ok, err, total, clock() - t0, viol,
-                        restarts, extras=extras)  # fmt: skip
+        return best, total, restarts, crossings, qp_failures
 
-    return more_starts
+    return starts
 
 
 def _violation_function(limits: JointBox) -> Callable[[Q], float]:

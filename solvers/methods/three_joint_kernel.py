@@ -39,12 +39,11 @@ from ikcompare.solvers.core.result import (
     NON_FINITE,
     QP_FAILED,
     STALLED,
-    IKResult,
 )
 from ikcompare.solvers.core.stop_rule import VANISH
 from ikcompare.solvers.methods import two_joint_kernel
 from ikcompare.solvers.methods.dls import DLSOptions
-from ikcompare.solvers.methods.kernel_starts import make_solve
+from ikcompare.solvers.methods.kernel_starts import Kernel, make_solve
 from ikcompare.solvers.methods.lm import LMOptions
 from ikcompare.solvers.methods.two_joint_kernel import damping_rule
 from ikcompare.solvers.qp.box_qp3 import solve_box_qp3
@@ -76,8 +75,10 @@ def make_kernel(
     loop: LoopOptions,
     name: str,
     backend: QPBackend | None = None,
-) -> Callable[[Sequence[float], Q3], IKResult]:
-    """``solve(target, q0) -> IKResult`` for this chain and configuration (floats in).
+) -> Kernel:
+    """The kernel of this chain and configuration: ``solve(target, q0) -> IKResult`` and more.
+
+    Floats in; the entry points: :func:`~ikcompare.solvers.methods.kernel_starts.make_solve`'s.
 
     ``backend``: a QP method's backend object (None or the exact one: the written-out box QP).
     """

@@ -38,7 +38,7 @@ from ikcompare.solvers.core.result import (
     IKResult,
 )
 from ikcompare.solvers.core.stop_rule import VANISH
-from ikcompare.solvers.methods.kernel_starts import Q, make_solve
+from ikcompare.solvers.methods.kernel_starts import Kernel, Q, make_solve
 
 if TYPE_CHECKING:
     from ikcompare.solvers.core.kinematics import PlanarKinematics
@@ -98,8 +98,10 @@ def make_kernel(
     loop: LoopOptions,
     name: str,
     backend: QPBackend | None = None,
-) -> Callable[[float, float, float, float], IKResult]:
-    """``solve(x, y, q1, q2) -> IKResult`` for this chain and configuration.
+) -> tuple[Callable[[float, float, float, float], IKResult], Kernel]:
+    """``solve(x, y, q1, q2) -> IKResult`` for this chain and configuration, and its kernel.
+
+    The kernel: :func:`~ikcompare.solvers.methods.kernel_starts.make_solve`'s entry points.
 
     ``backend``: a QP method's backend object (None or the exact one: the written-out box QP).
     """
@@ -112,10 +114,11 @@ def make_kernel(
 
     limited = getattr(opt, "limits", "project") == "project"
     name_of = backend_name(opt, backend)
-    solve = make_solve(
+    kernel = make_solve(
         start, _clipper(limits), limits, limited, loop, name, name_of, kin.fk_jacobian_lists
     )
-    return lambda x, y, a, b: solve((x, y), (a, b))
+    solve = kernel.solve
+    return (lambda x, y, a, b: solve((x, y), (a, b))), kernel
 
 
 def external_backend(backend: QPBackend | None) -> QPBackend | None:

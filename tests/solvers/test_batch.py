@@ -99,6 +99,7 @@ def test_batched_and_per_target_paths_agree(chain_name, pose, spec, monkeypatch)
     model, targets, q0 = work(chain, 160, seed=5, pose=pose)
     solver = make_solver(model, spec)
     monkeypatch.setattr(batch_loop, "TAIL", -1)  # the engine alone: no row leaves for the tail
+    monkeypatch.setattr(batch_loop, "LAST", -1)
     batch = solver.solve_batch(targets, q0, mode="batch")
     scalar = solver.solve_batch(targets, q0, mode="scalar")
     assert batch.mode == "batch" and scalar.mode == "scalar"
@@ -151,6 +152,7 @@ def test_batched_qp_agrees_on_either_box_qp_path(
     monkeypatch.setattr(qp_method, "solve_box_qp_columns", count("columns", by_columns))
     monkeypatch.setattr(qp_method, "solve_box_qp", count("enumerated", enumerated))
     monkeypatch.setattr(batch_loop, "TAIL", -1)
+    monkeypatch.setattr(batch_loop, "LAST", -1)
     model, targets, q0 = work(load_chain(chain_name), 120, seed=11, pose=pose)
     solver = make_solver(model, spec)
     batch = solver.solve_batch(targets, q0, mode="batch")
@@ -162,29 +164,99 @@ def test_batched_qp_agrees_on_either_box_qp_path(
     assert np.array_equal(batch.q, scalar.q) and np.array_equal(batch.error, scalar.error)
 
 
-@pytest.mark.parametrize(
-    ("chain_name", "spec"),
-    [("rr_limited", "dls"), ("rr_limited", "dls_restarts"), ("rrr", "lm"), ("rrr", "qp")],
-)
-def test_the_tail_hands_the_last_rows_to_the_per_target_solver(chain_name, spec) -> None:
-    """With the tail on, a block's last rows are solved per target, and no row changes."""
-    model, targets, q0 = work(load_chain(chain_name), 160, seed=7)
-    solver = make_solver(model, spec)
-    handed: list[int] = []
-    tail = solver._tail
+def spy_tail(solver, monkeypatch):  # type: ignore[no-untyped-def]
+    """Count what ``solver``'s batches hand to its per-target side: whole rows (and how many
+    of them after their first start) and rows whose start it finishes."""
+    seen = {"rows": 0, "later": 0, "finished": 0, "resumed": 0}
+    per = solver._per_target
 
-    def spy(t, q):
-        handed.append(len(t))
-        return tail(t, q)
+    def rows(t, q, given):  # type: ignore[no-untyped-def]
+        seen["rows"] += len(t)
+        seen["later"] += int((~given.first).sum())
+        return per.rows(t, q, given)
 
-    solver._tail = spy  # type: ignore[method-assign]
-    batch = solver.solve_batch(targets, q0, mode="batch")
-    scalar = solver.solve_batch(targets, q0, mode="scalar")
-    assert handed and 0 < sum(handed) < len(targets)
+    def finish(t, q, caps):  # type: ignore[no-untyped-def]
+        seen["finished"] += len(t)
+        return per.start(t, q, caps)
+
+    if solver._resume is not None:
+        resume = solver._resume
+
+        def counted(*args):  # type: ignore[no-untyped-def]
+            seen["resumed"] += 1
+            return resume(*args)
+
+        monkeypatch.setattr(solver, "_resume", counted)
+    swapped = batch_loop.PerTarget(rows, finish if per.start is not None else None)
+    monkeypatch.setattr(solver, "_per_target", swapped)
+    return seen
+
+
+def assert_rows_equal(batch, scalar) -> None:  # type: ignore[no-untyped-def]
     assert batch.status.tolist() == scalar.status.tolist()
     assert batch.iterations.tolist() == scalar.iterations.tolist()
     assert batch.restarts.tolist() == scalar.restarts.tolist()
     assert np.array_equal(batch.q, scalar.q) and np.array_equal(batch.error, scalar.error)
+
+
+@pytest.mark.parametrize(
+    ("chain_name", "spec", "path"),
+    [
+        ("rr_limited", "dls", "kernel"),
+        ("rr_limited", "dls_restarts", "kernel"),
+        ("rrr", "lm", "kernel"),
+        ("rrr", "qp", "kernel"),
+        ("rrr", "dls_midrange", "general"),
+        ("rrr", "dls[secondary=initial,restarts=3]", "general"),
+    ],
+)
+def test_the_tail_hands_the_last_rows_to_the_per_target_solver(
+    chain_name, spec, path, monkeypatch
+) -> None:
+    """With the tail on, a start's last rows are finished per target (the kernels' own start),
+    or on the general path leave the block whole; no row changes."""
+    model, targets, q0 = work(load_chain(chain_name), 160, seed=7)
+    solver = make_solver(model, spec)
+    assert solver.path == path
+    seen = spy_tail(solver, monkeypatch)
+    batch = solver.solve_batch(targets, q0, mode="batch")
+    scalar = solver.solve_batch(targets, q0, mode="scalar")
+    if path == "kernel":
+        assert 0 < seen["finished"] and seen["rows"] < len(targets)
+    else:
+        assert seen["finished"] == 0 and 0 < seen["rows"] < len(targets)
+        assert seen["resumed"] == 0
+    assert_rows_equal(batch, scalar)
+
+
+@pytest.mark.parametrize(
+    ("chain_name", "pose", "spec"),
+    [
+        ("rr_limited", False, "dls_restarts"),
+        ("rr_limited", False, "dls_restarts[restarts=4,budget=150]"),
+        ("rr_limited", False, "qp[restarts=3]"),
+        ("rrr", False, "dls_restarts"),
+        ("rrr", True, "lm[restarts=3,budget=200]"),
+    ],
+)
+def test_the_tail_takes_up_a_row_at_the_start_it_was_in(
+    chain_name, pose, spec, monkeypatch
+) -> None:
+    """The block's last rows of a multi-start solve leave it at the start they are at, and the
+    kernel's ``resume`` takes each up there, not from its guess again; the rows do not change.
+
+    A large tail makes rows leave at many points of a solve (after crossings, restarts,
+    with a budget running out).
+    """
+    monkeypatch.setattr(batch_loop, "TAIL", 150)
+    model, targets, q0 = work(load_chain(chain_name), 200, seed=13, pose=pose)
+    solver = make_solver(model, spec)
+    assert solver.path == "kernel"
+    seen = spy_tail(solver, monkeypatch)
+    batch = solver.solve_batch(targets, q0, mode="batch")
+    scalar = solver.solve_batch(targets, q0, mode="scalar")
+    assert seen["later"] > 0 and seen["resumed"] == seen["later"]
+    assert_rows_equal(batch, scalar)
 
 
 def test_batched_results_verify_with_pinocchio_and_respect_limits() -> None:

@@ -137,6 +137,7 @@ def test_solves_that_cross_are_the_same_on_every_path(chain_name, spec, monkeypa
         assert np.array_equal(fast.q, ref.q) and fast.error == ref.error
     assert len(rows) >= 5, rows
     monkeypatch.setattr(batch_loop, "TAIL", -1)  # the engine alone
+    monkeypatch.setattr(batch_loop, "LAST", -1)
     batch = solver.solve_batch(targets[rows], q0[rows], mode="batch")
     scalar = solver.solve_batch(targets[rows], q0[rows], mode="scalar")
     assert batch.status.tolist() == scalar.status.tolist()

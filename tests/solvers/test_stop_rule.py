@@ -39,6 +39,7 @@ def test_the_four_paths_stop_alike(seed, monkeypatch) -> None:
     traced = make_solver(model, "dls[limits=ignore,max_iterations=60,trace=true]")
     assert traced._kernel is None  # a trace runs the general per-target loop
     monkeypatch.setattr(batch_loop, "TAIL", -1)
+    monkeypatch.setattr(batch_loop, "LAST", -1)
     batch = general.solve_batch(targets, q0, mode="batch")
     method, config = traced.method, traced.config
     for i, (t, q) in enumerate(zip(targets, q0, strict=True)):
