@@ -32,41 +32,59 @@ def _face_point(rows: Rows, c: Vec3, lb: Vec3, ub: Vec3, face: Face) -> Vec3 | N
 
     The free rows solve :math:`P_{FF} x_F = -(c_F + P_{FA} x_A)`, the right-hand side
     summed over the active variables in order (``box_qp._face_rhs``), by division (one
-    free variable) or Cramer's rule (two).
+    free variable) or Cramer's rule (two); each of the six kinds of face written out.
     """
-    x = [0.0, 0.0, 0.0]
-    free = []
-    act = []
-    for i in (0, 1, 2):
-        f = face[i]
-        if f:
-            v = lb[i] if f < 0 else ub[i]
-            if not math.isfinite(v):
-                return None
-            x[i] = v
-            act.append(i)
-        else:
-            free.append(i)
+    f0, f1, f2 = face
+    isfinite = math.isfinite
+    x0 = x1 = x2 = 0.0
+    if f0:
+        x0 = lb[0] if f0 < 0 else ub[0]
+        if not isfinite(x0):
+            return None
+    if f1:
+        x1 = lb[1] if f1 < 0 else ub[1]
+        if not isfinite(x1):
+            return None
+    if f2:
+        x2 = lb[2] if f2 < 0 else ub[2]
+        if not isfinite(x2):
+            return None
+    r0_, r1_, r2_ = rows
+    c0, c1, c2 = c
     try:
-        if len(free) == 1:
-            i = free[0]
-            row = rows[i]
-            r = -c[i]
-            for j in act:
-                r = r - row[j] * x[j]
-            x[i] = r / row[i]
-        elif len(free) == 2:
-            i, j = free
-            ri, rj, k = rows[i], rows[j], act[0]
-            r0 = -c[i] - ri[k] * x[k]
-            r1 = -c[j] - rj[k] * x[k]
-            a00, a01, a11 = ri[i], ri[j], rj[j]
+        if not f0 and not f1:
+            if not f2:
+                return None  # the free face is not one of these
+            # x0, x1 free, x2 active
+            a = -c0 - r0_[2] * x2
+            b = -c1 - r1_[2] * x2
+            a00, a01, a11 = r0_[0], r0_[1], r1_[1]
             det = a00 * a11 - a01 * a01
-            x[i] = (a11 * r0 - a01 * r1) / det
-            x[j] = (a00 * r1 - a01 * r0) / det
+            x0 = (a11 * a - a01 * b) / det
+            x1 = (a00 * b - a01 * a) / det
+        elif not f0 and not f2:  # x0, x2 free, x1 active
+            a = -c0 - r0_[1] * x1
+            b = -c2 - r2_[1] * x1
+            a00, a01, a11 = r0_[0], r0_[2], r2_[2]
+            det = a00 * a11 - a01 * a01
+            x0 = (a11 * a - a01 * b) / det
+            x2 = (a00 * b - a01 * a) / det
+        elif not f1 and not f2:  # x1, x2 free, x0 active
+            a = -c1 - r1_[0] * x0
+            b = -c2 - r2_[0] * x0
+            a00, a01, a11 = r1_[1], r1_[2], r2_[2]
+            det = a00 * a11 - a01 * a01
+            x1 = (a11 * a - a01 * b) / det
+            x2 = (a00 * b - a01 * a) / det
+        elif not f0:  # x0 free
+            x0 = ((-c0 - r0_[1] * x1) - r0_[2] * x2) / r0_[0]
+        elif not f1:  # x1 free
+            x1 = ((-c1 - r1_[0] * x0) - r1_[2] * x2) / r1_[1]
+        elif not f2:  # x2 free
+            x2 = ((-c2 - r2_[0] * x0) - r2_[1] * x1) / r2_[2]
     except ZeroDivisionError:
         return None
-    return x[0], x[1], x[2]
+    return x0, x1, x2
 
 
 def _widened(
