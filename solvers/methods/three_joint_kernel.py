@@ -157,26 +157,18 @@ def _start_function(
 
 
 def _qp_step(
-    cfg: _Config, q: Q3, u: Q3, v: Q3, s: Q3, e: tuple[float, ...], lam2: float, d: Q3 | None
+    cfg: _Config, q: Q3, u: Q3, v: Q3, s: Q3, e: tuple[float, ...], lam2: float
 ) -> Q3 | None:
-    """:meth:`QPMethod.step` with the exact backend (None: the QP failed).
+    """:meth:`QPMethod.step`'s QP: the exact box QP, or the external backend (None: failed).
 
-    The shortcut (``d``: the damped step, which the loop computes when the shortcut is
-    on, taken if it respects every bound), else the box QP with ``build_qp``'s
-    arithmetic; ``e``: (ex, ey) or (ex, ey, eφ).
+    The QP with ``build_qp``'s arithmetic, after the shortcut (the damped step, taken by
+    the loop if it respects every bound) did not apply or is off; ``e``: (ex, ey) or
+    (ex, ey, eφ).
     """
     pose = len(e) == 3
     step_max = cfg.step_max
     (lo0, hi0, circ0), (lo1, hi1, circ1), (lo2, hi2, circ2) = cfg.bounds
     q0, q1, q2 = q
-    if d is not None:
-        d0, d1, d2 = d
-        if (
-            abs(d0) <= step_max and (circ0 or lo0 <= q0 + d0 <= hi0)
-            and abs(d1) <= step_max and (circ1 or lo1 <= q1 + d1 <= hi1)
-            and abs(d2) <= step_max and (circ2 or lo2 <= q2 + d2 <= hi2)
-        ):  # fmt: skip
-            return d
     # build_qp's P = JᵀJ + λ²I (entry (r, c) = column r · column c, summed row by row)
     # and c = −Jᵀe, written out; P as its upper triangle
     u0, u1, u2 = u
@@ -281,6 +273,8 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
     step_max, signs, damped = cfg.step_max, (s1, s2, s3), not cfg.qp or cfg.shortcut
     pose = len(t) == 3
     tx, ty, tphi = float(t[0]), float(t[1]), float(t[2]) if pose else 0.0
+    qp = cfg.qp
+    (bl0, bh0, bc0), (bl1, bh1, bc1), (bl2, bh2, bc2) = cfg.bounds
     hist: list[float] = []
     a = b = c = px = py = x2 = y2 = x3 = y3 = ex = ey = ep = err = 0.0
     na, nb, nc = q
@@ -336,11 +330,16 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
         if damped:
             dq = _step_pose(u0, u1, u2, v0, v1, v2, signs, ex, ey, ep, lam2) if pose else (
                 _step_position(u0, u1, u2, v0, v1, v2, ex, ey, lam2))  # fmt: skip
-        if cfg.qp:
-            e3 = (ex, ey, ep) if pose else (ex, ey)
-            dq = _qp_step(cfg, (a, b, c), (u0, u1, u2), (v0, v1, v2), signs, e3, lam2, dq)
-            if dq is None:
-                return (a, b, c), QP_FAILED, err, it
+        if qp:  # the shortcut (the damped step, if it respects every bound), else the QP
+            if dq is None or not (
+                abs(dq[0]) <= step_max and (bc0 or bl0 <= a + dq[0] <= bh0)
+                and abs(dq[1]) <= step_max and (bc1 or bl1 <= b + dq[1] <= bh1)
+                and abs(dq[2]) <= step_max and (bc2 or bl2 <= c + dq[2] <= bh2)
+            ):  # fmt: skip
+                e3 = (ex, ey, ep) if pose else (ex, ey)
+                dq = _qp_step(cfg, (a, b, c), (u0, u1, u2), (v0, v1, v2), signs, e3, lam2)
+                if dq is None:
+                    return (a, b, c), QP_FAILED, err, it
         elif dq is None:  # singular and undamped: no step
             return (a, b, c), NON_FINITE, err, it
         d0, d1, d2 = dq
