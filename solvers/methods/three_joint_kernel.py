@@ -266,21 +266,19 @@ def _step_pose(
 
 
 def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
-    """One start from ``q`` towards ``t`` (at most ``cap`` steps): the general loop's bits."""
+    """One start from ``q`` to ``t`` (≤ ``cap`` steps), the general loop's (and FK's) bits."""
     (p1, s1, o1, l1), (p2, s2, o2, l2), (p3, s3, o3, l3) = cfg.joints
     project, lm, fixed, bias, lam_fixed = cfg.project, cfg.lm, cfg.fixed, cfg.bias, cfg.lam_fixed
     (mu, mu_up, mu_down, mu_min), tol, window, keep = cfg.mu, cfg.tol, cfg.window, cfg.keep
-    step_max, signs, damped = cfg.step_max, (s1, s2, s3), not cfg.qp or cfg.shortcut
+    step_max, signs, qp, damped = cfg.step_max, (s1, s2, s3), cfg.qp, not cfg.qp or cfg.shortcut
     pose = len(t) == 3
     tx, ty, tphi = float(t[0]), float(t[1]), float(t[2]) if pose else 0.0
-    qp = cfg.qp
     (bl0, bh0, bc0), (bl1, bh1, bc1), (bl2, bh2, bc2) = cfg.bounds
     hist: list[float] = []
     a = b = c = px = py = x2 = y2 = x3 = y3 = ex = ey = ep = err = 0.0
     na, nb, nc = q
     it, first = 0, True
     while True:
-        # fk_jacobian_lists' arithmetic at the candidate (joint k's axis at (x_k, y_k))
         cum = 0.0
         cum += na if p1 else s1 * na + o1
         qx = 0.0 + l1 * cos(cum)
@@ -311,12 +309,9 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
         if not first:
             it += 1
         first = False
-        if not isfinite(err):  # stop_rule.error_status, inlined
-            return (a, b, c), NON_FINITE, err, it
-        if err <= tol:
-            return (a, b, c), CONVERGED, err, it
-        if it == cap:
-            return (a, b, c), MAX_ITERATIONS, err, it
+        if not isfinite(err) or err <= tol or it == cap:  # stop_rule.error_status, inlined
+            code = MAX_ITERATIONS if err > tol else CONVERGED
+            return (a, b, c), code if isfinite(err) else NON_FINITE, err, it
         hist.append(err)
         if window and it >= window and err > keep * hist[it - window]:
             return (a, b, c), STALLED, err, it
@@ -344,10 +339,8 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
             return (a, b, c), NON_FINITE, err, it
         d0, d1, d2 = dq
         norm = sqrt(d0 * d0 + d1 * d1 + d2 * d2)
-        if not isfinite(norm):
-            return (a, b, c), NON_FINITE, err, it
-        if norm <= VANISH:
-            return (a, b, c), STALLED, err, it
+        if not norm > VANISH or not isfinite(norm):  # a NaN norm is not finite
+            return (a, b, c), STALLED if isfinite(norm) else NON_FINITE, err, it
         k = step_max / norm if norm > step_max else 1.0
         na, nb, nc = (a + k * d0, b + k * d1, c + k * d2) if k != 1.0 else (a + d0, b + d1, c + d2)
         if project is not None:
