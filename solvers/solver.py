@@ -153,7 +153,7 @@ class Solver:
     def _tail(
         self, targets: FloatArray, q0: FloatArray, handed: Handed
     ) -> tuple[FloatArray, np.ndarray, FloatArray, np.ndarray, np.ndarray]:
-        """The per-target solves of a batch's last problems (``batch.loop.TAIL``).
+        """The per-target solves of a batch's last problems (``batch.loop.LAST``, ``TAIL``).
 
         A problem handed over after its first start is taken up where it was, by the
         kernel's ``resume`` (the general path has none: it solves from ``q0`` again).

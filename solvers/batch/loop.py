@@ -17,7 +17,7 @@ would keep a block of thousands going for a thousand more iterations. When at
 most :data:`TAIL` problems of a start still iterate, the per-target solver given as
 ``tail`` (:class:`PerTarget`) finishes that start for them, one problem after
 another, and they go on to their next start in the block with the others. When at
-most :data:`TAIL` problems of the block are left (a multi-start solve's last ones),
+most :data:`LAST` problems of the block are left (a multi-start solve's last ones),
 they leave the block: the per-target solver takes each up at the start it is at,
 with the counts and the best result of the starts before (:class:`Handed`), so no
 start is paid twice. On the general path (no per-target start of its own), the
@@ -58,12 +58,14 @@ from ikcompare.solvers.core.task_space import TASK_SPACES
 
 #: Targets per block.
 BLOCK = 32768
-#: At most this many problems still iterating in a start: they go to the per-target
-#: solver (``tail``). Measured (``docs/DECISIONS.md``): on 2000 RRR targets from random
-#: starts, 0, 16, 64, 256 and 1024 in one process, 16 is fastest at the default cap.
+#: At most this many problems still iterating in a start: the per-target solver
+#: (``tail``) finishes their start. Measured (``docs/DECISIONS.md``): 16 was fastest of 0,
+#: 16, 64, 256 and 1024 on 2000 RRR targets from random starts, and 8 to 128 were alike
+#: on the default reports' chunks and maps with :data:`LAST` at 128.
 TAIL = 16
 #: At most this many problems of a block left (between two starts): they leave the block,
-#: each taken up per target at the start it is at (where the kernel can resume).
+#: each taken up per target at the start it is at (where the kernel can resume). Measured
+#: on the default reports' chunks and maps against 16, 48 and 384 (``docs/DECISIONS.md``).
 LAST = 128
 #: Code of a problem handed to the per-target solver (not a status).
 _HANDED = -2
