@@ -62,10 +62,11 @@ def make_solve(
     backend: str = "",
     kinematics: Kinematics | None = None,
 ) -> Kernel:
-    """``solve(target, q0)`` (the starts of ``start`` under ``loop``) and its ``resume``.
+    """The :class:`Kernel` of ``start``: ``solve(target, q0)``, ``resume`` and ``start``.
 
-    ``solve`` runs the starts as the module says; ``resume`` the same solve taken up at a
-    later start.
+    ``solve`` runs the starts of ``start`` under ``loop`` as the module says; ``resume``
+    the same solve taken up at a later start; ``start`` is ``start`` itself, with which
+    the batched engine's tail finishes a start.
 
     ``backend``: a QP method's backend name, recorded in the result's extras with the
     number of starts whose QP failed, as the general loop records them. ``kinematics``:
