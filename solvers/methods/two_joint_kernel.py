@@ -200,11 +200,11 @@ def _step(
 def _qp_step_function(
     limits: JointBox, opt: object, step_max: float, backend: QPBackend | None = None
 ) -> Any:
-    """QP IK's step (``QPMethod.step``), or None for DLS and LM.
+    """QP IK's box QP step (``QPMethod.step`` past its shortcut), or None for DLS and LM.
 
-    The shortcut (the damped step, when it respects every bound), else the box QP of
-    ``build_qp``, in its arithmetic, solved by ``solve_box_qp2`` or by ``backend``
-    (an external one) (None: it failed).
+    The box QP of ``build_qp``, in its arithmetic, solved by ``solve_box_qp2`` or by
+    ``backend`` (an external one) (None: it failed). The loop takes the shortcut itself
+    (the damped step, when it respects every bound) and calls this only when it fails.
     """
     from ikcompare.solvers.methods.qp import QPOptions
     from ikcompare.solvers.qp.box_qp2 import solve_box_qp2
@@ -219,16 +219,6 @@ def _qp_step_function(
         a: float, b: float, j00: float, j01: float, j10: float, j11: float, ex: float,
         ey: float, lam2: float,
     ) -> tuple[float, float] | None:  # fmt: skip
-        if shortcut:
-            d = _step(j00, j01, j10, j11, ex, ey, lam2)
-            if (
-                d is not None
-                and abs(d[0]) <= step_max
-                and abs(d[1]) <= step_max
-                and (w1 or lo1 <= a + d[0] <= hi1)
-                and (w2 or lo2 <= b + d[1] <= hi2)
-            ):
-                return d
         p01 = j00 * j01 + j10 * j11  # the columns' dots, as build_qp sums them
         p00, p11 = j00 * j00 + j10 * j10 + lam2, j01 * j01 + j11 * j11 + lam2
         c = (-(j00 * ex + j10 * ey), -(j01 * ex + j11 * ey))
@@ -268,6 +258,8 @@ def _start_function(
     lm, fixed, bias, lam_fixed, (mu_init, mu_up, mu_down, mu_min) = damping_rule(opt)
     tol, window, keep, step_max = loop.tol, loop.stall_window, 1.0 - loop.stall_ratio, loop.step_max
     qp = _qp_step_function(limits, opt, step_max, backend)  # None: DLS or LM
+    damped = qp is None or bool(getattr(opt, "shortcut", False))  # DLS, LM, QP's shortcut
+    (lo1, lo2), (hi1, hi2), (w1, w2) = limits.lo, limits.hi, limits.circ
 
     def start(tx: float, ty: float, a: float, b: float, cap: int) -> StartOut:
         hist: list[float] = []
@@ -281,12 +273,9 @@ def _start_function(
         err = sqrt(ex * ex + ey * ey)
         it = 0
         while True:
-            if not isfinite(err):
-                return a, b, NON_FINITE, err, it
-            if err <= tol:
-                return a, b, CONVERGED, err, it
-            if it == cap:
-                return a, b, MAX_ITERATIONS, err, it
+            if not isfinite(err) or err <= tol or it == cap:  # stop_rule.error_status
+                code = MAX_ITERATIONS if err > tol else CONVERGED
+                return a, b, code if isfinite(err) else NON_FINITE, err, it
             hist.append(err)
             if window and it >= window and err > keep * hist[it - window]:  # stop_rule.stalled
                 return a, b, STALLED, err, it
@@ -296,16 +285,17 @@ def _start_function(
             lam2 = lam_fixed if fixed else 0.5 * (ex * ex + ey * ey) + bias
             if lm:
                 lam2 = mu * lam2
-            if qp is not None:
-                dq = qp(a, b, j00, j01, j10, j11, ex, ey, lam2)
-                if dq is None:
+            d = _step(j00, j01, j10, j11, ex, ey, lam2) if damped else None  # the damped step
+            if qp is not None and not (d is not None and (
+                abs(d[0]) <= step_max and abs(d[1]) <= step_max
+                and (w1 or lo1 <= a + d[0] <= hi1) and (w2 or lo2 <= b + d[1] <= hi2)
+            )):  # fmt: skip
+                d = qp(a, b, j00, j01, j10, j11, ex, ey, lam2)  # QP IK past its shortcut
+                if d is None:
                     return a, b, QP_FAILED, err, it
-                d0, d1 = dq
-            else:
-                d = _step(j00, j01, j10, j11, ex, ey, lam2)
-                if d is None:  # singular and undamped (LM, Chan's rule): no step
-                    return a, b, NON_FINITE, err, it
-                d0, d1 = d
+            elif d is None:  # singular and undamped (LM, Chan's rule): no step
+                return a, b, NON_FINITE, err, it
+            d0, d1 = d
             norm = sqrt(d0 * d0 + d1 * d1)
             if not isfinite(norm):
                 return a, b, NON_FINITE, err, it
