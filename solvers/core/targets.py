@@ -42,9 +42,14 @@ def plain_values(v: object) -> list[Any] | tuple[Any, ...] | None:
     elif kind is not tuple and kind is not list:
         return None
     for x in v:  # type: ignore[attr-defined]
-        if type(x) not in _REALS:
-            return None
+        kind = type(x)
+        if kind not in _REALS or (kind is int and abs(x) > FLOAT_MAX):
+            return None  # a Python int beyond float range goes to the full checks too
     return v  # type: ignore[return-value]
+
+
+#: The largest finite float64; a Python int above it has no float value.
+FLOAT_MAX = float(np.finfo(np.float64).max)
 
 
 #: Array kinds that hold real numbers (float, signed and unsigned integers).
@@ -76,6 +81,11 @@ def real_values(values: Any, what: str, error: type[Exception]) -> tuple[float, 
             v, int | float | np.integer | np.floating
         ):
             raise error(f"{what} {values!r} holds {v!r}; expected real numbers")
+        if isinstance(v, int | np.integer) and abs(int(v)) > FLOAT_MAX:
+            raise error(
+                f"{what} holds an integer of {int(v).bit_length()} bits, beyond the float "
+                f"range (|v| <= {FLOAT_MAX:.4g}); expected a finite number"
+            )
     return tuple(float(v) for v in items)
 
 
@@ -83,7 +93,12 @@ def check_target(target: Any, sizes: tuple[int, ...] = (2, 3)) -> tuple[float, .
     """The target as a tuple of 2 or 3 finite floats; raise :class:`TargetError` otherwise.
 
     ``sizes``: the target lengths the chain takes ((2,) for a position-only chain).
+    A flat sequence of plain finite reals (:func:`plain_values`) is taken as it is;
+    anything else goes through every check.
     """
+    plain = plain_values(target)
+    if plain is not None and len(plain) in sizes and math.isfinite(sum(plain)):
+        return tuple(map(float, plain))
     values = real_values(target, "target", TargetError)
     if len(values) not in sizes:
         raise TargetError(

@@ -200,6 +200,10 @@ def test_rrr_pose_unreachable_and_boundary(rrr) -> None:
         ((0.0, float("inf")), "y = inf"),
         ("ab", "is a string"),
         ("12", "is a string"),
+        ((True, 0.0), "holds True"),
+        ((10**400, 0.0), "integer of 1329 bits"),
+        (np.array([1.0, 0.0, 0.0, 0.0]), "has 4 values"),  # the plain-values path's arity
+        ([1e308, 1e308, float("nan")], "phi = nan"),  # a sum that overflows, then a NaN
     ],
 )
 def test_bad_targets(rr, target, fragment: str) -> None:

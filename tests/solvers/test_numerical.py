@@ -156,6 +156,11 @@ def test_misuse_raises_project_exceptions(rr_lim) -> None:
         run_solver("qp", model, (1.0, 0.0), np.array([np.nan, 0.0]))
     with pytest.raises(TargetError, match="x = nan"):
         run_solver("dls", model, (np.nan, 0.0), np.zeros(2))
+    # a Python int beyond float range: refused on the kernel's fast path as on the full one
+    with pytest.raises(TargetError, match="integer of 1329 bits"):
+        run_solver("dls", model, (10**400, 0.0), np.zeros(2))
+    with pytest.raises(SolverError, match="q0 holds an integer of 1329 bits"):
+        run_solver("dls", model, (1.0, 0.0), [0, 10**400])
     with pytest.raises(SolverError, match="damping = 'magic'"):
         run_solver("dls", model, (1.0, 0.0), np.zeros(2), dict(damping="magic"))
     with pytest.raises(UnknownSolverError, match="QP backend"):
