@@ -22,6 +22,7 @@ from ikcompare.models.chain import Chain as _Chain
 from ikcompare.models.chain_model import ChainModel as _ChainModel
 from ikcompare.models.exceptions import SolverError, TargetError
 from ikcompare.models.tolerances import PHI_TOL
+from ikcompare.solvers.closed_form.family import solve_family
 from ikcompare.solvers.closed_form.rp import rp_standard
 from ikcompare.solvers.closed_form.rr import rr_standard
 from ikcompare.solvers.closed_form.rrr import rrr_pose_standard
@@ -143,8 +144,6 @@ def solve(
     if verify and model is None:
         model = prepared_model(chain)
     if not pose and entry.position is None:
-        from ikcompare.solvers.closed_form.family import solve_family
-
         return solve_family(chain, tgt, model=model, verify=verify)
     lengths = chain.compiled.lengths
     pose_fn = entry.pose if pose else None

@@ -40,8 +40,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ikcompare.solvers.closed_form.family_scalar import (
+    constant_intervals,
     family_constants,
-    legal_intervals,
     representative,
 )
 from ikcompare.solvers.closed_form.solutions import (
@@ -344,15 +344,16 @@ def solve_family(
     representative is q at its middle, moved to its legal representative.
     """
     x, y = float(target[0]), float(target[1])
-    arcs, legal_by_elbow = legal_intervals(chain, x, y)
+    k = family_constants(chain)
+    arcs, legal_by_elbow = constant_intervals(k, x, y)
     if verify and model is None:
         model = chain.build()
-    k = family_constants(chain)
     arcs_t = tuple(arcs)
     fams = []
     for e, elbow in enumerate(ELBOWS):
         legal = legal_by_elbow[e]
-        reps = tuple(np.array(representative(k, x, y, 0.5 * (lo + hi), e == 0)) for lo, hi in legal)
+        down = e == 0
+        reps = tuple([np.array(representative(k, x, y, 0.5 * (lo + hi), down)) for lo, hi in legal])
         if verify and model is not None:
             errs = []
             for q in reps:

@@ -50,6 +50,12 @@ class FamilyConstants:
             l1 sin b)`` the elbow point E; joint 3 → ``(2, F, atan2(f_y, f_x))``.
         bounded: Per joint ``(index, sign, offset, mid, half)`` of the joints with limits.
         joints: Per joint ``(sign, offset, lower, upper)`` (the plane map and the limits).
+        box: Per joint ``(sign, offset, mid, half)`` when all three have limits, else None
+            (the fast path of the margin test).
+        windows: Per joint ``(lower, upper, lower - LIMIT_TOL, upper + LIMIT_TOL)``.
+        sq1, sq2, sq3: :math:`l_1^2, l_2^2, l_3^2` [m²]; ``sum12``: :math:`l_1^2 + l_2^2`;
+            ``twice12``: :math:`2 l_1 l_2` [m²], and ``inv12`` its reciprocal, each
+            rounded as the formulas that use them round them.
     """
 
     l1: float
@@ -58,6 +64,14 @@ class FamilyConstants:
     crossings: tuple[tuple[int, float, float], ...]
     bounded: tuple[tuple[int, float, float, float, float], ...]
     joints: tuple[tuple[float, float, float, float], ...]
+    box: tuple[tuple[float, float, float, float], ...] | None
+    windows: tuple[tuple[float, float, float, float], ...]
+    sq1: float
+    sq2: float
+    sq3: float
+    sum12: float
+    twice12: float
+    inv12: float
 
 
 _CONSTANTS: dict[tuple[object, ...], FamilyConstants] = {}
@@ -91,7 +105,13 @@ def family_constants(chain: Chain) -> FamilyConstants:
         (float(signs[i]), float(offsets[i]), float(chain.lower[i]), float(chain.upper[i]))
         for i in range(3)
     )
-    got = FamilyConstants(l1, l2, l3, tuple(crossings), tuple(bounded), joints)
+    box = tuple(b[1:] for b in bounded) if len(bounded) == 3 else None
+    windows = tuple((lo, hi, lo - LIMIT_TOL, hi + LIMIT_TOL) for _, _, lo, hi in joints)
+    twice12 = 2.0 * l1 * l2
+    got = FamilyConstants(
+        l1, l2, l3, tuple(crossings), tuple(bounded), joints, box, windows,
+        l1 * l1, l2 * l2, l3 * l3, l1 * l1 + l2 * l2, twice12, 1.0 / twice12,
+    )  # fmt: skip
     if len(_CONSTANTS) >= CONSTANTS_MAX:
         _CONSTANTS.pop(next(iter(_CONSTANTS)))
     _CONSTANTS[key] = got
@@ -154,22 +174,40 @@ def crossing_roots(k: FamilyConstants, x: float, y: float) -> list[float]:
 
 def legal_at(k: FamilyConstants, x: float, y: float, phi: float) -> tuple[bool, bool]:
     """Whether (x, y, φ) is legal for elbow_down and for elbow_up (every margin ≥ 0)."""
-    l1, l2, l3 = k.l1, k.l2, k.l3
+    l3 = k.l3
     wx = x - l3 * math.cos(phi)
     wy = y - l3 * math.sin(phi)
-    c2 = (wx * wx + wy * wy - (l1 * l1 + l2 * l2)) * (1.0 / (2.0 * l1 * l2))
+    c2 = (wx * wx + wy * wy - k.sum12) * k.inv12
     if not abs(c2) <= 1.0 + 1e-12:
         return False, False
     c2 = min(max(c2, -1.0), 1.0)
     s2 = math.sqrt(1.0 - c2 * c2)
-    k1 = l1 + l2 * c2
+    k1 = k.l1 + k.l2 * c2
     a, b = wy * k1, wx * k1
     t2 = math.atan2(s2, c2)
-    k2 = l2 * s2
+    k2 = k.l2 * s2
     t1 = math.atan2(a - wx * k2, b + wy * k2)
-    down = _inside(k.bounded, t1, t2, phi - t1 - t2)
-    t1 = math.atan2(a + wx * k2, b - wy * k2)
-    return down, _inside(k.bounded, t1, -t2, phi - t1 + t2)
+    u1 = math.atan2(a + wx * k2, b - wy * k2)
+    box = k.box
+    if box is None:
+        return (
+            _inside(k.bounded, t1, t2, phi - t1 - t2),
+            _inside(k.bounded, u1, -t2, phi - u1 + t2),
+        )
+    # all three bounded: the margins written out (the same tests as _inside)
+    (g1, o1, m1, h1), (g2, o2, m2, h2), (g3, o3, m3, h3) = box
+    pi = math.pi
+    down = (
+        abs((g1 * (t1 - o1) - m1 + pi) % TWO_PI - pi) <= h1
+        and abs((g2 * (t2 - o2) - m2 + pi) % TWO_PI - pi) <= h2
+        and abs((g3 * (phi - t1 - t2 - o3) - m3 + pi) % TWO_PI - pi) <= h3
+    )
+    up = (
+        abs((g1 * (u1 - o1) - m1 + pi) % TWO_PI - pi) <= h1
+        and abs((g2 * (-t2 - o2) - m2 + pi) % TWO_PI - pi) <= h2
+        and abs((g3 * (phi - u1 + t2 - o3) - m3 + pi) % TWO_PI - pi) <= h3
+    )
+    return down, up
 
 
 def _inside(bounded: tuple[tuple[int, float, float, float, float], ...], *theta: float) -> bool:
@@ -185,19 +223,19 @@ def _arc_pieces(
     k: FamilyConstants, x: float, y: float, lo: float, hi: float, roots: list[float]
 ) -> tuple[list[list[float]], list[list[float]]]:
     """Per elbow, the merged legal pieces [rad] of the arc [lo, hi] (a single φ if lo = hi)."""
-    inside = sorted(s for s in (lo + (v - lo) % TWO_PI for v in roots) if lo < s < hi)
+    inside = sorted([s for v in roots if lo < (s := lo + (v - lo) % TWO_PI) < hi])
     cuts = [lo, *inside, hi]
     mine: tuple[list[list[float]], list[list[float]]] = ([], [])
     for a, b in itertools.pairwise(cuts):
         if b <= a and lo != hi:
             continue  # a repeated root: an empty piece
-        for e, ok in enumerate(legal_at(k, x, y, 0.5 * (a + b))):
+        for m, ok in zip(mine, legal_at(k, x, y, 0.5 * (a + b)), strict=True):
             if not ok:
                 continue
-            if mine[e] and mine[e][-1][1] == a:
-                mine[e][-1][1] = b
+            if m and m[-1][1] == a:
+                m[-1][1] = b
             else:
-                mine[e].append([a, b])
+                m.append([a, b])
     if hi - lo >= TWO_PI - 1e-12:
         for m in mine:
             if len(m) > 1 and m[0][0] == lo and m[-1][1] == hi:
@@ -210,7 +248,13 @@ def legal_intervals(
     chain: Chain, x: float, y: float
 ) -> tuple[list[Interval], tuple[list[Interval], list[Interval]]]:
     """The existence arcs and, per elbow (down, up), the legal φ intervals [rad] of (x, y) [m]."""
-    k = family_constants(chain)
+    return constant_intervals(family_constants(chain), x, y)
+
+
+def constant_intervals(
+    k: FamilyConstants, x: float, y: float
+) -> tuple[list[Interval], tuple[list[Interval], list[Interval]]]:
+    """:func:`legal_intervals` on the chain's constants."""
     arcs = existence_arcs(math.hypot(x, y), math.atan2(y, x), k.l1, k.l2, k.l3)
     roots = crossing_roots(k, x, y)
     down: list[Interval] = []
@@ -228,44 +272,59 @@ def family_q(chain: Chain, x: float, y: float, phi: float, elbow_down: bool) -> 
 
 
 def _principal_q(k: FamilyConstants, x: float, y: float, phi: float, down: bool) -> list[float]:
-    """:func:`family_q` on the chain's constants."""
+    r"""One elbow's principal q [rad] at φ (NaN if absent).
+
+    Wrist :math:`w = p - l_3 (\cos\varphi, \sin\varphi)`, :math:`c_2 = (|w|^2 -
+    l_1^2 - l_2^2) / 2 l_1 l_2`, :math:`s_2 = \pm\sqrt{1 - c_2^2}` (+ for elbow_down),
+    :math:`\theta_2 = \operatorname{atan2}(s_2, c_2)`, :math:`\theta_1 =
+    \operatorname{atan2}(w_y k_1 - w_x k_2, w_x k_1 + w_y k_2)` with :math:`k_1 = l_1 +
+    l_2 c_2`, :math:`k_2 = l_2 s_2`, :math:`\theta_3 = \varphi - \theta_1 - \theta_2`;
+    each mapped to the model angle and wrapped into [-π, π).
+    """
     l1, l2, l3 = k.l1, k.l2, k.l3
     wx = x - l3 * math.cos(phi)
     wy = y - l3 * math.sin(phi)
-    c2 = (wx * wx + wy * wy - l1 * l1 - l2 * l2) / (2.0 * l1 * l2)
+    c2 = (wx * wx + wy * wy - k.sq1 - k.sq2) / k.twice12
     if not abs(c2) <= 1.0 + 1e-12:
         return [math.nan] * 3
     c2 = min(max(c2, -1.0), 1.0)
-    s2 = (1.0 if down else -1.0) * math.sqrt(1.0 - c2 * c2)
+    s2 = math.sqrt(1.0 - c2 * c2)
+    if not down:
+        s2 = -s2
     k1 = l1 + l2 * c2
     k2 = l2 * s2
     t1 = math.atan2(wy * k1 - wx * k2, wx * k1 + wy * k2)
     t2 = math.atan2(s2, c2)
+    (g1, o1, _, _), (g2, o2, _, _), (g3, o3, _, _) = k.joints
     pi = math.pi
     return [
-        (sg * (t - off) + pi) % TWO_PI - pi
-        for t, (sg, off, _, _) in zip((t1, t2, phi - t1 - t2), k.joints, strict=True)
+        (g1 * (t1 - o1) + pi) % TWO_PI - pi,
+        (g2 * (t2 - o2) + pi) % TWO_PI - pi,
+        (g3 * (phi - t1 - t2 - o3) + pi) % TWO_PI - pi,
     ]
 
 
-def representative(k: FamilyConstants, x: float, y: float, phi: float, down: bool) -> list[float]:
-    r"""The preferred legal q [rad] of one elbow at φ: ``preferred_legal_q`` of :func:`family_q`.
+def _legal_q(k: FamilyConstants, q: list[float]) -> list[float]:
+    r"""``preferred_legal_q`` of principal values q [rad]: per joint the legal :math:`v + 2\pi m`.
 
-    The same values, on the chain's constants: per joint the principal value
-    :math:`v`, and its legal representative :math:`v + 2\pi m` nearest :math:`v`
-    (:func:`~ikcompare.solvers.core.angles.revolute_representatives`; when a joint has
-    none, the principal values as they are). On a legal interval every joint has one.
+    The one nearest :math:`v`
+    (:func:`~ikcompare.solvers.core.angles.revolute_representatives`); q itself when
+    some joint has none (or q is NaN: no elbow). On a legal interval every joint has one.
     """
-    q = _principal_q(k, x, y, phi, down)
     if math.isnan(q[0]):
         return q  # no elbow at this φ
     out = []
-    for v, (_, _, lo, hi) in zip(q, k.joints, strict=True):
-        first = v + TWO_PI * math.ceil((lo - LIMIT_TOL - v) / TWO_PI)
-        if first > hi + LIMIT_TOL:
+    for v, (lo, hi, below, above) in zip(q, k.windows, strict=True):
+        first = v + TWO_PI * math.ceil((below - v) / TWO_PI)
+        if first > above:
             return q  # no legal representative: q itself
-        if first + TWO_PI > hi + LIMIT_TOL:  # one: revolute_representatives' only entry
+        if first + TWO_PI > above:  # one: revolute_representatives' only entry
             out.append(lo if first < lo else hi if first > hi else first)
             continue
         out.append(nearest_representative(v, revolute_representatives(v, lo, hi)))
     return out
+
+
+def representative(k: FamilyConstants, x: float, y: float, phi: float, down: bool) -> list[float]:
+    """The preferred legal q [rad] of one elbow at φ: ``preferred_legal_q`` of :func:`family_q`."""
+    return _legal_q(k, _principal_q(k, x, y, phi, down))
