@@ -145,30 +145,32 @@ def existence_arcs(r: float, beta: float, l1: float, l2: float, l3: float) -> li
 
 def crossing_roots(k: FamilyConstants, x: float, y: float) -> list[float]:
     """Every φ [rad] at which some joint of some elbow sits on a bound (at most 12)."""
-    l1, l2, l3 = k.l1, k.l2, k.l3
+    l3 = k.l3
     r = math.hypot(x, y)
     beta = math.atan2(y, x)
+    rr = r * r
+    base2 = rr + k.sq3 - k.sq1 - k.sq2  # joint 2's C before its bound's part
+    amp2 = 2.0 * r * l3
     out: list[float] = []
     for joint, a, b in k.crossings:
         if joint == 1:
-            amp = 2.0 * r * l3
-            rhs = r * r + l3 * l3 - l1 * l1 - l2 * l2 - a
-            delta = beta
+            amp, rhs, delta = amp2, base2 - a, beta
         elif joint == 0:
             dx, dy = x - a, y - b
             dist = math.hypot(dx, dy)
             amp = 2.0 * l3 * dist
-            rhs = dist * dist + l3 * l3 - l2 * l2
+            rhs = dist * dist + k.sq3 - k.sq2
             delta = math.atan2(dy, dx)
         else:
             amp = 2.0 * r * a
-            rhs = r * r + a * a - l1 * l1
+            rhs = rr + a * a - k.sq1
             delta = beta - b
         if amp > 1e-15:
             ratio = rhs / amp
             if abs(ratio) <= 1.0:
                 c = math.acos(ratio)
-                out.extend((delta + c, delta - c))
+                out.append(delta + c)
+                out.append(delta - c)
     return out
 
 
@@ -180,7 +182,10 @@ def legal_at(k: FamilyConstants, x: float, y: float, phi: float) -> tuple[bool, 
     c2 = (wx * wx + wy * wy - k.sum12) * k.inv12
     if not abs(c2) <= 1.0 + 1e-12:
         return False, False
-    c2 = min(max(c2, -1.0), 1.0)
+    if c2 > 1.0:  # clipped into [-1, 1]
+        c2 = 1.0
+    elif c2 < -1.0:
+        c2 = -1.0
     s2 = math.sqrt(1.0 - c2 * c2)
     k1 = k.l1 + k.l2 * c2
     a, b = wy * k1, wx * k1
@@ -225,17 +230,23 @@ def _arc_pieces(
     """Per elbow, the merged legal pieces [rad] of the arc [lo, hi] (a single φ if lo = hi)."""
     inside = sorted([s for v in roots if lo < (s := lo + (v - lo) % TWO_PI) < hi])
     cuts = [lo, *inside, hi]
-    mine: tuple[list[list[float]], list[list[float]]] = ([], [])
+    down: list[list[float]] = []
+    up: list[list[float]] = []
     for a, b in itertools.pairwise(cuts):
         if b <= a and lo != hi:
             continue  # a repeated root: an empty piece
-        for m, ok in zip(mine, legal_at(k, x, y, 0.5 * (a + b)), strict=True):
-            if not ok:
-                continue
-            if m and m[-1][1] == a:
-                m[-1][1] = b
+        ok_down, ok_up = legal_at(k, x, y, 0.5 * (a + b))
+        if ok_down:  # extend the elbow's last piece when it ends here, else a new one
+            if down and down[-1][1] == a:
+                down[-1][1] = b
             else:
-                m.append([a, b])
+                down.append([a, b])
+        if ok_up:
+            if up and up[-1][1] == a:
+                up[-1][1] = b
+            else:
+                up.append([a, b])
+    mine = (down, up)
     if hi - lo >= TWO_PI - 1e-12:
         for m in mine:
             if len(m) > 1 and m[0][0] == lo and m[-1][1] == hi:
@@ -261,8 +272,8 @@ def constant_intervals(
     up: list[Interval] = []
     for lo, hi in arcs:
         d, u = _arc_pieces(k, x, y, lo, hi, roots)
-        down.extend((a, b) for a, b in d)
-        up.extend((a, b) for a, b in u)
+        down += [(a, b) for a, b in d]
+        up += [(a, b) for a, b in u]
     return arcs, (down, up)
 
 
