@@ -3,8 +3,8 @@ r"""The per-target DLS, LM and QP loop of a two-joint revolute chain, in plain f
 The same algorithm, options and statuses as :func:`ik_loop.run` with
 :class:`DLSMethod` or :class:`LMMethod` and the planar kinematics, for the case
 that dominates single solves: two revolute joints, a position target, DLS with
-``error``, ``fixed`` or ``none`` damping (so ``gn``) and no secondary objective, LM
-with any rule, or QP IK with the exact box QP (:class:`QPMethod`: the damped step when
+``error``, ``fixed``, ``sigma`` or ``none`` damping (so ``gn``) and no secondary objective,
+LM with any rule, or QP IK with the exact box QP (:class:`QPMethod`: the damped step when
 it respects every bound, else ``build_qp``'s box QP solved by ``solve_box_qp2``);
 no trace and no time limit. LM keeps a step only if it reduces the error and
 adapts its multiplier :math:`\mu` (:mod:`lm_method`).
@@ -77,18 +77,21 @@ def covers(
 def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions, joints: int = 2) -> bool:
     """Whether a kernel of ``joints`` joints implements the configuration exactly.
 
-    DLS (three dampings) and LM as :func:`covers` says, and QP IK with ``error`` or
-    ``fixed`` damping at the solver's own settings: the exact box QP written out, any other
+    DLS (three dampings, and ``sigma`` on two joints) and LM as :func:`covers` says, and QP
+    IK with ``error`` or ``fixed`` damping (and ``sigma`` on two joints) at the solver's own
+    settings: the exact box QP written out, any other
     backend called on ``build_qp``'s QP (the solver's backend object, so its warm state
     is the one the general loop would leave).
     """
     from ikcompare.solvers.methods.dls import DLSOptions
     from ikcompare.solvers.methods.qp import QPOptions
 
+    # sigma's σ_min² is closed-form for two task rows only: two joints (position targets)
+    sigma = ("sigma",) if joints == 2 else ()
     if isinstance(opt, QPOptions):
-        own = not opt.defaults and opt.damping in ("error", "fixed")
+        own = not opt.defaults and opt.damping in ("error", "fixed", *sigma)
         return own and covers(kin, DLSOptions(), loop, joints, ("error",))
-    return covers(kin, opt, loop, joints, ("error", "fixed", "none"))
+    return covers(kin, opt, loop, joints, ("error", "fixed", "none", *sigma))
 
 
 def make_kernel(
@@ -177,6 +180,34 @@ def damping_rule(
     return False, opt.damping in ("fixed", "none"), opt.damping_bias, lam0, (1.0,) * 4
 
 
+def sigma_rule(opt: object) -> tuple[float, float, float] | None:
+    """``(ε², λ₀², bias)`` [m², m², m²] of ``sigma`` damping, or None for any other scheme."""
+    if getattr(opt, "damping", None) != "sigma":
+        return None
+    thr = opt.sigma_threshold  # type: ignore[attr-defined]
+    return thr * thr, opt.damping_value**2, opt.damping_bias  # type: ignore[attr-defined]
+
+
+def sigma_lam2(
+    j00: float, j01: float, j10: float, j11: float, rule: tuple[float, float, float]
+) -> float:
+    r"""``sigma``'s :math:`\lambda^2` at the Jacobian rows (``damping_lam2``'s two-row bits).
+
+    :math:`\sigma_{min}^2 = \det(J J^T) / \lambda_{max}(J J^T)` (0 if
+    :math:`\lambda_{max} \le 0`), then :math:`\lambda_0^2 (1 - \sigma_{min}^2 / \epsilon^2)
+    + \bar w` below the threshold, :math:`\bar w` at or above it.
+    """
+    eps2, lam0, bias = rule
+    a = j00 * j00 + j01 * j01 + 0.0  # gram_entries(jac, 0.0): dot's order, then + 0.0
+    b = j00 * j10 + j01 * j11
+    c = j10 * j10 + j11 * j11 + 0.0
+    half = 0.5 * (a - c)
+    top = 0.5 * (a + c) + sqrt(half * half + b * b)
+    low = (a * c - b * b) / top if top > 0.0 else 0.0
+    low = low if low > 0.0 else 0.0  # max(0.0, low), a NaN included
+    return bias if low >= eps2 else lam0 * (1.0 - low / eps2) + bias
+
+
 #: One start's result: (q1, q2, status, error, iterations).
 StartOut = tuple[float, float, str, float, int]
 cos, sin, sqrt, isfinite = math.cos, math.sin, math.sqrt, math.isfinite
@@ -256,6 +287,7 @@ def _start_function(
     (l1, l2), (s1, s2), (o1, o2) = (kin.lengths.tolist(), kin.signs.tolist(), kin.offsets.tolist())
     limited, clip = getattr(opt, "limits", "project") == "project", _clipper(limits)
     lm, fixed, bias, lam_fixed, (mu_init, mu_up, mu_down, mu_min) = damping_rule(opt)
+    sig = sigma_rule(opt)  # None: λ² from damping_rule
     tol, window, keep, step_max = loop.tol, loop.stall_window, 1.0 - loop.stall_ratio, loop.step_max
     qp = _qp_step_function(limits, opt, step_max, backend)  # None: DLS or LM
     damped = qp is None or bool(getattr(opt, "shortcut", False))  # DLS, LM, QP's shortcut
@@ -285,6 +317,8 @@ def _start_function(
             lam2 = lam_fixed if fixed else 0.5 * (ex * ex + ey * ey) + bias
             if lm:
                 lam2 = mu * lam2
+            elif sig is not None:
+                lam2 = sigma_lam2(j00, j01, j10, j11, sig)
             d = _step(j00, j01, j10, j11, ex, ey, lam2) if damped else None  # the damped step
             if qp is not None and not (d is not None and (
                 abs(d[0]) <= step_max and abs(d[1]) <= step_max
@@ -297,15 +331,10 @@ def _start_function(
                 return a, b, NON_FINITE, err, it
             d0, d1 = d
             norm = sqrt(d0 * d0 + d1 * d1)
-            if not isfinite(norm):
-                return a, b, NON_FINITE, err, it
-            if norm <= VANISH:
-                return a, b, STALLED, err, it
-            if norm > step_max:
-                k = step_max / norm
-                na, nb = a + k * d0, b + k * d1
-            else:
-                na, nb = a + d0, b + d1
+            if not norm > VANISH or not isfinite(norm):  # a NaN norm is not finite
+                return a, b, STALLED if isfinite(norm) else NON_FINITE, err, it
+            k = step_max / norm if norm > step_max else 1.0  # (k·d is d when k = 1)
+            na, nb = (a + k * d0, b + k * d1) if k != 1.0 else (a + d0, b + d1)
             if limited:
                 na, nb = clip(na, nb)
             u1 = s1 * na + o1

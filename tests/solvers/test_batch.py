@@ -408,8 +408,18 @@ KERNEL_SPECS = [
 ]
 
 
+#: The two-joint kernel also covers sigma damping (σ_min² in closed form for two task rows).
+TWO_JOINT_SPECS = [
+    *KERNEL_SPECS,
+    "dls_sigma",
+    "dls[damping=sigma,sigma_threshold=0.4,damping_value=0.2]",
+    "qp[damping=sigma]",
+    "qp[damping=sigma,sigma_threshold=0.4,step_max=0.3]",
+]
+
+
 @pytest.mark.parametrize("chain_name", ["rr_limited", "rr", "double_pendulum_simple", "asr_twodof"])
-@pytest.mark.parametrize("spec", KERNEL_SPECS)
+@pytest.mark.parametrize("spec", TWO_JOINT_SPECS)
 def test_two_joint_kernel_equals_the_general_loop(chain_name, spec) -> None:
     """The written-out RR kernel against the general loop: the same bits (status, q, error)."""
     chain = load_chain(chain_name) if chain_name.startswith("rr") else quiet_robot(chain_name)
