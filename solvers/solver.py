@@ -19,6 +19,7 @@ the loop options allow it, else one target after another.
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 from collections.abc import Mapping, Sequence
@@ -89,6 +90,8 @@ class Solver:
             planar.fk_jacobian_lists if planar is not None else pinocchio_kinematics(model)
         )
         self._kernel = self._kernel3 = None
+        #: The target lengths the kernel solves (the rest: the general loop).
+        self._kernel_sizes: tuple[int, ...] = ()
         self._resume: Resume | None = None
         self._start: Start | None = None
         opts, loop = config.options, config.loop
@@ -98,24 +101,33 @@ class Solver:
             self._kernel, kernel = two_joint_kernel.make_kernel(
                 planar, self._limits, opts, loop, config.spec, backend
             )
+            self._kernel_sizes = (2,)
         if planar is not None and three_joint_kernel.applies(planar, opts, loop):
             kernel = three_joint_kernel.make_kernel(
                 planar, self._limits, opts, loop, config.spec, backend
             )
             self._kernel3 = kernel.solve
+            self._kernel_sizes = three_joint_kernel.target_sizes(opts)
         if kernel is not None:
             self._resume, self._start = kernel.resume, kernel.start
         self._per_target = PerTarget(self._tail, self._finish if kernel is not None else None)
+        #: A batch of targets the kernel does not solve: whole rows to :meth:`solve`.
+        self._per_target_general = PerTarget(functools.partial(self._tail, general=True), None)
 
     @property
     def path(self) -> str:
-        """Which path :meth:`solve` runs for plain float inputs: ``kernel`` or ``general``.
+        """Which path :meth:`solve` runs for plain float position targets (:meth:`path_for`)."""
+        return self.path_for(2)
+
+    def path_for(self, size: int) -> str:
+        """Which path :meth:`solve` runs for plain float targets of ``size`` values.
 
         ``kernel``: the plain-float loop of a two- or three-joint revolute chain
         (:mod:`two_joint_kernel`, :mod:`three_joint_kernel`), bit for bit the general
-        loop's arithmetic; ``general``: :func:`ik_loop.run` (every other option).
+        loop's arithmetic; ``general``: :func:`ik_loop.run` (every other option, and
+        ``sigma`` damping's pose targets on three joints).
         """
-        return "kernel" if self._kernel is not None or self._kernel3 is not None else "general"
+        return "kernel" if size in self._kernel_sizes else "general"
 
     @property
     def spec(self) -> str:
@@ -140,7 +152,7 @@ class Solver:
             if t is not None and q is not None and math.isfinite(sum(t) + sum(q)):
                 if self._kernel is not None and len(t) == 2 and len(q) == 2:
                     return self._kernel(float(t[0]), float(t[1]), float(q[0]), float(q[1]))
-                if self._kernel3 is not None and len(t) in (2, 3) and len(q) == 3:
+                if self._kernel3 is not None and len(t) in self._kernel_sizes and len(q) == 3:
                     return self._kernel3(t, (float(q[0]), float(q[1]), float(q[2])))
         problem = IKProblem(self.model, self._limits, target, q0, self._kin)
         return run(problem, self.method, self.config.loop, self.config.spec)
@@ -151,12 +163,13 @@ class Solver:
         return self.config.batch_reason
 
     def _tail(
-        self, targets: FloatArray, q0: FloatArray, handed: Handed
+        self, targets: FloatArray, q0: FloatArray, handed: Handed, general: bool = False
     ) -> tuple[FloatArray, np.ndarray, FloatArray, np.ndarray, np.ndarray]:
         """The per-target solves of a batch's last problems (``batch.loop.LAST``, ``TAIL``).
 
         A problem handed over after its first start is taken up where it was, by the
-        kernel's ``resume`` (the general path has none: it solves from ``q0`` again).
+        kernel's ``resume`` (the general path has none, nor has ``general``: it solves from
+        ``q0`` again).
         """
         k = targets.shape[0]
         q = np.empty((k, q0.shape[1]))
@@ -164,7 +177,7 @@ class Solver:
         err = np.empty(k)
         its = np.empty(k, dtype=np.int64)
         rest = np.empty(k, dtype=np.int64)
-        resume = self._resume
+        resume = None if general else self._resume
         names = STATUSES
         for i, (t, g) in enumerate(zip(targets.tolist(), q0.tolist(), strict=True)):
             if resume is None or handed.first[i]:
@@ -236,7 +249,10 @@ class Solver:
             return solve_each(self, t, q)
         start = time.perf_counter()
         kin = planar_kinematics(self.model)
-        out = run_batch(kin, self._limits, method, self.config.loop, t, q, self._per_target)
+        per_target = (
+            self._per_target if t.shape[1] in self._kernel_sizes else self._per_target_general
+        )
+        out = run_batch(kin, self._limits, method, self.config.loop, t, q, per_target)
         viol = limit_violations(out.q, self.model.lower, self.model.upper)
         status = out.status()
         limited = self.method.limited

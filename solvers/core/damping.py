@@ -16,6 +16,7 @@ the schemes for :math:`\lambda^2` [m²]:
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -54,14 +55,25 @@ def damping_lam2(opt: DampingOptions, e: list[float], jac: list[list[float]]) ->
         return opt.damping_value**2
     if opt.damping == "none":
         return 0.0
-    g = gram_entries(jac, 0.0)
-    if len(g) == 2:
-        a, b, c = g[0][0], g[0][1], g[1][1]
-        half = 0.5 * (a - c)
-        top = 0.5 * (a + c) + math.sqrt(half * half + b * b)  # the largest eigenvalue
-        low = (a * c - b * b) / top if top > 0.0 else 0.0
-    else:
-        low = float(np.linalg.eigvalsh(np.array(g))[0])
+    if len(jac) == 2:
+        return sigma_lam2(opt, jac[0], jac[1])
+    low = float(np.linalg.eigvalsh(np.array(gram_entries(jac, 0.0)))[0])
+    return _sigma_ramp(opt, max(0.0, low))
+
+
+def sigma_lam2(opt: DampingOptions, u: Sequence[float], v: Sequence[float]) -> float:
+    r"""``sigma``'s :math:`\lambda^2` for two task rows ``u``, ``v`` (the kernels call it too).
+
+    With :math:`G = J J^T` (``gram_entries(jac, 0.0)``: :math:`a, b, c`),
+    :math:`\sigma_{min}^2 = \det G / \lambda_{max}(G)` (no cancellation; 0 when
+    :math:`\lambda_{max} \le 0`), clipped at 0.
+    """
+    a = dot(u, u) + 0.0
+    b = dot(u, v)
+    c = dot(v, v) + 0.0
+    half = 0.5 * (a - c)
+    top = 0.5 * (a + c) + math.sqrt(half * half + b * b)  # the largest eigenvalue
+    low = (a * c - b * b) / top if top > 0.0 else 0.0
     return _sigma_ramp(opt, max(0.0, low))
 
 

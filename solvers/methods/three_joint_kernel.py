@@ -4,11 +4,11 @@ The same algorithm, options, statuses and bits as :func:`ik_loop.run` with
 :class:`DLSMethod`, :class:`LMMethod` or the exact :class:`QPMethod` and the planar
 kinematics, for RRR chains: position targets (two task rows, the damped minimum-norm
 step on the redundant chain) and pose targets (three rows); DLS with ``error``,
-``fixed`` or ``none`` damping and no secondary objective, LM with any rule, or QP IK
-with the exact box QP (``qp``: the damped step when it respects every bound, else
-the box QP of ``build_qp`` solved by ``solve_box_qp3``); no trace and no time
-limit. With :math:`\Theta_k = \sum_{i \le k} (s_i q_i + o_i)` and :math:`a_k` the
-axis of joint :math:`k`:
+``fixed`` or ``none`` damping (and ``sigma`` on position targets: :func:`target_sizes`)
+and no secondary objective, LM with any rule, or QP IK with the exact box QP (``qp``:
+the damped step when it respects every bound, else the box QP of ``build_qp`` solved by
+``solve_box_qp3``); no trace and no time limit. With
+:math:`\Theta_k = \sum_{i \le k} (s_i q_i + o_i)` and :math:`a_k` the axis of joint :math:`k`:
 
 .. math::
 
@@ -33,6 +33,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from ikcompare.models.arrays import TWO_PI
+from ikcompare.solvers.core.damping import DampingOptions, sigma_lam2
 from ikcompare.solvers.core.result import (
     CONVERGED,
     MAX_ITERATIONS,
@@ -64,8 +65,20 @@ Start = Callable[[Sequence[float], Q3, int], tuple[Q3, str, float, int]]
 
 
 def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
-    """Whether the kernel implements this configuration exactly (the rest: the general path)."""
+    """Whether the kernel implements this configuration exactly (the rest: the general path).
+
+    For the target lengths of :func:`target_sizes` only.
+    """
     return two_joint_kernel.applies(kin, opt, loop, joints=3)
+
+
+def target_sizes(opt: object) -> tuple[int, ...]:
+    r"""The target lengths the kernel solves: (2,) for ``sigma`` damping, else (2, 3).
+
+    ``sigma``'s :math:`\sigma_{min}^2` is closed-form for two task rows; a pose's three
+    take it from LAPACK's ``eigvalsh`` on the general path, whose bits no float code has.
+    """
+    return (2,) if getattr(opt, "damping", None) == "sigma" else (2, 3)
 
 
 def make_kernel(
@@ -123,6 +136,7 @@ class _Config:
     shortcut: bool = False
     bounds: tuple[tuple[float, float, bool], ...] = ()  # (lo, hi, full circle) per joint
     backend: QPBackend | None = None  # an external QP backend (None: the exact box QP)
+    sigma: DampingOptions | None = None  # sigma damping's options (position targets only)
 
 
 def _start_function(
@@ -152,6 +166,7 @@ def _start_function(
         bool(getattr(opt, "shortcut", False)),
         tuple(zip(limits.lo, limits.hi, (bool(c) for c in limits.circ), strict=True)),
         backend,
+        opt if getattr(opt, "damping", None) == "sigma" else None,
     )
     return functools.partial(_start, cfg)
 
@@ -276,8 +291,7 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
     (bl0, bh0, bc0), (bl1, bh1, bc1), (bl2, bh2, bc2) = cfg.bounds
     hist: list[float] = []
     a = b = c = px = py = x2 = y2 = x3 = y3 = ex = ey = ep = err = 0.0
-    na, nb, nc = q
-    it, first = 0, True
+    (na, nb, nc), it, first, sig = q, 0, True, cfg.sigma
     while True:
         cum = 0.0
         cum += na if p1 else s1 * na + o1
@@ -319,8 +333,8 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
         v0, v1, v2 = s1 * (px - 0.0), s2 * (px - x2), s3 * (px - x3)
         e2 = ex * ex + ey * ey + ep * ep if pose else ex * ex + ey * ey
         lam2 = lam_fixed if fixed else 0.5 * e2 + bias  # LM's 0.0·e² + λ₀² is λ₀² (e finite)
-        if lm:
-            lam2 = mu * lam2
+        if lm or sig is not None:  # LM's μ·λ², or sigma's λ² (position targets only)
+            lam2 = mu * lam2 if lm else sigma_lam2(sig, (u0, u1, u2), (v0, v1, v2))
         dq = None  # the damped step (DLS, LM, and QP IK's shortcut)
         if damped:
             dq = _step_pose(u0, u1, u2, v0, v1, v2, signs, ex, ey, ep, lam2) if pose else (

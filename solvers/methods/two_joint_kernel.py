@@ -29,6 +29,7 @@ from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
 from ikcompare.models.arrays import TWO_PI
+from ikcompare.solvers.core.damping import sigma_lam2
 from ikcompare.solvers.core.result import (
     CONVERGED,
     MAX_ITERATIONS,
@@ -77,21 +78,19 @@ def covers(
 def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions, joints: int = 2) -> bool:
     """Whether a kernel of ``joints`` joints implements the configuration exactly.
 
-    DLS (three dampings, and ``sigma`` on two joints) and LM as :func:`covers` says, and QP
-    IK with ``error`` or ``fixed`` damping (and ``sigma`` on two joints) at the solver's own
-    settings: the exact box QP written out, any other
-    backend called on ``build_qp``'s QP (the solver's backend object, so its warm state
-    is the one the general loop would leave).
+    DLS (any damping) and LM as :func:`covers` says, and QP IK with ``error``, ``fixed`` or
+    ``sigma`` damping at the solver's own settings (``sigma`` on three joints: position
+    targets only, :func:`three_joint_kernel.target_sizes`): the exact box QP written out,
+    any other backend called on ``build_qp``'s QP (the solver's backend object, so its warm
+    state is the one the general loop would leave).
     """
     from ikcompare.solvers.methods.dls import DLSOptions
     from ikcompare.solvers.methods.qp import QPOptions
 
-    # sigma's σ_min² is closed-form for two task rows only: two joints (position targets)
-    sigma = ("sigma",) if joints == 2 else ()
     if isinstance(opt, QPOptions):
-        own = not opt.defaults and opt.damping in ("error", "fixed", *sigma)
+        own = not opt.defaults and opt.damping in ("error", "fixed", "sigma")
         return own and covers(kin, DLSOptions(), loop, joints, ("error",))
-    return covers(kin, opt, loop, joints, ("error", "fixed", "none", *sigma))
+    return covers(kin, opt, loop, joints, ("error", "fixed", "none", "sigma"))
 
 
 def make_kernel(
@@ -180,34 +179,6 @@ def damping_rule(
     return False, opt.damping in ("fixed", "none"), opt.damping_bias, lam0, (1.0,) * 4
 
 
-def sigma_rule(opt: object) -> tuple[float, float, float] | None:
-    """``(ε², λ₀², bias)`` [m², m², m²] of ``sigma`` damping, or None for any other scheme."""
-    if getattr(opt, "damping", None) != "sigma":
-        return None
-    thr = opt.sigma_threshold  # type: ignore[attr-defined]
-    return thr * thr, opt.damping_value**2, opt.damping_bias  # type: ignore[attr-defined]
-
-
-def sigma_lam2(
-    j00: float, j01: float, j10: float, j11: float, rule: tuple[float, float, float]
-) -> float:
-    r"""``sigma``'s :math:`\lambda^2` at the Jacobian rows (``damping_lam2``'s two-row bits).
-
-    :math:`\sigma_{min}^2 = \det(J J^T) / \lambda_{max}(J J^T)` (0 if
-    :math:`\lambda_{max} \le 0`), then :math:`\lambda_0^2 (1 - \sigma_{min}^2 / \epsilon^2)
-    + \bar w` below the threshold, :math:`\bar w` at or above it.
-    """
-    eps2, lam0, bias = rule
-    a = j00 * j00 + j01 * j01 + 0.0  # gram_entries(jac, 0.0): dot's order, then + 0.0
-    b = j00 * j10 + j01 * j11
-    c = j10 * j10 + j11 * j11 + 0.0
-    half = 0.5 * (a - c)
-    top = 0.5 * (a + c) + sqrt(half * half + b * b)
-    low = (a * c - b * b) / top if top > 0.0 else 0.0
-    low = low if low > 0.0 else 0.0  # max(0.0, low), a NaN included
-    return bias if low >= eps2 else lam0 * (1.0 - low / eps2) + bias
-
-
 #: One start's result: (q1, q2, status, error, iterations).
 StartOut = tuple[float, float, str, float, int]
 cos, sin, sqrt, isfinite = math.cos, math.sin, math.sqrt, math.isfinite
@@ -287,7 +258,7 @@ def _start_function(
     (l1, l2), (s1, s2), (o1, o2) = (kin.lengths.tolist(), kin.signs.tolist(), kin.offsets.tolist())
     limited, clip = getattr(opt, "limits", "project") == "project", _clipper(limits)
     lm, fixed, bias, lam_fixed, (mu_init, mu_up, mu_down, mu_min) = damping_rule(opt)
-    sig = sigma_rule(opt)  # None: λ² from damping_rule
+    sig = opt if getattr(opt, "damping", None) == "sigma" else None  # None: damping_rule's λ²
     tol, window, keep, step_max = loop.tol, loop.stall_window, 1.0 - loop.stall_ratio, loop.step_max
     qp = _qp_step_function(limits, opt, step_max, backend)  # None: DLS or LM
     damped = qp is None or bool(getattr(opt, "shortcut", False))  # DLS, LM, QP's shortcut
@@ -318,7 +289,7 @@ def _start_function(
             if lm:
                 lam2 = mu * lam2
             elif sig is not None:
-                lam2 = sigma_lam2(j00, j01, j10, j11, sig)
+                lam2 = sigma_lam2(sig, (j00, j01), (j10, j11))
             d = _step(j00, j01, j10, j11, ex, ey, lam2) if damped else None  # the damped step
             if qp is not None and not (d is not None and (
                 abs(d[0]) <= step_max and abs(d[1]) <= step_max

@@ -168,16 +168,18 @@ def spy_tail(solver, monkeypatch):  # type: ignore[no-untyped-def]
     """Count what ``solver``'s batches hand to its per-target side: whole rows (and how many
     of them after their first start) and rows whose start it finishes."""
     seen = {"rows": 0, "later": 0, "finished": 0, "resumed": 0}
-    per = solver._per_target
 
-    def rows(t, q, given):  # type: ignore[no-untyped-def]
-        seen["rows"] += len(t)
-        seen["later"] += int((~given.first).sum())
-        return per.rows(t, q, given)
+    def spied(per):  # type: ignore[no-untyped-def]
+        def rows(t, q, given):  # type: ignore[no-untyped-def]
+            seen["rows"] += len(t)
+            seen["later"] += int((~given.first).sum())
+            return per.rows(t, q, given)
 
-    def finish(t, q, caps):  # type: ignore[no-untyped-def]
-        seen["finished"] += len(t)
-        return per.start(t, q, caps)
+        def finish(t, q, caps):  # type: ignore[no-untyped-def]
+            seen["finished"] += len(t)
+            return per.start(t, q, caps)
+
+        return batch_loop.PerTarget(rows, finish if per.start is not None else None)
 
     if solver._resume is not None:
         resume = solver._resume
@@ -187,8 +189,8 @@ def spy_tail(solver, monkeypatch):  # type: ignore[no-untyped-def]
             return resume(*args)
 
         monkeypatch.setattr(solver, "_resume", counted)
-    swapped = batch_loop.PerTarget(rows, finish if per.start is not None else None)
-    monkeypatch.setattr(solver, "_per_target", swapped)
+    for name in ("_per_target", "_per_target_general"):  # the kernel's targets, and the rest
+        monkeypatch.setattr(solver, name, spied(getattr(solver, name)))
     return seen
 
 
@@ -414,7 +416,7 @@ TWO_JOINT_SPECS = [
     "dls_sigma",
     "dls[damping=sigma,sigma_threshold=0.4,damping_value=0.2]",
     "qp[damping=sigma]",
-    "qp[damping=sigma,sigma_threshold=0.4,step_max=0.3]",
+    "qp[damping=sigma,sigma_threshold=0.4,step_max=0.3,restarts=2]",
 ]
 
 
@@ -448,6 +450,13 @@ def _assert_kernel_is_the_general_loop(model, solver, spec, targets, q0) -> None
 
 
 THREE_JOINT_SPECS = [*KERNEL_SPECS, "dls[damping=fixed,damping_value=0.2]"]
+#: sigma damping: the three-joint kernel takes position targets (two task rows) only.
+SIGMA_SPECS = [
+    "dls_sigma",
+    "dls[damping=sigma,sigma_threshold=0.4,damping_value=0.2]",
+    "qp[damping=sigma]",
+    "qp[damping=sigma,sigma_threshold=0.4,step_max=0.3,restarts=2]",
+]
 
 
 def _random_rrr(seed: int):
@@ -479,14 +488,30 @@ def test_three_joint_kernel_equals_the_general_loop(chain_name, pose, spec) -> N
 
 @pytest.mark.parametrize(
     "spec",
-    ["dls[secondary=mid_range]", "dls_sigma", "dls[time_limit_ms=50]", "dls[kinematics=pinocchio]",
-     "qp[damping=sigma]", "qp[backend=osqp,defaults=true]"],
+    ["dls[secondary=mid_range]", "dls[time_limit_ms=50]", "dls[kinematics=pinocchio]",
+     "qp[backend=osqp,defaults=true]"],
 )  # fmt: skip
 def test_options_the_three_joint_kernel_does_not_cover_run_the_general_path(spec) -> None:
     solver = make_solver(load_chain("rrr").build(), spec)
-    assert solver.path == "general"
+    assert solver.path == "general" and solver.path_for(3) == "general"
     res = solver.solve([1.2, 0.4], [0.1, 0.2, 0.3])
     assert res.status == "converged"
+
+
+@pytest.mark.parametrize("chain_name", ["rrr", "random_1", "random_2"])
+@pytest.mark.parametrize("spec", SIGMA_SPECS)
+def test_sigma_damping_on_three_joints_is_the_kernel_for_positions_only(chain_name, spec) -> None:
+    """Position targets: the kernel, the general loop's bits; poses: the general loop (its
+    σ_min is LAPACK's ``eigvalsh``). Batched rows of both equal the per-target solves."""
+    chain = _random_rrr(int(chain_name[-1])) if chain_name.startswith("random") else load_chain(
+        chain_name)  # fmt: skip
+    for pose in (False, True):
+        model, targets, q0 = work(chain, 60, seed=9, pose=pose)
+        solver = make_solver(model, spec)
+        assert solver.path_for(3 if pose else 2) == ("general" if pose else "kernel")
+        _assert_kernel_is_the_general_loop(model, solver, spec, targets, q0)
+        batch = solver.solve_batch(targets, q0, mode="batch")
+        assert_rows_equal(batch, solver.solve_batch(targets, q0, mode="scalar"))
 
 
 def test_a_zero_dimensional_array_is_refused_with_a_target_error() -> None:
