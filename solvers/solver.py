@@ -42,7 +42,7 @@ from ikcompare.solvers.core.loop import run
 from ikcompare.solvers.core.method import BatchStepper
 from ikcompare.solvers.core.problem import IKProblem, JointBox, Kinematics, pinocchio_kinematics
 from ikcompare.solvers.core.result import CONVERGED, STATUS_CODES, STATUSES, FloatArray, IKResult
-from ikcompare.solvers.core.targets import plain_values, target_sizes
+from ikcompare.solvers.core.targets import angle_in_range, plain_values, target_sizes
 from ikcompare.solvers.methods import three_joint_kernel, two_joint_kernel
 from ikcompare.solvers.methods.kernel_starts import Kernel, Resume, Start
 from ikcompare.solvers.methods.registry import METHODS
@@ -149,7 +149,12 @@ class Solver:
         """
         if self._kernel is not None or self._kernel3 is not None:
             t, q = plain_values(target), plain_values(q0)
-            if t is not None and q is not None and math.isfinite(sum(t) + sum(q)):
+            if (
+                t is not None
+                and q is not None
+                and math.isfinite(sum(t) + sum(q))
+                and angle_in_range(t)
+            ):
                 if self._kernel is not None and len(t) == 2 and len(q) == 2:
                     return self._kernel(float(t[0]), float(t[1]), float(q[0]), float(q[1]))
                 if self._kernel3 is not None and len(t) in self._kernel_sizes and len(q) == 3:

@@ -16,6 +16,15 @@ from ikcompare.models.exceptions import SolverError, TargetError
 
 #: Largest number of targets of one batched call (memory is bounded by blocks).
 MAX_BATCH = 10_000_000
+#: Largest |φ| [rad] of a pose target. Float spacing near 1e6 is 1.2e-10 rad, so the
+#: angle error φ − 2π·round(φ / 2π) keeps four digits below the default tolerances; an
+#: angle such as 1e300 has none left, and a solver would "converge" to noise.
+PHI_MAX = 1e6
+
+
+def angle_in_range(values: tuple[Any, ...] | list[Any]) -> bool:
+    """Whether a plain target's φ (if it has one) is within ±:data:`PHI_MAX` (NaN: no)."""
+    return len(values) != 3 or -PHI_MAX <= values[2] <= PHI_MAX
 
 
 #: The number types the fast paths (the kernels, the peers) take as they are; anything
@@ -97,7 +106,12 @@ def check_target(target: Any, sizes: tuple[int, ...] = (2, 3)) -> tuple[float, .
     anything else goes through every check.
     """
     plain = plain_values(target)
-    if plain is not None and len(plain) in sizes and math.isfinite(sum(plain)):
+    if (
+        plain is not None
+        and len(plain) in sizes
+        and math.isfinite(sum(plain))
+        and angle_in_range(plain)
+    ):
         return tuple(map(float, plain))
     values = real_values(target, "target", TargetError)
     if len(values) not in sizes:
@@ -106,15 +120,23 @@ def check_target(target: Any, sizes: tuple[int, ...] = (2, 3)) -> tuple[float, .
             + " or ".join(SIZE_NAMES[k] for k in sizes),
             value=values,
         )
-    if all(map(math.isfinite, values)):
-        return values
     for name, v in zip(("x", "y", "phi"), values, strict=False):
         if not math.isfinite(v):
             raise TargetError(
                 f"target {name} = {v!r} must be a finite number (got target {list(values)})",
                 value=values,
             )
+    if not angle_in_range(values):
+        raise TargetError(_phi_message(values[2]), value=values)
     return values
+
+
+def _phi_message(phi: float) -> str:
+    """The one line of a pose angle beyond ±:data:`PHI_MAX`."""
+    return (
+        f"target phi = {phi!r} rad: expected |phi| <= {PHI_MAX:g} rad (an angle that large "
+        "has no precision left modulo 2 pi; give it in (-pi, pi])"
+    )
 
 
 #: What a target of each length is.
@@ -150,6 +172,9 @@ def check_targets(targets: Any, sizes: tuple[int, ...] = (2, 3)) -> np.ndarray:
             f"target {i} {('x', 'y', 'phi')[j]} = {arr[i, j]!r} must be a finite number",
             value=arr[i].tolist(),
         )
+    if arr.shape[1] == 3 and arr.shape[0] and float(np.abs(arr[:, 2]).max()) > PHI_MAX:
+        i = int(np.argmax(np.abs(arr[:, 2])))
+        raise TargetError(f"target {i}: " + _phi_message(float(arr[i, 2])), value=arr[i].tolist())
     return arr
 
 

@@ -18,7 +18,13 @@ import numpy as np
 from ikcompare.models.exceptions import PeerNotInstalledError, SolverError
 from ikcompare.solvers.batch.result import BatchResult, batch_inputs, solve_each
 from ikcompare.solvers.core.result import FloatArray, IKResult, call_time_s, limit_violation
-from ikcompare.solvers.core.targets import check_q0, check_target, plain_values, target_sizes
+from ikcompare.solvers.core.targets import (
+    angle_in_range,
+    check_q0,
+    check_target,
+    plain_values,
+    target_sizes,
+)
 from ikcompare.solvers.peers.config import PEER_KEYS, PeerConfig, resolve_peer
 from ikcompare.solvers.peers.info import PeerCore
 from ikcompare.solvers.peers.registry import missing
@@ -115,6 +121,7 @@ class PeerSolver:
             and len(t) in self.target_sizes
             and len(q) == self.model.nq
             and math.isfinite(sum(t) + sum(q))
+            and angle_in_range(t)
         ):
             return tuple(float(v) for v in t), np.array(q, dtype=np.float64)
         checked = check_target(target)

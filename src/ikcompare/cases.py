@@ -35,7 +35,7 @@ from ikcompare.models.toml_fields import Fields, parse_toml
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.closed_form.solutions import INFEASIBLE, TARGET_CLASSES, Family
 from ikcompare.solvers.core.spec import check_spec_list
-from ikcompare.solvers.core.targets import check_q0
+from ikcompare.solvers.core.targets import PHI_MAX, angle_in_range, check_q0
 from ikcompare.solvers.solver import make_solver
 
 DEFAULT_SOLVERS = ("dls", "dls_restarts", "qp", "qp_qpsolvers")
@@ -116,6 +116,8 @@ def parse_cases(data: bytes | str, source: str, base_dir: str = ".") -> list[Cas
         assert target is not None
         if len(target) not in (2, 3):
             raise f.fail("target", "[x, y] or [x, y, phi]")
+        if not angle_in_range(target):
+            raise f.fail("target", f"|phi| <= {PHI_MAX:g} rad")
         solvers = f.strings("solvers")
         require = f.strings("require_success")
         try:

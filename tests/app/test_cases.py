@@ -62,6 +62,12 @@ def test_a_case_that_cannot_be_set_up_is_exit_2_naming_it(
     assert out == "" and "case 'bad'" in err and fragment in err
 
 
+def test_a_case_target_with_a_huge_angle_is_bad_input_naming_file_case_and_key() -> None:
+    text = GOOD.replace("target = [1.2, 0.4]", "target = [1.2, 0.4, 1e300]")
+    with pytest.raises(CaseFileError, match=r"x.toml: case 1 \('ok'\): target = .*1e\+06 rad"):
+        parse_cases(text, "x.toml")
+
+
 def test_prepare_case_raises_a_case_error() -> None:
     (case,) = parse_cases(GOOD + "q0 = [1.0]\n", "x.toml")
     with pytest.raises(CaseFileError, match=r"case 'ok'.*q0 has 1 values"):

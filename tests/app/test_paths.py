@@ -54,6 +54,9 @@ def test_sampling_is_by_arc_length() -> None:
         (PathSpec("line", ((1.0, 0.0), (1.0, 1.0))), True, "give phi"),
         (PathSpec("line", ((1.0, 0.0), (1.0, 1.0)), phi=(0.1,)), False, "pose targets only"),
         (PathSpec("spiral", ((1.0, 0.0),)), False, "expected one of"),
+        (PathSpec("line", ((1.0, 0.0), (1.0, 1.0)), phi=(0.0, 1e300)), True, r"1e\+06 rad"),
+        (PathSpec("arc", ((0.0, 0.0),), 1.0, (0.0, -1e7)), False, "path angle -1e"),
+        (PathSpec("points", ((1.0, 0.0, 0.0), (1.0, 1.0, 2e6))), True, "path angle 2e"),
     ],
 )
 def test_bad_paths_are_refused(spec, pose, words) -> None:

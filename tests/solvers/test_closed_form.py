@@ -204,6 +204,8 @@ def test_rrr_pose_unreachable_and_boundary(rrr) -> None:
         ((10**400, 0.0), "integer of 1329 bits"),
         (np.array([1.0, 0.0, 0.0, 0.0]), "has 4 values"),  # the plain-values path's arity
         ([1e308, 1e308, float("nan")], "phi = nan"),  # a sum that overflows, then a NaN
+        ((0.5, 0.5, 1e300), "expected |phi| <= 1e+06 rad"),  # no precision left mod 2π
+        (np.array([0.5, 0.5, -2e6]), "phi = -2000000.0 rad"),
     ],
 )
 def test_bad_targets(rr, target, fragment: str) -> None:

@@ -161,6 +161,24 @@ def test_misuse_raises_project_exceptions(rr_lim) -> None:
         run_solver("dls", model, (10**400, 0.0), np.zeros(2))
     with pytest.raises(SolverError, match="q0 holds an integer of 1329 bits"):
         run_solver("dls", model, (1.0, 0.0), [0, 10**400])
+
+
+@pytest.mark.parametrize("spec", ["dls", "qp", "dls_midrange"])  # two kernels, the general loop
+def test_a_pose_angle_beyond_phi_max_is_refused_on_every_path(rrr, spec) -> None:
+    """|φ| > 1e6 rad: a TargetError from one solve and from a batch, never a "convergence"
+    to the noise left of φ modulo 2π; |φ| = 1e6 rad is still solved and verified."""
+    solver = make_solver(rrr.build(), spec)
+    for target in ((0.5, 0.5, 1e300), np.array([0.5, 0.5, -1.0e7])):
+        with pytest.raises(TargetError, match=r"expected \|phi\| <= 1e\+06 rad"):
+            solver.solve(target, np.zeros(3))
+    with pytest.raises(TargetError, match=r"target 1: target phi = 1e\+300 rad"):
+        solver.solve_batch([[0.5, 0.5, 0.0], [0.5, 0.5, 1e300]], np.zeros(3))
+    model = rrr.build()
+    pose = model.fk(np.array([0.3, 0.4, 0.5]))
+    far = (pose[0], pose[1], pose[2] + 2 * math.pi * 159154)  # the same angle, near 1e6 rad
+    res = solver.solve(far, np.array([0.3, 0.4, 0.4]))
+    assert res.status == "converged"
+    assert verify(model, closed_form.solve(rrr, far, model=model), res, far, np.zeros(3)).success
     with pytest.raises(SolverError, match="damping = 'magic'"):
         run_solver("dls", model, (1.0, 0.0), np.zeros(2), dict(damping="magic"))
     with pytest.raises(UnknownSolverError, match="QP backend"):

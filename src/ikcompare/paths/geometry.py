@@ -15,8 +15,9 @@ A path of length :math:`L` is sampled at ``steps`` points :math:`s_k = L\,k/(N-1
 :math:`\varphi_1`, or given per point (``points`` only).
 
 Bounds: 2 to :data:`MAX_STEPS` steps; every coordinate finite and within
-:data:`SPAN` × the chain's reach of the base; a radius in (0, that bound]; a line, an
-arc or a polyline of non-zero length. Anything else is a :class:`PathError` (exit 2).
+:data:`SPAN` × the chain's reach of the base, every angle within ±1e6 rad; a radius in
+(0, that bound]; a line, an arc or a polyline of non-zero length. Anything else is a
+:class:`PathError` (exit 2).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ikcompare.models.exceptions import IKCompareError
+from ikcompare.solvers.core.targets import PHI_MAX
 
 KINDS = ("line", "arc", "circle", "polyline", "points")
 #: Largest number of steps of one path.
@@ -127,6 +129,9 @@ def sample(spec: PathSpec, reach: float, pose: bool) -> SampledPath:
     for v in (*spec.phi, *spec.angles, spec.radius):
         if not math.isfinite(v):
             raise PathError(f"path value {v}: expected a finite number")
+    for v in (*spec.phi, *spec.angles, *(p[2] for p in pts if len(p) == 3)):
+        if not abs(v) <= PHI_MAX:
+            raise PathError(f"path angle {v:g} rad: expected |angle| <= {PHI_MAX:g} rad")
     if pose and spec.kind != "points" and not spec.phi:
         raise PathError("pose targets: give phi (one value, or phi0:phi1 along the path)")
     if not pose and spec.phi:
