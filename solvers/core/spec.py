@@ -98,7 +98,7 @@ def split_specs(text: str) -> list[str]:
 
 
 def check_spec_list(specs: Sequence[object], where: str) -> tuple[str, ...]:
-    """``specs`` if it is at most :data:`MAX_SPECS` well-formed spec strings; else SolverError.
+    """``specs`` if at most :data:`MAX_SPECS` distinct, well-formed spec strings; else SolverError.
 
     The one bound on a list of solvers, wherever it comes from (``--solvers``, a study
     or case file, the API).
@@ -109,6 +109,10 @@ def check_spec_list(specs: Sequence[object], where: str) -> tuple[str, ...]:
         raise SolverError(
             f"{where} of {len(specs)} entries: expected at most {MAX_SPECS}", value=len(specs)
         )
+    seen: set[object] = set()
     for spec in specs:
         parse_spec(spec)  # type: ignore[arg-type]  # a string of at most MAX_SPEC characters
+        if spec in seen:  # its rows would be one solver's twice, under one name
+            raise SolverError(f"{where}: solver {spec!r} is given twice", value=spec)
+        seen.add(spec)
     return tuple(specs)  # type: ignore[arg-type]
