@@ -8,6 +8,7 @@ never read as something else (``b"12"`` is not the target (49, 50)).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Set
 from typing import Any
 
 import numpy as np
@@ -78,6 +79,9 @@ def real_values(values: Any, what: str, error: type[Exception]) -> tuple[float, 
     """``values`` as floats, each a real number (no str, bytes, bool, complex); ``error`` else."""
     if isinstance(values, str | bytes | bytearray):  # "12" is not (1, 2)
         raise error(f"{what} {values!r} is a string; expected a sequence of numbers")
+    if isinstance(values, Set | Mapping):  # no order: {0.5, 0.6} is not (x, y)
+        kind = "set" if isinstance(values, Set) else "mapping"
+        raise error(f"{what} {values!r} is a {kind}; expected an ordered sequence of numbers")
     arr = values if isinstance(values, np.ndarray) else None
     if arr is not None and arr.dtype.kind not in REAL_KINDS:
         raise error(f"{what} has dtype {arr.dtype}; expected real numbers")

@@ -201,6 +201,8 @@ def test_rrr_pose_unreachable_and_boundary(rrr) -> None:
         ("ab", "is a string"),
         ("12", "is a string"),
         ((True, 0.0), "holds True"),
+        ({0.5, 0.6}, "is a set"),  # no order: which is x?
+        ({"x": 0.5, "y": 0.6}, "is a mapping"),
         ((10**400, 0.0), "integer of 1329 bits"),
         (np.array([1.0, 0.0, 0.0, 0.0]), "has 4 values"),  # the plain-values path's arity
         ([1e308, 1e308, float("nan")], "phi = nan"),  # a sum that overflows, then a NaN

@@ -161,6 +161,10 @@ def test_misuse_raises_project_exceptions(rr_lim) -> None:
         run_solver("dls", model, (10**400, 0.0), np.zeros(2))
     with pytest.raises(SolverError, match="q0 holds an integer of 1329 bits"):
         run_solver("dls", model, (1.0, 0.0), [0, 10**400])
+    with pytest.raises(SolverError, match=r"q0 \{0: 1.0, 1: 2.0\} is a mapping"):
+        run_solver("dls", model, (1.0, 0.0), {0: 1.0, 1: 2.0})
+    with pytest.raises(TargetError, match="is a set"):
+        run_solver("qp", model, {1.0, 0.5}, [0.0, 0.2])
 
 
 @pytest.mark.parametrize("spec", ["dls", "qp", "dls_midrange"])  # two kernels, the general loop
