@@ -61,6 +61,11 @@ def damping_lam2(opt: DampingOptions, e: list[float], jac: list[list[float]]) ->
     return _sigma_ramp(opt, max(0.0, low))
 
 
+def sigma_options(opt: object) -> DampingOptions | None:
+    """``opt`` when it is a damping of scheme ``sigma`` (DLS, QP IK), else None (LM too)."""
+    return opt if isinstance(opt, DampingOptions) and opt.damping == "sigma" else None
+
+
 def sigma_lam2(opt: DampingOptions, u: Sequence[float], v: Sequence[float]) -> float:
     r"""``sigma``'s :math:`\lambda^2` for two task rows ``u``, ``v`` (the kernels call it too).
 

@@ -52,8 +52,8 @@ def plain_values(v: object) -> list[Any] | tuple[Any, ...] | None:
     elif kind is not tuple and kind is not list:
         return None
     for x in v:  # type: ignore[attr-defined]
-        kind = type(x)
-        if kind not in _REALS or (kind is int and abs(x) > FLOAT_MAX):
+        number = type(x)
+        if number not in _REALS or (number is int and abs(x) > FLOAT_MAX):
             return None  # a Python int beyond float range goes to the full checks too
     return v  # type: ignore[return-value]
 

@@ -33,7 +33,7 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from ikcompare.models.arrays import TWO_PI
-from ikcompare.solvers.core.damping import DampingOptions, sigma_lam2
+from ikcompare.solvers.core.damping import DampingOptions, sigma_lam2, sigma_options
 from ikcompare.solvers.core.result import (
     CONVERGED,
     MAX_ITERATIONS,
@@ -78,7 +78,7 @@ def target_sizes(opt: object) -> tuple[int, ...]:
     ``sigma``'s :math:`\sigma_{min}^2` is closed-form for two task rows; a pose's three
     take it from LAPACK's ``eigvalsh`` on the general path, whose bits no float code has.
     """
-    return (2,) if getattr(opt, "damping", None) == "sigma" else (2, 3)
+    return (2,) if sigma_options(opt) is not None else (2, 3)
 
 
 def make_kernel(
@@ -166,7 +166,7 @@ def _start_function(
         bool(getattr(opt, "shortcut", False)),
         tuple(zip(limits.lo, limits.hi, (bool(c) for c in limits.circ), strict=True)),
         backend,
-        opt if getattr(opt, "damping", None) == "sigma" else None,
+        sigma_options(opt),
     )
     return functools.partial(_start, cfg)
 

@@ -29,7 +29,7 @@ from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
 from ikcompare.models.arrays import TWO_PI
-from ikcompare.solvers.core.damping import sigma_lam2
+from ikcompare.solvers.core.damping import sigma_lam2, sigma_options
 from ikcompare.solvers.core.result import (
     CONVERGED,
     MAX_ITERATIONS,
@@ -258,7 +258,7 @@ def _start_function(
     (l1, l2), (s1, s2), (o1, o2) = (kin.lengths.tolist(), kin.signs.tolist(), kin.offsets.tolist())
     limited, clip = getattr(opt, "limits", "project") == "project", _clipper(limits)
     lm, fixed, bias, lam_fixed, (mu_init, mu_up, mu_down, mu_min) = damping_rule(opt)
-    sig = opt if getattr(opt, "damping", None) == "sigma" else None  # None: damping_rule's λ²
+    sig = sigma_options(opt)  # None: damping_rule's λ²
     tol, window, keep, step_max = loop.tol, loop.stall_window, 1.0 - loop.stall_ratio, loop.step_max
     qp = _qp_step_function(limits, opt, step_max, backend)  # None: DLS or LM
     damped = qp is None or bool(getattr(opt, "shortcut", False))  # DLS, LM, QP's shortcut
