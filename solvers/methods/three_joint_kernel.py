@@ -290,7 +290,7 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
     tx, ty, tphi = float(t[0]), float(t[1]), float(t[2]) if pose else 0.0
     (bl0, bh0, bc0), (bl1, bh1, bc1), (bl2, bh2, bc2) = cfg.bounds
     hist: list[float] = []
-    a = b = c = px = py = x2 = y2 = x3 = y3 = ex = ey = ep = err = 0.0
+    a = b = c = px = py = x2 = y2 = x3 = y3 = ex = ey = ep = err = e2 = 0.0
     (na, nb, nc), it, first, sig = q, 0, True, cfg.sigma
     while True:
         cum = 0.0
@@ -306,18 +306,19 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
         qx += l3 * cos(cum)
         qy += l3 * sin(cum)
         fx, fy = tx - qx, ty - qy
-        err_new = sqrt(fx * fx + fy * fy)  # IKProblem.residual's arithmetic
+        sq = fx * fx + fy * fy
+        err_new = sqrt(sq)  # IKProblem.residual's arithmetic
         fp = 0.0
         if pose:
             d = tphi - ((cum + pi) % TWO_PI - pi)
             fp = d - TWO_PI * float(round(d / TWO_PI))
             err_new = afp if (afp := abs(fp)) > err_new else err_new  # max(), NaN included
-        # LM keeps a step that lowers ‖e‖² (dot's order; + 0.0 · 0.0 changes no position bit)
-        if first or not lm or fx * fx + fy * fy + fp * fp < ex * ex + ey * ey + ep * ep:
+        sq += fp * fp  # ‖e‖² in dot's order (+ 0.0 · 0.0 changes no position bit)
+        if first or not lm or sq < e2:  # LM keeps a step that lowers ‖e‖²
             if lm and not first:
                 mu = max(mu * mu_down, mu_min)
             a, b, c, px, py, x2, y2, x3, y3 = na, nb, nc, qx, qy, qx2, qy2, qx3, qy3
-            ex, ey, ep, err = fx, fy, fp, err_new
+            ex, ey, ep, err, e2 = fx, fy, fp, err_new, sq
         else:
             mu *= mu_up
         if not first:
@@ -329,9 +330,8 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
         hist.append(err)
         if window and it >= window and err > keep * hist[it - window]:
             return (a, b, c), STALLED, err, it
-        u0, u1, u2 = -s1 * (py - 0.0), -s2 * (py - y2), -s3 * (py - y3)
-        v0, v1, v2 = s1 * (px - 0.0), s2 * (px - x2), s3 * (px - x3)
-        e2 = ex * ex + ey * ey + ep * ep if pose else ex * ex + ey * ey
+        u0, u1, u2 = -s1 * py, -s2 * (py - y2), -s3 * (py - y3)  # (p − 0.0 is p)
+        v0, v1, v2 = s1 * px, s2 * (px - x2), s3 * (px - x3)
         lam2 = lam_fixed if fixed else 0.5 * e2 + bias  # LM's 0.0·e² + λ₀² is λ₀² (e finite)
         if lm or sig is not None:  # LM's μ·λ², or sigma's λ² (position targets only)
             lam2 = mu * lam2 if lm else sigma_lam2(sig, (u0, u1, u2), (v0, v1, v2))
