@@ -69,6 +69,7 @@ class ChainModel:
     _n: list[float] = field(init=False, repr=False, compare=False)
     _o: list[float] = field(init=False, repr=False, compare=False)
     _u: list[float] = field(init=False, repr=False, compare=False)
+    _axes: bool = field(init=False, repr=False, compare=False)  # e1, e2, u: signed unit axes
 
     @staticmethod
     def from_chain(chain: Chain) -> ChainModel:
@@ -93,7 +94,26 @@ class ChainModel:
         """End-effector (x [m], y [m], φ [rad]) of ``q`` in the chain's 2-D frame."""
         pin.forwardKinematics(self.model, self.data, np.asarray(q, dtype=np.float64))
         oMf = pin.updateFramePlacement(self.model, self.data, self.frame_id)
+        if self._axes:
+            return self._project_axes(oMf.homogeneous.tolist())
         return self._project(oMf.translation, oMf.rotation)
+
+    def _project_axes(self, h: list[list[float]]) -> tuple[float, float, float]:
+        """:meth:`_project` in floats, for a plane of signed unit axes (``_axes``): its bits.
+
+        Each dot product with a unit axis has one nonzero term at most, so it is that term
+        exactly, or +0.0 when every term is a zero; numpy's dot and matrix-vector product
+        sum from +0.0, and so does each sum here (``0.0 + …``).
+        """
+        (a1, a2, a3), (b1, b2, b3) = self._e1, self._e2
+        o1, o2, o3 = self._o
+        u1, u2, u3 = self._u
+        d1, d2, d3 = h[0][3] - o1, h[1][3] - o2, h[2][3] - o3
+        v1, v2, v3 = (0.0 + r[0] * u1 + r[1] * u2 + r[2] * u3 for r in h[:3])
+        phi = self.plane.tip_angle + math.atan2(
+            0.0 + b1 * v1 + b2 * v2 + b3 * v3, 0.0 + a1 * v1 + a2 * v2 + a3 * v3
+        )
+        return 0.0 + a1 * d1 + a2 * d2 + a3 * d3, 0.0 + b1 * d1 + b2 * d2 + b3 * d3, phi
 
     def fk_many(self, q: FloatArray) -> FloatArray:
         """(N, 3) :meth:`fk` of (N, nq) configurations: Pinocchio per row, projection vectorised."""
@@ -178,6 +198,9 @@ class ChainModel:
         self._n = [float(v) for v in pl.normal]
         self._o = [float(v) for v in pl.origin]
         self._u = [float(v) for v in pl.tip_axis]
+        self._axes = all(
+            sorted(abs(v) for v in w) == [0.0, 0.0, 1.0] for w in (self._e1, self._e2, self._u)
+        )
         self.lower = self.chain.lower
         self.upper = self.chain.upper
         self.full_circle = np.array(self.chain.full_circle, dtype=bool)

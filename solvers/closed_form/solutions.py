@@ -20,13 +20,14 @@ chain). ``boundary`` flags coincident branches.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ikcompare.models.arrays import FloatArray
-from ikcompare.solvers.core.angles import TWO_PI, angle_distance
+from ikcompare.solvers.core.angles import TWO_PI
 
 if TYPE_CHECKING:
     from ikcompare.models import Chain
@@ -46,11 +47,12 @@ def joint_distance(chain: Chain, a: FloatArray, b: FloatArray) -> float:
     return _distance(chain.revolute, [float(v) for v in a], [float(v) for v in b])
 
 
-def _distance(revolute: tuple[bool, ...], a: list[float], b: list[float]) -> float:
+def _distance(revolute: Sequence[bool], a: list[float], b: list[float]) -> float:
     """:func:`joint_distance` of plain floats (the same arithmetic, in the same order)."""
     total = 0.0
+    remainder = math.remainder
     for rev, x, y in zip(revolute, a, b, strict=True):
-        d = angle_distance(x, y) if rev else abs(x - y)
+        d = abs(remainder(x - y, TWO_PI)) if rev else abs(x - y)  # angle_distance, inlined
         total += d * d
     return math.sqrt(total)
 
@@ -196,8 +198,9 @@ class Branches:
     def nearest(self, chain: Chain, q: FloatArray) -> tuple[str | None, float]:
         """Label of, and joint distance to, the branch nearest ``q`` (None if none)."""
         best: tuple[str | None, float] = (None, math.inf)
-        rev = chain.revolute
-        qa = [float(v) for v in q]
+        rev = chain.compiled.revolute
+        plain = isinstance(q, np.ndarray) and q.dtype == np.float64
+        qa = q.tolist() if plain else [float(v) for v in q]
         for b in self.branches:
             d = _distance(rev, qa, b.q.tolist())
             if d < best[1]:
