@@ -165,3 +165,41 @@ def test_pinocchio_default_limits_trap_avoided(rr) -> None:
     assert np.all(np.isfinite(m.model.lowerPositionLimit))
     q = pin.randomConfiguration(m.model)
     assert np.all(np.isfinite(q))
+
+
+@pytest.mark.parametrize("name", ["rr", "rrr", "rp", "double_pendulum_simple"])
+def test_fk_in_floats_has_numpys_bits_on_a_plane_of_unit_axes(name: str) -> None:
+    """``fk``'s float projection (signed unit axes) against the numpy one, bit for bit: random
+    and special configurations (zeros, ±π/2, ±π), on the chain's plane and on 27 others with
+    axes of either sign, a shifted origin and a signed-zero tip angle."""
+    import dataclasses
+    import itertools
+    import struct
+
+    from ikcompare.models.chain_model import ChainModel
+
+    def bits(t: tuple[float, ...]) -> tuple[bytes, ...]:
+        return tuple(struct.pack("<d", v) for v in t)
+
+    chain = load_chain(name)
+    base = chain.build()
+    rng = np.random.default_rng(4)
+    special = [0.0, -0.0, math.pi / 2, -math.pi / 2, math.pi, -math.pi]
+    qs = [*rng.uniform(chain.lower, chain.upper, (300, chain.n))]
+    qs += [np.array(p) for p in itertools.product(special, repeat=chain.n)]
+    unit = [np.array(v, dtype=float) for v in ([1, 0, 0], [0, -1, 0], [-0.0, 0, -1])]
+    planes = [base.plane] + [
+        dataclasses.replace(base.plane, e1=a, e2=b, tip_axis=u, origin=rng.normal(size=3),
+                            tip_angle=float(rng.choice([0.0, -0.0, 1.2])))
+        for a, b, u in itertools.product(unit, repeat=3)
+    ]  # fmt: skip
+    checked = 0
+    for plane in planes:
+        m = ChainModel(chain, base.model, base.data, base.frame_id, plane)
+        assert m._axes
+        for q in qs[:: 1 if plane is base.plane else 7]:
+            pin.forwardKinematics(m.model, m.data, q)
+            o = pin.updateFramePlacement(m.model, m.data, m.frame_id)
+            assert bits(m.fk(q)) == bits(m._project(o.translation, o.rotation)), (plane, q)
+            checked += 1
+    assert checked > 1000
