@@ -14,6 +14,7 @@ from ikcompare.models import Joint, load_chain, make_chain
 from ikcompare.models.chain_file import load_chain_file
 from ikcompare.models.chain_model import EE_FRAME
 from ikcompare.models.exceptions import ChainError, ChainFileError, UnknownChainError
+from tests.helpers import quiet_robot
 
 angles = st.floats(-10.0, 10.0, allow_nan=False)
 
@@ -181,7 +182,7 @@ def test_fk_in_floats_has_numpys_bits_on_a_plane_of_unit_axes(name: str) -> None
     def bits(t: tuple[float, ...]) -> tuple[bytes, ...]:
         return tuple(struct.pack("<d", v) for v in t)
 
-    chain = load_chain(name)
+    chain = quiet_robot(name) if name.startswith("double") else load_chain(name)
     base = chain.build()
     rng = np.random.default_rng(4)
     special = [0.0, -0.0, math.pi / 2, -math.pi / 2, math.pi, -math.pi]
