@@ -93,14 +93,18 @@ class OsqpBackend(QPBackend):
             return [math.nan] * n
         inv = 1.0 / s
         P = qp.P
-        px = np.array([P[r][k] for k in range(n) for r in range(k + 1)])
-        cvec = np.array([v * inv for v in c])
-        lvec = np.array([-_INFTY if w < -_INFTY else w for w in [v * inv for v in qp.lb]])
-        uvec = np.array([_INFTY if w > _INFTY else w for w in [v * inv for v in qp.ub]])
-        ext = self._ext(n)
+        # one array for c, l, u and P's upper triangle, handed over as views of it
+        buf = np.array(
+            [v * inv for v in c]
+            + [-_INFTY if w < -_INFTY else w for w in [v * inv for v in qp.lb]]
+            + [_INFTY if w > _INFTY else w for w in [v * inv for v in qp.ub]]
+            + [P[r][k] for k in range(n) for r in range(k + 1)]
+        )
+        cvec, lvec, uvec, px = buf[:n], buf[n : 2 * n], buf[2 * n : 3 * n], buf[3 * n :]
+        ext = self._exts[n] if n in self._exts else self._ext(n)
         if ext is not None:
-            ext.update_data_vec(q=cvec, l=lvec, u=uvec)
-            ext.update_data_mat(P_x=px, P_i=None, A_x=None, A_i=None)
+            ext.update_data_vec(cvec, lvec, uvec)
+            ext.update_data_mat(px, None, None, None)
             ext.solve()
             status = ext.info.status_val
             x = ext.solution.x
