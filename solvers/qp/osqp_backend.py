@@ -80,7 +80,7 @@ class OsqpBackend(QPBackend):
 
         The vectors are scaled by :math:`1/\|c\|` in floats (the bits of numpy's
         elementwise product) and the bounds cut at ±1e30 as ``np.maximum`` and
-        ``np.minimum`` would (a NaN stays NaN); one array is made per vector.
+        ``np.minimum`` would (a NaN stays NaN); one array holds them and P's triangle.
         """
         c, n = qp.c, len(qp.c)
         ss = 0.0  # sum(v * v for v in c), in order
