@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -17,6 +18,7 @@ import numpy as np
 from ikcompare.compare.plan import RunSpec
 from ikcompare.compare.run import RunOutput, map_file, run_description, run_identity
 from ikcompare.folders import check_name, check_replaceable
+from ikcompare.forked import beside
 from ikcompare.models.arrays import FloatArray
 from ikcompare.provenance import provenance
 from ikcompare.report.atomic import staged_folder
@@ -133,7 +135,10 @@ def publish(
 
     ``out_dir`` is replaced only if it is absent, empty or an earlier report
     (:func:`ikcompare.folders.check_replaceable`); its name passes the report-name rule.
-    ``workers``: processes that draw the figures (the same files for any number).
+    ``workers``: processes that draw the figures (the same files for any number). With
+    more than one, the results file is written by a process of its own while the other
+    files and the report are made (:func:`ikcompare.forked.beside`): a million rows take
+    seconds to format and compress.
     """
     out_dir = Path(out_dir)
     check_name(out_dir.name, "report folder")
@@ -148,24 +153,40 @@ def publish(
             "timings.csv": timing_table(output.timings, n),
             "latency.csv": timing_table(latency, n, rows),
         }
-        save_table(tmp / RESULTS, output.rows, index="row")
-        for name in ("timings.csv", "latency.csv"):
-            save_table(tmp / name, written[name])
-        if output.branches:
-            written["branches.csv"] = Table.from_rows(BranchRow, output.branches, n)
-            (tmp / "branches.csv").write_text(write_table(written["branches.csv"]))
-        for name, data, cls in (
-            ("traces.csv", output.traces, TraceRow),
-            ("intervals.csv", output.intervals, IntervalRow),
-            ("family.csv", output.family, FamilyRow),
-        ):
-            if data:
-                (tmp / name).write_text(to_csv(data, cls, n))
-        maps = {map_file(dense): dense for dense in output.maps}
-        for name, dense in maps.items():
-            (tmp / name).write_bytes(map_bytes(dense))
-        doc = {**run_description(spec, output), "provenance": provenance(argv)}
-        (tmp / "run.json").write_text(json.dumps(doc, indent=2) + "\n")
-        render(tmp, written, workers, maps)  # the tables and maps as written, not parsed back
+        (tmp / RESULTS).touch()  # listed by the report while it is being written
+        results = partial(save_table, tmp / RESULTS, output.rows, index="row")
+        with beside(results, fork=workers > 1) as results_written:
+            _write_rest(spec, output, tmp, written, argv, workers)
+            results_written()
         keep_unchanged(tmp, out_dir)
     return out_dir
+
+
+def _write_rest(
+    spec: RunSpec,
+    output: RunOutput,
+    tmp: Path,
+    written: dict[str, Table[Any]],
+    argv: list[str],
+    workers: int,
+) -> None:
+    """Every file of the report but its results file, and the rendered report."""
+    n = spec.chain.n
+    for name in ("timings.csv", "latency.csv"):
+        save_table(tmp / name, written[name])
+    if output.branches:
+        written["branches.csv"] = Table.from_rows(BranchRow, output.branches, n)
+        (tmp / "branches.csv").write_text(write_table(written["branches.csv"]))
+    for name, data, cls in (
+        ("traces.csv", output.traces, TraceRow),
+        ("intervals.csv", output.intervals, IntervalRow),
+        ("family.csv", output.family, FamilyRow),
+    ):
+        if data:
+            (tmp / name).write_text(to_csv(data, cls, n))
+    maps = {map_file(dense): dense for dense in output.maps}
+    for name, dense in maps.items():
+        (tmp / name).write_bytes(map_bytes(dense))
+    doc = {**run_description(spec, output), "provenance": provenance(argv)}
+    (tmp / "run.json").write_text(json.dumps(doc, indent=2) + "\n")
+    render(tmp, written, workers, maps)  # the tables and maps as written, not parsed back

@@ -283,7 +283,7 @@ def _publish_all(items: list[Any], out: Path, workers: int | None) -> None:
 
     The last one is written and rendered in this process: nothing runs beside it, and
     handing its rows to a second process would hold them twice; its figures are drawn by
-    as many forked processes as the run has workers (:mod:`ikcompare.report.figures`). The
+    as many forked processes as the run has workers (:func:`ikcompare.forked.run_all`). The
     others' figures are drawn by their publisher alone, which runs beside the next report's
     latency sample: more processes there would take turns with the timed calls.
     """

@@ -23,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from ikcompare.forked import run_all
 from ikcompare.models.arrays import FloatArray
 from ikcompare.models.exceptions import ChainFileError
 from ikcompare.models.tolerances import Tolerances
@@ -31,7 +32,6 @@ from ikcompare.report import plots
 from ikcompare.report.agreement import qp_agreement
 from ikcompare.report.atomic import write_atomic
 from ikcompare.report.document import Doc, pct
-from ikcompare.report.figures import draw_all
 from ikcompare.report.findings import failure_causes, findings
 from ikcompare.report.recommend import recommendations
 from ikcompare.report.summary import (
@@ -616,7 +616,7 @@ def _plots_section(doc: Doc, f: ReportFiles, summary: dict[str, Any], workers: i
     """The plots section: every figure, drawn by up to ``workers`` processes."""
     doc.h(2, "Plots")
     figs = _figures(f)
-    drawn = draw_all([draw for draw, _ in figs], workers)
+    drawn = run_all([draw for draw, _ in figs], workers)
     for names, (_, caption) in zip(drawn, figs, strict=True):
         for name in [names] if isinstance(names, str) else names or []:
             if name:
@@ -811,7 +811,7 @@ def render(
     Read the files, summarise, write each section, write the documents. ``written``: the
     tables the caller has just written to the folder's table files, ``maps`` the maps
     (:func:`read_files`).
-    ``workers``: processes that draw the figures (:mod:`~ikcompare.report.figures`); the
+    ``workers``: processes that draw the figures (:func:`~ikcompare.forked.run_all`); the
     files are the same bytes for any number.
     """
     f = read_files(folder, written, maps)

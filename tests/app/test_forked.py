@@ -1,4 +1,6 @@
-"""A report's figures drawn side by side: the same files, in order, and no process left."""
+"""Jobs in forked processes: a report's figures side by side, its results file beside the rest.
+
+The same files, in order, and no process left."""
 
 from __future__ import annotations
 
@@ -11,9 +13,9 @@ import pytest
 
 from ikcompare.compare.plan import RunSpec
 from ikcompare.compare.run import run
+from ikcompare.forked import beside, can_fork, run_all
 from ikcompare.models import load_chain
 from ikcompare.publish import publish
-from ikcompare.report.figures import can_fork, draw_all
 from ikcompare.report.render import render
 
 pytestmark = pytest.mark.skipif(not can_fork(), reason="figures are drawn in forked processes")
@@ -61,12 +63,12 @@ def _square(k: int) -> int:
     return k * k
 
 
-def test_draw_all_keeps_the_jobs_order_and_runs_each_once_in_a_child() -> None:
+def test_run_all_keeps_the_jobs_order_and_runs_each_once_in_a_child() -> None:
     jobs = [lambda k=k: (_square(k), os.getpid()) for k in range(7)]
-    out = draw_all(jobs, workers=2)
+    out = run_all(jobs, workers=2)
     assert [v for v, _ in out] == [k * k for k in range(7)]
     assert os.getpid() not in {pid for _, pid in out}  # drawn in the forked processes
-    serial = draw_all(jobs, workers=1)
+    serial = run_all(jobs, workers=1)
     assert [v for v, _ in serial] == [k * k for k in range(7)]
     assert {pid for _, pid in serial} == {os.getpid()}
 
@@ -77,6 +79,57 @@ def test_a_failing_figure_raises_and_leaves_no_drawer() -> None:
 
     before = _children()
     with pytest.raises(ValueError, match="figure 2 cannot be drawn"):
-        draw_all([lambda: "a.png", broken, lambda: "c.png"], workers=2)
+        run_all([lambda: "a.png", broken, lambda: "c.png"], workers=2)
     assert _children() <= before
-    assert draw_all([lambda: "again.png"] * 3, workers=2) == ["again.png"] * 3  # usable again
+    assert run_all([lambda: "again.png"] * 3, workers=2) == ["again.png"] * 3  # usable again
+
+
+def test_beside_runs_the_job_in_a_child_while_the_block_goes_on() -> None:
+    before = _children()
+    with beside(lambda: (_square(9), os.getpid())) as wait:
+        assert _children() - before  # started before the block's own work
+        value, pid = wait()
+        assert wait() == (value, pid)  # waiting again gives the same result
+    assert value == 81
+    assert pid != os.getpid()
+    assert _children() <= before
+    with beside(lambda: (_square(4), os.getpid()), fork=False) as wait:
+        assert not _children() - before
+        assert wait() == (16, os.getpid())
+
+
+def test_beside_raises_the_jobs_error_and_an_error_in_the_block_ends_the_job(
+    tmp_path: Path,
+) -> None:
+    def broken() -> None:
+        raise OSError("no space left on the disk")
+
+    before = _children()
+    with pytest.raises(OSError, match="no space left"), beside(broken) as wait:
+        wait()
+    assert _children() <= before
+    flag = tmp_path / "flag"
+
+    def slow() -> None:
+        import time
+
+        time.sleep(5)
+        flag.write_text("the job outlived its block")
+
+    with pytest.raises(KeyError), beside(slow):
+        raise KeyError("the block failed")
+    assert _children() <= before  # killed at once, not waited for
+    assert not flag.exists()
+
+
+def test_a_report_written_beside_equals_one_written_in_turn(tmp_path: Path) -> None:
+    spec = RunSpec(
+        "rr_limited", load_chain("rr_limited"), ("dls", "qp"), n_legal=8, n_disc=8, grid=6,
+        basin_grid=5, n_random=1, basin_targets=2, starts=3, start_targets=2, prob_grid=3,
+    )  # fmt: skip
+    output = run(spec, workers=1, progress=False)
+    one = publish(spec, output, tmp_path / "one", ["test"], 1)
+    before = _children()
+    two = publish(spec, output, tmp_path / "two", ["test"], 2)
+    assert _children() <= before
+    assert _digests(one) == _digests(two)  # results.csv.gz and the listing of the files too
