@@ -1,11 +1,13 @@
-"""A Ctrl-C that no library can swallow: a flag beside the KeyboardInterrupt.
+"""A Ctrl-C or a SIGTERM that no library can swallow: a flag beside the KeyboardInterrupt.
 
-The executable installs :func:`on_sigint` as the SIGINT handler (unless SIGINT was
-ignored when it started, as for a shell's background job). It records the signal and
-raises KeyboardInterrupt as Python's own handler does. Should some library catch that
-exception (an import wrapped in ``except Exception``, say), :func:`checkpoint`, called
-between the units of a run (a chunk, a report), raises it again; a command that returns
-with the flag set is still interrupted. Standard library only.
+The executable installs :func:`on_signal` as the handler of SIGINT (a Ctrl-C) and of
+SIGTERM (``kill``, ``timeout``, a CI job cancelled), unless the signal was ignored when it
+started (SIGINT for a shell's background job). It records the signal and raises
+KeyboardInterrupt as Python's own SIGINT handler does, so that either ends a run the same
+way: pools end their workers, temporary folders are removed, the previous report stays.
+Should some library catch that exception (an import wrapped in ``except Exception``, say),
+:func:`checkpoint`, called between the units of a run (a chunk, a report), raises it again;
+a command that returns with the flag set is still interrupted. Standard library only.
 """
 
 from __future__ import annotations
@@ -17,15 +19,19 @@ from types import FrameType
 from typing import Any
 
 #: The exit status of an interrupted command (128 + SIGINT).
-EXIT_INTERRUPTED = 130
+EXIT_INTERRUPTED = 128 + signal.SIGINT
+#: The exit status of a command ended by SIGTERM (128 + SIGTERM).
+EXIT_TERMINATED = 128 + signal.SIGTERM
+#: The signals handled, and what the command says when one ends it.
+SIGNALS: dict[int, str] = {signal.SIGINT: "interrupted", signal.SIGTERM: "terminated"}
 
-_received = False
+_received = 0  # the first signal received (0: none)
 
 
-def on_sigint(signum: int, frame: FrameType | None) -> None:
-    """Record the Ctrl-C and raise KeyboardInterrupt."""
+def on_signal(signum: int, frame: FrameType | None) -> None:
+    """Record the signal (the first one) and raise KeyboardInterrupt."""
     global _received
-    _received = True
+    _received = _received or signum
     raise KeyboardInterrupt
 
 
@@ -43,15 +49,20 @@ def _unraisable(info: Any) -> None:
 
 
 def install() -> None:
-    """Make :func:`on_sigint` the SIGINT handler, unless SIGINT is ignored or handled."""
-    if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
-        signal.signal(signal.SIGINT, on_sigint)
-        sys.unraisablehook = _unraisable
+    """Make :func:`on_signal` the handler of SIGINT and SIGTERM where Python's is in place.
+
+    A signal that is ignored, or handled by someone else, is left as it is.
+    """
+    defaults = {signal.SIGINT: signal.default_int_handler, signal.SIGTERM: signal.SIG_DFL}
+    for signum, default in defaults.items():
+        if signal.getsignal(signum) is default:
+            signal.signal(signum, on_signal)
+    sys.unraisablehook = _unraisable
 
 
 def received() -> bool:
-    """Whether a Ctrl-C arrived (through :func:`on_sigint`)."""
-    return _received
+    """Whether a Ctrl-C or a SIGTERM arrived (through :func:`on_signal`)."""
+    return bool(_received)
 
 
 def checkpoint() -> None:
@@ -61,16 +72,20 @@ def checkpoint() -> None:
 
 
 def interrupted() -> int:
-    """Say ``ikcompare: interrupted`` once and return 130; SIGINT is ignored from here on.
+    """Say ``ikcompare: interrupted`` (or ``terminated``) once, return 130 (or 143).
+
+    SIGINT and SIGTERM are ignored from here on: a second one prints no traceback.
 
     Threads of a pool whose workers were killed may still report a closed pipe while
     the interpreter exits, so the process's own stderr then points at /dev/null (not
     a caller's capture, as in a test).
     """
+    signum = _received or signal.SIGINT  # a KeyboardInterrupt from Python's own handler
     if threading_is_main():
-        signal.signal(signal.SIGINT, signal.SIG_IGN)  # a second Ctrl-C: no traceback
+        for other in SIGNALS:  # a second Ctrl-C: no traceback
+            signal.signal(other, signal.SIG_IGN)
     _end_children()
-    print("ikcompare: interrupted", file=sys.stderr, flush=True)
+    print(f"ikcompare: {SIGNALS.get(signum, 'interrupted')}", file=sys.stderr, flush=True)
     if sys.stderr is sys.__stderr__ and sys.stderr is not None:
         try:
             devnull = os.open(os.devnull, os.O_WRONLY)
@@ -78,7 +93,7 @@ def interrupted() -> int:
             os.close(devnull)
         except (OSError, ValueError):
             pass
-    return EXIT_INTERRUPTED
+    return 128 + signum
 
 
 def _end_children() -> None:

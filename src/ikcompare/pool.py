@@ -2,12 +2,12 @@
 
 A pool's workers are told by the kernel to exit when the process that started
 them dies (Linux ``prctl(PR_SET_PDEATHSIG, SIGKILL)``), so a killed run leaves no
-live workers behind. They ignore SIGINT: a Ctrl-C (sent to the whole process group
-by a terminal) interrupts the parent alone, which then ends them. Used as a context
-manager (:func:`pool`), a pool left by an exception (a Ctrl-C, an error) kills its
-workers and waits for them, without waiting for their tasks, with further SIGINTs
-ignored while it does: one Ctrl-C ends a run within a fraction of a second, no
-worker left, no traceback from a second Ctrl-C.
+live workers behind. They ignore SIGINT and SIGTERM: a Ctrl-C (sent to the whole process
+group by a terminal), or a SIGTERM to the group, interrupts the parent alone, which then
+ends them. Used as a context manager (:func:`pool`), a pool left by an exception (a Ctrl-C,
+a SIGTERM, an error) kills its workers and waits for them, without waiting for their
+tasks, with further SIGINTs and SIGTERMs ignored while it does: one Ctrl-C ends a run
+within a fraction of a second, no worker left, no traceback from a second Ctrl-C.
 """
 
 from __future__ import annotations
@@ -22,6 +22,8 @@ from concurrent.futures import ProcessPoolExecutor
 from typing import Any
 
 PR_SET_PDEATHSIG = 1
+#: The signals the parent handles for its workers (:mod:`ikcompare.interrupt`).
+HANDLED = {signal.SIGINT, signal.SIGTERM}
 
 
 def _die_with_parent(parent: int) -> None:
@@ -32,7 +34,8 @@ def _die_with_parent(parent: int) -> None:
             libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
         except (OSError, AttributeError):  # pragma: no cover - no prctl: best effort
             pass
-    signal.signal(signal.SIGINT, signal.SIG_IGN)  # the parent handles a Ctrl-C
+    for signum in HANDLED:  # the parent handles both, and ends us
+        signal.signal(signum, signal.SIG_IGN)
     if os.getppid() != parent:  # the parent died before the call above
         os._exit(1)
 
@@ -41,7 +44,7 @@ class Pool(ProcessPoolExecutor):
     """A process pool bound to this process's life (see the module)."""
 
     def _spawn_process(self) -> None:
-        """Start one worker with SIGINT blocked meanwhile (delivered once it is started).
+        """Start one worker with SIGINT and SIGTERM blocked meanwhile (delivered after).
 
         A Ctrl-C that lands inside ``os.fork`` runs the handler in an at-fork callback,
         where Python can only print the KeyboardInterrupt as "Exception ignored" with a
@@ -50,7 +53,7 @@ class Pool(ProcessPoolExecutor):
         if threading.current_thread() is not threading.main_thread():
             super()._spawn_process()  # type: ignore[misc]
             return
-        old = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+        old = signal.pthread_sigmask(signal.SIG_BLOCK, HANDLED)
         try:
             super()._spawn_process()  # type: ignore[misc]
         finally:
@@ -69,13 +72,13 @@ class Pool(ProcessPoolExecutor):
 
 
 def stop_workers(executor: ProcessPoolExecutor) -> None:
-    """Kill ``executor``'s workers and reap them, with SIGINT ignored while it does.
+    """Kill ``executor``'s workers and reap them, with SIGINT and SIGTERM ignored meanwhile.
 
-    The previous SIGINT handler is restored afterwards: a Python session that used the
-    API keeps its Ctrl-C (the command line ignores SIGINT once it is exiting).
+    The previous handlers are restored afterwards: a Python session that used the API
+    keeps its Ctrl-C (the command line ignores both once it is exiting).
     """
     main = threading.current_thread() is threading.main_thread()
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN) if main else None
+    previous = {s: signal.signal(s, signal.SIG_IGN) for s in HANDLED} if main else {}
     try:
         processes = list(getattr(executor, "_processes", {}).values())
         for p in processes:
@@ -85,8 +88,8 @@ def stop_workers(executor: ProcessPoolExecutor) -> None:
         for p in processes:
             p.join(timeout=5)
     finally:
-        if main:
-            signal.signal(signal.SIGINT, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 def pool(workers: int) -> Pool:

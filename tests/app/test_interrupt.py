@@ -2,7 +2,8 @@
 
 A terminal sends SIGINT to the whole process group (workers included); ``kill -INT``
 to the main process alone. Both, at seeded random moments: during start-up, the run
-and the publishing of the report.
+and the publishing of the report. A SIGTERM (``kill``, ``timeout``, a cancelled CI job)
+ends it the same way, with exit 143.
 """
 
 from __future__ import annotations
@@ -51,13 +52,15 @@ def _group_alive(pgid: int) -> list[str]:
     return found
 
 
-def _interrupt(proc: subprocess.Popen[bytes], group: bool) -> tuple[bytes, float]:
+def _interrupt(
+    proc: subprocess.Popen[bytes], group: bool, signum: int = signal.SIGINT
+) -> tuple[bytes, float]:
     """SIGINT to ``proc``'s group (a terminal's Ctrl-C) or to it alone; ``(stderr, seconds)``."""
     sent = time.monotonic()
     if group:
-        os.killpg(proc.pid, signal.SIGINT)
+        os.killpg(proc.pid, signum)
     else:
-        os.kill(proc.pid, signal.SIGINT)
+        os.kill(proc.pid, signum)
     try:
         _, err = proc.communicate(timeout=10)
     finally:
@@ -75,8 +78,11 @@ def earlier(tmp_path_factory) -> Path:
     return out
 
 
-@pytest.mark.parametrize("k", range(10))
-def test_one_ctrl_c_ends_a_report_cleanly(earlier: Path, k: int) -> None:
+@pytest.mark.parametrize(
+    ("k", "signum"),
+    [(k, signal.SIGINT) for k in range(10)] + [(k, signal.SIGTERM) for k in range(10, 16)],
+)
+def test_one_ctrl_c_or_sigterm_ends_a_report_cleanly(earlier: Path, k: int, signum: int) -> None:
     before = _digest(earlier)
     delay = random.Random(k).uniform(0.05, 3.5)
     proc = subprocess.Popen(
@@ -87,12 +93,13 @@ def test_one_ctrl_c_ends_a_report_cleanly(earlier: Path, k: int) -> None:
         preexec_fn=_foreground,
     )
     time.sleep(delay)
-    err, took = _interrupt(proc, group=k % 2 == 0)
+    err, took = _interrupt(proc, group=k % 2 == 0, signum=signum)
     text = err.decode()
     why = f"signal at {delay:.2f} s, exit {proc.returncode} after {took:.2f} s: {text}"
-    assert proc.returncode == 130, why
+    assert proc.returncode == 128 + signum, why
     assert took < 2.0, why
-    assert text.endswith("ikcompare: interrupted\n") and "Traceback" not in text
+    said = "interrupted" if signum == signal.SIGINT else "terminated"
+    assert text.endswith(f"ikcompare: {said}\n") and "Traceback" not in text, why
     deadline = time.monotonic() + 2.0
     while _group_alive(proc.pid) and time.monotonic() < deadline:
         time.sleep(0.05)

@@ -2,7 +2,7 @@
 
 Only the standard library is imported here, so that a Ctrl-C during the start-up
 imports (numpy, Pinocchio: about 0.6 s) ends the process like one during a run: one
-line on stderr, exit status 130, no traceback.
+line on stderr, exit status 130, no traceback. A SIGTERM does the same, with exit 143.
 """
 
 from __future__ import annotations
@@ -12,11 +12,16 @@ import sys
 from collections.abc import Sequence
 
 from ikcompare import interrupt
-from ikcompare.interrupt import EXIT_INTERRUPTED, caused_by_interrupt, interrupted
+from ikcompare.interrupt import (
+    EXIT_INTERRUPTED,
+    EXIT_TERMINATED,
+    caused_by_interrupt,
+    interrupted,
+)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Import the command line and run it; a Ctrl-C at any moment is exit 130."""
+    """Import the command line and run it; a Ctrl-C at any moment is exit 130 (SIGTERM 143)."""
     interrupt.install()
     try:
         from ikcompare.cli.main import main as run
@@ -40,7 +45,7 @@ def run() -> None:
     pipe, so an interrupted process leaves with ``os._exit``.
     """
     code = main()
-    if code == EXIT_INTERRUPTED:
+    if code in (EXIT_INTERRUPTED, EXIT_TERMINATED):
         for stream in (sys.stdout, sys.stderr):
             try:
                 if stream is not None:
