@@ -24,6 +24,7 @@ from ikcompare.provenance import provenance
 from ikcompare.report.atomic import staged_folder
 from ikcompare.report.render import render
 from ikcompare.results.csv_io import RESULTS, save_table, to_csv, write_table
+from ikcompare.results.map_data import MapData
 from ikcompare.results.map_io import map_bytes
 from ikcompare.results.rows import (
     BranchRow,
@@ -122,10 +123,14 @@ def replaced_run(spec: RunSpec, folder: Path) -> list[str]:
 
 
 def timing_table(times_us: FloatArray, n: int, rows: np.ndarray | None = None) -> Table[TimingRow]:
-    """``timings.csv`` or ``latency.csv``: ``results.csv.gz`` row and wall time [µs] (1 ns)."""
-    times = [round(t, 3) for t in np.asarray(times_us, dtype=np.float64).tolist()]
-    at = np.arange(len(times), dtype=np.int64) if rows is None else np.asarray(rows, np.int64)
-    return Table(TimingRow, n, {"row": at, "time_us": np.array(times, dtype=np.float64)})
+    """``timings.csv`` or ``latency.csv``: ``results.csv.gz`` row and wall time [µs] (1 ns).
+
+    A time is rounded to whole nanoseconds, k/1000 µs (the double nearest it, so its text
+    is short); a time halfway between two nanoseconds may go either way.
+    """
+    times = np.rint(np.asarray(times_us, dtype=np.float64) * 1e3) / 1e3
+    at = np.arange(times.size, dtype=np.int64) if rows is None else np.asarray(rows, np.int64)
+    return Table(TimingRow, n, {"row": at, "time_us": times})
 
 
 def publish(
@@ -153,10 +158,11 @@ def publish(
             "timings.csv": timing_table(output.timings, n),
             "latency.csv": timing_table(latency, n, rows),
         }
+        maps = {map_file(dense): dense for dense in output.maps}
         (tmp / RESULTS).touch()  # listed by the report while it is being written
         results = partial(save_table, tmp / RESULTS, output.rows, index="row")
         with beside(results, fork=workers > 1) as results_written:
-            _write_rest(spec, output, tmp, written, argv, workers)
+            _write_rest(spec, output, tmp, written, argv, workers, maps)
             results_written()
         keep_unchanged(tmp, out_dir)
     return out_dir
@@ -169,6 +175,7 @@ def _write_rest(
     written: dict[str, Table[Any]],
     argv: list[str],
     workers: int,
+    maps: dict[str, MapData],
 ) -> None:
     """Every file of the report but its results file, and the rendered report."""
     n = spec.chain.n
@@ -184,7 +191,6 @@ def _write_rest(
     ):
         if data:
             (tmp / name).write_text(to_csv(data, cls, n))
-    maps = {map_file(dense): dense for dense in output.maps}
     for name, dense in maps.items():
         (tmp / name).write_bytes(map_bytes(dense))
     doc = {**run_description(spec, output), "provenance": provenance(argv)}

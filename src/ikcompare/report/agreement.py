@@ -38,6 +38,17 @@ def _keys(rows: Table[ResultRow], at: np.ndarray) -> list[tuple[Any, ...]]:
     return list(zip(*cols, strict=True))
 
 
+def _same_items(rows: Table[ResultRow], a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether rows ``a`` and ``b`` are the same items in the same order (their keys)."""
+    if a.size != b.size:
+        return False
+    return bool(
+        np.array_equal(rows["target_id"][a], rows["target_id"][b])
+        and np.array_equal(rows["guess"][a], rows["guess"][b])
+        and np.array_equal(rows["q0"][a], rows["q0"][b])
+    )
+
+
 def qp_agreement(rows: Table[ResultRow], run: dict[str, Any]) -> dict[str, Any]:
     """Per QP IK solver other than :data:`REFERENCE`, its agreement with it (see the module)."""
     entries = {e["solver"]: e for e in run["solvers"]}
@@ -50,22 +61,28 @@ def qp_agreement(rows: Table[ResultRow], run: dict[str, Any]) -> dict[str, Any]:
     ]
     revolute = np.array([j["type"] == "revolute" for j in run["chain"]["joints"]])
     ref_at = np.flatnonzero(rows["solver"] == REFERENCE)
-    ref = dict(zip(_keys(rows, ref_at), ref_at.tolist(), strict=True))
+    ref: dict[tuple[Any, ...], int] | None = None
     out: dict[str, Any] = {}
     for s in others:
         at = np.flatnonzero(rows["solver"] == s)
-        pairs = [(ref[k], i) for k, i in zip(_keys(rows, at), at.tolist(), strict=True) if k in ref]
-        if not pairs:
+        if _same_items(rows, ref_at, at):  # a run's solvers go through its items in turn
+            a, b = ref_at, at
+        else:  # a sample solver's rows, say: matched by their keys
+            if ref is None:
+                ref = dict(zip(_keys(rows, ref_at), ref_at.tolist(), strict=True))
+            keys = zip(_keys(rows, at), at.tolist(), strict=True)
+            pairs = [(ref[k], i) for k, i in keys if k in ref]
+            a = np.array([p[0] for p in pairs], dtype=np.int64)
+            b = np.array([p[1] for p in pairs], dtype=np.int64)
+        if not a.size:
             continue
-        a = np.array([p[0] for p in pairs], dtype=np.int64)
-        b = np.array([p[1] for p in pairs], dtype=np.int64)
         ok_a, ok_b = rows["success"][a], rows["success"][b]
         both = ok_a & ok_b
         dq = rows["q"][b[both]] - rows["q"][a[both]]
         dq[:, revolute] = (dq[:, revolute] + math.pi) % (2 * math.pi) - math.pi
         same = rows["branch"][a[both]] == rows["branch"][b[both]]
         out[s] = {
-            "runs": len(pairs),
+            "runs": int(a.size),
             "success_both": int(both.sum()),
             "success_reference_only": int((ok_a & ~ok_b).sum()),
             "success_other_only": int((ok_b & ~ok_a).sum()),

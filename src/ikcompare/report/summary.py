@@ -62,36 +62,88 @@ def shifted_geomean(values: Sequence[float] | FloatArray, shift: float = SHIFT_U
     return float(np.exp(np.mean(np.log(arr + shift))) - shift)
 
 
-def _per_value(fn: Callable[..., Any], *columns: np.ndarray, dtype: Any = object) -> np.ndarray:
-    """``fn`` of each row's values of ``columns``, computed once per distinct combination.
+#: Most combinations of coded values marked in an array (:func:`_per_value`); more: tuples.
+DENSE_COMBINATIONS = 1 << 24
+#: Coded values: (N,) each row's index among the distinct values, and those values.
+Coded = tuple[np.ndarray, list[Any]]
 
-    A report's text columns hold a few labels over a million rows, so the Python
-    function runs a few times and each row costs one dictionary look-up.
+
+def _codes(column: np.ndarray) -> Coded:
+    """``column`` coded by its distinct values (one dictionary look-up per row)."""
+    values = column.tolist()
+    index = {v: i for i, v in enumerate(dict.fromkeys(values))}
+    codes = np.fromiter(map(index.__getitem__, values), dtype=np.int64, count=len(values))
+    return codes, list(index)
+
+
+def _per_value(fn: Callable[..., Any], *coded: Coded, dtype: Any = object) -> np.ndarray:
+    """``fn`` of each row's values of coded columns, computed once per combination present.
+
+    A report's text columns hold a few labels over a million rows, so the Python function
+    runs a few times. The combinations are the codes' in mixed radix, at most the product
+    of the distinct counts; that product is small (labels), so the present ones are marked
+    in an array of that size instead of sorted.
     """
-    keys = list(zip(*(c.tolist() for c in columns), strict=True))
-    value = {key: fn(*key) for key in dict.fromkeys(keys)}
-    return np.array(list(map(value.__getitem__, keys)), dtype=dtype)
+    sizes = [len(distinct) for _, distinct in coded]
+    size = math.prod(sizes)
+    if size > DENSE_COMBINATIONS:  # many distinct values: the combinations as tuples
+        keys = list(zip(*(np.asarray(d, dtype=object)[c].tolist() for c, d in coded), strict=True))
+        value = {key: fn(*key) for key in dict.fromkeys(keys)}
+        return np.array(list(map(value.__getitem__, keys)), dtype=dtype)
+    combined = np.zeros(len(coded[0][0]), dtype=np.int64)
+    for (codes, _), n in zip(coded, sizes, strict=True):
+        combined = combined * n + codes
+    present = np.zeros(size, dtype=bool)
+    present[combined] = True
+    keys_at = np.flatnonzero(present)
+    values = []
+    for key in keys_at.tolist():
+        args = []
+        for (_, distinct), n in zip(reversed(coded), reversed(sizes), strict=True):
+            key, k = divmod(key, n)
+            args.append(distinct[k])
+        values.append(fn(*reversed(args)))
+    table = np.empty(size, dtype=dtype)
+    table[keys_at] = values
+    out: np.ndarray = table[combined]
+    return out
 
 
 def _legal_count(legal_branches: str) -> int:
     return legal_branches.count(";") + 1 if legal_branches else 0
 
 
-def _legal_counts(legal_branches: np.ndarray) -> np.ndarray:
-    """(N,) number of legal branch labels of each row (``;``-separated, "" for none)."""
-    return _per_value(_legal_count, legal_branches, dtype=int)
-
-
 def _is_legal(branch: str | None, legal_branches: str) -> bool:
     return branch is not None and bool(legal_branches) and branch in legal_branches.split(";")
 
 
-def _branch_is_legal(rows: Table[ResultRow]) -> np.ndarray:
-    """(N,) whether each row's branch is one of its target's legal branches."""
-    return _per_value(_is_legal, rows["branch"], rows["legal_branches"], dtype=bool)
+class _Selected:
+    """The rows of ``table`` selected by a mask, each column taken when it is first read.
+
+    A summary reads about half of a results table's columns: taking only those spares a
+    copy of the rest for every solver of a million-row run.
+    """
+
+    def __init__(self, table: Table[ResultRow] | _Selected, mask: np.ndarray) -> None:
+        """Rows ``mask`` of ``table``."""
+        self._table, self._mask = table, mask
+        self._taken: dict[str, np.ndarray] = {}
+        self._len = int(np.count_nonzero(mask))
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        """Column ``name`` of the selected rows."""
+        if name not in self._taken:
+            self._taken[name] = self._table[name][self._mask]
+        return self._taken[name]
+
+    def __len__(self) -> int:
+        """The number of selected rows."""
+        return self._len
 
 
-def _solver_summary(rows: Table[ResultRow], times: FloatArray, cols: dict[str, Any]) -> dict:
+def _solver_summary(
+    rows: Table[ResultRow] | _Selected, times: FloatArray, cols: dict[str, Any]
+) -> dict:
     """The summary entry of one solver's main-set rows (``rows``, ``times`` [µs])."""
     n = len(rows)
     feas = rows["target_class"] == "feasible"
@@ -103,8 +155,8 @@ def _solver_summary(rows: Table[ResultRow], times: FloatArray, cols: dict[str, A
     two_success = two_legal & success
     illegal_landing = one_legal & converged & (~within | ~cols["branch_legal"])
     branch = rows["branch"]
-    landed = branch[feas & success].tolist()
-    per_branch = _counts(str(b) for b in landed if b)
+    landed = Counter(branch[feas & success].tolist())
+    per_branch = dict(sorted((str(b), c) for b, c in landed.items() if b))
     failed = feas & ~success
     kinds, ok = cols["kind"][feas], success[feas]
     by_guess = {str(k): ok[kinds == k] for k in set(kinds.tolist())}
@@ -147,20 +199,21 @@ def summarise(
 ) -> dict[str, Any]:
     """The summary dictionary (written as ``summary.json``), from the rows' columns."""
     main_mask = np.isin(rows["target_set"], MAIN_SETS)
-    main = rows.take(main_mask)
+    main = rows if main_mask.all() else rows.take(main_mask)  # a copy only when needed
     times = np.asarray(timings, dtype=np.float64)[main_mask]
     ids, first = np.unique(main["target_id"], return_index=True)
     classes = _counts(main["target_class"][first].tolist())
+    legal = _codes(main["legal_branches"])  # ``;``-separated labels ("" for none)
     cols = {
-        "legal": _legal_counts(main["legal_branches"]),
-        "branch_legal": _branch_is_legal(main),
-        "kind": _per_value(guess_kind, main["guess"], main["legal_branches"]),
+        "legal": _per_value(_legal_count, legal, dtype=int),
+        "branch_legal": _per_value(_is_legal, _codes(main["branch"]), legal, dtype=bool),
+        "kind": _per_value(guess_kind, _codes(main["guess"]), legal),
     }
     per_solver: dict[str, dict[str, Any]] = {}
     for s in solvers:
         mine = main["solver"] == s
         sub = {k: v[mine] for k, v in cols.items()}
-        per_solver[s] = _solver_summary(main.take(mine), times[mine], sub)
+        per_solver[s] = _solver_summary(_Selected(main, mine), times[mine], sub)
     fastest = min(
         (
             float(v["time_shgeom_us"])
