@@ -12,13 +12,13 @@ and the task error are per row: a vectorised dot or ``hypot`` rounds differently
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 
 import numpy as np
 
 from ikcompare.compare.seam import seam_test
 from ikcompare.compare.targets import Target
-from ikcompare.compare.verify import verdict_columns
+from ikcompare.compare.verify import Seen, normalise, verdict_columns
 from ikcompare.models import Chain, ChainModel
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.results.rows import ResultRow
@@ -50,22 +50,24 @@ def item_columns(model: ChainModel, items: Sequence[Item]) -> dict[str, np.ndarr
         "guess_branch": column_array(
             "str", [s.nearest(chain, q0)[0] or "" for _, s, _, q0 in items]
         ),
-        "across_seam": column_array("bool", _seams(chain, items)),
+        "across_seam": _seams(chain, items),
         "q0": np.array([q0 for _, _, _, q0 in items], dtype=np.float64).reshape(
             len(items), chain.n
         ),
     }
 
 
-def _seams(chain: Chain, items: Sequence[Item]) -> list[bool]:
+def _seams(chain: Chain, items: Sequence[Item]) -> np.ndarray:
     """Per item, whether its guess is across ±π from every legal solution (one test per target)."""
-    tests: dict[int, Callable[[FloatArray], bool]] = {}
-    out = []
-    for target, sol, _, q0 in items:
-        test = tests.get(target.id)
-        if test is None:
-            test = tests[target.id] = seam_test(chain, sol)
-        out.append(test(q0))
+    starts = normalise(chain, np.array([q0 for _, _, _, q0 in items], dtype=np.float64))
+    rows: dict[int, list[int]] = {}
+    sols: dict[int, Solutions] = {}
+    for k, (target, sol, _, _) in enumerate(items):
+        rows.setdefault(target.id, []).append(k)
+        sols.setdefault(target.id, sol)
+    out = np.zeros(len(items), dtype=bool)
+    for tid, at in rows.items():
+        out[at] = seam_test(chain, sols[tid])(starts[at])
     return out
 
 
@@ -88,7 +90,8 @@ def chunk_table(
     per_item = item_columns(model, items)
     targets = [t.values for t, _, _, _ in items]
     sols = [s for _, s, _, _ in items]
-    per_solver = [verdict_columns(model, targets, sols, b, tolerances) for b in batches]
+    seen: Seen = {}  # a configuration two solvers reached for one item is verified once
+    per_solver = [verdict_columns(model, targets, sols, b, tolerances, seen) for b in batches]
     cols = {name: np.repeat(col, len(batches), axis=0) for name, col in per_item.items()}
     for name in per_solver[0]:
         cols[name] = interleave([v[name] for v in per_solver])

@@ -24,11 +24,16 @@ from ikcompare.solvers.closed_form.solutions import Branches, FloatArray, Soluti
 
 def across_seam(chain: Chain, sol: Solutions, q0: FloatArray) -> bool:
     """Whether every legal solution of ``sol`` is across ±π from ``q0`` (see the module)."""
-    return seam_test(chain, sol)(q0)
+    start = normalise(chain, np.asarray(q0, dtype=np.float64).reshape(1, -1))
+    return bool(seam_test(chain, sol)(start)[0])
 
 
-def seam_test(chain: Chain, sol: Solutions) -> Callable[[FloatArray], bool]:
-    """:func:`across_seam` of ``sol`` as a function of the start (the solutions wrapped once)."""
+def seam_test(chain: Chain, sol: Solutions) -> Callable[[FloatArray], np.ndarray]:
+    """:func:`across_seam` of ``sol`` for many starts at once (the solutions wrapped once).
+
+    The function takes (g, n) starts already normalised (:func:`~ikcompare.compare.verify.
+    normalise`) and returns (g,) booleans.
+    """
     circle = np.array(chain.full_circle, dtype=bool)
     if not circle.any():
         return _never
@@ -38,14 +43,15 @@ def seam_test(chain: Chain, sol: Solutions) -> Callable[[FloatArray], bool]:
         legal = [r for fam in sol.family for r in fam.representatives]
     if not legal:
         return _never
-    wrapped = [normalise(chain, np.asarray(q, dtype=np.float64)) for q in legal]
+    wrapped = normalise(chain, np.array(legal, dtype=np.float64).reshape(len(legal), -1))
 
-    def test(q0: FloatArray) -> bool:
-        start = normalise(chain, np.asarray(q0, dtype=np.float64))
-        return all(np.any(circle & (np.abs(w - start) > math.pi)) for w in wrapped)
+    def test(starts: FloatArray) -> np.ndarray:
+        far = circle & (np.abs(wrapped[None, :, :] - starts[:, None, :]) > math.pi)  # (g, k, n)
+        out: np.ndarray = far.any(axis=2).all(axis=1)
+        return out
 
     return test
 
 
-def _never(q0: FloatArray) -> bool:
-    return False
+def _never(starts: FloatArray) -> np.ndarray:
+    return np.zeros(len(starts), dtype=bool)

@@ -147,26 +147,44 @@ def verify(
     )
 
 
+#: What the verdict of one configuration for one item is: [error, φ, branch label]
+#: (the label is :data:`_UNSET` until a converged row asks for it).
+Seen = dict[tuple[int, bytes], list[Any]]
+_UNSET = object()
+
+
 def verdict_columns(
     model: ChainModel,
     targets: Sequence[Sequence[float]],
     sols: Sequence[Solutions],
     batch: BatchResult,
     tolerances: Tolerances,
+    seen: Seen | None = None,
 ) -> dict[str, np.ndarray]:
     """The verdict of one solver's results (``batch``) on ``targets``, as results columns.
 
     The one definition of the verdict (see the module): :func:`verify` is its one-row case.
     On arrays where that gives the same bits (normalising, limit violations, masks); Pinocchio's
     FK and the task error row by row (a vectorised dot or ``hypot`` rounds differently).
+
+    ``seen``: the FK, error and branch label of each (target index, configuration's bits)
+    verified so far, shared by the solvers of one chunk. Solvers often reach the very same
+    configuration from the same start (``dls`` and ``dls_restarts`` on a first-start
+    success: half of a default report's rows), and its verdict is then the same values.
     """
     chain = model.chain
     q = normalise(chain, np.asarray(batch.q, dtype=np.float64))
-    errors, phis = [], []
-    for target, qi in zip(targets, q, strict=True):
-        tip = model.fk(qi)  # as fk_error: the same scalar arithmetic
-        errors.append(task_space_of(target).error(target, tip))
-        phis.append(tip[2])
+    seen = {} if seen is None else seen
+    errors, phis, entries = [], [], []
+    for k, (target, qi) in enumerate(zip(targets, q, strict=True)):
+        key = (k, qi.tobytes())  # the bits: -0.0 and 0.0 differ in φ's atan2
+        entry = seen.get(key)
+        if entry is None:
+            tip = model.fk(qi)  # as fk_error: the same scalar arithmetic
+            entry = seen[key] = [task_space_of(target).error(target, tip), tip[2], _UNSET]
+        errors.append(entry[0])
+        phis.append(entry[1])
+        entries.append(entry)
     error = np.array(errors, dtype=np.float64)
     viol = limit_violations(q, chain.lower, chain.upper)
     converged = error <= tolerances.success
@@ -176,7 +194,10 @@ def verdict_columns(
     labels: list[str | None] = [None] * len(sols)
     legal: list[bool | None] = [None] * len(sols)
     for k in np.flatnonzero(converged).tolist():
-        labels[k] = sols[k].nearest(chain, q[k])[0]
+        entry = entries[k]
+        if entry[2] is _UNSET:
+            entry[2] = sols[k].nearest(chain, q[k])[0]
+        labels[k] = entry[2]
     for k, sol in enumerate(sols):
         if isinstance(sol, Family):
             legal[k] = bool(converged[k]) and sol.lands_legally(labels[k], phis[k], FAMILY_TOL)
