@@ -86,8 +86,9 @@ def _across(chain, sol, q0) -> bool:  # type: ignore[no-untyped-def]
     )
 
 
-def test_the_seam_column_is_the_definition_item_by_item() -> None:
-    _, model, items, _ = _chunk("rr_limited", ("dls",))
+@pytest.mark.parametrize("chain", ["rr", "rr_limited"])
+def test_the_seam_column_is_the_definition_item_by_item(chain: str) -> None:
+    _, model, items, _ = _chunk(chain, ("dls",))
     got = chunk_rows._seams(model.chain, items)
     want = [_across(model.chain, sol, q0) for _, sol, _, q0 in items]
     assert got.tolist() == want
