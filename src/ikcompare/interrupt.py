@@ -40,7 +40,7 @@ def _unraisable(info: Any) -> None:
 
     A KeyboardInterrupt raised where nothing can catch it (a weakref callback of the
     import machinery, a ``__del__``) is passed to this hook, which prints a traceback.
-    :func:`on_sigint` has recorded it, and :func:`checkpoint` raises it again, so it is
+    :func:`on_signal` has recorded it, and :func:`checkpoint` raises it again, so it is
     dropped quietly; anything else is printed as Python prints it.
     """
     if info.exc_type is KeyboardInterrupt and _received:
