@@ -170,7 +170,8 @@ def verdict_columns(
     ``seen``: the FK, error and branch label of each (target index, configuration's bits)
     verified so far, shared by the solvers of one chunk. Solvers often reach the very same
     configuration from the same start (``dls`` and ``dls_restarts`` on a first-start
-    success: half of a default report's rows), and its verdict is then the same values.
+    success: 51 % of the rows of ``report rr_limited``), and its verdict is then the
+    same values.
     """
     chain = model.chain
     q = normalise(chain, np.asarray(batch.q, dtype=np.float64))
