@@ -172,25 +172,23 @@ def _start_function(
 
 
 def _qp_step(
-    cfg: _Config, q: Q3, u: Q3, v: Q3, s: Q3, e: tuple[float, ...], lam2: float
-) -> Q3 | None:
+    cfg: _Config, q0: float, q1: float, q2: float, u0: float, u1: float, u2: float,
+    v0: float, v1: float, v2: float, e0: float, e1: float, e2: float | None, lam2: float,
+) -> Q3 | None:  # fmt: skip
     """:meth:`QPMethod.step`'s QP: the exact box QP, or the external backend (None: failed).
 
     The QP with ``build_qp``'s arithmetic, after the shortcut (the damped step, taken by
-    the loop if it respects every bound) did not apply or is off; ``e``: (ex, ey) or
-    (ex, ey, eφ).
+    the loop if it respects every bound) did not apply or is off; at ``q``, with the
+    Jacobian's rows ``u`` and ``v`` (and the joints' signs for the angle row) and the error
+    (e0, e1) or (e0, e1, e2) (``e2`` None for position targets). Plain floats in: no
+    tuple is built for the call.
     """
-    pose = len(e) == 3
     step_max = cfg.step_max
     (lo0, hi0, circ0), (lo1, hi1, circ1), (lo2, hi2, circ2) = cfg.bounds
-    q0, q1, q2 = q
     # build_qp's P = JᵀJ + λ²I (entry (r, c) = column r · column c, summed row by row)
     # and c = −Jᵀe, written out; P as its upper triangle
-    u0, u1, u2 = u
-    v0, v1, v2 = v
-    if pose:
-        s0, s1, s2 = s
-        e0, e1, e2 = e
+    if e2 is not None:
+        (_, s0, _, _), (_, s1, _, _), (_, s2, _, _) = cfg.joints
         p = (
             u0 * u0 + v0 * v0 + s0 * s0 + lam2,
             u0 * u1 + v0 * v1 + s0 * s1,
@@ -202,7 +200,6 @@ def _qp_step(
         cv = (-(u0 * e0 + v0 * e1 + s0 * e2), -(u1 * e0 + v1 * e1 + s1 * e2),
               -(u2 * e0 + v2 * e1 + s2 * e2))  # fmt: skip
     else:
-        e0, e1 = e
         p = (
             u0 * u0 + v0 * v0 + lam2,
             u0 * u1 + v0 * v1,
@@ -345,8 +342,8 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
                 and abs(dq[1]) <= step_max and (bc1 or bl1 <= b + dq[1] <= bh1)
                 and abs(dq[2]) <= step_max and (bc2 or bl2 <= c + dq[2] <= bh2)
             ):  # fmt: skip
-                e3 = (ex, ey, ep) if pose else (ex, ey)
-                dq = _qp_step(cfg, (a, b, c), (u0, u1, u2), (v0, v1, v2), signs, e3, lam2)
+                dq = _qp_step(cfg, a, b, c, u0, u1, u2, v0, v1, v2, ex, ey, ep if pose else None,
+                              lam2)  # fmt: skip
                 if dq is None:
                     return (a, b, c), QP_FAILED, err, it
         elif dq is None:  # singular and undamped: no step

@@ -9,11 +9,13 @@ the bounds it violates, then one active-set correction. Each face's minimiser, t
 feasibility slack, the gradient :math:`g = P x + c` and the KKT test use the same
 operations in the same order as the general code, so a face that passes here gives
 its bits; when neither guess passes, the general code enumerates the faces (16 of the
-10,077 QPs of 1,000 RRR pose solves). The guessed path is one function on locals: no
-helper call, list or tuple but its result, and the two guesses unrolled. This is most
-of the QP solver's time on a three-joint chain: 3.05 → 2.25 µs per QP (on those 10,077
-QPs, old and new code alternating; 13.1–16.6 µs with a helper call per test, 7.8–9.2 µs
-with the face and the slack as helpers, in an earlier and slower phase of the machine).
+10,077 QPs of 1,000 RRR pose solves). The guessed path is written out on locals, with
+one call for the guesses after the free face and no list or tuple but the guesses'
+bounds and the result. This is most of the QP solver's time on a three-joint chain:
+3.02 → 2.46 µs per QP (those 10,077 QPs, old and new code alternating), from a guess
+loop with the face and the slack as helpers and a list of the faces tried (13.1–16.6 µs
+with a helper call per test, 7.8–9.2 µs with those helpers, in an earlier and slower
+phase of the machine).
 """
 
 from __future__ import annotations
@@ -24,6 +26,8 @@ from ikcompare.solvers.qp.box_qp import FEASIBLE_TOL, solve_box_qp_small
 
 Vec3 = tuple[float, float, float]
 Sym3 = tuple[float, float, float, float, float, float]  # p00, p01, p02, p11, p12, p22
+#: The widened bounds and the sign tolerance: lo0, lo1, lo2, hi0, hi1, hi2, gtol.
+Widened = tuple[float, float, float, float, float, float, float]
 
 
 def solve_box_qp3(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool = False) -> Vec3 | None:
@@ -87,6 +91,25 @@ def solve_box_qp3(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool = False)
     f0 = -1 if x0 < lo0 else 1 if x0 > hi0 else 0
     f1 = -1 if x1 < lo1 else 1 if x1 > hi1 else 0
     f2 = -1 if x2 < lo2 else 1 if x2 > hi2 else 0
+    got = _guessed(p, c, lb, ub, (lo0, lo1, lo2, hi0, hi1, hi2, gtol), f0, f1, f2)
+    return _enumerate(p, c, lb, ub, skip_free) if got is None else got
+
+
+def _guessed(
+    p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, widened: Widened, f0: int, f1: int, f2: int
+) -> Vec3 | None:
+    """The first guessed face ``(f0, f1, f2)`` and its one correction (None: neither passed).
+
+    ``widened``: the bounds widened by the slack and the sign tolerance (``lo``, ``hi``,
+    ``gtol``). A face tried before (the free one, the first) ends the guesses.
+    """
+    p00, p01, p02, p11, p12, p22 = p
+    c0, c1, c2 = c
+    l0, l1, l2 = lb
+    u0, u1, u2 = ub
+    lo0, lo1, lo2, hi0, hi1, hi2, gtol = widened
+    isfinite = math.isfinite
+    x0 = x1 = x2 = 0.0
     for second in (False, True):
         # the face's minimiser: the active variables at their bound; the free rows solve
         # P_FF x_F = -(c_F + P_FA x_A), the right-hand side summed over the active
@@ -148,7 +171,7 @@ def solve_box_qp3(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool = False)
         if not (n0 or n1 or n2) or (n0 == f0 and n1 == f1 and n2 == f2):
             break
         f0, f1, f2 = n0, n1, n2
-    return _enumerate(p, c, lb, ub, skip_free)
+    return None
 
 
 def _enumerate(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool) -> Vec3 | None:
