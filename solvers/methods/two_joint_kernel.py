@@ -24,9 +24,10 @@ Tests check it against the general loop, configuration by configuration.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 from ikcompare.models.arrays import TWO_PI
 from ikcompare.solvers.core.damping import sigma_lam2, sigma_options
@@ -42,6 +43,7 @@ from ikcompare.solvers.core.stop_rule import VANISH
 from ikcompare.solvers.methods.kernel_starts import Kernel, Q, make_solve
 
 if TYPE_CHECKING:
+    from ikcompare.solvers.core.damping import DampingOptions
     from ikcompare.solvers.core.kinematics import PlanarKinematics
     from ikcompare.solvers.core.loop_options import LoopOptions
     from ikcompare.solvers.core.problem import JointBox
@@ -108,12 +110,7 @@ def make_kernel(
     ``backend``: a QP method's backend object (None or the exact one: the written-out box QP).
     """
     backend = external_backend(backend)
-    one = _start_function(kin, limits, opt, loop, backend)
-
-    def start(t: Sequence[float], q: tuple[float, ...], cap: int) -> tuple[Q, str, float, int]:
-        a, b, status, err, its = one(t[0], t[1], q[0], q[1], cap)
-        return (a, b), status, err, its
-
+    start = _start_function(kin, limits, opt, loop, backend)
     limited = getattr(opt, "limits", "project") == "project"
     name_of = backend_name(opt, backend)
     kernel = make_solve(
@@ -179,24 +176,7 @@ def damping_rule(
     return False, opt.damping in ("fixed", "none"), opt.damping_bias, lam0, (1.0,) * 4
 
 
-#: One start's result: (q1, q2, status, error, iterations).
-StartOut = tuple[float, float, str, float, int]
 cos, sin, sqrt, isfinite = math.cos, math.sin, math.sqrt, math.isfinite
-
-
-def _step(
-    j00: float, j01: float, j10: float, j11: float, ex: float, ey: float, lam2: float
-) -> tuple[float, float] | None:
-    """The damped step ``J^T (J J^T + λ² I)^{-1} e`` of two joints (None: singular)."""
-    a00 = j00 * j00 + j01 * j01 + lam2
-    a11 = j10 * j10 + j11 * j11 + lam2
-    a01 = j00 * j10 + j01 * j11
-    det = a00 * a11 - a01 * a01
-    if det == 0.0:
-        return None
-    w0 = (a11 * ex - a01 * ey) / det
-    w1 = (a00 * ey - a01 * ex) / det
-    return j00 * w0 + j10 * w1, j01 * w0 + j11 * w1
 
 
 def _qp_step_function(
@@ -243,8 +223,41 @@ def _qp_step_function(
     return step
 
 
-#: ``start(x, y, q1, q2, cap) -> (q1, q2, status, error, iterations)``.
-Start = Callable[[float, float, float, float, int], tuple[float, float, str, float, int]]
+#: ``start(target, q, cap) -> ((q1, q2), status, error, iterations)``: one start.
+Start = Callable[[Sequence[float], Sequence[float], int], tuple[Q, str, float, int]]
+
+
+class _Config(NamedTuple):
+    """What one start needs of the chain, the method and the loop, in plain floats.
+
+    A tuple, so that a start takes it apart into locals in one step.
+    """
+
+    l1: float
+    l2: float
+    s1: float
+    s2: float
+    o1: float
+    o2: float
+    limited: bool  # the iterate projected onto the box (full-circle joints wrapped)
+    lm: bool
+    fixed: bool  # λ² (before LM's μ) is lam_fixed; else ½‖e‖² + bias
+    bias: float
+    lam_fixed: float
+    mu: tuple[float, ...]  # (μ₀, μ_up, μ_down, μ_min)
+    sig: DampingOptions | None  # sigma damping's options (None: the rule above)
+    tol: float
+    window: int
+    keep: float  # 1 − stall_ratio
+    step_max: float
+    qp: Any  # QP IK's step past its shortcut (None: DLS or LM)
+    damped: bool  # the damped step is computed (DLS, LM, QP's shortcut)
+    lo1: float
+    lo2: float
+    hi1: float
+    hi2: float
+    w1: bool  # joint 1 wrapped (full circle)
+    w2: bool
 
 
 def _start_function(
@@ -254,74 +267,100 @@ def _start_function(
     loop: LoopOptions,
     backend: QPBackend | None = None,
 ) -> Start:
-    """``start(x, y, q1, q2, cap) -> (q1, q2, status, error, iterations)``: one start."""
+    """One start of the loop (:func:`_start`) on this chain and configuration."""
     (l1, l2), (s1, s2), (o1, o2) = (kin.lengths.tolist(), kin.signs.tolist(), kin.offsets.tolist())
-    limited, clip = getattr(opt, "limits", "project") == "project", _clipper(limits)
-    lm, fixed, bias, lam_fixed, (mu_init, mu_up, mu_down, mu_min) = damping_rule(opt)
-    sig = sigma_options(opt)  # None: damping_rule's λ²
-    tol, window, keep, step_max = loop.tol, loop.stall_window, 1.0 - loop.stall_ratio, loop.step_max
+    lm, fixed, bias, lam_fixed, mu = damping_rule(opt)
+    step_max = loop.step_max
     qp = _qp_step_function(limits, opt, step_max, backend)  # None: DLS or LM
-    damped = qp is None or bool(getattr(opt, "shortcut", False))  # DLS, LM, QP's shortcut
     (lo1, lo2), (hi1, hi2), (w1, w2) = limits.lo, limits.hi, limits.circ
+    cfg = _Config(
+        l1, l2, s1, s2, o1, o2,
+        getattr(opt, "limits", "project") == "project",
+        lm, fixed, bias, lam_fixed, mu,
+        sigma_options(opt),
+        loop.tol, loop.stall_window, 1.0 - loop.stall_ratio, step_max,
+        qp,
+        qp is None or bool(getattr(opt, "shortcut", False)),
+        lo1, lo2, hi1, hi2, bool(w1), bool(w2),
+    )  # fmt: skip
+    return functools.partial(_start, cfg)
 
-    def start(tx: float, ty: float, a: float, b: float, cap: int) -> StartOut:
-        hist: list[float] = []
-        mu = mu_init
-        t1 = s1 * a + o1
-        t12 = t1 + (s2 * b + o2)  # the planar kinematics' sum, in its order
-        c1, n1 = cos(t1), sin(t1)
-        px = l1 * c1 + l2 * cos(t12)
-        py = l1 * n1 + l2 * sin(t12)
-        ex, ey = tx - px, ty - py
-        err = sqrt(ex * ex + ey * ey)
-        it = 0
-        while True:
-            if not isfinite(err) or err <= tol or it == cap:  # stop_rule.error_status
-                code = MAX_ITERATIONS if err > tol else CONVERGED
-                return a, b, code if isfinite(err) else NON_FINITE, err, it
-            hist.append(err)
-            if window and it >= window and err > keep * hist[it - window]:  # stop_rule.stalled
-                return a, b, STALLED, err, it
-            # Jacobian rows as the planar kinematics computes them (axis of joint 2 at l1 u(θ1))
-            j00, j01 = -s1 * py, -s2 * (py - l1 * n1)
-            j10, j11 = s1 * px, s2 * (px - l1 * c1)
-            lam2 = lam_fixed if fixed else 0.5 * (ex * ex + ey * ey) + bias
-            if lm:
-                lam2 = mu * lam2
-            elif sig is not None:
-                lam2 = sigma_lam2(sig, (j00, j01), (j10, j11))
-            d = _step(j00, j01, j10, j11, ex, ey, lam2) if damped else None  # the damped step
-            if qp is not None and not (d is not None and (
-                abs(d[0]) <= step_max and abs(d[1]) <= step_max
-                and (w1 or lo1 <= a + d[0] <= hi1) and (w2 or lo2 <= b + d[1] <= hi2)
-            )):  # fmt: skip
-                d = qp(a, b, j00, j01, j10, j11, ex, ey, lam2)  # QP IK past its shortcut
-                if d is None:
-                    return a, b, QP_FAILED, err, it
-            elif d is None:  # singular and undamped (LM, Chan's rule): no step
-                return a, b, NON_FINITE, err, it
+
+def _start(
+    cfg: _Config, t: Sequence[float], q: Sequence[float], cap: int
+) -> tuple[Q, str, float, int]:
+    r"""One start from ``q`` to ``t`` (≤ ``cap`` steps), the general loop's bits.
+
+    The damped step :math:`J^T (J J^T + \lambda^2 I)^{-1} e` and the projection are written
+    into the loop: at a microsecond per iteration, a call each was a fifth of it.
+    """
+    (l1, l2, s1, s2, o1, o2, limited, lm, fixed, bias, lam_fixed, (mu, mu_up, mu_down, mu_min),
+     sig, tol, window, keep, step_max, qp, damped, lo1, lo2, hi1, hi2, w1, w2) = cfg  # fmt: skip
+    tx, ty, a, b = t[0], t[1], q[0], q[1]
+    hist: list[float] = []
+    t1 = s1 * a + o1
+    t12 = t1 + (s2 * b + o2)  # the planar kinematics' sum, in its order
+    c1, n1 = cos(t1), sin(t1)
+    px = l1 * c1 + l2 * cos(t12)
+    py = l1 * n1 + l2 * sin(t12)
+    ex, ey = tx - px, ty - py
+    err = sqrt(ex * ex + ey * ey)
+    it = 0
+    d0 = d1 = 0.0
+    while True:
+        if not isfinite(err) or err <= tol or it == cap:  # stop_rule.error_status
+            code = MAX_ITERATIONS if err > tol else CONVERGED
+            return (a, b), code if isfinite(err) else NON_FINITE, err, it
+        hist.append(err)
+        if window and it >= window and err > keep * hist[it - window]:  # stop_rule.stalled
+            return (a, b), STALLED, err, it
+        # Jacobian rows as the planar kinematics computes them (axis of joint 2 at l1 u(θ1))
+        j00, j01 = -s1 * py, -s2 * (py - l1 * n1)
+        j10, j11 = s1 * px, s2 * (px - l1 * c1)
+        lam2 = lam_fixed if fixed else 0.5 * (ex * ex + ey * ey) + bias
+        if lm:
+            lam2 = mu * lam2
+        elif sig is not None:
+            lam2 = sigma_lam2(sig, (j00, j01), (j10, j11))
+        stepped = False  # the damped step, unless singular (det = 0)
+        if damped:
+            a00 = j00 * j00 + j01 * j01 + lam2
+            a11 = j10 * j10 + j11 * j11 + lam2
+            a01 = j00 * j10 + j01 * j11
+            det = a00 * a11 - a01 * a01
+            if det != 0.0:
+                r0, r1 = (a11 * ex - a01 * ey) / det, (a00 * ey - a01 * ex) / det
+                d0, d1, stepped = j00 * r0 + j10 * r1, j01 * r0 + j11 * r1, True
+        if qp is not None and not (stepped and (
+            abs(d0) <= step_max and abs(d1) <= step_max
+            and (w1 or lo1 <= a + d0 <= hi1) and (w2 or lo2 <= b + d1 <= hi2)
+        )):  # fmt: skip
+            d = qp(a, b, j00, j01, j10, j11, ex, ey, lam2)  # QP IK past its shortcut
+            if d is None:
+                return (a, b), QP_FAILED, err, it
             d0, d1 = d
-            norm = sqrt(d0 * d0 + d1 * d1)
-            if not norm > VANISH or not isfinite(norm):  # a NaN norm is not finite
-                return a, b, STALLED if isfinite(norm) else NON_FINITE, err, it
-            k = step_max / norm if norm > step_max else 1.0  # (k·d is d when k = 1)
-            na, nb = (a + k * d0, b + k * d1) if k != 1.0 else (a + d0, b + d1)
-            if limited:
-                na, nb = clip(na, nb)
-            u1 = s1 * na + o1
-            u12 = u1 + (s2 * nb + o2)
-            k1, m1 = cos(u1), sin(u1)
-            qx = l1 * k1 + l2 * cos(u12)
-            qy = l1 * m1 + l2 * sin(u12)
-            fx, fy = tx - qx, ty - qy
-            err_new = sqrt(fx * fx + fy * fy)
-            # LM keeps a step that lowers ‖e‖² (LMMethod.accept: dot's order)
-            if not lm or fx * fx + fy * fy < ex * ex + ey * ey:
-                if lm:
-                    mu = max(mu * mu_down, mu_min)
-                a, b, c1, n1, px, py, ex, ey, err = na, nb, k1, m1, qx, qy, fx, fy, err_new
-            else:
-                mu *= mu_up
-            it += 1
-
-    return start
+        elif not stepped:  # singular and undamped (LM, Chan's rule): no step
+            return (a, b), NON_FINITE, err, it
+        norm = sqrt(d0 * d0 + d1 * d1)
+        if not norm > VANISH or not isfinite(norm):  # a NaN norm is not finite
+            return (a, b), STALLED if isfinite(norm) else NON_FINITE, err, it
+        k = step_max / norm if norm > step_max else 1.0  # (k·d is d when k = 1)
+        na, nb = (a + k * d0, b + k * d1) if k != 1.0 else (a + d0, b + d1)
+        if limited:  # JointBox.project_list
+            na = lo1 + (na - lo1) % TWO_PI if w1 else lo1 if na < lo1 else hi1 if na > hi1 else na
+            nb = lo2 + (nb - lo2) % TWO_PI if w2 else lo2 if nb < lo2 else hi2 if nb > hi2 else nb
+        u1 = s1 * na + o1
+        u12 = u1 + (s2 * nb + o2)
+        k1, m1 = cos(u1), sin(u1)
+        qx = l1 * k1 + l2 * cos(u12)
+        qy = l1 * m1 + l2 * sin(u12)
+        fx, fy = tx - qx, ty - qy
+        err_new = sqrt(fx * fx + fy * fy)
+        # LM keeps a step that lowers ‖e‖² (LMMethod.accept: dot's order)
+        if not lm or fx * fx + fy * fy < ex * ex + ey * ey:
+            if lm:
+                mu = max(mu * mu_down, mu_min)
+            a, b, c1, n1, px, py, ex, ey, err = na, nb, k1, m1, qx, qy, fx, fy, err_new
+        else:
+            mu *= mu_up
+        it += 1
