@@ -20,8 +20,10 @@ the damped step when it respects every bound, else the box QP of ``build_qp`` so
 in its order (:meth:`PlanarKinematics.fk_jacobian_lists`, :meth:`IKProblem.residual`,
 :func:`damping_lam2`, :func:`dls_step`, :func:`small_linalg.sym_solve`), so a kernel
 solve and a general solve give the same bits; a property test pins them together.
-Nothing is allocated per iteration but the stall history; no call leaves the
-function but ``cos``, ``sin``, ``sqrt`` and ``round``.
+Nothing is allocated per iteration but the stall history and the step's tuple; the
+calls that leave the loop are ``cos``, ``sin``, ``sqrt``, ``round``, the damped step
+(:func:`_step_pose`, :func:`_step_position`) and the QP. The projection is written into
+the loop (0.94–0.96× per ``dls`` solve against a call to ``_projector``'s function).
 """
 
 from __future__ import annotations
@@ -318,8 +320,7 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
             ex, ey, ep, err, e2 = fx, fy, fp, err_new, sq
         else:
             mu *= mu_up
-        if not first:
-            it += 1
+        it += not first  # the first pass evaluates q itself: no iteration
         first = False
         if not isfinite(err) or err <= tol or it == cap:  # stop_rule.error_status, inlined
             code = MAX_ITERATIONS if err > tol else CONVERGED
@@ -354,5 +355,7 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
             return (a, b, c), STALLED if isfinite(norm) else NON_FINITE, err, it
         k = step_max / norm if norm > step_max else 1.0
         na, nb, nc = (a + k * d0, b + k * d1, c + k * d2) if k != 1.0 else (a + d0, b + d1, c + d2)
-        if project is not None:
-            na, nb, nc = project(na, nb, nc)
+        if project is not None:  # JointBox.project_list
+            na = bl0 + (na - bl0) % TWO_PI if bc0 else bl0 if na < bl0 else bh0 if na > bh0 else na
+            nb = bl1 + (nb - bl1) % TWO_PI if bc1 else bl1 if nb < bl1 else bh1 if nb > bh1 else nb
+            nc = bl2 + (nc - bl2) % TWO_PI if bc2 else bl2 if nc < bl2 else bh2 if nc > bh2 else nc
