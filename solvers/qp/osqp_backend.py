@@ -38,6 +38,8 @@ SETTINGS: dict[str, object] = {
 }
 _OK = (osqp.SolverStatus.OSQP_SOLVED, osqp.SolverStatus.OSQP_SOLVED_INACCURATE)
 _INFTY = 1e30  # OSQP_INFTY: bounds beyond it are infinite
+#: One buffer and its views c, l, u and P's upper triangle.
+_Views = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
 class OsqpBackend(QPBackend):
@@ -49,6 +51,7 @@ class OsqpBackend(QPBackend):
         """No problem is set up until the first solve."""
         self._solvers: dict[int, osqp.OSQP] = {}
         self._exts: dict[int, Any] = {}
+        self._buffers: dict[int, _Views] = {}
 
     def _solver(self, n: int) -> osqp.OSQP:
         if n not in self._solvers:
@@ -75,6 +78,16 @@ class OsqpBackend(QPBackend):
             self._exts[n] = ext if ok else None
         return self._exts[n]
 
+    def _buffer(self, n: int) -> _Views:
+        """One array for c, l, u and P's upper triangle, and its four views (kept per size).
+
+        OSQP copies what an update hands it, so the array is refilled for every solve.
+        """
+        if n not in self._buffers:
+            buf = np.empty(3 * n + n * (n + 1) // 2)
+            self._buffers[n] = (buf, buf[:n], buf[n : 2 * n], buf[2 * n : 3 * n], buf[3 * n :])
+        return self._buffers[n]
+
     def solve(self, qp: QPStep) -> list[float] | None:
         r"""Solve the scaled QP; None unless OSQP reports it solved.
 
@@ -93,14 +106,13 @@ class OsqpBackend(QPBackend):
             return [math.nan] * n
         inv = 1.0 / s
         P = qp.P
-        # one array for c, l, u and P's upper triangle, handed over as views of it
-        buf = np.array(
+        buf, cvec, lvec, uvec, px = self._buffers[n] if n in self._buffers else self._buffer(n)
+        buf[:] = (
             [v * inv for v in c]
             + [-_INFTY if w < -_INFTY else w for w in [v * inv for v in qp.lb]]
             + [_INFTY if w > _INFTY else w for w in [v * inv for v in qp.ub]]
             + [P[r][k] for k in range(n) for r in range(k + 1)]
         )
-        cvec, lvec, uvec, px = buf[:n], buf[n : 2 * n], buf[2 * n : 3 * n], buf[3 * n :]
         ext = self._exts[n] if n in self._exts else self._ext(n)
         if ext is not None:
             ext.update_data_vec(cvec, lvec, uvec)
