@@ -41,7 +41,15 @@ from ikcompare.solvers.core.kinematics import planar_kinematics
 from ikcompare.solvers.core.loop import run
 from ikcompare.solvers.core.method import BatchStepper
 from ikcompare.solvers.core.problem import IKProblem, JointBox, Kinematics, pinocchio_kinematics
-from ikcompare.solvers.core.result import CONVERGED, STATUS_CODES, STATUSES, FloatArray, IKResult
+from ikcompare.solvers.core.result import (
+    CONVERGED,
+    GENERAL,
+    KERNEL,
+    STATUS_CODES,
+    STATUSES,
+    FloatArray,
+    IKResult,
+)
 from ikcompare.solvers.core.targets import angle_in_range, plain_values, target_sizes
 from ikcompare.solvers.methods import three_joint_kernel, two_joint_kernel
 from ikcompare.solvers.methods.kernel_starts import Kernel, Resume, Start
@@ -122,12 +130,14 @@ class Solver:
     def path_for(self, size: int) -> str:
         """Which path :meth:`solve` runs for plain float targets of ``size`` values.
 
+        Every result records the path that ran it: ``IKResult.extras["path"]``.
+
         ``kernel``: the plain-float loop of a two- or three-joint revolute chain
         (:mod:`two_joint_kernel`, :mod:`three_joint_kernel`), bit for bit the general
         loop's arithmetic; ``general``: :func:`ik_loop.run` (every other option, and
         ``sigma`` damping's pose targets on three joints).
         """
-        return "kernel" if size in self._kernel_sizes else "general"
+        return KERNEL if size in self._kernel_sizes else GENERAL
 
     @property
     def spec(self) -> str:

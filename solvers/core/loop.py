@@ -33,6 +33,7 @@ from ikcompare.solvers.core.problem import IKProblem, JointBox
 from ikcompare.solvers.core.result import (
     BUDGET,
     CONVERGED,
+    GENERAL,
     NON_FINITE,
     QP_FAILED,
     STALLED,
@@ -134,6 +135,7 @@ def _result(
         extras["crossings"] = crossings
     if method.backend_name:
         extras["backend"] = method.backend_name
+    extras["path"] = GENERAL
     return IKResult(
         solver=name,
         q=q,

@@ -20,6 +20,10 @@ TIME_LIMIT = "time_limit"
 STATUSES = (CONVERGED, MAX_ITERATIONS, STALLED, QP_FAILED, BUDGET, NON_FINITE, TIME_LIMIT)
 #: Each status's code in the batched engine's arrays (its place in :data:`STATUSES`).
 STATUS_CODES = {s: i for i, s in enumerate(STATUSES)}
+#: ``extras["path"]`` of a solve: the written-out two- or three-joint loop, or the general one.
+KERNEL = "kernel"
+GENERAL = "general"
+PATHS = (KERNEL, GENERAL)
 
 
 @dataclass
@@ -41,7 +45,9 @@ class IKResult:
         max_limit_violation: Largest distance of ``q`` outside its limits [rad] or [m].
         restarts: Random restarts used.
         trace: Task error after each iteration (only when asked for).
-        extras: Backend-specific information (e.g. QP failures).
+        extras: What else the solve records: ``path`` (:data:`KERNEL` or :data:`GENERAL`:
+            which loop ran it), and where they apply ``crossings``, ``backend``,
+            ``qp_failures``, or a peer's own keys.
     """
 
     solver: str

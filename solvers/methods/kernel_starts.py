@@ -21,7 +21,7 @@ import numpy as np
 from ikcompare.models.tolerances import LIMIT_TOL
 from ikcompare.solvers.core.crossing import CROSSABLE, crossed, descent, pick
 from ikcompare.solvers.core.problem import residual
-from ikcompare.solvers.core.result import BUDGET, CONVERGED, QP_FAILED, IKResult
+from ikcompare.solvers.core.result import BUDGET, CONVERGED, KERNEL, QP_FAILED, IKResult
 
 if TYPE_CHECKING:
     from ikcompare.solvers.core.loop_options import LoopOptions
@@ -82,7 +82,7 @@ def make_solve(
     max_it, budget = loop.max_iterations, loop.budget
     first_cap = min(max_it, budget) if budget else max_it
     clock = time.perf_counter
-    own: dict[str, object] = {"backend": backend} if backend else {}
+    own: dict[str, object] = {"backend": backend, "path": KERNEL} if backend else {"path": KERNEL}
     starts = _starts_function(start, limits, limited, loop, kinematics, violation)
 
     def solve(target: Sequence[float], q0: Q) -> IKResult:

@@ -270,6 +270,9 @@ def solver_rows(
     )
     if kk and any(LIBRARY_CALL_S in r.extras for r in results):
         scalar[ADAPTER_KEY] = float(np.median(wall_us))
+    paths = {r.extras.get("path") for r in results}
+    if paths and None not in paths:  # ikcompare's own solvers: which loop ran the calls
+        scalar[PATH_KEY] = paths.pop() if len(paths) == 1 else "mixed"
     if not solver.batch_reason:
         holder: list[Any] = []
 
@@ -511,6 +514,9 @@ JSON_KEYS = ("solver", "mode", "targets", "us_per_target_p50", "success", "task_
 #: A peer's whole call through ikcompare's adapter [µs], p50, on its scalar row when its
 #: latency is its library's own call.
 ADAPTER_KEY = "adapter_call_us_p50"
+#: Which loop ran an ikcompare solver's calls, on its scalar row: ``kernel``, ``general``
+#: (``IKResult.extras["path"]``), or ``mixed``.
+PATH_KEY = "path"
 #: The speed record's keys on every ``bench --json`` row (null on the closed form's reference
 #: rows: its vectorised family on one target, and its grid method).
 RECORD_KEYS = (
@@ -527,8 +533,9 @@ RECORD_KEYS = (
 def bench_json(results: Sequence[tuple[Chain, list[Row]]]) -> dict[str, Any]:
     """``bench --json``: per chain, its rows, each with its solver's speed record.
 
-    Row keys: :data:`JSON_KEYS`, then :data:`RECORD_KEYS` (:func:`speed_record`), and on
-    the scalar row of a peer charged its library's own call, ``adapter_call_us_p50``.
+    Row keys: :data:`JSON_KEYS`, then :data:`RECORD_KEYS` (:func:`speed_record`); on
+    the scalar row of a peer charged its library's own call, ``adapter_call_us_p50``, and
+    on an ikcompare solver's scalar row, :data:`PATH_KEY`.
     """
     doc: dict[str, Any] = {}
     for chain, rows in results:
@@ -538,6 +545,7 @@ def bench_json(results: Sequence[tuple[Chain, list[Row]]]) -> dict[str, Any]:
                 **{k: r[k] for k in JSON_KEYS},
                 **{k: record.get(r["solver"], {}).get(k) for k in RECORD_KEYS},
                 **({ADAPTER_KEY: r[ADAPTER_KEY]} if ADAPTER_KEY in r else {}),
+                **({PATH_KEY: r[PATH_KEY]} if PATH_KEY in r else {}),
             }
             for r in rows
         ]

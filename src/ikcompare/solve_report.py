@@ -70,6 +70,7 @@ def solve_target(
             continue
         res = solver.solve(br.target, start)
         entry = verify(model, br, res, br.target, start, tol).to_dict()
+        entry["path"] = res.extras.get("path")  # which loop ran it (None: a peer's library)
         entry["config"] = solver.config.to_dict()
         results.append(entry)
     doc["results"] = results
@@ -160,7 +161,7 @@ def _result_lines(
         lines.append("")
         lines.append(
             f"{'solver':<20} {'status':<15} {'claimed':<8} {'success':<8} {'error':>9} "
-            f"{'viol':>8} {'iters':>5} {'time us':>9}  branch"
+            f"{'viol':>8} {'iters':>5} {'time us':>9} {'path':<7}  branch"
         )
         tips = world["results"] if isinstance(world, dict) else [None] * len(results)
         for r, tip in zip(results, tips, strict=True):
@@ -168,7 +169,8 @@ def _result_lines(
             lines.append(
                 f"{r['solver']:<20} {r['status']:<15} {r['claimed_success']!s:<8} "
                 f"{r['success']!s:<8} {err:>9.2e} {r['max_limit_violation']:>8.1e} "
-                f"{r['iterations']:>5} {r['time_us']:>9.1f}  {r['branch'] or '-'}"
+                f"{r['iterations']:>5} {r['time_us']:>9.1f} {r.get('path') or '-':<7}  "
+                f"{r['branch'] or '-'}"
                 + (f"  q = {_fmt_q(r['q'])}" if not math.isnan(err) else "")
                 + (
                     f"  phi = {_ang(r['phi']): .4f} {unit}"

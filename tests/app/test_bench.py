@@ -18,11 +18,17 @@ def test_bench_rows_json_and_success_tolerance() -> None:
     assert ("qp[backend=osqp]", "batch") not in rows  # OSQP runs per target only
     assert rows[("dls", "scalar")]["targets"] == 30 and rows[("dls", "batch")]["targets"] == 300
     for r in doc["rr_limited"]:
+        # an ikcompare solver's scalar row also names the loop that ran its calls
+        own = r["mode"] == "scalar" and not r["solver"].startswith("closed_form")
         assert set(r) == {"solver", "mode", "targets", "us_per_target_p50", "success",
                           "task_space", "latency_us_p50", "latency_us_p95", "latency_targets",
-                          "throughput_us", "throughput_mode",
-                          "latency_ratio_to_reference", "reference_us_p50"}  # fmt: skip
+                          "throughput_us", "throughput_mode", "latency_ratio_to_reference",
+                          "reference_us_p50"} | ({"path"} if own else set())  # fmt: skip
         assert r["us_per_target_p50"] > 0
+    assert rows[("dls", "scalar")]["path"] == rows[("qp[backend=osqp]", "scalar")]["path"]
+    assert rows[("dls", "scalar")]["path"] == "kernel"
+    general = bench_json(run_bench([chain], 20, 0, ["dls[kinematics=pinocchio]"], scalar_targets=5))
+    assert general["rr_limited"][-1]["path"] == "general"
     # the speed record: latency from the scalar row, throughput from the fastest mode
     for s in ("dls", "qp[backend=osqp]"):
         sc = rows[(s, "scalar")]

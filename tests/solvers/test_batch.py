@@ -16,7 +16,7 @@ from ikcompare.solvers.config.presets import PRESETS
 from ikcompare.solvers.core.kinematics import PlanarKinematics
 from ikcompare.solvers.qp.box_qp import solve_box_qp, solve_box_qp_small
 from ikcompare.solvers.solver import make_solver
-from tests.helpers import quiet_robot
+from tests.helpers import quiet_robot, same_but_path
 
 #: Every preset that runs batched (from the registry: a new one is tested by default), and
 #: option variants of the loop and methods.
@@ -432,7 +432,8 @@ def test_two_joint_kernel_equals_the_general_loop(chain_name, spec) -> None:
 
 
 def _assert_kernel_is_the_general_loop(model, solver, spec, targets, q0) -> None:
-    """Every solve of ``solver`` (its kernel) against the general loop: the same bits."""
+    """Every solve of ``solver`` (its kernel) against the general loop: the same bits, and
+    each result names the path that ran it (the one ``path_for`` gives)."""
     from ikcompare.solvers.core.loop import run
     from ikcompare.solvers.core.problem import IKProblem
 
@@ -446,7 +447,8 @@ def _assert_kernel_is_the_general_loop(model, solver, spec, targets, q0) -> None
         assert fast.claimed_success == ref.claimed_success
         assert np.array_equal(fast.q, ref.q) and fast.error == ref.error
         assert fast.max_limit_violation == ref.max_limit_violation
-        assert fast.extras == ref.extras  # a QP's backend and failed QPs, as the loop records
+        path = solver.path_for(len(t))
+        assert same_but_path(fast, ref, path)  # a QP's backend and failed QPs, as the loop records
 
 
 THREE_JOINT_SPECS = [*KERNEL_SPECS, "dls[damping=fixed,damping_value=0.2]"]
@@ -559,6 +561,6 @@ def test_kernels_with_an_external_qp_backend_equal_the_general_loop(chain_name, 
             ref.restarts,
         )
         assert np.array_equal(got.q, ref.q) and got.error == ref.error
-        assert got.extras == ref.extras and got.extras["backend"] == general.method.backend_name
+        assert same_but_path(got, ref) and got.extras["backend"] == general.method.backend_name
         failed_qps += got.status == "qp_failed"
     assert failed_qps <= len(targets) // 10

@@ -19,6 +19,7 @@ from ikcompare.solvers import closed_form
 from ikcompare.solvers.batch import loop as batch_loop
 from ikcompare.solvers.core.crossing import crossed, pick, pick_columns
 from ikcompare.solvers.solver import make_solver
+from tests.helpers import same_but_path
 
 LO, HI = [-2.5, -2.5, -2.5], [2.5, 2.5, 2.5]
 
@@ -131,9 +132,10 @@ def test_solves_that_cross_are_the_same_on_every_path(chain_name, spec, monkeypa
         rows.append(i)
         ref = run(IKProblem(model, solver._limits, t, q, solver._kin), solver.method,
                   solver.config.loop, spec)  # fmt: skip
-        assert (fast.status, fast.iterations, fast.restarts, fast.extras) == (
-            ref.status, ref.iterations, ref.restarts, ref.extras,
+        assert (fast.status, fast.iterations, fast.restarts) == (
+            ref.status, ref.iterations, ref.restarts,
         )  # fmt: skip
+        assert same_but_path(fast, ref)
         assert np.array_equal(fast.q, ref.q) and fast.error == ref.error
     assert len(rows) >= 5, rows
     monkeypatch.setattr(batch_loop, "TAIL", -1)  # the engine alone
