@@ -23,7 +23,6 @@ STATUS_CODES = {s: i for i, s in enumerate(STATUSES)}
 #: ``extras["path"]`` of a solve: the written-out two- or three-joint loop, or the general one.
 KERNEL = "kernel"
 GENERAL = "general"
-PATHS = (KERNEL, GENERAL)
 
 
 @dataclass
