@@ -495,14 +495,16 @@ def format_record(rows: Sequence[Row]) -> str:
         f"timed inside the adapter"
         + (f": {ref:.2f} us p50{via}" if ref is not None else " (not run)"),
         f"{'solver':<38} {'latency p50':>11} {'p95':>9} {'throughput':>10} {'mode':<6} "
-        f"{'x ref':>6} {'success':>8}",
+        f"{'x ref':>6} {'success':>8}  path",
     ]
+    paths = {r["solver"]: r.get(PATH_KEY) for r in rows if r["mode"] == "scalar"}
     for r in record:
         ratio = r["latency_ratio_to_reference"]
         lines.append(
             f"{r['solver']:<38} {r['latency_us_p50']:>11.2f} {r['latency_us_p95']:>9.1f} "
             f"{r['throughput_us']:>10.2f} {r['throughput_mode']:<6} "
-            f"{_fmt(ratio, '.2f'):>6} {_fmt(_pct(r['success']), '.2f'):>7}%"
+            f"{_fmt(ratio, '.2f'):>6} {_fmt(_pct(r['success']), '.2f'):>7}%  "
+            f"{paths.get(r['solver']) or '-'}"
         )
     return "\n".join(lines)
 

@@ -92,6 +92,10 @@ def test_the_speed_record_names_the_reference_ratio() -> None:
     text = format_bench([(load_chain("rr_limited"), rows)], 40, 0, Tolerances(), [], 20)
     assert "speed record" in text and "peer:rtb_ik_LM" in text
     assert f"timed inside the adapter: {ref:.2f} us p50; its whole call" in text
+    record_lines = text[text.index("speed record") :].splitlines()
+    assert record_lines[1].split()[-1] == "path"
+    last = {ln.split()[0]: ln.split()[-1] for ln in record_lines[2:] if ln.strip()}
+    assert last["dls"] == "kernel" and last["peer:rtb_ik_LM"] == "-"  # which loop ran the calls
 
 
 def test_bench_on_pose_targets(capsys) -> None:
