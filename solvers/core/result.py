@@ -44,9 +44,9 @@ class IKResult:
         max_limit_violation: Largest distance of ``q`` outside its limits [rad] or [m].
         restarts: Random restarts used.
         trace: Task error after each iteration (only when asked for).
-        extras: What else the solve records: ``path`` (:data:`KERNEL` or :data:`GENERAL`:
-            which loop ran it), and where they apply ``crossings``, ``backend``,
-            ``qp_failures``, or a peer's own keys.
+        extras: What else the solve records: ``path`` for ikcompare's own solvers
+            (:data:`KERNEL` or :data:`GENERAL`: which loop ran it), and where they apply
+            ``crossings``, ``backend``, ``qp_failures``, or a peer's own keys (no ``path``).
     """
 
     solver: str
