@@ -124,7 +124,7 @@ def test_a_table_is_written_and_read_block_by_block_with_the_same_bytes(
 def test_float_columns_are_written_as_repr_whether_or_not_their_values_repeat() -> None:
     """The distinct-value shortcut gives repr's strings: repeats, NaN, ±inf, and a column
     with both zeros (which numpy.unique merges) or with unique values only."""
-    from ikcompare.results.csv_io import _floats
+    from ikcompare.results.csv_io import float_texts
 
     rng = np.random.default_rng(3)
     few = rng.choice([0.1, -1 / 3, 1e300, 5e-324, math.nan, math.inf, -math.inf, 0.0], 500)
@@ -136,9 +136,9 @@ def test_float_columns_are_written_as_repr_whether_or_not_their_values_repeat() 
         "short": few[:10],
     }
     for name, col in cases.items():
-        assert _floats(col) == [repr(v) for v in col.tolist()], name
-    assert "-0.0" in _floats(cases["both zeros"]) and "0.0" in _floats(cases["both zeros"])
-    assert "-0.0" in _floats(cases["negative zero only"])
+        assert float_texts(col) == [repr(v) for v in col.tolist()], name
+    assert "-0.0" in float_texts(cases["both zeros"]) and "0.0" in float_texts(cases["both zeros"])
+    assert "-0.0" in float_texts(cases["negative zero only"])
 
 
 def test_the_compressing_thread_ends_when_writing_or_formatting_fails() -> None:
@@ -171,3 +171,34 @@ def test_the_compressing_thread_ends_when_writing_or_formatting_fails() -> None:
     with pytest.raises(RuntimeError, match="formatting failed"):
         _write_behind(written.append, texts())
     assert written == [b"a", b"b"] and live() == 0
+
+
+@pytest.mark.parametrize("kind", ["success", "basin", "starts", "probability"])
+def test_a_map_is_the_text_csv_writes_row_by_row(kind: str) -> None:
+    """The column-by-column map text equals csv's, row by row: repeated grid coordinates,
+    -0.0, empty outcomes, a solver spec with a comma in the header, and a field that
+    must be quoted (which takes csv's path)."""
+    from ikcompare.results.map_data import MapData
+    from ikcompare.results.map_io import FIXED, _csv_text, map_text
+
+    rng = np.random.default_rng(7)
+    side = 9
+    ix, iy = np.meshgrid(np.arange(side), np.arange(side))
+    grid = np.linspace(-1.7, 1.7, side)
+    u, v = grid[ix.ravel()], grid[iy.ravel()]
+    u[3] = -0.0
+    if kind == "starts":
+        u, v = ix.ravel().astype(float) * 7, iy.ravel().astype(float)
+    words = ["converged", "failed", "", "elbow_up;elbow_down"]
+    fixed = {k: list(rng.choice(words, side * side)) for k in FIXED[kind]}
+    outcomes = {s: list(rng.choice(words, side * side)) for s in ("dls", "qp[a=1,b=2]")}
+    data = MapData(kind, ix.ravel(), iy.ravel(), u, v, fixed, outcomes)
+    text = map_text(data)
+    assert text == _csv_text(data)
+    assert '"qp[a=1,b=2]"' in text.splitlines()[0]
+    outcomes["dls"][5] = 'a "quoted", field'
+    assert map_text(data) == _csv_text(data)
+    assert '"a ""quoted"", field"' in map_text(data)
+    empty = MapData(kind, ix.ravel()[:0], iy.ravel()[:0], u[:0], v[:0],
+                    {k: [] for k in fixed}, {s: [] for s in outcomes})  # fmt: skip
+    assert map_text(empty) == _csv_text(empty)

@@ -40,6 +40,8 @@ __all__ = [
     "RESULTS",
     "ResultsFileError",
     "columns",
+    "float_texts",
+    "plain_fields",
     "read_csv",
     "read_table",
     "results_path",
@@ -95,7 +97,7 @@ def columns(cls: type, n: int) -> list[str]:
 DISTINCT_SHARE = 0.75
 
 
-def _floats(col: np.ndarray) -> list[str]:
+def float_texts(col: np.ndarray) -> list[str]:
     """``repr`` of every value of a float column (``nan``, ``inf``: repr's spelling).
 
     ``repr`` is most of a million-row file's writing time, and many columns repeat their
@@ -121,7 +123,7 @@ def _texts(typ: str, col: np.ndarray) -> list[str]:
     """The CSV fields of one column."""
     base = typ.removesuffix(" | None")
     if typ == "float":
-        return _floats(col)
+        return float_texts(col)
     values = col.tolist()
     if typ == "int":
         return list(map(str, values))
@@ -140,6 +142,14 @@ def _texts(typ: str, col: np.ndarray) -> list[str]:
 _QUOTED = re.compile(r'[,"\r\n]')
 
 
+def plain_fields(texts: Sequence[str]) -> bool:
+    """Whether csv would write every one of ``texts`` as it is (none needs quoting).
+
+    Only the distinct values are looked at: a column of labels has a few.
+    """
+    return not any(_QUOTED.search(t) for t in set(texts))
+
+
 def _block_records(
     table: Table[Any], index: str | None, start: int, stop: int
 ) -> tuple[Iterator[tuple[str, ...]], bool]:
@@ -153,11 +163,11 @@ def _block_records(
     for name, typ in fields(table.cls):
         col = table.columns[name][start:stop]
         if typ == VECTOR:
-            cols.extend(_floats(col[:, j]) for j in range(table.n))
+            cols.extend(float_texts(col[:, j]) for j in range(table.n))
         else:
             texts = _texts(typ, col)
             if typ.startswith("str"):
-                plain = plain and not any(_QUOTED.search(t) for t in set(texts))
+                plain = plain and plain_fields(texts)
             cols.append(texts)
     return zip(*cols, strict=True), plain and len(cols) > 1
 

@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ikcompare.results.csv_io import ResultsFileError
+from ikcompare.results.csv_io import ResultsFileError, float_texts, plain_fields
 from ikcompare.results.map_data import MapData
 
 #: Coordinate columns per map kind.
@@ -40,13 +40,52 @@ FIXED = {
 
 def map_bytes(data: MapData) -> bytes:
     """The compressed CSV of ``data`` (deterministic)."""
+    out = io.BytesIO()
+    with gzip.GzipFile(filename="", mode="wb", fileobj=out, mtime=0, compresslevel=9) as gz:
+        gz.write(map_text(data).encode())
+    return out.getvalue()
+
+
+def map_text(data: MapData) -> str:
+    """The CSV text of ``data``: the text csv writes, formatted column by column.
+
+    Each column is formatted once (a grid's coordinates repeat, so each distinct one is
+    formatted once: :func:`~ikcompare.results.csv_io.float_texts`) and the rows are
+    joined directly; where a field would need quoting (or is not a string), csv writes
+    the rows instead (:func:`_csv_text`), with the same result.
+    """
+    fixed = FIXED[data.kind]
+    head = io.StringIO()
+    csv.writer(head, lineterminator="\n").writerow(_header(data))
+    strings = [data.fixed[k] for k in fixed] + [data.outcomes[s] for s in data.outcomes]
+    if not all(all(isinstance(t, str) for t in c) and plain_fields(c) for c in strings):
+        return _csv_text(data)
+    if data.kind == "starts":  # a target id and a start index
+        u = list(map(str, data.u.astype(np.int64).tolist()))
+        v = list(map(str, data.v.astype(np.int64).tolist()))
+    else:
+        u, v = (
+            float_texts(np.asarray(data.u, np.float64)),
+            float_texts(np.asarray(data.v, np.float64)),
+        )
+    cols = [list(map(str, data.ix.tolist())), list(map(str, data.iy.tolist())), u, v, *strings]
+    if not data.ix.size:
+        return head.getvalue()
+    return head.getvalue() + "\n".join(map(",".join, zip(*cols, strict=True))) + "\n"
+
+
+def _header(data: MapData) -> list[str]:
+    """The map file's columns."""
+    return ["ix", "iy", *COORDS[data.kind], *FIXED[data.kind], *data.outcomes]
+
+
+def _csv_text(data: MapData) -> str:
+    """:func:`map_text` written row by row by csv (any field, quoted where it must be)."""
     buf = io.StringIO()
     w = csv.writer(buf, lineterminator="\n")
-    solvers = list(data.outcomes)
-    fixed = FIXED[data.kind]
-    w.writerow(["ix", "iy", *COORDS[data.kind], *fixed, *solvers])
-    cols = [data.fixed[k] for k in fixed] + [data.outcomes[s] for s in solvers]
-    ints = data.kind == "starts"  # a target id and a start index
+    w.writerow(_header(data))
+    cols = [data.fixed[k] for k in FIXED[data.kind]] + [data.outcomes[s] for s in data.outcomes]
+    ints = data.kind == "starts"
     for k in range(data.ix.size):
         u, v = float(data.u[k]), float(data.v[k])
         w.writerow(
@@ -58,10 +97,7 @@ def map_bytes(data: MapData) -> bytes:
                 *(c[k] for c in cols),
             ]
         )
-    out = io.BytesIO()
-    with gzip.GzipFile(filename="", mode="wb", fileobj=out, mtime=0, compresslevel=9) as gz:
-        gz.write(buf.getvalue().encode())
-    return out.getvalue()
+    return buf.getvalue()
 
 
 def read_map(path: Path, kind: str) -> MapData:
