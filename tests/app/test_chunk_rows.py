@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from ikcompare.compare import chunk_rows, verify
-from ikcompare.compare.plan import RunSpec, exact_solutions, make_chunks
+from ikcompare.compare.plan import RunSpec, make_chunks
 from ikcompare.compare.targets import make_targets
 from ikcompare.compare.worker import chunk_items, chunk_model, solve_items
 from ikcompare.models import load_chain
@@ -20,7 +20,7 @@ def _chunk(chain: str, solvers: tuple[str, ...]):  # type: ignore[no-untyped-def
     spec = RunSpec(chain, load_chain(chain), solvers, n_legal=40, n_disc=40, n_random=2)
     model = chunk_model(spec)
     targets = make_targets(spec.chain, model, 40, 40, 0, spec.pose, spec.seed)
-    chunk = make_chunks(spec, targets, exact_solutions(model, targets))[0]
+    chunk = make_chunks(spec, targets)[0]
     items = chunk_items(spec, chunk)
     batches = [solve_items(spec, spec.solver(model, s), items)[0] for s in solvers]
     return spec, model, items, batches

@@ -155,7 +155,7 @@ def test_a_peer_that_times_its_library_is_charged_that_call(monkeypatch) -> None
 
     from ikcompare.bench import bench_json, run_bench
     from ikcompare.compare.latency import latency_sample
-    from ikcompare.compare.plan import RunSpec, exact_solutions, make_chunks
+    from ikcompare.compare.plan import RunSpec, make_chunks
     from ikcompare.compare.targets import make_targets
     from ikcompare.solvers.core.result import LIBRARY_CALL_S, call_time_s
     from ikcompare.solvers.peers import rtb_adapter
@@ -179,7 +179,7 @@ def test_a_peer_that_times_its_library_is_charged_that_call(monkeypatch) -> None
     chain = load_chain("rr_limited")
     spec = RunSpec("rr_limited", chain, ("dls", "peer:rtb_ik_LM"), n_legal=2, n_disc=1)
     targets = make_targets(chain, model, 2, 1, 0, False, 0)
-    chunks = make_chunks(spec, targets, exact_solutions(model, targets))
+    chunks = make_chunks(spec, targets)
     rows, us = latency_sample(spec, chunks, 10**9)
     assert rows.size == us.size > 0
     assert np.all(us < 15_000) and np.all(us > 0)  # µs: neither pays the 20 ms

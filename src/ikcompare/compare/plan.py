@@ -10,7 +10,7 @@ but the chunk, so any number of workers gives the same rows.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any
@@ -146,11 +146,30 @@ class RunSpec:
 
 @dataclass(frozen=True)
 class Chunk:
-    """A unit of work: some targets with all their guesses."""
+    """A unit of work: some targets with all their guesses.
+
+    ``solutions``: the targets' exact solutions (the closed form), or None until the
+    process that runs the chunk solves them (:meth:`solved`): the workers solve the
+    closed forms of their own chunks, side by side, and none is pickled.
+    """
 
     index: int
     targets: tuple[Target, ...]
-    solutions: tuple[Solutions, ...]
+    solutions: tuple[Solutions, ...] | None = None
+
+    def solved(self, model: ChainModel) -> Chunk:
+        """This chunk with its targets' exact solutions (itself if it has them)."""
+        if self.solutions is not None:
+            return self
+        sols = tuple(closed_form.solve(model, t.values) for t in self.targets)
+        return dataclasses.replace(self, solutions=sols)
+
+    @property
+    def exact(self) -> tuple[Solutions, ...]:
+        """The targets' exact solutions (ValueError before :meth:`solved`)."""
+        if self.solutions is None:
+            raise ValueError(f"chunk {self.index}: its exact solutions are not solved yet")
+        return self.solutions
 
 
 def basin_targets(
@@ -175,17 +194,39 @@ def basin_targets(
     return picks[: spec.basin_targets]
 
 
-def make_chunks(
-    spec: RunSpec, targets: Sequence[Target], exact: Mapping[int, Solutions]
-) -> list[Chunk]:
-    """The run's chunks of targets with their exact solutions, in output order."""
-    chunks = []
-    for k, s in enumerate(range(0, len(targets), CHUNK)):
-        part = tuple(targets[s : s + CHUNK])
-        chunks.append(Chunk(k, part, tuple(exact[t.id] for t in part)))
-    return chunks
+def make_chunks(spec: RunSpec, targets: Sequence[Target]) -> list[Chunk]:
+    """The run's chunks of targets, in output order (their exact solutions not yet solved)."""
+    return [
+        Chunk(k, tuple(targets[s : s + CHUNK])) for k, s in enumerate(range(0, len(targets), CHUNK))
+    ]
 
 
-def exact_solutions(model: ChainModel, targets: Sequence[Target]) -> dict[int, Solutions]:
-    """Every target's exact solutions (the closed form), solved once per run, by target id."""
-    return {t.id: closed_form.solve(model, t.values) for t in targets}
+class ExactSolutions(Mapping[int, Solutions]):
+    """Every target's exact solutions by target id, each solved (the closed form) on first use.
+
+    The run's plan asks for a few of them (the basin and starts maps' targets, the traces'
+    examples); each chunk's are solved by the worker that runs it (:meth:`Chunk.solved`).
+    """
+
+    def __init__(self, model: ChainModel, targets: Sequence[Target]) -> None:
+        self._model = model
+        self._targets = {t.id: t for t in targets}
+        self._solved: dict[int, Solutions] = {}
+
+    def __getitem__(self, target_id: int) -> Solutions:
+        sol = self._solved.get(target_id)
+        if sol is None:
+            sol = closed_form.solve(self._model, self._targets[target_id].values)
+            self._solved[target_id] = sol
+        return sol
+
+    def __iter__(self) -> Iterator[int]:
+        return iter(self._targets)
+
+    def __len__(self) -> int:
+        return len(self._targets)
+
+
+def exact_solutions(model: ChainModel, targets: Sequence[Target]) -> ExactSolutions:
+    """The targets' exact solutions by target id (solved on first use, once per run)."""
+    return ExactSolutions(model, targets)

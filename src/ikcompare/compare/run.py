@@ -73,9 +73,9 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
     started = time.perf_counter()
     model = spec.chain.build()
     targets = make_targets(spec.chain, model, spec.n_legal, spec.n_disc, 0, spec.pose, spec.seed)
-    exact = exact_solutions(model, targets)  # the closed form once per target, shared by all
+    exact = exact_solutions(model, targets)  # the few the plan needs; chunks solve their own
     plans = map_plans(spec, targets, exact)
-    chunks = make_chunks(spec, targets, exact)
+    chunks = make_chunks(spec, targets)
     # the long map tasks first, so that workers finish together
     blocks = {
         (i, s): map_blocks(spec, plan, s) for i, plan in enumerate(plans) for s in spec.solvers

@@ -84,8 +84,9 @@ def solution_rows(target: Target, sol: Solutions) -> tuple[list[BranchRow], list
 
 def chunk_items(spec: RunSpec, chunk: Chunk) -> list[Item]:
     """The chunk's (target, solutions, guess kind, initial guess) items, in row order."""
+    chunk = chunk.solved(chunk_model(spec))
     items: list[Item] = []
-    for target, sol in zip(chunk.targets, chunk.solutions, strict=True):
+    for target, sol in zip(chunk.targets, chunk.exact, strict=True):
         rng = target_rng(spec.seed, target.id)
         if target.set == "grid":
             guesses = [("fixed", initial_guesses(spec.chain, sol, 0, rng)[0][1])]
@@ -98,7 +99,8 @@ def chunk_items(spec: RunSpec, chunk: Chunk) -> list[Item]:
 def sample_chunk(spec: RunSpec, first: Chunk) -> Chunk:
     """The sample: the first ``spec.sample_targets`` targets of the first chunk."""
     k = spec.sample_targets
-    return Chunk(first.index, first.targets[:k], first.solutions[:k])
+    first = first.solved(chunk_model(spec))
+    return Chunk(first.index, first.targets[:k], first.exact[:k])
 
 
 def run_chunk(spec: RunSpec, chunk: Chunk, sample: bool = False) -> ChunkOutput:
@@ -108,12 +110,13 @@ def run_chunk(spec: RunSpec, chunk: Chunk, sample: bool = False) -> ChunkOutput:
     chunk; no branch or interval rows: the main rows have them).
     """
     model = chunk_model(spec)
+    chunk = chunk.solved(model)  # the closed form of this chunk's targets, here
     if sample:
         chunk = sample_chunk(spec, chunk)
     solvers = [spec.solver(model, s) for s in (spec.sampled if sample else spec.solvers)]
     brows: list[BranchRow] = []
     ivs: list[IntervalRow] = []
-    for target, sol in zip(chunk.targets, chunk.solutions, strict=True):
+    for target, sol in zip(chunk.targets, chunk.exact, strict=True):
         b_rows, i_rows = ([], []) if sample else solution_rows(target, sol)
         brows.extend(b_rows)
         ivs.extend(i_rows)
