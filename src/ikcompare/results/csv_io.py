@@ -55,8 +55,10 @@ __all__ = [
 RESULTS = "results.csv.gz"
 #: The name it had before it was compressed (a folder made then still reads).
 OLD_RESULTS = "results.csv"
-#: gzip's level for results files: 6 (9 is 2× slower for 3 % less).
-LEVEL = 6
+#: gzip's level for results files: 3. On the 357 MB of text of a 1.24 M-row file, deflate
+#: takes 1.7 s at 3 and 5.8 s at 6 (the default) for 16 % fewer bytes; 1 saves 0.2 s for
+#: 3 % more, and 4 to 9 switch to deflate's slower lazy matching (DECISIONS.md).
+LEVEL = 3
 #: Rows formatted or parsed at a time (the text of one block is all that is held).
 BLOCK = 1 << 15
 #: Formatted blocks that may wait for the compressing thread (:func:`_write_behind`).
