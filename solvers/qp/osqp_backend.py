@@ -16,6 +16,7 @@ one solver, and a comparison chunk owns its solvers.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -94,6 +95,7 @@ class OsqpBackend(QPBackend):
         The vectors are scaled by :math:`1/\|c\|` in floats (the bits of numpy's
         elementwise product) and the bounds cut at ±1e30 as ``np.maximum`` and
         ``np.minimum`` would (a NaN stays NaN); one array holds them and P's triangle.
+        Two and three variables (the planar RR and RRR arms' QPs) are written out.
         """
         c, n = qp.c, len(qp.c)
         ss = 0.0  # sum(v * v for v in c), in order
@@ -105,14 +107,8 @@ class OsqpBackend(QPBackend):
         if not math.isfinite(s):  # overflow: the loop ends the start as non-finite
             return [math.nan] * n
         inv = 1.0 / s
-        P = qp.P
         buf, cvec, lvec, uvec, px = self._buffers[n] if n in self._buffers else self._buffer(n)
-        buf[:] = (
-            [v * inv for v in c]
-            + [-_INFTY if w < -_INFTY else w for w in [v * inv for v in qp.lb]]
-            + [_INFTY if w > _INFTY else w for w in [v * inv for v in qp.ub]]
-            + [P[r][k] for k in range(n) for r in range(k + 1)]
-        )
+        buf[:] = _VALUES.get(n, _values)(qp, inv)
         ext = self._exts[n] if n in self._exts else self._ext(n)
         if ext is not None:
             ext.update_data_vec(cvec, lvec, uvec)
@@ -128,9 +124,73 @@ class OsqpBackend(QPBackend):
         if status not in _OK or x is None:
             return None
         xs = x.tolist()
+        if n == 2:  # written out: the same test and product
+            x0, x1 = xs
+            if not math.isfinite(x0 + x1) and not (math.isfinite(x0) and math.isfinite(x1)):
+                return None
+            return [x0 * s, x1 * s]
         if not math.isfinite(sum(xs)) and not all(math.isfinite(v) for v in xs):
             return None  # (a finite sum has finite terms; else term by term)
         return [v * s for v in xs]
+
+
+def _values(qp: QPStep, inv: float) -> list[float]:
+    """The buffer's values: c, lb and ub scaled by ``inv`` (bounds cut at ±1e30), P's triangle.
+
+    P's upper triangle column by column (OSQP's CSC order).
+    """
+    P, n = qp.P, len(qp.c)
+    return (
+        [v * inv for v in qp.c]
+        + [-_INFTY if w < -_INFTY else w for w in [v * inv for v in qp.lb]]
+        + [_INFTY if w > _INFTY else w for w in [v * inv for v in qp.ub]]
+        + [P[r][k] for k in range(n) for r in range(k + 1)]
+    )
+
+
+def _values2(qp: QPStep, inv: float) -> tuple[float, ...]:
+    """:func:`_values` of two variables, written out (the same bits)."""
+    (c0, c1), (l0, l1), (u0, u1), ((p00, p01), (_, p11)) = qp.c, qp.lb, qp.ub, qp.P
+    l0, l1, u0, u1 = l0 * inv, l1 * inv, u0 * inv, u1 * inv
+    return (
+        c0 * inv,
+        c1 * inv,
+        -_INFTY if l0 < -_INFTY else l0,
+        -_INFTY if l1 < -_INFTY else l1,
+        _INFTY if u0 > _INFTY else u0,
+        _INFTY if u1 > _INFTY else u1,
+        p00,
+        p01,
+        p11,
+    )
+
+
+def _values3(qp: QPStep, inv: float) -> tuple[float, ...]:
+    """:func:`_values` of three variables, written out (the same bits)."""
+    (c0, c1, c2), (l0, l1, l2), (u0, u1, u2) = qp.c, qp.lb, qp.ub
+    (p00, p01, p02), (_, p11, p12), (_, _, p22) = qp.P
+    l0, l1, l2, u0, u1, u2 = l0 * inv, l1 * inv, l2 * inv, u0 * inv, u1 * inv, u2 * inv
+    return (
+        c0 * inv,
+        c1 * inv,
+        c2 * inv,
+        -_INFTY if l0 < -_INFTY else l0,
+        -_INFTY if l1 < -_INFTY else l1,
+        -_INFTY if l2 < -_INFTY else l2,
+        _INFTY if u0 > _INFTY else u0,
+        _INFTY if u1 > _INFTY else u1,
+        _INFTY if u2 > _INFTY else u2,
+        p00,
+        p01,
+        p11,
+        p02,
+        p12,
+        p22,
+    )
+
+
+#: The written-out :func:`_values`, by number of variables.
+_VALUES: dict[int, Callable[[QPStep, float], Sequence[float]]] = {2: _values2, 3: _values3}
 
 
 #: This backend's registry entry (gathered by :mod:`~ikcompare.solvers.qp.registry`).
