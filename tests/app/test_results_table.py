@@ -141,6 +141,53 @@ def test_float_columns_are_written_as_repr_whether_or_not_their_values_repeat() 
     assert "-0.0" in float_texts(cases["negative zero only"])
 
 
+def test_int_columns_are_written_as_str_whether_or_not_their_span_is_short() -> None:
+    """The short-span shortcut gives str's strings: counts, negative values, a repeated
+    id, a wide span and a short column."""
+    from ikcompare.results.csv_io import int_texts
+
+    rng = np.random.default_rng(4)
+    cases = {
+        "counts": rng.integers(0, 1000, 5000),
+        "negative": rng.integers(-40, 3, 500),
+        "repeated id": np.repeat(np.arange(10_000, 10_100), 5),
+        "wide": rng.integers(-(2**62), 2**62, 500),
+        "short": np.arange(5),
+        "one value": np.full(300, 7),
+    }
+    for name, col in cases.items():
+        assert int_texts(col.astype(np.int64)) == [str(v) for v in col.tolist()], name
+
+
+def test_rows_that_share_their_item_are_written_as_rows_that_do_not(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The item's fields formatted once per run of rows give the text of formatting every
+    row: runs of solvers, a run broken by -0.0 against 0.0 (equal values, other text), by
+    NaN, by None against a value, and a field that must be quoted (csv's path)."""
+    rng = np.random.default_rng(8)
+    rows = []
+    for k in range(200):
+        item = dict(
+            target_id=k // 3, x=float(rng.normal()), y=-0.0 if k % 7 == 0 else 0.0,
+            phi_target=None if k % 5 else 0.5,
+            q0=(float(rng.normal()), math.nan if k % 9 == 0 else 1.0),
+            guess_branch="elbow_up" if k % 2 else "",
+        )  # fmt: skip
+        for s in range(4):
+            own = {**item, "y": 0.0} if k % 7 == 0 and s == 2 else item
+            rows.append(_row(k, **own, solver=f"s{s}", error=float(rng.random())))
+    table = Table.from_rows(ResultRow, rows, 2)
+    quoted = Table.from_rows(ResultRow, [*rows[:50], _row(0, guess="a,b"), *rows[50:]], 2)
+    for t in (table, quoted):
+        shared = write_table(t, index="row")
+        monkeypatch.setattr(ResultRow, "SHARED_LEAD", 0)
+        assert write_table(t, index="row") == shared
+        monkeypatch.undo()
+    assert '"a,b"' in write_table(quoted, index="row")
+    assert ",-0.0," in shared and ",nan," in shared
+
+
 def test_the_compressing_thread_ends_when_writing_or_formatting_fails() -> None:
     """A failed write is raised to the caller; a failure while formatting stops the
     thread too; the bytes of the blocks before it were written in order."""

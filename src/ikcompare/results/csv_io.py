@@ -41,6 +41,7 @@ __all__ = [
     "ResultsFileError",
     "columns",
     "float_texts",
+    "int_texts",
     "plain_fields",
     "read_csv",
     "read_table",
@@ -97,19 +98,25 @@ def columns(cls: type, n: int) -> list[str]:
 #: A float column of a block is formatted once per distinct value when at most this share
 #: of its values are distinct (a target's x and y repeat on every guess and solver).
 DISTINCT_SHARE = 0.75
+#: A column is first judged by its first rows (about as many distinct as the column).
+SAMPLE = 512
 
 
 def float_texts(col: np.ndarray) -> list[str]:
     """``repr`` of every value of a float column (``nan``, ``inf``: repr's spelling).
 
     ``repr`` is most of a million-row file's writing time, and many columns repeat their
-    values, so a column with few distinct values formats each once (``numpy.unique``).
+    values, so a column with few distinct values formats each once (``numpy.unique``;
+    one whose first :data:`SAMPLE` values are mostly distinct is not sorted).
     The strings are repr's either way; a column holding both 0.0 and -0.0, which unique
     would merge, is formatted value by value.
     """
     values = col.tolist()
     if col.size < 64:
         return list(map(repr, values))
+    head = col[:SAMPLE]  # first rows, where a repeat sits beside its value (the solvers')
+    if np.unique(head).size > DISTINCT_SHARE * head.size:
+        return list(map(repr, values))  # sorting would not pay
     distinct, at = np.unique(col, return_inverse=True)
     if distinct.size > DISTINCT_SHARE * col.size:
         return list(map(repr, values))
@@ -121,14 +128,31 @@ def float_texts(col: np.ndarray) -> list[str]:
     return out
 
 
+def int_texts(col: np.ndarray) -> list[str]:
+    """``str`` of every value of an int column.
+
+    A column whose values span fewer numbers than it has values (iteration counts, a
+    target id repeated for every guess and solver) formats each number of the span once.
+    """
+    values = col.tolist()
+    if col.size < 64:
+        return list(map(str, values))
+    lo, hi = int(col.min()), int(col.max())
+    if hi - lo >= col.size:
+        return list(map(str, values))
+    texts = np.array(list(map(str, range(lo, hi + 1))), dtype=object)
+    out: list[str] = texts[col - lo].tolist()
+    return out
+
+
 def _texts(typ: str, col: np.ndarray) -> list[str]:
     """The CSV fields of one column."""
     base = typ.removesuffix(" | None")
     if typ == "float":
         return float_texts(col)
-    values = col.tolist()
     if typ == "int":
-        return list(map(str, values))
+        return int_texts(col)
+    values = col.tolist()
     if typ == "bool":
         return ["true" if v else "false" for v in values]
     if base == "str":
@@ -174,6 +198,58 @@ def _block_records(
     return zip(*cols, strict=True), plain and len(cols) > 1
 
 
+def _shared_records(
+    table: Table[Any], index: str | None, start: int, stop: int, lead: int
+) -> tuple[Iterator[tuple[str, ...]], bool]:
+    """:func:`_block_records` of a table whose consecutive rows share its first ``lead`` fields.
+
+    A results row's item (a target and a guess) is shared by every solver's row. Those
+    fields are formatted and joined once per run of rows that agree on them, bit for
+    bit (a float's bits, not its value: 0.0 and -0.0 are written differently; a text
+    field's text), and each row's record is its index, that joined text and its own
+    fields: the same text, in fewer pieces.
+    """
+    shared, own = fields(table.cls)[:lead], fields(table.cls)[lead:]
+    m = stop - start
+    new = np.zeros(m, dtype=bool)
+    new[:1] = True
+    texts: dict[str, np.ndarray] = {}
+    plain = True
+    for name, typ in shared:
+        col = table.columns[name][start:stop]
+        if col.dtype == object:
+            words = _texts(typ, col)
+            plain = plain and (not typ.startswith("str") or plain_fields(words))
+            col = texts[name] = np.array(words, dtype=object)
+        elif col.dtype == np.float64:
+            col = col.view(np.int64)
+        differs = col[1:] != col[:-1]
+        new[1:] |= differs.any(axis=1) if differs.ndim > 1 else differs
+    at = np.flatnonzero(new)
+    lead_cols: list[list[str]] = []
+    for name, typ in shared:
+        if name in texts:
+            lead_cols.append(texts[name][at].tolist())
+            continue
+        col = table.columns[name][start:stop][at]
+        if typ == VECTOR:
+            lead_cols.extend(float_texts(col[:, j]) for j in range(table.n))
+        else:
+            lead_cols.append(_texts(typ, col))
+    joined = np.array(list(map(",".join, zip(*lead_cols, strict=True))), dtype=object)
+    cols: list[list[str]] = [[str(i) for i in range(start, stop)]] if index else []
+    cols.append(joined[np.cumsum(new) - 1].tolist())
+    for name, typ in own:
+        col = table.columns[name][start:stop]
+        if typ == VECTOR:
+            cols.extend(float_texts(col[:, j]) for j in range(table.n))
+        else:
+            words = _texts(typ, col)
+            plain = plain and (not typ.startswith("str") or plain_fields(words))
+            cols.append(words)
+    return zip(*cols, strict=True), plain
+
+
 def _text_blocks(table: Table[Any], index: str | None = None) -> Iterator[str]:
     """The CSV text of ``table``: its header line, then :data:`BLOCK` rows at a time.
 
@@ -185,8 +261,15 @@ def _text_blocks(table: Table[Any], index: str | None = None) -> Iterator[str]:
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(([index] if index else []) + columns(table.cls, table.n))
     yield buf.getvalue()
+    lead = int(getattr(table.cls, "SHARED_LEAD", 0))
     for start in range(0, len(table), BLOCK):
-        records, plain = _block_records(table, index, start, min(start + BLOCK, len(table)))
+        stop = min(start + BLOCK, len(table))
+        if lead:
+            records, plain = _shared_records(table, index, start, stop, lead)
+            if plain:
+                yield "\n".join(map(",".join, records)) + "\n"
+                continue
+        records, plain = _block_records(table, index, start, stop)
         if plain:
             yield "\n".join(map(",".join, records)) + "\n"
             continue

@@ -7,6 +7,7 @@ columns ``q_1 … q_n`` (one per joint). :mod:`csv_io` writes and reads them.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,6 +45,11 @@ class ResultRow:
         on_legal_family: Family targets: whether (elbow, φ) is on a legal interval.
         q: Result configuration [rad] or [m].
     """
+
+    #: The leading fields (``target_id`` … ``q0``) that describe the row's item, a target
+    #: and an initial guess: every solver's row of an item follows the others and shares
+    #: them, so the writer formats them once per run of rows (:mod:`csv_io`).
+    SHARED_LEAD: ClassVar[int] = 13
 
     target_id: int
     target_set: str
