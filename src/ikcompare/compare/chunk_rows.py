@@ -22,7 +22,7 @@ from ikcompare.compare.verify import Seen, normalise, verdict_columns
 from ikcompare.models import Chain, ChainModel
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.results.rows import ResultRow
-from ikcompare.results.table import Table, column_array
+from ikcompare.results.table import Table, column_array, fields
 from ikcompare.solvers.batch.result import BatchResult
 from ikcompare.solvers.closed_form.solutions import FloatArray, Solutions
 from ikcompare.solvers.core.task_space import task_space_of
@@ -95,5 +95,4 @@ def chunk_table(
     cols = {name: np.repeat(col, len(batches), axis=0) for name, col in per_item.items()}
     for name in per_solver[0]:
         cols[name] = interleave([v[name] for v in per_solver])
-    order = [name for name in ResultRow.__dataclass_fields__]
-    return Table(ResultRow, n, {name: cols[name] for name in order})
+    return Table(ResultRow, n, {name: cols[name] for name, _ in fields(ResultRow)})
