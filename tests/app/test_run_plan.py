@@ -1,4 +1,5 @@
-"""A run resolves each solver spec once and solves each target's closed form once."""
+"""A run resolves each solver spec once and solves each target's closed form once (the
+first chunk's at most twice: in its worker and in the plan)."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import collections
 import pytest
 
 from ikcompare.compare import plan as plan_module
-from ikcompare.compare.plan import RunSpec
+from ikcompare.compare.plan import CHUNK, RunSpec
 from ikcompare.compare.run import run
 from ikcompare.models import load_chain
 from ikcompare.solvers import closed_form
@@ -44,5 +45,10 @@ def test_one_resolve_per_solver_and_one_closed_form_per_target(monkeypatch, chai
     out = run(spec, workers=1, progress=False)
     assert dict(resolves) == dict.fromkeys(SOLVERS, 1)
     assert len(out.maps) == 5 and out.traces  # success, 2 basins, probability, random starts
-    assert sum(solves.values()) == len(out.targets)  # one call per target (some coincide)
-    assert set(solves) == {tuple(float(v) for v in t.values) for t in out.targets}
+    # each target's once in its chunk; again only for the first chunk's targets, which the
+    # plan looks at (basin and random-starts picks, traces, the latency sample)
+    values = [tuple(float(v) for v in t.values) for t in out.targets]
+    assert set(solves) == set(values)
+    first = set(values[:CHUNK])
+    assert all(solves[v] <= (2 if v in first else 1) * values.count(v) for v in set(values))
+    assert sum(solves.values()) <= len(values) + CHUNK

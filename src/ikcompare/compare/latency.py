@@ -19,8 +19,9 @@ targets, or one solve timed on its own for a solver that runs per target).
 
 from __future__ import annotations
 
+import dataclasses
 import time
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -28,10 +29,26 @@ from ikcompare.compare.plan import Chunk, RunSpec
 from ikcompare.compare.worker import chunk_items, chunk_model, sample_chunk
 from ikcompare.interrupt import checkpoint
 from ikcompare.models.arrays import FloatArray
+from ikcompare.solvers.closed_form.solutions import Solutions
 from ikcompare.solvers.core.result import call_time_s
 
 #: Targets of the latency sample (all their start kinds).
 LATENCY_TARGETS = 50
+
+
+def sample_chunks(chunks: Sequence[Chunk], exact: Mapping[int, Solutions]) -> list[Chunk]:
+    """The first chunks, as many as hold the sample's targets, solved from ``exact``.
+
+    ``exact``: the run's exact solutions, where the plan's examples are solved already.
+    """
+    out: list[Chunk] = []
+    held = 0
+    for chunk in chunks:
+        if held >= LATENCY_TARGETS:
+            break
+        out.append(dataclasses.replace(chunk, solutions=tuple(exact[t.id] for t in chunk.targets)))
+        held += len(chunk.targets)
+    return out
 
 
 def latency_sample(

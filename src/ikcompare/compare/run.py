@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from ikcompare.compare.latency import latency_sample
+from ikcompare.compare.latency import latency_sample, sample_chunks
 from ikcompare.compare.maps import MapPlan, MapSolve, assemble, map_blocks, merge
 from ikcompare.compare.plan import RunSpec, basin_targets, exact_solutions, make_chunks
 from ikcompare.compare.targets import Target, initial_guesses, make_targets
@@ -125,7 +125,8 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
         ]
         output.maps.append(assemble(spec, model, plan, solves))
     output.traces = example_traces(spec, targets, model, exact)
-    output.latency = latency_sample(spec, chunks, n_main)  # alone, after every other task
+    sampled = sample_chunks(chunks, exact)  # solved here already where the plan looked
+    output.latency = latency_sample(spec, sampled, n_main)  # alone, after every other task
     output.family = family_samples(spec, targets, model)
     modes = {s: "scalar" if spec.scalar or c.batch_reason else "batch" for s, c in configs.items()}
     sample = min(spec.sample_targets, len(chunks[0].targets)) if chunks else 0
