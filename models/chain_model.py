@@ -108,8 +108,11 @@ class ChainModel:
         (a1, a2, a3), (b1, b2, b3) = self._e1, self._e2
         o1, o2, o3 = self._o
         u1, u2, u3 = self._u
-        d1, d2, d3 = h[0][3] - o1, h[1][3] - o2, h[2][3] - o3
-        v1, v2, v3 = (0.0 + r[0] * u1 + r[1] * u2 + r[2] * u3 for r in h[:3])
+        (h00, h01, h02, h03), (h10, h11, h12, h13), (h20, h21, h22, h23) = h[0], h[1], h[2]
+        d1, d2, d3 = h03 - o1, h13 - o2, h23 - o3
+        v1 = 0.0 + h00 * u1 + h01 * u2 + h02 * u3
+        v2 = 0.0 + h10 * u1 + h11 * u2 + h12 * u3
+        v3 = 0.0 + h20 * u1 + h21 * u2 + h22 * u3
         phi = self.plane.tip_angle + math.atan2(
             0.0 + b1 * v1 + b2 * v2 + b3 * v3, 0.0 + a1 * v1 + a2 * v2 + a3 * v3
         )

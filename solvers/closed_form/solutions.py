@@ -201,6 +201,16 @@ class Branches:
         rev = chain.compiled.revolute
         plain = isinstance(q, np.ndarray) and q.dtype == np.float64
         qa = q.tolist() if plain else [float(v) for v in q]
+        if len(qa) == 2:  # _distance written out (the same arithmetic, in the same order)
+            (a0, a1), (r0, r1), rem = qa, rev, math.remainder
+            for b in self.branches:
+                b0, b1 = b.q.tolist()
+                d0 = abs(rem(a0 - b0, TWO_PI)) if r0 else abs(a0 - b0)
+                d1 = abs(rem(a1 - b1, TWO_PI)) if r1 else abs(a1 - b1)
+                d = math.sqrt(0.0 + d0 * d0 + d1 * d1)
+                if d < best[1]:
+                    best = (b.label, d)
+            return best
         for b in self.branches:
             d = _distance(rev, qa, b.q.tolist())
             if d < best[1]:

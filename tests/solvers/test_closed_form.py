@@ -262,3 +262,38 @@ def test_a_chain_without_a_model_is_built_once_and_a_changed_chain_is_not_served
     other = closed_form.solve(longer, (1.1, 0.6))
     assert builds[3:] == ["arm3", "arm3"]
     assert all(e < 1e-12 for f in other.family for e in f.fk_errors)
+
+
+@pytest.mark.parametrize("name", ["rr", "rr_limited", "rp"])
+def test_the_nearest_branch_of_two_joints_is_the_first_at_the_least_joint_distance(
+    name: str,
+) -> None:
+    """``Branches.nearest`` (written out for two joints) gives the label and distance of the
+    first branch at the least :func:`joint_distance`, bit for bit: random configurations,
+    signed zeros, a branch itself (distance 0), NaN (no branch) and a tie (the first)."""
+    from ikcompare.models import load_chain
+    from ikcompare.solvers.closed_form.solutions import Branch, Branches, joint_distance
+
+    chain = load_chain(name)
+    model = chain.build()
+    rng = np.random.default_rng(6)
+    a, b = Branch("one", np.array([0.3, 1.0]), True), Branch("two", np.array([-0.3, 1.0]), True)
+    tie = Branches((0.0, 0.0), "feasible", False, (a, b))
+    sols = [tie]
+    for _ in range(400):
+        q_t = chain.lower + rng.random(2) * (chain.upper - chain.lower)
+        sols.append(closed_form.solve(model, model.fk(q_t)[:2]))
+    checked = 0
+    for sol in sols:
+        assert isinstance(sol, Branches)
+        qs = [rng.normal(size=2) * 4, np.array([-0.0, 1.0]), np.array([0.0, math.nan])]
+        for q in qs + [br.q.copy() for br in sol.branches]:
+            best: tuple[str | None, float] = (None, math.inf)
+            for br in sol.branches:
+                d = joint_distance(chain, q, br.q)
+                if d < best[1]:
+                    best = (br.label, d)
+            assert sol.nearest(chain, q) == best
+            checked += 1
+    assert tie.nearest(chain, np.array([0.0, 1.0]))[0] == "one"
+    assert checked > 1500

@@ -127,12 +127,14 @@ def initial_guesses(
     guesses: list[tuple[str, FloatArray]] = [("fixed", default_q0(chain))]
     for q in _legal_q(chain, rng, n_random):
         guesses.append(("random", q))
-    lo, hi = chain.lower, chain.upper
-    circle = np.array(chain.full_circle)
-    for label, q in solutions.starts():
-        noisy = np.asarray(q) + rng.normal(0.0, NEAR_NOISE, chain.n)
+    starts = solutions.starts()
+    if starts:  # one draw of every start's noise: the numbers of one draw per start, in turn
+        lo, hi = chain.lower, chain.upper
+        circle = np.array(chain.full_circle)
+        at = np.array([q for _, q in starts], dtype=np.float64).reshape(len(starts), chain.n)
+        noisy = at + rng.normal(0.0, NEAR_NOISE, at.shape)
         noisy = np.where(circle, lo + np.mod(noisy - lo, 2 * math.pi), np.clip(noisy, lo, hi))
-        guesses.append((f"near_{label}", noisy))
+        guesses.extend((f"near_{label}", q) for (label, _), q in zip(starts, noisy, strict=True))
     if zero:
         guesses.append(("zero", zero_q0(chain)))
     return guesses
