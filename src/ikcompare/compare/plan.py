@@ -225,8 +225,3 @@ class ExactSolutions(Mapping[int, Solutions]):
 
     def __len__(self) -> int:
         return len(self._targets)
-
-
-def exact_solutions(model: ChainModel, targets: Sequence[Target]) -> ExactSolutions:
-    """The targets' exact solutions by target id (solved on first use, once per run)."""
-    return ExactSolutions(model, targets)

@@ -18,7 +18,7 @@ import numpy as np
 
 from ikcompare.compare.latency import latency_sample, sample_chunks
 from ikcompare.compare.maps import MapPlan, MapSolve, assemble, map_blocks, merge
-from ikcompare.compare.plan import RunSpec, basin_targets, exact_solutions, make_chunks
+from ikcompare.compare.plan import ExactSolutions, RunSpec, basin_targets, make_chunks
 from ikcompare.compare.targets import Target, initial_guesses, make_targets
 from ikcompare.compare.verify import SINGULAR_FRACTION, default_q0, sigma_min, zero_q0
 from ikcompare.compare.worker import Task, Work, target_rng, work
@@ -73,7 +73,7 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
     started = time.perf_counter()
     model = spec.chain.build()
     targets = make_targets(spec.chain, model, spec.n_legal, spec.n_disc, 0, spec.pose, spec.seed)
-    exact = exact_solutions(model, targets)  # the few the plan needs; chunks solve their own
+    exact = ExactSolutions(model, targets)  # the few the plan needs; chunks solve their own
     plans = map_plans(spec, targets, exact)
     chunks = make_chunks(spec, targets)
     # the long map tasks first, so that workers finish together
