@@ -187,15 +187,21 @@ def _block_records(
     cols: list[list[str]] = [[str(i) for i in range(start, stop)]] if index else []
     plain = True
     for name, typ in fields(table.cls):
-        col = table.columns[name][start:stop]
-        if typ == VECTOR:
-            cols.extend(float_texts(col[:, j]) for j in range(table.n))
-        else:
-            texts = _texts(typ, col)
-            if typ.startswith("str"):
-                plain = plain and plain_fields(texts)
-            cols.append(texts)
+        texts, ok = _formatted(table, typ, table.columns[name][start:stop])
+        cols.extend(texts)
+        plain = plain and ok
     return zip(*cols, strict=True), plain and len(cols) > 1
+
+
+def _formatted(table: Table[Any], typ: str, col: np.ndarray) -> tuple[list[list[str]], bool]:
+    """The CSV fields of one field's rows (a vector's: a list per joint), and if all are plain.
+
+    Plain: no field needs quoting (numbers never do).
+    """
+    if typ == VECTOR:
+        return [float_texts(col[:, j]) for j in range(table.n)], True
+    texts = _texts(typ, col)
+    return [texts], not typ.startswith("str") or plain_fields(texts)
 
 
 def _shared_records(
@@ -230,23 +236,15 @@ def _shared_records(
     for name, typ in shared:
         if name in texts:
             lead_cols.append(texts[name][at].tolist())
-            continue
-        col = table.columns[name][start:stop][at]
-        if typ == VECTOR:
-            lead_cols.extend(float_texts(col[:, j]) for j in range(table.n))
         else:
-            lead_cols.append(_texts(typ, col))
+            lead_cols.extend(_formatted(table, typ, table.columns[name][start:stop][at])[0])
     joined = np.array(list(map(",".join, zip(*lead_cols, strict=True))), dtype=object)
     cols: list[list[str]] = [[str(i) for i in range(start, stop)]] if index else []
     cols.append(joined[np.cumsum(new) - 1].tolist())
     for name, typ in own:
-        col = table.columns[name][start:stop]
-        if typ == VECTOR:
-            cols.extend(float_texts(col[:, j]) for j in range(table.n))
-        else:
-            words = _texts(typ, col)
-            plain = plain and (not typ.startswith("str") or plain_fields(words))
-            cols.append(words)
+        parts, ok = _formatted(table, typ, table.columns[name][start:stop])
+        cols.extend(parts)
+        plain = plain and ok
     return zip(*cols, strict=True), plain
 
 
