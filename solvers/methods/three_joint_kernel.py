@@ -21,9 +21,11 @@ in its order (:meth:`PlanarKinematics.fk_jacobian_lists`, :meth:`IKProblem.resid
 :func:`damping_lam2`, :func:`dls_step`, :func:`small_linalg.sym_solve`), so a kernel
 solve and a general solve give the same bits; a property test pins them together.
 Nothing is allocated per iteration but the stall history and the step's tuple; the
-calls that leave the loop are ``cos``, ``sin``, ``sqrt``, ``round``, the damped step
+calls that leave the loop are ``cos``, ``sin``, ``sqrt``, ``remainder``, the damped step
 (:func:`_step_pose`, :func:`_step_position`) and the QP. The projection is written into
 the loop (0.94–0.96× per ``dls`` solve against a call to ``_projector``'s function).
+The angle error's ``float(round(w))`` is ``w - remainder(w, 1.0)``: both round half to
+even, and the difference is exact (the integer is a double); 0.96–0.98× per pose solve.
 """
 
 from __future__ import annotations
@@ -53,6 +55,7 @@ from ikcompare.solvers.qp.box_qp3 import solve_box_qp3
 from ikcompare.solvers.qp.problem import QPStep
 
 cos, sin, sqrt, isfinite, pi = math.cos, math.sin, math.sqrt, math.isfinite, math.pi
+remainder = math.remainder
 
 if TYPE_CHECKING:
     from ikcompare.solvers.core.kinematics import PlanarKinematics
@@ -310,7 +313,7 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
         fp = 0.0
         if pose:
             d = tphi - ((cum + pi) % TWO_PI - pi)
-            fp = d - TWO_PI * float(round(d / TWO_PI))
+            fp = d - TWO_PI * ((w := d / TWO_PI) - remainder(w, 1.0))  # float(round(w))
             err_new = afp if (afp := abs(fp)) > err_new else err_new  # max(), NaN included
         sq += fp * fp  # ‖e‖² in dot's order (+ 0.0 · 0.0 changes no position bit)
         if first or not lm or sq < e2:  # LM keeps a step that lowers ‖e‖²

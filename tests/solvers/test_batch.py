@@ -564,3 +564,16 @@ def test_kernels_with_an_external_qp_backend_equal_the_general_loop(chain_name, 
         assert same_but_path(got, ref) and got.extras["backend"] == general.method.backend_name
         failed_qps += got.status == "qp_failed"
     assert failed_qps <= len(targets) // 10
+
+
+def test_the_three_joint_kernels_rounding_is_pythons_round() -> None:
+    """``w - remainder(w, 1.0)`` (the kernel's angle wrap) is ``float(round(w))`` bit for
+    bit: halves (to even), signed zeros, small and large values, integers past 2**52."""
+    import struct
+
+    rng = np.random.default_rng(12)
+    values = [k + 0.5 for k in range(-60, 60)] + [-0.0, 0.0, 0.49999999999999994, -0.5]
+    values += (rng.normal(size=3000) * rng.choice([1e-300, 1e-3, 1.0, 1e3, 1e9], 3000)).tolist()
+    values += [2.0**52 + 0.5, -(2.0**52) - 1.0, 2.0**53 + 2.0, 1e300, -1e300]
+    for w in values:
+        assert struct.pack("<d", w - math.remainder(w, 1.0)) == struct.pack("<d", float(round(w)))
