@@ -82,6 +82,12 @@ PRESETS: dict[str, Preset] = {
         "DLS, projected, full-circle joints kept in their box (no wrapping across ±π)",
         baseline="keeps full-circle joints in their box: cannot cross ±π",
     ),
+    "dls_clamp": Preset(
+        "dls",
+        {"limits": "clamp"},
+        "DLS with the clamping loop: a joint the step would push past a limit is held on it "
+        "and the step re-solved for the others (Baerlocher & Boulic 2004)",
+    ),
     "qp": Preset(
         "qp",
         {},

@@ -8,11 +8,13 @@ Each iteration takes the step
 damping scheme (:mod:`damping`: fixed, error-dependent after Sugihara 2011, or
 singular-value-dependent after Nakamura & Hanafusa). With ``limits = project``
 (default) the loop projects the configuration onto the joint limits after each
-step (full-circle joints wrapped); with ``ignore`` the limits are ignored, as a
-limit-unaware solver does. For a redundant target (RRR, position only) the
-step is the damped minimum-norm step, so the solver stays near its start on the
-self-motion family; ``secondary`` adds a null-space step towards the middle of
-the joint ranges (Liégeois 1977) or the initial guess.
+step (full-circle joints wrapped); ``clamp`` first takes the step through the clamping
+loop (:mod:`~ikcompare.solvers.core.clamping`: a joint the step would push past a limit
+is held on it and the step re-solved for the others, Baerlocher & Boulic 2004), then
+projects; with ``ignore`` the limits are ignored, as a limit-unaware solver does. For a
+redundant target (RRR, position only) the step is the damped minimum-norm step, so the
+solver stays near its start on the self-motion family; ``secondary`` adds a null-space
+step towards the middle of the joint ranges (Liégeois 1977) or the initial guess.
 """
 
 from __future__ import annotations
@@ -23,6 +25,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from ikcompare.models.exceptions import SolverError
+from ikcompare.solvers.core.clamping import clamp_step, clamp_step_batch
 from ikcompare.solvers.core.damping import DampingOptions, damping_lam2, damping_lam2_batch
 from ikcompare.solvers.core.method import BatchDefaults, IKMethod, MethodEntry, always
 from ikcompare.solvers.core.option_fields import validate
@@ -43,6 +47,8 @@ if TYPE_CHECKING:
     from ikcompare.solvers.core.result import FloatArray
 
 LIMIT_MODES = ("project", "ignore")
+#: The limit modes of the damped-step methods (DLS, LM): :data:`LIMIT_MODES` and ``clamp``.
+STEP_LIMIT_MODES = ("project", "clamp", "ignore")
 SECONDARY_OBJECTIVES = ("none", "mid_range", "initial")
 
 
@@ -51,20 +57,27 @@ class DLSOptions(DampingOptions):
     r"""Options of the DLS method (with those of :class:`DampingOptions`).
 
     Attributes:
-        limits: ``project`` (onto the limits after each step) or ``ignore``.
+        limits: ``project`` (onto the limits after each step), ``clamp`` (the clamping
+            loop, then the projection) or ``ignore``.
         secondary: Null-space objective on a redundant task: ``none``,
             ``mid_range`` or ``initial``.
         secondary_gain: Gain :math:`k` of the secondary step
             :math:`(I - J^+ J)\,k\,(q_{ref} - q)`.
     """
 
-    limits: str = field(default="project", metadata={"choices": LIMIT_MODES})
+    limits: str = field(default="project", metadata={"choices": STEP_LIMIT_MODES})
     secondary: str = field(default="none", metadata={"choices": SECONDARY_OBJECTIVES})
     secondary_gain: float = field(default=0.1, metadata={"min": 0.0, "inf": False})
 
     def __post_init__(self) -> None:
         """Validate every field; :class:`SolverError` names the bad one."""
         validate(self, "dls options")
+        if self.limits == "clamp" and self.damping == "none":
+            raise SolverError(
+                "dls options: limits = 'clamp' with damping = 'none' is singular once a "
+                "joint is clamped (J Jᵀ loses rank); expected fixed, error or sigma damping",
+                value=self.damping,
+            )
 
 
 def dls_step(e: list[float], jac: list[list[float]], lam2: float) -> list[float]:
@@ -150,7 +163,8 @@ class DLSMethod(BatchDefaults, IKMethod):
     def __init__(self, options: DLSOptions, model: ChainModel) -> None:
         """A DLS method for ``model`` (no per-model state)."""
         self.options = options
-        self.limited = options.limits == "project"
+        self.limited = options.limits != "ignore"
+        self.clamp = options.limits == "clamp"
 
     def step(
         self, problem: IKProblem, q: list[float], e: list[float], jac: list[list[float]], err: float
@@ -158,7 +172,13 @@ class DLSMethod(BatchDefaults, IKMethod):
         """The damped step, plus the secondary null-space step if configured."""
         opt = self.options
         lam2 = damping_lam2(opt, e, jac)
-        primary = dls_step(e, jac, lam2)
+        if self.clamp:
+            box = problem.limits
+            primary = clamp_step(
+                lambda e_, j_: dls_step(e_, j_, lam2), q, e, jac, box.lo, box.hi, box.circ
+            )
+        else:
+            primary = dls_step(e, jac, lam2)
         if opt.secondary == "none" or not math.isfinite(primary[0]):
             return primary
         extra = secondary_step(problem, opt, q, jac, lam2)
@@ -176,7 +196,11 @@ class DLSMethod(BatchDefaults, IKMethod):
         """:meth:`step` for M iterates (never fails)."""
         opt = self.options
         lam2 = damping_lam2_batch(opt, e, jac)
-        dq = dls_step_batch(e, jac, lam2)
+        if self.clamp:
+            lo, hi = limits.lower[:, None], limits.upper[:, None]
+            dq = clamp_step_batch(dls_step_batch, q, e, jac, lam2, lo, hi, limits.box)
+        else:
+            dq = dls_step_batch(e, jac, lam2)
         if opt.secondary != "none":
             dq = dq + secondary_step_batch(limits, opt, q, q0, jac, lam2)
         return dq, np.zeros(q.shape[1], dtype=bool)

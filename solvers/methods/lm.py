@@ -40,10 +40,11 @@ from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
+from ikcompare.solvers.core.clamping import clamp_step, clamp_step_batch
 from ikcompare.solvers.core.method import IKMethod, MethodEntry, always
 from ikcompare.solvers.core.option_fields import validate
 from ikcompare.solvers.core.small_linalg import dot, dot_rows
-from ikcompare.solvers.methods.dls import LIMIT_MODES, dls_step, dls_step_batch
+from ikcompare.solvers.methods.dls import STEP_LIMIT_MODES, dls_step, dls_step_batch
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -65,7 +66,9 @@ class LMOptions:
         mu_min: Smallest multiplier.
         damping_bias: :math:`\bar w` [m²] of ``sugihara``.
         damping_value: :math:`\lambda_0` [m] of ``levenberg``.
-        limits: ``project`` (onto the limits after each step) or ``ignore``.
+        limits: ``project`` (onto the limits after each step), ``clamp`` (the clamping
+            loop of :mod:`~ikcompare.solvers.core.clamping`, then the projection) or
+            ``ignore``.
     """
 
     rule: str = field(default="sugihara", metadata={"choices": LM_RULES})
@@ -75,7 +78,7 @@ class LMOptions:
     mu_min: float = field(default=1e-6, metadata={"positive": True, "inf": False})
     damping_bias: float = field(default=1e-6, metadata={"min": 0.0, "inf": False})
     damping_value: float = field(default=0.05, metadata={"positive": True, "inf": False})
-    limits: str = field(default="project", metadata={"choices": LIMIT_MODES})
+    limits: str = field(default="project", metadata={"choices": STEP_LIMIT_MODES})
 
     def __post_init__(self) -> None:
         """Validate every field; :class:`SolverError` names the bad one."""
@@ -100,7 +103,8 @@ class LMMethod(IKMethod):
     def __init__(self, options: LMOptions, model: ChainModel) -> None:
         """An LM method for ``model``."""
         self.options = options
-        self.limited = options.limits == "project"
+        self.limited = options.limits != "ignore"
+        self.clamp = options.limits == "clamp"
         self._mu = options.mu_init
         self._mus: FloatArray = np.empty(0)
 
@@ -113,6 +117,11 @@ class LMMethod(IKMethod):
     ) -> list[float]:
         r"""The damped step with :math:`\lambda^2 = \mu\,w(e)`."""
         lam2 = self._mu * rule_weight(self.options, dot(e, e))
+        if self.clamp:
+            box = problem.limits
+            return clamp_step(
+                lambda e_, j_: dls_step(e_, j_, lam2), q, e, jac, box.lo, box.hi, box.circ
+            )
         return dls_step(e, jac, lam2)
 
     def accept(self, e: list[float], e_new: list[float]) -> bool:
@@ -146,8 +155,13 @@ class LMMethod(IKMethod):
         q0: FloatArray,
     ) -> tuple[FloatArray, np.ndarray]:
         """:meth:`step` for M iterates (never fails)."""
-        w = rule_weight(self.options, dot(e, e))
-        return dls_step_batch(e, jac, self._mus * w), np.zeros(q.shape[1], dtype=bool)
+        lam2 = self._mus * rule_weight(self.options, dot(e, e))
+        if self.clamp:
+            lo, hi = limits.lower[:, None], limits.upper[:, None]
+            dq = clamp_step_batch(dls_step_batch, q, e, jac, lam2, lo, hi, limits.box)
+        else:
+            dq = dls_step_batch(e, jac, lam2)
+        return dq, np.zeros(q.shape[1], dtype=bool)
 
     def batch_accept(self, e: FloatArray, e_new: FloatArray) -> np.ndarray:
         """:meth:`accept` for M problems (``e``, ``e_new``: rows × M)."""

@@ -103,7 +103,7 @@ def make_kernel(
     backend = two_joint_kernel.external_backend(backend)
     project = _projector(limits)
     start = _start_function(kin, project, opt, loop, limits, backend)
-    limited = getattr(opt, "limits", "project") == "project"
+    limited = getattr(opt, "limits", "project") != "ignore"
     name_of = two_joint_kernel.backend_name(opt, backend)
     return make_solve(start, project, limits, limited, loop, name, name_of, kin.fk_jacobian_lists)
 
@@ -142,6 +142,7 @@ class _Config:
     bounds: tuple[tuple[float, float, bool], ...] = ()  # (lo, hi, full circle) per joint
     backend: QPBackend | None = None  # an external QP backend (None: the exact box QP)
     sigma: DampingOptions | None = None  # sigma damping's options (position targets only)
+    clamp: bool = False  # the clamping loop (``limits = clamp``) in place of the QP
 
 
 def _start_function(
@@ -154,10 +155,11 @@ def _start_function(
 ) -> Start:
     """One start of the loop (see the module), its stop rule inlined."""
     lm, fixed, bias, lam_fixed, mu = damping_rule(opt)
-    qp = not isinstance(opt, (DLSOptions, LMOptions))
+    clamp = getattr(opt, "limits", "") == "clamp"
+    qp = clamp or not isinstance(opt, (DLSOptions, LMOptions))
     cfg = _Config(
         tuple((plain, sign, off, length) for _, plain, sign, off, length in kin._joints),
-        project if getattr(opt, "limits", "project") == "project" else None,
+        project if getattr(opt, "limits", "project") != "ignore" else None,
         lm,
         fixed,
         bias,
@@ -168,17 +170,61 @@ def _start_function(
         1.0 - loop.stall_ratio,
         loop.step_max,
         qp,
-        bool(getattr(opt, "shortcut", False)),
+        clamp or bool(getattr(opt, "shortcut", False)),
         tuple(zip(limits.lo, limits.hi, (bool(c) for c in limits.circ), strict=True)),
         backend,
         sigma_options(opt),
+        clamp,
     )
     return functools.partial(_start, cfg)
+
+
+def _clamp_loop(
+    cfg: _Config, q: Q3, dq: Q3 | None, u: Q3, v: Q3, e: Q3, pose: bool, lam2: float
+) -> Q3:
+    """:func:`~ikcompare.solvers.core.clamping.clamp_step` of ``dls_step``, written out.
+
+    Called where the loop would call QP IK's step (the damped step ``dq`` leaves the box,
+    is longer than ``step_max``, or is singular: None); the re-solves are
+    :func:`_step_pose` and :func:`_step_position`, the general step's bits, so a kernel
+    solve and a general one give the same bits (NaN for a singular step).
+    """
+    nan = math.nan
+    (lo0, hi0, w0), (lo1, hi1, w1), (lo2, hi2, w2) = cfg.bounds
+    (_, s0, _, _), (_, s1, _, _), (_, s2, _, _) = cfg.joints
+    a, b, c = q
+    u0, u1, u2 = u
+    v0, v1, v2 = v
+    ex, ey, ep = e
+    k0 = k1 = k2 = None  # the clamped joints' moves to their limits
+    while True:
+        d0, d1, d2 = (nan, nan, nan) if dq is None else dq
+        moved = False
+        if k0 is None and not w0 and ((x := a + d0) < lo0 or x > hi0):
+            k0 = (lo0 if x < lo0 else hi0) - a
+            ex, ey, ep = ex - u0 * k0, ey - v0 * k0, ep - s0 * k0
+            u0 = v0 = s0 = 0.0
+            moved = True
+        if k1 is None and not w1 and ((x := b + d1) < lo1 or x > hi1):
+            k1 = (lo1 if x < lo1 else hi1) - b
+            ex, ey, ep = ex - u1 * k1, ey - v1 * k1, ep - s1 * k1
+            u1 = v1 = s1 = 0.0
+            moved = True
+        if k2 is None and not w2 and ((x := c + d2) < lo2 or x > hi2):
+            k2 = (lo2 if x < lo2 else hi2) - c
+            ex, ey, ep = ex - u2 * k2, ey - v2 * k2, ep - s2 * k2
+            u2 = v2 = s2 = 0.0
+            moved = True
+        if not moved or (k0 is not None and k1 is not None and k2 is not None):
+            return (d0 if k0 is None else k0, d1 if k1 is None else k1, d2 if k2 is None else k2)
+        dq = _step_pose(u0, u1, u2, v0, v1, v2, (s0, s1, s2), ex, ey, ep, lam2) if pose else (
+            _step_position(u0, u1, u2, v0, v1, v2, ex, ey, lam2))  # fmt: skip
 
 
 def _qp_step(
     cfg: _Config, q0: float, q1: float, q2: float, u0: float, u1: float, u2: float,
     v0: float, v1: float, v2: float, e0: float, e1: float, e2: float | None, lam2: float,
+    dq: Q3 | None = None,
 ) -> Q3 | None:  # fmt: skip
     """:meth:`QPMethod.step`'s QP: the exact box QP, or the external backend (None: failed).
 
@@ -186,8 +232,13 @@ def _qp_step(
     the loop if it respects every bound) did not apply or is off; at ``q``, with the
     Jacobian's rows ``u`` and ``v`` (and the joints' signs for the angle row) and the error
     (e0, e1) or (e0, e1, e2) (``e2`` None for position targets). Plain floats in: no
-    tuple is built for the call.
+    tuple is built for the call. With ``limits = clamp`` it is the clamping loop
+    (:func:`_clamp_loop`) from the damped step ``dq`` (None: singular).
     """
+    if cfg.clamp:  # the clamping loop (``limits = clamp``), not a QP
+        e = (e0, e1, 0.0 if e2 is None else e2)
+        return _clamp_loop(cfg, (q0, q1, q2), dq, (u0, u1, u2), (v0, v1, v2), e, e2 is not None,
+                           lam2)  # fmt: skip
     step_max = cfg.step_max
     (lo0, hi0, circ0), (lo1, hi1, circ1), (lo2, hi2, circ2) = cfg.bounds
     # build_qp's P = JᵀJ + λ²I (entry (r, c) = column r · column c, summed row by row)
@@ -347,7 +398,7 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
                 and abs(dq[2]) <= step_max and (bc2 or bl2 <= c + dq[2] <= bh2)
             ):  # fmt: skip
                 dq = _qp_step(cfg, a, b, c, u0, u1, u2, v0, v1, v2, ex, ey, ep if pose else None,
-                              lam2)  # fmt: skip
+                              lam2, dq)  # fmt: skip
                 if dq is None:
                     return (a, b, c), QP_FAILED, err, it
         elif dq is None:  # singular and undamped: no step

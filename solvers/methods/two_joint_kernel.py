@@ -111,7 +111,7 @@ def make_kernel(
     """
     backend = external_backend(backend)
     start = _start_function(kin, limits, opt, loop, backend)
-    limited = getattr(opt, "limits", "project") == "project"
+    limited = getattr(opt, "limits", "project") != "ignore"
     name_of = backend_name(opt, backend)
     kernel = make_solve(
         start, _clipper(limits), limits, limited, loop, name, name_of, kin.fk_jacobian_lists
@@ -223,6 +223,50 @@ def _qp_step_function(
     return step
 
 
+def _clamp_step_function(limits: JointBox, opt: object) -> Any:
+    """The clamping loop's step (``limits = clamp``), or None for any other configuration.
+
+    The loop calls it where it would call QP IK's step (the damped step leaves the box,
+    is longer than ``step_max``, or is singular). It is
+    :func:`~ikcompare.solvers.core.clamping.clamp_step` of :func:`dls_step` written out on
+    two joints, in the same arithmetic: it returns the damped step itself when no joint is
+    clamped (NaN when it is singular), so a kernel solve and a general one give the same
+    bits.
+    """
+    if getattr(opt, "limits", "") != "clamp":
+        return None
+    (lo1, lo2), (hi1, hi2), (w1, w2) = limits.lo, limits.hi, limits.circ
+    nan = math.nan
+
+    def step(
+        a: float, b: float, j00: float, j01: float, j10: float, j11: float, ex: float,
+        ey: float, lam2: float,
+    ) -> tuple[float, float]:  # fmt: skip
+        k0 = k1 = None  # the clamped joints' moves to their limits
+        while True:
+            # dls_step's two-row arithmetic (the loop's damped step on the first pass)
+            a00 = j00 * j00 + j01 * j01 + lam2
+            a11 = j10 * j10 + j11 * j11 + lam2
+            a01 = j00 * j10 + j01 * j11
+            det = a00 * a11 - a01 * a01
+            if det == 0.0:
+                d0 = d1 = nan
+            else:
+                r0, r1 = (a11 * ex - a01 * ey) / det, (a00 * ey - a01 * ex) / det
+                d0, d1 = j00 * r0 + j10 * r1, j01 * r0 + j11 * r1
+            moved = False
+            if k0 is None and not w1 and ((x := a + d0) < lo1 or x > hi1):
+                k0 = (lo1 if x < lo1 else hi1) - a
+                ex, ey, j00, j10, moved = ex - j00 * k0, ey - j10 * k0, 0.0, 0.0, True
+            if k1 is None and not w2 and ((x := b + d1) < lo2 or x > hi2):
+                k1 = (lo2 if x < lo2 else hi2) - b
+                ex, ey, j01, j11, moved = ex - j01 * k1, ey - j11 * k1, 0.0, 0.0, True
+            if not moved or (k0 is not None and k1 is not None):
+                return (d0 if k0 is None else k0), (d1 if k1 is None else k1)
+
+    return step
+
+
 #: ``start(target, q, cap) -> ((q1, q2), status, error, iterations)``: one start.
 Start = Callable[[Sequence[float], Sequence[float], int], tuple[Q, str, float, int]]
 
@@ -250,7 +294,7 @@ class _Config(NamedTuple):
     window: int
     keep: float  # 1 − stall_ratio
     step_max: float
-    qp: Any  # QP IK's step past its shortcut (None: DLS or LM)
+    qp: Any  # QP IK's step past its shortcut, or the clamping loop (None: neither)
     damped: bool  # the damped step is computed (DLS, LM, QP's shortcut)
     lo1: float
     lo2: float
@@ -271,16 +315,17 @@ def _start_function(
     (l1, l2), (s1, s2), (o1, o2) = (kin.lengths.tolist(), kin.signs.tolist(), kin.offsets.tolist())
     lm, fixed, bias, lam_fixed, mu = damping_rule(opt)
     step_max = loop.step_max
-    qp = _qp_step_function(limits, opt, step_max, backend)  # None: DLS or LM
+    clamp = _clamp_step_function(limits, opt)
+    qp = _qp_step_function(limits, opt, step_max, backend) or clamp  # None: neither
     (lo1, lo2), (hi1, hi2), (w1, w2) = limits.lo, limits.hi, limits.circ
     cfg = _Config(
         l1, l2, s1, s2, o1, o2,
-        getattr(opt, "limits", "project") == "project",
+        getattr(opt, "limits", "project") != "ignore",
         lm, fixed, bias, lam_fixed, mu,
         sigma_options(opt),
         loop.tol, loop.stall_window, 1.0 - loop.stall_ratio, step_max,
         qp,
-        qp is None or bool(getattr(opt, "shortcut", False)),
+        qp is None or clamp is not None or bool(getattr(opt, "shortcut", False)),
         lo1, lo2, hi1, hi2, bool(w1), bool(w2),
     )  # fmt: skip
     return functools.partial(_start, cfg)
@@ -335,7 +380,7 @@ def _start(
             abs(d0) <= step_max and abs(d1) <= step_max
             and (w1 or lo1 <= a + d0 <= hi1) and (w2 or lo2 <= b + d1 <= hi2)
         )):  # fmt: skip
-            d = qp(a, b, j00, j01, j10, j11, ex, ey, lam2)  # QP IK past its shortcut
+            d = qp(a, b, j00, j01, j10, j11, ex, ey, lam2)  # past QP's shortcut, or clamping
             if d is None:
                 return (a, b), QP_FAILED, err, it
             d0, d1 = d

@@ -27,6 +27,8 @@ BATCHED = [p for p in PRESETS if not make_solver(_RR, p).batch_reason] + [
     "dls_restarts[restarts=3,budget=40]",
     "lm[rule=levenberg,mu_up=3]",
     "lm[restarts=3,budget=60,limits=ignore]",
+    "lm[limits=clamp,rule=chan]",
+    "dls_clamp[damping=sigma,step_max=0.3]",
     "qp[shortcut=false]",
     "qp[damping=sigma,step_max=0.3]",
 ]
@@ -407,6 +409,11 @@ KERNEL_SPECS = [
     "qp[damping=fixed]",
     "qp[step_max=0.2]",
     "qp[restarts=3,budget=60]",
+    "dls_clamp",
+    "dls_clamp[step_max=0.2,damping=fixed]",
+    "dls_clamp[restarts=3,budget=40,wrap_full_circle=false]",
+    "lm[limits=clamp]",
+    "lm[limits=clamp,rule=chan,step_max=0.3]",
 ]
 
 
@@ -417,6 +424,7 @@ TWO_JOINT_SPECS = [
     "dls[damping=sigma,sigma_threshold=0.4,damping_value=0.2]",
     "qp[damping=sigma]",
     "qp[damping=sigma,sigma_threshold=0.4,step_max=0.3,restarts=2]",
+    "dls_clamp[damping=sigma]",
 ]
 
 
@@ -458,6 +466,7 @@ SIGMA_SPECS = [
     "dls[damping=sigma,sigma_threshold=0.4,damping_value=0.2]",
     "qp[damping=sigma]",
     "qp[damping=sigma,sigma_threshold=0.4,step_max=0.3,restarts=2]",
+    "dls_clamp[damping=sigma]",
 ]
 
 

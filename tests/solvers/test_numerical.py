@@ -23,7 +23,7 @@ EXEMPT = {
     "dls_nolimits": "ignores the limits on purpose (a baseline): it lands outside them",
 }
 #: Option variants tested beside the presets.
-VARIANTS = ["lm[rule=levenberg]", "lsq[algorithm=dogbox]"]
+VARIANTS = ["lm[rule=levenberg]", "lsq[algorithm=dogbox]", "lm[limits=clamp]"]
 LIMITED = [p for p in PRESETS if p not in EXEMPT] + VARIANTS
 #: (solver, qp backend) pairs: every limit-aware solver at its own backend ("" for
 #: DLS), qp on each direct backend, and qp_qpsolvers on every qpsolvers backend.
