@@ -95,9 +95,8 @@ def clamp_step_batch(
 
     ``lam2``: (M,) the damping; ``lo``, ``hi``: (n, 1) limits; ``box``: (n,) the joints
     that may be clamped. ``step`` works row by row (a row's step depends on its own
-    entries only). The first step is
-    taken for every row; the passes after it re-solve only the rows that clamped a joint
-    in the pass before.
+    entries only). The first step is taken for every row; the passes after it re-solve
+    only the rows that clamped a joint in the pass before.
     """
     n = q.shape[0]
     dq = step(e, jac, lam2)
@@ -111,17 +110,18 @@ def clamp_step_batch(
     clamped = np.zeros(qs.shape, dtype=bool)
     moves = np.zeros(qs.shape)
     going = np.ones(rows.size, dtype=bool)
+    box_col = box[:, None]
     for _ in range(n):
         new = qs + d
-        hit = ((new < lo) | (new > hi)) & ~clamped & box[:, None] & going
+        below = new < lo
+        hit = (below | (new > hi)) & ~clamped & box_col & going
         going = hit.any(axis=0)
-        for j in np.flatnonzero(hit.any(axis=1)):
+        move = np.where(below, lo, hi) - qs  # to the limit each joint would pass
+        moves = np.where(hit, move, moves)
+        for j in np.flatnonzero(hit.any(axis=1)):  # in joint order, every task row at once
             at = hit[j]
-            move = np.where(new[j] < lo[j], lo[j], hi[j]) - qs[j]
-            moves[j] = np.where(at, move, moves[j])
-            for r in range(e.shape[0]):
-                e_left[r] = np.where(at, e_left[r] - jac_left[r, j] * move, e_left[r])
-                jac_left[r, j] = np.where(at, 0.0, jac_left[r, j])
+            e_left = np.where(at, e_left - jac_left[:, j] * move[j], e_left)
+            jac_left[:, j] = np.where(at, 0.0, jac_left[:, j])
         clamped |= hit
         going &= ~clamped.all(axis=0)
         if not going.any():
