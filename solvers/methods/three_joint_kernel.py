@@ -5,7 +5,9 @@ The same algorithm, options, statuses and bits as :func:`ik_loop.run` with
 kinematics, for RRR chains: position targets (two task rows, the damped minimum-norm
 step on the redundant chain) and pose targets (three rows); DLS with ``error``,
 ``fixed`` or ``none`` damping (and ``sigma`` on position targets: :func:`target_sizes`)
-and no secondary objective, LM with any rule, or QP IK with the exact box QP (``qp``:
+and no secondary objective, LM with any rule (DLS and LM with any limit treatment:
+``project``, ``clamp``, the clamping loop written out in :func:`_clamp_loop`, or
+``ignore``), or QP IK with the exact box QP (``qp``:
 the damped step when it respects every bound, else the box QP of ``build_qp`` solved by
 ``solve_box_qp3``); no trace and no time limit. With
 :math:`\Theta_k = \sum_{i \le k} (s_i q_i + o_i)` and :math:`a_k` the axis of joint :math:`k`:

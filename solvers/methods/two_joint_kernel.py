@@ -6,8 +6,9 @@ that dominates single solves: two revolute joints, a position target, DLS with
 ``error``, ``fixed``, ``sigma`` or ``none`` damping (so ``gn``) and no secondary objective,
 LM with any rule, or QP IK with the exact box QP (:class:`QPMethod`: the damped step when
 it respects every bound, else ``build_qp``'s box QP solved by ``solve_box_qp2``);
-no trace and no time limit. LM keeps a step only if it reduces the error and
-adapts its multiplier :math:`\mu` (:mod:`lm_method`).
+no trace and no time limit; DLS and LM with any limit treatment (``project``, ``clamp``:
+the clamping loop written out, :func:`_clamp_step_function`, or ``ignore``). LM keeps a
+step only if it reduces the error and adapts its multiplier :math:`\mu` (:mod:`lm_method`).
 With :math:`\theta_1 = s_1 q_1 + o_1`, :math:`\theta_{12} = \theta_1 + s_2 q_2 + o_2`:
 
 .. math::
