@@ -67,6 +67,8 @@ if TYPE_CHECKING:
     from ikcompare.solvers.qp.backend import QPBackend
 
 Q3 = tuple[float, float, float]
+#: DLS's mid-range pull: (gain, the joints' middles [rad], full circle per joint).
+MidRange = tuple[float, Q3, tuple[bool, bool, bool]]
 #: ``start(target, q, cap) -> (q, status, error, iterations)``: one start.
 Start = Callable[[Sequence[float], Q3, int], tuple[Q3, str, float, int]]
 
@@ -80,12 +82,14 @@ def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
 
 
 def target_sizes(opt: object) -> tuple[int, ...]:
-    r"""The target lengths the kernel solves: (2,) for ``sigma`` damping, else (2, 3).
+    r"""The target lengths the kernel solves: (2,) for ``sigma`` and a null-space pull.
 
-    ``sigma``'s :math:`\sigma_{min}^2` is closed-form for two task rows; a pose's three
-    take it from LAPACK's ``eigvalsh`` on the general path, whose bits no float code has.
+    Else (2, 3). ``sigma``'s :math:`\sigma_{min}^2` is closed-form for two task rows; a
+    pose's three take it from LAPACK's ``eigvalsh`` on the general path, whose bits no
+    float code has. A null-space objective acts on redundant (position) targets only.
     """
-    return (2,) if sigma_options(opt) is not None else (2, 3)
+    secondary = getattr(opt, "secondary", "none") != "none"
+    return (2,) if secondary or sigma_options(opt) is not None else (2, 3)
 
 
 def make_kernel(
@@ -145,6 +149,7 @@ class _Config:
     backend: QPBackend | None = None  # an external QP backend (None: the exact box QP)
     sigma: DampingOptions | None = None  # sigma damping's options (position targets only)
     clamp: bool = False  # the clamping loop (``limits = clamp``) in place of the QP
+    mid_range: MidRange | None = None  # DLS's mid-range pull (None: none)
 
 
 def _start_function(
@@ -158,7 +163,14 @@ def _start_function(
     """One start of the loop (see the module), its stop rule inlined."""
     lm, fixed, bias, lam_fixed, mu = damping_rule(opt)
     clamp = getattr(opt, "limits", "") == "clamp"
-    qp = clamp or not isinstance(opt, (DLSOptions, LMOptions))
+    mid = None
+    if isinstance(opt, DLSOptions) and opt.secondary == "mid_range":
+        m0, m1, m2 = (float(v) for v in limits.mid)
+        c0, c1, c2 = (bool(v) for v in limits.circ)
+        mid = (opt.secondary_gain, (m0, m1, m2), (c0, c1, c2))
+    # the clamping loop and the pull take QP IK's place in the loop (the pull its shortcut
+    # too: the loop always calls it)
+    qp = clamp or mid is not None or not isinstance(opt, (DLSOptions, LMOptions))
     cfg = _Config(
         tuple((plain, sign, off, length) for _, plain, sign, off, length in kin._joints),
         project if getattr(opt, "limits", "project") != "ignore" else None,
@@ -177,8 +189,43 @@ def _start_function(
         backend,
         sigma_options(opt),
         clamp,
+        mid,
     )
     return functools.partial(_start, cfg)
+
+
+def _mid_range_step(mid: MidRange, q: Q3, u: Q3, v: Q3, ex: float, ey: float, lam2: float) -> Q3:
+    r"""DLS's step on a position target plus ``secondary_step``'s mid-range pull.
+
+    :math:`\Delta q = J^+ e + (I - J^+ J)\,z`, :math:`z = k\,(q_{mid} - q)` (0 on
+    full-circle joints), :math:`J^+ = J^T (J J^T + \lambda^2 I)^{-1}`: ``dls_step``'s bits
+    (:func:`_step_position`) plus ``gram_entries``, ``sym_solve``, ``j_entries`` and
+    ``jt_entries``' (a sum in ``dot``'s order); NaN where either system is singular.
+    """
+    nan = math.nan
+    u0, u1, u2 = u
+    v0, v1, v2 = v
+    d = _step_position(u0, u1, u2, v0, v1, v2, ex, ey, lam2)
+    gain, (m0, m1, m2), (c0, c1, c2) = mid
+    a, b, c = q
+    z0 = 0.0 if c0 else gain * (m0 - a)
+    z1 = 0.0 if c1 else gain * (m1 - b)
+    z2 = 0.0 if c2 else gain * (m2 - c)
+    g00 = u0 * u0 + u1 * u1 + u2 * u2 + lam2
+    g01 = u0 * v0 + u1 * v1 + u2 * v2
+    g11 = v0 * v0 + v1 * v1 + v2 * v2 + lam2
+    det = g00 * g11 - g01 * g01
+    if d is None or det == 0.0:
+        return nan, nan, nan
+    r0 = u0 * z0 + u1 * z1 + u2 * z2
+    r1 = v0 * z0 + v1 * z1 + v2 * z2
+    w0 = (g11 * r0 - g01 * r1) / det
+    w1 = (g00 * r1 - g01 * r0) / det
+    return (
+        d[0] + (z0 - (u0 * w0 + v0 * w1)),
+        d[1] + (z1 - (u1 * w0 + v1 * w1)),
+        d[2] + (z2 - (u2 * w0 + v2 * w1)),
+    )
 
 
 def _clamp_loop(
@@ -237,6 +284,9 @@ def _qp_step(
     tuple is built for the call. With ``limits = clamp`` it is the clamping loop
     (:func:`_clamp_loop`) from the damped step ``dq`` (None: singular).
     """
+    if cfg.mid_range is not None:  # DLS with the mid-range pull, not a QP
+        mid = cfg.mid_range
+        return _mid_range_step(mid, (q0, q1, q2), (u0, u1, u2), (v0, v1, v2), e0, e1, lam2)
     if cfg.clamp:  # the clamping loop (``limits = clamp``), not a QP
         e = (e0, e1, 0.0 if e2 is None else e2)
         return _clamp_loop(cfg, (q0, q1, q2), dq, (u0, u1, u2), (v0, v1, v2), e, e2 is not None,

@@ -58,14 +58,19 @@ def covers(
 ) -> bool:
     """Whether a written-out kernel of ``joints`` revolute joints implements this configuration.
 
-    DLS with a damping of ``dampings`` and no secondary objective, or LM with any rule; on
+    DLS with a damping of ``dampings`` and no secondary objective (on three joints, also
+    ``mid_range`` without ``clamp``), or LM with any rule; on
     the planar kinematics, with no trace and no time limit (the rest: the general loop).
     """
     from ikcompare.solvers.methods.dls import DLSOptions
     from ikcompare.solvers.methods.lm import LMOptions
 
     if isinstance(opt, DLSOptions):
-        method_ok = opt.damping in dampings and opt.secondary == "none"
+        # the three-joint kernel also takes the mid-range null-space pull (not clamped)
+        secondary = opt.secondary == "none" or (
+            joints == 3 and opt.secondary == "mid_range" and opt.limits != "clamp"
+        )
+        method_ok = opt.damping in dampings and secondary
     else:
         method_ok = isinstance(opt, LMOptions)
     return (

@@ -210,7 +210,7 @@ def assert_rows_equal(batch, scalar) -> None:  # type: ignore[no-untyped-def]
         ("rr_limited", "dls_restarts", "kernel"),
         ("rrr", "lm", "kernel"),
         ("rrr", "qp", "kernel"),
-        ("rrr", "dls_midrange", "general"),
+        ("rrr", "dls_midrange", "kernel"),
         ("rrr", "dls[secondary=initial,restarts=3]", "general"),
     ],
 )
@@ -499,8 +499,8 @@ def test_three_joint_kernel_equals_the_general_loop(chain_name, pose, spec) -> N
 
 @pytest.mark.parametrize(
     "spec",
-    ["dls[secondary=mid_range]", "dls[time_limit_ms=50]", "dls[kinematics=pinocchio]",
-     "qp[backend=osqp,defaults=true]"],
+    ["dls[secondary=initial]", "dls_clamp[secondary=mid_range]", "dls[time_limit_ms=50]",
+     "dls[kinematics=pinocchio]", "qp[backend=osqp,defaults=true]"],
 )  # fmt: skip
 def test_options_the_three_joint_kernel_does_not_cover_run_the_general_path(spec) -> None:
     solver = make_solver(load_chain("rrr").build(), spec)
@@ -509,11 +509,21 @@ def test_options_the_three_joint_kernel_does_not_cover_run_the_general_path(spec
     assert res.status == "converged"
 
 
+#: The mid-range null-space pull: the three-joint kernel takes position targets only.
+MID_RANGE_SPECS = [
+    "dls_midrange",
+    "dls[secondary=mid_range,secondary_gain=0.5,step_max=0.3]",
+    "dls_midrange[damping=fixed,restarts=2,budget=300]",
+    "dls_midrange[damping=sigma]",
+]
+
+
 @pytest.mark.parametrize("chain_name", ["rrr", "random_1", "random_2"])
-@pytest.mark.parametrize("spec", SIGMA_SPECS)
-def test_sigma_damping_on_three_joints_is_the_kernel_for_positions_only(chain_name, spec) -> None:
-    """Position targets: the kernel, the general loop's bits; poses: the general loop (its
-    σ_min is LAPACK's ``eigvalsh``). Batched rows of both equal the per-target solves."""
+@pytest.mark.parametrize("spec", SIGMA_SPECS + MID_RANGE_SPECS)
+def test_three_joint_kernel_takes_sigma_and_the_pull_on_positions_only(chain_name, spec) -> None:
+    """Position targets: the kernel, the general loop's bits; poses: the general loop (σ_min
+    is LAPACK's ``eigvalsh``; a pose leaves no null space). Batched rows of both equal the
+    per-target solves."""
     chain = _random_rrr(int(chain_name[-1])) if chain_name.startswith("random") else load_chain(
         chain_name)  # fmt: skip
     for pose in (False, True):
