@@ -38,7 +38,7 @@ from ikcompare.solvers.core.spec import check_spec_list
 from ikcompare.solvers.core.targets import PHI_MAX, angle_in_range, check_q0
 from ikcompare.solvers.solver import make_solver
 
-DEFAULT_SOLVERS = ("dls", "dls_restarts", "qp", "qp_qpsolvers")
+DEFAULT_SOLVERS = ("dls", "dls_clamp", "dls_restarts", "qp", "qp_qpsolvers")
 KEYS = {
     "name", "chain", "lengths", "limits", "tip", "target", "expect_class", "expect_branches",
     "expect_boundary", "q0", "solvers", "require_success",
