@@ -112,6 +112,29 @@ def dls_step_batch(e: FloatArray, jac: FloatArray, lam2: FloatArray) -> FloatArr
     return jt_times(jac, solve_spd(gram(jac, lam2), e))
 
 
+def limited_step(
+    clamp: bool, limits: JointBox, q: list[float], e: list[float], jac: list[list[float]],
+    lam2: float,
+) -> list[float]:  # fmt: skip
+    """:func:`dls_step`, through the clamping loop when ``clamp`` (DLS's and LM's step)."""
+    if not clamp:
+        return dls_step(e, jac, lam2)
+    return clamp_step(
+        lambda e_, j_: dls_step(e_, j_, lam2), q, e, jac, limits.lo, limits.hi, limits.circ
+    )
+
+
+def limited_step_batch(
+    clamp: bool, limits: JointBox, q: FloatArray, e: FloatArray, jac: FloatArray,
+    lam2: FloatArray,
+) -> FloatArray:  # fmt: skip
+    """:func:`limited_step` for M iterates (:func:`dls_step_batch`, ``clamp_step_batch``)."""
+    if not clamp:
+        return dls_step_batch(e, jac, lam2)
+    lo, hi = limits.lower[:, None], limits.upper[:, None]
+    return clamp_step_batch(dls_step_batch, q, e, jac, lam2, lo, hi, limits.box)
+
+
 def secondary_step_batch(
     limits: JointBox,
     opt: DLSOptions,
@@ -172,13 +195,7 @@ class DLSMethod(BatchDefaults, IKMethod):
         """The damped step, plus the secondary null-space step if configured."""
         opt = self.options
         lam2 = damping_lam2(opt, e, jac)
-        if self.clamp:
-            box = problem.limits
-            primary = clamp_step(
-                lambda e_, j_: dls_step(e_, j_, lam2), q, e, jac, box.lo, box.hi, box.circ
-            )
-        else:
-            primary = dls_step(e, jac, lam2)
+        primary = limited_step(self.clamp, problem.limits, q, e, jac, lam2)
         if opt.secondary == "none" or not math.isfinite(primary[0]):
             return primary
         extra = secondary_step(problem, opt, q, jac, lam2)
@@ -196,11 +213,7 @@ class DLSMethod(BatchDefaults, IKMethod):
         """:meth:`step` for M iterates (never fails)."""
         opt = self.options
         lam2 = damping_lam2_batch(opt, e, jac)
-        if self.clamp:
-            lo, hi = limits.lower[:, None], limits.upper[:, None]
-            dq = clamp_step_batch(dls_step_batch, q, e, jac, lam2, lo, hi, limits.box)
-        else:
-            dq = dls_step_batch(e, jac, lam2)
+        dq = limited_step_batch(self.clamp, limits, q, e, jac, lam2)
         if opt.secondary != "none":
             dq = dq + secondary_step_batch(limits, opt, q, q0, jac, lam2)
         return dq, np.zeros(q.shape[1], dtype=bool)

@@ -40,11 +40,10 @@ from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
-from ikcompare.solvers.core.clamping import clamp_step, clamp_step_batch
 from ikcompare.solvers.core.method import IKMethod, MethodEntry, always
 from ikcompare.solvers.core.option_fields import validate
 from ikcompare.solvers.core.small_linalg import dot, dot_rows
-from ikcompare.solvers.methods.dls import STEP_LIMIT_MODES, dls_step, dls_step_batch
+from ikcompare.solvers.methods.dls import STEP_LIMIT_MODES, limited_step, limited_step_batch
 
 if TYPE_CHECKING:
     from ikcompare.models import ChainModel
@@ -117,12 +116,7 @@ class LMMethod(IKMethod):
     ) -> list[float]:
         r"""The damped step with :math:`\lambda^2 = \mu\,w(e)`."""
         lam2 = self._mu * rule_weight(self.options, dot(e, e))
-        if self.clamp:
-            box = problem.limits
-            return clamp_step(
-                lambda e_, j_: dls_step(e_, j_, lam2), q, e, jac, box.lo, box.hi, box.circ
-            )
-        return dls_step(e, jac, lam2)
+        return limited_step(self.clamp, problem.limits, q, e, jac, lam2)
 
     def accept(self, e: list[float], e_new: list[float]) -> bool:
         r"""Keep a step that reduces the cost :math:`\|e\|^2`; adapt :math:`\mu` either way.
@@ -156,11 +150,7 @@ class LMMethod(IKMethod):
     ) -> tuple[FloatArray, np.ndarray]:
         """:meth:`step` for M iterates (never fails)."""
         lam2 = self._mus * rule_weight(self.options, dot(e, e))
-        if self.clamp:
-            lo, hi = limits.lower[:, None], limits.upper[:, None]
-            dq = clamp_step_batch(dls_step_batch, q, e, jac, lam2, lo, hi, limits.box)
-        else:
-            dq = dls_step_batch(e, jac, lam2)
+        dq = limited_step_batch(self.clamp, limits, q, e, jac, lam2)
         return dq, np.zeros(q.shape[1], dtype=bool)
 
     def batch_accept(self, e: FloatArray, e_new: FloatArray) -> np.ndarray:
