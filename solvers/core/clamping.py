@@ -51,7 +51,8 @@ def clamp_step(
 ) -> list[float]:
     """The clamping loop's step at ``q`` (see the module); ``e`` and ``jac`` are not changed.
 
-    A step with a non-finite entry is returned as it is (the loop's ``non_finite``).
+    A NaN entry is never clamped (a singular step, all NaN, is returned as it is: the
+    loop's ``non_finite``); an infinite one is, like any other past a limit.
     """
     n = len(q)
     dq = step(e, jac)
