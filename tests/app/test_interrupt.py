@@ -78,13 +78,30 @@ def earlier(tmp_path_factory) -> Path:
     return out
 
 
+@pytest.fixture(scope="module")
+def run_time(tmp_path_factory) -> float:
+    """The wall time [s] of the report run to its end on this machine (the signals fall in it)."""
+    out = tmp_path_factory.mktemp("whole")
+    began = time.monotonic()
+    subprocess.run(
+        [sys.executable, "-m", "ikcompare", *REPORT, "--out", str(out)],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        check=True,
+    )
+    return time.monotonic() - began
+
+
 @pytest.mark.parametrize(
     ("k", "signum"),
     [(k, signal.SIGINT) for k in range(10)] + [(k, signal.SIGTERM) for k in range(10, 16)],
 )
-def test_one_ctrl_c_or_sigterm_ends_a_report_cleanly(earlier: Path, k: int, signum: int) -> None:
+def test_one_ctrl_c_or_sigterm_ends_a_report_cleanly(
+    earlier: Path, run_time: float, k: int, signum: int
+) -> None:
     before = _digest(earlier)
-    delay = random.Random(k).uniform(0.05, 3.5)
+    # a seeded moment of the run: start-up, solving or publishing, on a fast machine or slow
+    delay = random.Random(k).uniform(0.05, 0.8 * run_time)
     proc = subprocess.Popen(
         [sys.executable, "-m", "ikcompare", *REPORT, "--out", str(earlier)],
         stdout=subprocess.DEVNULL,
