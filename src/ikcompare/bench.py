@@ -34,6 +34,7 @@ from typing import Any
 import numpy as np
 
 from ikcompare.compare.verify import verify_many
+from ikcompare.compare.worker import on_cpu
 from ikcompare.models import Chain, ChainModel, load_chain
 from ikcompare.models.exceptions import ChainError
 from ikcompare.models.tolerances import Tolerances
@@ -91,12 +92,15 @@ def bench_targets(
 
 
 def _timed_batch(fn: Any, n: int) -> float:
-    """Median wall time per target [µs] of ``fn()`` over n targets."""
+    """Median time per target [µs] of ``fn()`` over n targets, the reports' throughput clock.
+
+    Each call's wall time times its share on the CPU (:func:`on_cpu`), as ``timings.csv``.
+    """
     times = []
     for _ in range(REPEATS if n <= REPEAT_MAX else 1):
         start = time.perf_counter()
-        fn()
-        times.append((time.perf_counter() - start) / max(1, n) * 1e6)
+        _, share = on_cpu(fn)
+        times.append((time.perf_counter() - start) * share / max(1, n) * 1e6)
     return float(np.median(times))
 
 

@@ -7,6 +7,11 @@ chunks) and draws its random numbers from generators seeded by
 
 from __future__ import annotations
 
+import functools
+import time
+from collections.abc import Callable
+from typing import TypeVar
+
 import numpy as np
 
 from ikcompare.compare.chunk_rows import Item, chunk_table, interleave
@@ -22,6 +27,7 @@ from ikcompare.solvers.closed_form.solutions import Branches, FloatArray, Soluti
 from ikcompare.solvers.solver_protocol import AnySolver
 
 ChunkOutput = tuple[Table[ResultRow], FloatArray, list[BranchRow], list[IntervalRow]]
+_R = TypeVar("_R")
 
 _MODELS: dict[tuple[object, ...], ChainModel] = {}
 
@@ -130,19 +136,42 @@ def run_chunk(spec: RunSpec, chunk: Chunk, sample: bool = False) -> ChunkOutput:
 def solve_items(
     spec: RunSpec, solver: AnySolver, items: list[Item]
 ) -> tuple[BatchResult, FloatArray]:
-    """Every item's result and time [µs]: one batched call, or one solve per item.
+    """Every item's result and throughput time [µs]: one batched call, or one solve per item.
 
-    A batched call's time is shared equally: the time per target.
+    A batched call's time is shared equally: the time per target. Each time is the
+    call's own time on the CPU clock (:func:`on_cpu`).
     """
     if spec.scalar or solver.batch_reason or not items:
-        results = [solver.solve(t.values, q0) for t, _, _, q0 in items]
+        results, times = [], []
+        for t, _, _, q0 in items:
+            r, share = on_cpu(functools.partial(solver.solve, t.values, q0))
+            results.append(r)
+            times.append(r.time_s * share * 1e6)
         batch = gather(solver.spec, spec.chain.n, results, sum(r.time_s for r in results))
-        return batch, np.array([r.time_s * 1e6 for r in results], dtype=np.float64)
+        return batch, np.array(times, dtype=np.float64)
     targets = np.array([t.values for t, _, _, _ in items])
     q0s = np.array([q0 for _, _, _, q0 in items])
-    batch = solver.solve_batch(targets, q0s, mode="batch")
-    per = batch.time_s * 1e6 / len(items)
+    batch, share = on_cpu(lambda: solver.solve_batch(targets, q0s, mode="batch"))
+    per = batch.time_s * share * 1e6 / len(items)
     return batch, np.full(len(items), per)
+
+
+def on_cpu(call: Callable[[], _R]) -> tuple[_R, float]:
+    """``call()``'s value and the share of its wall time this process was on the CPU.
+
+    The share is ``min(1, CPU time / wall time)`` of the call (``time.process_time``,
+    ``time.perf_counter``). A throughput time is the solver's own time for the call
+    (its ``time_s``: the call's wall time, or a peer's library call alone) times this
+    share: the time the solve itself took, without the turns another process had on the
+    core meanwhile. A run has more processes than cores (its workers, the main one
+    rendering), and a chunk's wall time doubles whenever it shares a core
+    (``docs/DECISIONS.md``). The share never exceeds 1: a multithreaded call is
+    charged its wall time.
+    """
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    out = call()
+    cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
+    return out, min(1.0, cpu / wall) if wall > 0.0 else 1.0
 
 
 #: A unit of work: ``("chunk", chunk index, "", 0)``, ``("sample", 0, "", 0)`` (the sample

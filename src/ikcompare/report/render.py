@@ -275,14 +275,15 @@ def _headline_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -> None
         "change this verdict. Correct rejection = no success claimed on a limit-blocked or "
         "unreachable target. A false success is claimed by the solver and not confirmed by "
         "FK and limits. "
-        "Two time figures, wall times on this machine (noisy; compare rows, not machines; "
-        "DEFINITIONS.md): **latency** = one `solve` call on one target, timed call by call on "
-        "the same sample for every solver (the first 50 targets with all their starts, the "
-        "solvers taking turns; `latency.csv`); **throughput** = the time per target when the "
-        "solver solves the whole set in its fastest mode (a batched call's time divided by "
-        "its targets, or one solve timed on its own for a solver that runs per target; "
-        "`timings.csv`). Fastest means lowest latency. sh.geo = shifted geometric mean "
-        "(shift 10 µs) of the throughput, normalised to the best."
+        "Two time figures on this machine (noisy; compare rows, not machines; "
+        "DEFINITIONS.md): **latency** = the wall time of one `solve` call on one target, "
+        "timed call by call on the same sample for every solver (the first 50 targets with "
+        "all their starts, the solvers taking turns; `latency.csv`); **throughput** = the "
+        "time per target when the solver solves the whole set in its fastest mode (a batched "
+        "call's time divided by its targets, or one solve timed on its own for a solver that "
+        "runs per target), on the CPU clock: without the turns other processes of the run "
+        "had on the core (`timings.csv`). Fastest means lowest latency. sh.geo = shifted "
+        "geometric mean (shift 10 µs) of the throughput, normalised to the best."
     )
     head = [
         "solver",
