@@ -84,3 +84,22 @@ def test_equal_latencies_within_their_intervals_are_named_together() -> None:
     summary["solvers"]["qp"]["latency_us"]["p50_ci"] = [32.6, 33.0]  # apart: qp is the runner-up
     one = recommendations(summary, [entry("dls"), entry("qp"), entry("lm")])[0]
     assert "as good" not in one and "runner-up `qp`" in one
+
+
+def test_throughputs_within_the_tie_factor_are_named_together() -> None:
+    """``qp`` 8 % slower than ``dls`` per target is as fast; ``lm`` at 1.25x is the runner-up."""
+    summary = {
+        "solvers": {
+            "dls": solver(0.99, 10.0, 20.0),
+            "qp": solver(1.0, 12.0, 21.6),
+            "lm": solver(1.0, 11.0, 25.0),
+        }
+    }
+    run = [entry("dls"), entry("qp"), entry("lm")]
+    throughput = recommendations(summary, run)[2]
+    assert throughput.startswith("**Throughput:** `dls`, 99.0 % success, 20.0 µs per target")
+    assert "as fast (throughput within 10 %): `qp` (21.6 µs)" in throughput
+    assert "runner-up `lm`, 100.0 % (1.0 points higher) at 25.0 µs" in throughput
+    summary["solvers"]["qp"]["time_shgeom_us"] = 22.1  # 10.5 % slower: apart, the runner-up
+    throughput = recommendations(summary, run)[2]
+    assert "as fast" not in throughput and "runner-up `qp`" in throughput

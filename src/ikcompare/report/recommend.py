@@ -12,7 +12,9 @@ fastest mode (shifted geometric mean of ``timings.csv``).
   named beside it, as good for this job; the runner-up is the next one after them.
 * **With restarts allowed:** the same over every candidate, restarts or not.
 * **Throughput:** among the candidates within :data:`~ikcompare.report.findings.MARGIN`
-  of the best success, the one with the lowest throughput time.
+  of the best success, the one with the lowest throughput time. Those within
+  :data:`THROUGHPUT_TIE` of it are as fast and named beside it; the runner-up is the
+  next one after them.
 
 Each names its runner-up (the next by the same order) and the margin to it, in success
 points and in time.
@@ -25,6 +27,15 @@ from typing import Any
 
 from ikcompare.report.document import pct
 from ikcompare.report.findings import MARGIN, Candidates, tied
+
+#: Throughput times at most this factor above the fastest are equal. Between three runs of
+#: the default set, the throughput ratio of two solvers of one report moved by a median
+#: 3 %, at most 9.7 %, on the CPU clock (``docs/DECISIONS.md``): a smaller gap is not a
+#: finding, as the next run may reverse it.
+THROUGHPUT_TIE = 1.10
+#: How :func:`_line` names the solvers as good as the first, per job.
+_AS_GOOD = "as good (tied on success, latency equal within its 95 % interval)"
+_AS_FAST = f"as fast (throughput within {round(100 * (THROUGHPUT_TIE - 1))} %)"
 
 
 def _ranked(c: Candidates, solvers: list[str]) -> list[str]:
@@ -69,6 +80,7 @@ def _line(
     what: str,
     alone: str = "no runner-up (the only candidate)",
     equals: list[str] | None = None,
+    as_good: str = _AS_GOOD,
 ) -> str:
     if not ranked:
         return f"**{job}:** no candidate ran in this report."
@@ -76,9 +88,7 @@ def _line(
     equals = equals or []
     text = f"**{job}:** `{best}`, {pct(c.rate(best))} success, {time(best):.1f} µs {what}"
     if equals:
-        text += "; as good (tied on success, latency equal within its 95 % interval): " + (
-            ", ".join(f"`{s}` ({time(s):.1f} µs)" for s in equals)
-        )
+        text += f"; {as_good}: " + (", ".join(f"`{s}` ({time(s):.1f} µs)" for s in equals))
     rest = [s for s in ranked[1:] if s not in equals]
     if rest:
         text += "; " + _margin(c, best, rest[0], time, what)
@@ -106,7 +116,10 @@ def recommendations(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) 
     close = [s for s in every if c.rate(s) >= best_rate - MARGIN]
     by_throughput = sorted(close, key=lambda s: (c.throughput(s), -c.rate(s)))
     alone = f"no other candidate within {100 * MARGIN:.0f} points of the best success"
-    lines.append(
-        _line("Throughput", c, by_throughput, c.throughput, "per target (throughput)", alone)
-    )
+    fast = by_throughput[:1]
+    same = [
+        s for s in by_throughput[1:] if c.throughput(s) <= THROUGHPUT_TIE * c.throughput(fast[0])
+    ]
+    what = "per target (throughput)"
+    lines.append(_line("Throughput", c, by_throughput, c.throughput, what, alone, same, _AS_FAST))
     return lines
