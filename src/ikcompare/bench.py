@@ -34,7 +34,7 @@ from typing import Any
 import numpy as np
 
 from ikcompare.compare.verify import verify_many
-from ikcompare.compare.worker import on_cpu
+from ikcompare.compare.worker import charged, on_cpu
 from ikcompare.models import Chain, ChainModel, load_chain
 from ikcompare.models.exceptions import ChainError
 from ikcompare.models.tolerances import Tolerances
@@ -94,13 +94,14 @@ def bench_targets(
 def _timed_batch(fn: Any, n: int) -> float:
     """Median time per target [µs] of ``fn()`` over n targets, the reports' throughput clock.
 
-    Each call's wall time times its share on the CPU (:func:`on_cpu`), as ``timings.csv``.
+    Each call is charged its wall time, at most its CPU time (:func:`charged`), as
+    ``timings.csv``.
     """
     times = []
     for _ in range(REPEATS if n <= REPEAT_MAX else 1):
         start = time.perf_counter()
-        _, share = on_cpu(fn)
-        times.append((time.perf_counter() - start) * share / max(1, n) * 1e6)
+        _, cpu = on_cpu(fn)
+        times.append(charged(time.perf_counter() - start, cpu) / max(1, n) * 1e6)
     return float(np.median(times))
 
 

@@ -1,30 +1,41 @@
-"""Throughput times: the solver's own time scaled by the share of the call spent on the CPU."""
+"""Throughput times: a call's own time, never more than the CPU time it took."""
 
 from __future__ import annotations
 
+import gc
 import time
 
 import numpy as np
 
 from ikcompare.compare.plan import RunSpec, make_chunks
 from ikcompare.compare.targets import make_targets
-from ikcompare.compare.worker import chunk_items, chunk_model, on_cpu, solve_items
+from ikcompare.compare.worker import charged, chunk_items, chunk_model, on_cpu, solve_items
 from ikcompare.models import load_chain
 
 
-def test_a_call_that_waits_off_the_cpu_is_charged_a_small_share() -> None:
-    value, share = on_cpu(lambda: time.sleep(0.05) or 7)
+def test_a_call_that_waits_off_the_cpu_takes_next_to_no_cpu_time() -> None:
+    began = time.perf_counter()
+    value, cpu = on_cpu(lambda: time.sleep(0.05) or 7)
+    wall = time.perf_counter() - began
     assert value == 7
-    assert 0.0 <= share < 0.5  # sleeping costs next to no CPU time, whatever the load
+    assert 0.0 <= cpu < 0.5 * wall  # sleeping costs next to no CPU time, whatever the load
+    assert charged(wall, cpu) == cpu
 
 
-def test_the_share_never_exceeds_one() -> None:
-    def spin() -> int:
-        return sum(range(200_000))
+def test_a_peers_library_call_below_the_cpu_time_is_charged_as_it_is() -> None:
+    assert charged(20e-6, 35e-6) == 20e-6  # the library call alone, inside a longer call
 
-    for _ in range(5):
-        _, share = on_cpu(spin)
-        assert 0.0 < share <= 1.0
+
+def test_the_collector_is_paused_during_the_call_and_back_after() -> None:
+    seen = []
+    on_cpu(lambda: seen.append(gc.isenabled()))
+    assert seen == [False] and gc.isenabled()
+    gc.disable()
+    try:
+        on_cpu(lambda: None)
+        assert not gc.isenabled()  # a collector paused before stays paused
+    finally:
+        gc.enable()
 
 
 def test_throughput_times_are_never_above_the_solvers_own_times() -> None:

@@ -8,6 +8,7 @@ chunks) and draws its random numbers from generators seeded by
 from __future__ import annotations
 
 import functools
+import gc
 import time
 from collections.abc import Callable
 from typing import TypeVar
@@ -50,11 +51,17 @@ def chunk_model(spec: RunSpec) -> ChainModel:
         _MODELS.clear()
         model = spec.chain.build()
         # warm-up: the first call of a process pays lazy imports and library set-up,
-        # which would otherwise show as a timing outlier of one row
+        # which would otherwise show as a timing outlier of one row; the first batched
+        # call derives and checks the planar kinematics (0.4-0.7 ms: a third of an RR
+        # chunk's call)
         q = default_q0(spec.chain)
         target = model.fk(q)
+        t = target if spec.pose else target[:2]
         for s in spec.all_solvers:
-            spec.solver(model, s).solve(target if spec.pose else target[:2], q)
+            solver = spec.solver(model, s)
+            solver.solve(t, q)
+            if not (spec.scalar or solver.batch_reason):
+                solver.solve_batch([t], [q], mode="batch")
         _MODELS[key] = model
     return _MODELS[key]
 
@@ -138,40 +145,54 @@ def solve_items(
 ) -> tuple[BatchResult, FloatArray]:
     """Every item's result and throughput time [µs]: one batched call, or one solve per item.
 
-    A batched call's time is shared equally: the time per target. Each time is the
-    call's own time on the CPU clock (:func:`on_cpu`).
+    A batched call's time is shared equally: the time per target. Each call is charged
+    :func:`charged` time.
     """
     if spec.scalar or solver.batch_reason or not items:
         results, times = [], []
         for t, _, _, q0 in items:
-            r, share = on_cpu(functools.partial(solver.solve, t.values, q0))
+            r, cpu = on_cpu(functools.partial(solver.solve, t.values, q0))
             results.append(r)
-            times.append(r.time_s * share * 1e6)
+            times.append(charged(r.time_s, cpu) * 1e6)
         batch = gather(solver.spec, spec.chain.n, results, sum(r.time_s for r in results))
         return batch, np.array(times, dtype=np.float64)
     targets = np.array([t.values for t, _, _, _ in items])
     q0s = np.array([q0 for _, _, _, q0 in items])
-    batch, share = on_cpu(lambda: solver.solve_batch(targets, q0s, mode="batch"))
-    per = batch.time_s * share * 1e6 / len(items)
+    batch, cpu = on_cpu(lambda: solver.solve_batch(targets, q0s, mode="batch"))
+    per = charged(batch.time_s, cpu) * 1e6 / len(items)
     return batch, np.full(len(items), per)
 
 
 def on_cpu(call: Callable[[], _R]) -> tuple[_R, float]:
-    """``call()``'s value and the share of its wall time this process was on the CPU.
+    """``call()``'s value and the CPU time [s] this process spent in it.
 
-    The share is ``min(1, CPU time / wall time)`` of the call (``time.process_time``,
-    ``time.perf_counter``). A throughput time is the solver's own time for the call
-    (its ``time_s``: the call's wall time, or a peer's library call alone) times this
-    share: the time the solve itself took, without the turns another process had on the
-    core meanwhile. A run has more processes than cores (its workers, the main one
-    rendering), and a chunk's wall time doubles whenever it shares a core
-    (``docs/DECISIONS.md``). The share never exceeds 1: a multithreaded call is
-    charged its wall time.
+    ``time.process_time``, with the garbage collector paused during the call (as
+    ``timeit`` does: a collection of what earlier calls left would land in this one).
     """
-    wall0, cpu0 = time.perf_counter(), time.process_time()
-    out = call()
-    cpu, wall = time.process_time() - cpu0, time.perf_counter() - wall0
-    return out, min(1.0, cpu / wall) if wall > 0.0 else 1.0
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        began = time.process_time()
+        out = call()
+        return out, time.process_time() - began
+    finally:
+        if collecting:
+            gc.enable()
+
+
+def charged(own_s: float, cpu_s: float) -> float:
+    """The throughput time [s] of a call: its own time, at most the CPU time it took.
+
+    ``own_s``: the solver's time for the call (``time_s``: the call's wall time, or the
+    library call alone that a peer's adapter timed). A run has more processes than cores
+    (its workers, and the main one rendering), and a call's wall time counts the turns
+    another process had on its core meanwhile: a chunk's wall time doubled whenever it
+    shared one (``docs/DECISIONS.md``). The CPU time does not count them. So a call is
+    charged its CPU time when that is less than its own time, else its own time (a peer's
+    library call is less than the whole call's CPU time). On an idle machine both are the
+    wall time of a single-threaded solve.
+    """
+    return min(own_s, cpu_s)
 
 
 #: A unit of work: ``("chunk", chunk index, "", 0)``, ``("sample", 0, "", 0)`` (the sample

@@ -28,10 +28,10 @@ from typing import Any
 from ikcompare.report.document import pct
 from ikcompare.report.findings import MARGIN, Candidates, tied
 
-#: Throughput times at most this factor above the fastest are equal. Between three runs of
+#: Throughput times at most this factor above the fastest are equal. Between five runs of
 #: the default set, the throughput ratio of two solvers of one report moved by a median
-#: 3 %, at most 9.7 %, on the CPU clock (``docs/DECISIONS.md``): a smaller gap is not a
-#: finding, as the next run may reverse it.
+#: 3.4 %, p95 8.7 % (``docs/DECISIONS.md``): a smaller gap is not a finding, as the next
+#: run may reverse it.
 THROUGHPUT_TIE = 1.10
 #: How :func:`_line` names the solvers as good as the first, per job.
 _AS_GOOD = "as good (tied on success, latency equal within its 95 % interval)"
