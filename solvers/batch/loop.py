@@ -407,13 +407,14 @@ def _batch_start(
             dq, failed = method.batch_step(limits, w.q, w.e, w.jac, w.err, w.q0)
             norm = np.sqrt(dot_rows(dq, dq))  # the per-target loop's sum, in order
             ending = alive & ~((norm > VANISH) & (norm < math.inf))
-            if failed.any():
+            if failed is not None and failed.any():
                 ending |= alive & failed
             if ending.any():
                 stop = np.full(w.ids.size, -1, dtype=np.int64)
                 stop[ending] = _STALL
                 stop[ending & ~np.isfinite(norm)] = _NONF
-                stop[ending & failed] = _QPF
+                if failed is not None:
+                    stop[ending & failed] = _QPF
                 alive = w.record(stop, it, alive, q_out, code_out, err_out, its_out)
                 if not alive.any():
                     break
@@ -430,7 +431,7 @@ def _batch_start(
                 q_new = limits.project_columns(q_new)
             e_new, jac_new, err_new = residual(kin, w.targets, q_new)
             acc = method.batch_accept(w.e, e_new)
-            if acc.all():
+            if acc is None or acc.all():
                 w.q, w.e, w.jac, w.err = q_new, e_new, jac_new, err_new
             else:
                 w.q = np.where(acc, q_new, w.q)
@@ -481,7 +482,7 @@ def _error_ending(
         going &= ~stalled(w.err, w.hist[(it - window) % (window + 1)], loop.stall_ratio)
     if it >= cap_min:
         going &= w.cap != it
-    ending: np.ndarray = alive & ~going
+    ending: np.ndarray = np.greater(alive, going)  # alive and not going, in one call
     return ending
 
 

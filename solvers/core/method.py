@@ -105,12 +105,13 @@ class BatchStepper(Protocol):
         jac: FloatArray,
         err: FloatArray,
         q0: FloatArray,
-    ) -> tuple[FloatArray, np.ndarray]:
+    ) -> tuple[FloatArray, np.ndarray | None]:
         """Steps (n, M) at M iterates, and (M,) whether each one's subproblem failed.
 
         The batch axis is last: ``q`` (n, M), ``e`` (r, M), ``jac`` (r, n, M),
         ``err`` (M,), ``q0`` the problems' initial guesses (n, M). Same step as
-        :meth:`IKMethod.step`, column by column.
+        :meth:`IKMethod.step`, column by column. None for the mask: none can fail (no
+        array per iteration for a method that never fails).
         """
         ...
 
@@ -122,8 +123,11 @@ class BatchStepper(Protocol):
         """The working set keeps the columns where ``keep`` is true."""
         ...
 
-    def batch_accept(self, e: FloatArray, e_new: FloatArray) -> np.ndarray:
-        """(M,) whether to keep each step (batched :meth:`IKMethod.accept`; rows × M)."""
+    def batch_accept(self, e: FloatArray, e_new: FloatArray) -> np.ndarray | None:
+        """(M,) whether to keep each step (batched :meth:`IKMethod.accept`; rows × M).
+
+        None: every step is kept.
+        """
         ...
 
 
@@ -136,9 +140,9 @@ class BatchDefaults:
     def batch_select(self, keep: np.ndarray) -> None:
         """The working set keeps the columns where ``keep`` is true (no state to narrow)."""
 
-    def batch_accept(self, e: FloatArray, e_new: FloatArray) -> np.ndarray:
-        """(M,) every step kept."""
-        return np.ones(e.shape[1], dtype=bool)
+    def batch_accept(self, e: FloatArray, e_new: FloatArray) -> np.ndarray | None:
+        """Every step kept (None)."""
+        return None
 
 
 def always(options: Any) -> bool:

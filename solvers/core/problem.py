@@ -82,10 +82,11 @@ class JointBox:
     def project_columns(self, q: FloatArray) -> FloatArray:
         """:meth:`project_list` on configurations ``q`` (n, M), the batch axis last.
 
-        Every box joint is clipped by one call (elementwise, so the same values as
-        joint by joint); then each full-circle joint's row is wrapped.
+        Every box joint is clipped by one pair of calls (elementwise, so the same values
+        as joint by joint; ``np.clip``'s values, a signed zero included, without its
+        wrapper's cost); then each full-circle joint's row is wrapped.
         """
-        out: FloatArray = np.clip(q, self._lo_col, self._hi_col)
+        out: FloatArray = np.minimum(np.maximum(q, self._lo_col), self._hi_col)
         for k, lo in self._circle_rows:
             out[k] = lo + np.remainder(q[k] - lo, TWO_PI)
         return out

@@ -144,7 +144,22 @@ def _sum_along(prod: FloatArray, axis: int) -> FloatArray:
 
 
 def solve_spd(a: FloatArray, b: FloatArray) -> FloatArray:
-    """Solutions (k, M) of M symmetric k × k systems ``a`` (k, k, M), ``b`` (k, M)."""
+    """Solutions (k, M) of M symmetric k × k systems ``a`` (k, k, M), ``b`` (k, M).
+
+    :func:`sym_solve`'s arithmetic. For k = 2 in fewer numpy calls, which is what an
+    iteration of a narrow working set costs: the four products
+    :math:`a_{11} b_0, a_{01} b_1, a_{01} b_0, a_{00} b_1` from one multiply of the
+    flipped matrix (``a`` symmetric entry for entry, as :func:`gram` makes it), then the
+    same differences and quotients.
+    """
+    if a.shape[0] == 2:
+        det = a[0, 0] * a[1, 1] - a[0, 1] * a[0, 1]
+        prod = a[::-1, ::-1] * b  # [[a11 b0, a01 b1], [a01 b0, a00 b1]]
+        out = np.empty_like(b)
+        np.subtract(prod[0, 0], prod[0, 1], out=out[0])
+        np.subtract(prod[1, 1], prod[1, 0], out=out[1])
+        out /= det
+        return out
     out = np.empty_like(b)
     for i, row in enumerate(sym_solve(a, b)):
         out[i] = row
@@ -169,8 +184,8 @@ def gram(jac: FloatArray, lam2: FloatArray | float = 0.0) -> FloatArray:
                 dot_rows(jac[i], jac[j], out=out[i, j])
                 if j > i:
                     out[j, i] = out[i, j]
-    for i in range(r):
-        out[i, i] += lam2
+    diagonal = out.reshape(r * r, m)[:: r + 1]  # a view of the r diagonal rows
+    diagonal += lam2
     return out
 
 

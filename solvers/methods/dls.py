@@ -209,14 +209,14 @@ class DLSMethod(BatchDefaults, IKMethod):
         jac: FloatArray,
         err: FloatArray,
         q0: FloatArray,
-    ) -> tuple[FloatArray, np.ndarray]:
+    ) -> tuple[FloatArray, None]:
         """:meth:`step` for M iterates (never fails)."""
         opt = self.options
         lam2 = damping_lam2_batch(opt, e, jac)
         dq = limited_step_batch(self.clamp, limits, q, e, jac, lam2)
         if opt.secondary != "none":
             dq = dq + secondary_step_batch(limits, opt, q, q0, jac, lam2)
-        return dq, np.zeros(q.shape[1], dtype=bool)
+        return dq, None
 
 
 #: This method's registry entry (gathered by :mod:`~ikcompare.solvers.methods.registry`).

@@ -147,11 +147,11 @@ class LMMethod(IKMethod):
         jac: FloatArray,
         err: FloatArray,
         q0: FloatArray,
-    ) -> tuple[FloatArray, np.ndarray]:
+    ) -> tuple[FloatArray, None]:
         """:meth:`step` for M iterates (never fails)."""
         lam2 = self._mus * rule_weight(self.options, dot(e, e))
         dq = limited_step_batch(self.clamp, limits, q, e, jac, lam2)
-        return dq, np.zeros(q.shape[1], dtype=bool)
+        return dq, None
 
     def batch_accept(self, e: FloatArray, e_new: FloatArray) -> np.ndarray:
         """:meth:`accept` for M problems (``e``, ``e_new``: rows × M)."""
