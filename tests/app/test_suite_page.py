@@ -43,3 +43,19 @@ def test_a_part_says_which_backend_leaves_the_limits_which_stalls_and_which_is_f
     assert suite_findings({"solvers": run["solvers"][:2]}, same)[0] == (
         "At ikcompare's settings every backend reaches 100.0 %."
     )
+
+
+def test_backends_within_the_throughput_tie_are_named_as_fast() -> None:
+    run = {"solvers": [_entry("qp"), _entry("osqp"), _entry("daqp")]}
+    summ = {
+        "solvers": {
+            "qp": _solver(1.0, time=23.0),
+            "osqp": _solver(1.0, time=8.4),
+            "daqp": _solver(1.0, time=8.0),
+        }
+    }
+    text = suite_findings(run, summ)
+    assert text[1] == (
+        "Fastest at the best success: `daqp`, 8 µs per target (median throughput); "
+        "as fast (within 10 %): `osqp` (8 µs)."
+    )

@@ -18,6 +18,7 @@ from typing import Any
 from ikcompare.report.atomic import write_atomic
 from ikcompare.report.document import Doc, pct
 from ikcompare.report.findings import MARGIN, tied
+from ikcompare.report.recommend import THROUGHPUT_TIE
 
 
 def _settings(entry: dict[str, Any]) -> tuple[str, str, str]:
@@ -37,7 +38,8 @@ def suite_findings(run: dict[str, Any], summ: dict[str, Any]) -> list[str]:
     """A part's findings on its QP solvers, by stated rules (see the page's text).
 
     At ikcompare's settings: the range of success, the best with its ties and the fastest
-    of those (median time per target). At a backend's own defaults: which leave the
+    of those (median time per target), with those within :data:`THROUGHPUT_TIE` of it named
+    as fast (the Recommendation's throughput rule). At a backend's own defaults: which leave the
     limits, and which fall more than the margin below the best at ikcompare's settings,
     with their dominant failure cause.
     """
@@ -68,11 +70,20 @@ def suite_findings(run: dict[str, Any], summ: dict[str, Any]) -> list[str]:
                 f"At ikcompare's settings success ranges from {pct(rate(low))} (`{low}`) to "
                 f"{pct(rate(best))} ({', '.join(f'`{s}`' for s in ties)})."
             )
-        fast = min(ties, key=time)
-        out.append(
-            f"Fastest at the best success: `{fast}`, {time(fast):.0f} µs per target "
-            "(median throughput)."
+        by_time = sorted(ties, key=time)
+        fast, same = (
+            by_time[0],
+            [s for s in by_time[1:] if time(s) <= THROUGHPUT_TIE * time(by_time[0])],
         )
+        line = (
+            f"Fastest at the best success: `{fast}`, {time(fast):.0f} µs per target "
+            "(median throughput)"
+        )
+        if same:
+            line += f"; as fast (within {round(100 * (THROUGHPUT_TIE - 1))} %): " + ", ".join(
+                f"`{s}` ({time(s):.0f} µs)" for s in same
+            )
+        out.append(line + ".")
     leave = [s for s in own if per[s]["violations_above_tol"]]
     if leave:
         counts = ", ".join(f"`{s}` ({per[s]['violations_above_tol']} runs)" for s in leave)
