@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from ikcompare import publish as publish_module
 from ikcompare.compare.plan import RunSpec
 from ikcompare.compare.run import run
 from ikcompare.forked import beside, can_fork, run_all
@@ -122,7 +123,12 @@ def test_beside_raises_the_jobs_error_and_an_error_in_the_block_ends_the_job(
     assert not flag.exists()
 
 
-def test_a_report_written_beside_equals_one_written_in_turn(tmp_path: Path) -> None:
+def test_a_report_written_beside_equals_one_written_in_turn(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # one provenance for both: its date is to the minute, and the two may straddle one
+    made = publish_module.provenance(["test"])
+    monkeypatch.setattr(publish_module, "provenance", lambda argv=None: made)
     spec = RunSpec(
         "rr_limited", load_chain("rr_limited"), ("dls", "qp"), n_legal=8, n_disc=8, grid=6,
         basin_grid=5, n_random=1, basin_targets=2, starts=3, start_targets=2, prob_grid=3,
