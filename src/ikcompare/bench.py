@@ -33,8 +33,8 @@ from typing import Any
 
 import numpy as np
 
+from ikcompare.compare.clock import charged, on_cpu
 from ikcompare.compare.verify import verify_many
-from ikcompare.compare.worker import charged, on_cpu
 from ikcompare.models import Chain, ChainModel, load_chain
 from ikcompare.models.exceptions import ChainError
 from ikcompare.models.tolerances import Tolerances

@@ -7,9 +7,10 @@ import time
 
 import numpy as np
 
+from ikcompare.compare.clock import charged, on_cpu
 from ikcompare.compare.plan import RunSpec, make_chunks
 from ikcompare.compare.targets import make_targets
-from ikcompare.compare.worker import charged, chunk_items, chunk_model, on_cpu, solve_items
+from ikcompare.compare.worker import chunk_items, chunk_model, solve_items
 from ikcompare.models import load_chain
 
 

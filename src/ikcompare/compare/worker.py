@@ -8,14 +8,11 @@ chunks) and draws its random numbers from generators seeded by
 from __future__ import annotations
 
 import functools
-import gc
-import time
-from collections.abc import Callable
-from typing import TypeVar
 
 import numpy as np
 
 from ikcompare.compare.chunk_rows import Item, chunk_table, interleave
+from ikcompare.compare.clock import charged, on_cpu
 from ikcompare.compare.maps import MapPlan, MapSolve, solve_map
 from ikcompare.compare.plan import Chunk, RunSpec
 from ikcompare.compare.targets import Target, initial_guesses
@@ -28,7 +25,6 @@ from ikcompare.solvers.closed_form.solutions import Branches, FloatArray, Soluti
 from ikcompare.solvers.solver_protocol import AnySolver
 
 ChunkOutput = tuple[Table[ResultRow], FloatArray, list[BranchRow], list[IntervalRow]]
-_R = TypeVar("_R")
 
 _MODELS: dict[tuple[object, ...], ChainModel] = {}
 
@@ -146,7 +142,7 @@ def solve_items(
     """Every item's result and throughput time [µs]: one batched call, or one solve per item.
 
     A batched call's time is shared equally: the time per target. Each call is charged
-    :func:`charged` time.
+    :func:`~ikcompare.compare.clock.charged` time.
     """
     if spec.scalar or solver.batch_reason or not items:
         results, times = [], []
@@ -161,38 +157,6 @@ def solve_items(
     batch, cpu = on_cpu(lambda: solver.solve_batch(targets, q0s, mode="batch"))
     per = charged(batch.time_s, cpu) * 1e6 / len(items)
     return batch, np.full(len(items), per)
-
-
-def on_cpu(call: Callable[[], _R]) -> tuple[_R, float]:
-    """``call()``'s value and the CPU time [s] this process spent in it.
-
-    ``time.process_time``, with the garbage collector paused during the call (as
-    ``timeit`` does: a collection of what earlier calls left would land in this one).
-    """
-    collecting = gc.isenabled()
-    gc.disable()
-    try:
-        began = time.process_time()
-        out = call()
-        return out, time.process_time() - began
-    finally:
-        if collecting:
-            gc.enable()
-
-
-def charged(own_s: float, cpu_s: float) -> float:
-    """The throughput time [s] of a call: its own time, at most the CPU time it took.
-
-    ``own_s``: the solver's time for the call (``time_s``: the call's wall time, or the
-    library call alone that a peer's adapter timed). A run has more processes than cores
-    (its workers, and the main one rendering), and a call's wall time counts the turns
-    another process had on its core meanwhile: a chunk's wall time doubled whenever it
-    shared one (``docs/DECISIONS.md``). The CPU time does not count them. So a call is
-    charged its CPU time when that is less than its own time, else its own time (a peer's
-    library call is less than the whole call's CPU time). On an idle machine both are the
-    wall time of a single-threaded solve.
-    """
-    return min(own_s, cpu_s)
 
 
 #: A unit of work: ``("chunk", chunk index, "", 0)``, ``("sample", 0, "", 0)`` (the sample

@@ -13,7 +13,7 @@ fastest mode (shifted geometric mean of ``timings.csv``).
 * **With restarts allowed:** the same over every candidate, restarts or not.
 * **Throughput:** among the candidates within :data:`~ikcompare.report.findings.MARGIN`
   of the best success, the one with the lowest throughput time. Those within
-  :data:`THROUGHPUT_TIE` of it are as fast and named beside it; the runner-up is the
+  :data:`TIME_TIE` of it are as fast and named beside it; the runner-up is the
   next one after them.
 
 Each names its runner-up (the next by the same order) and the margin to it, in success
@@ -28,14 +28,22 @@ from typing import Any
 from ikcompare.report.document import pct
 from ikcompare.report.findings import MARGIN, Candidates, tied
 
-#: Throughput times at most this factor above the fastest are equal. Between five runs of
+#: Two times that have no interval (throughputs, a path report's latencies per step) are
+#: equal when the larger is at most this factor above the smaller. Between five runs of
 #: the default set, the throughput ratio of two solvers of one report moved by a median
 #: 3.4 %, p95 8.7 % (``docs/DECISIONS.md``): a smaller gap is not a finding, as the next
 #: run may reverse it.
-THROUGHPUT_TIE = 1.10
+TIME_TIE = 1.10
+#: :data:`TIME_TIE` as the reports print it [%].
+TIME_TIE_PERCENT = round(100 * (TIME_TIE - 1))
 #: How :func:`_line` names the solvers as good as the first, per job.
 _AS_GOOD = "as good (tied on success, latency equal within its 95 % interval)"
-_AS_FAST = f"as fast (throughput within {round(100 * (THROUGHPUT_TIE - 1))} %)"
+_AS_FAST = f"as fast (throughput within {TIME_TIE_PERCENT} %)"
+
+
+def as_fast(fastest: float, others: list[str], time: Callable[[str], float]) -> list[str]:
+    """The solvers of ``others`` whose ``time`` is within :data:`TIME_TIE` of ``fastest``."""
+    return [s for s in others if time(s) <= TIME_TIE * fastest]
 
 
 def _ranked(c: Candidates, solvers: list[str]) -> list[str]:
@@ -116,10 +124,11 @@ def recommendations(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) 
     close = [s for s in every if c.rate(s) >= best_rate - MARGIN]
     by_throughput = sorted(close, key=lambda s: (c.throughput(s), -c.rate(s)))
     alone = f"no other candidate within {100 * MARGIN:.0f} points of the best success"
-    fast = by_throughput[:1]
-    same = [
-        s for s in by_throughput[1:] if c.throughput(s) <= THROUGHPUT_TIE * c.throughput(fast[0])
-    ]
+    same = (
+        as_fast(c.throughput(by_throughput[0]), by_throughput[1:], c.throughput)
+        if by_throughput
+        else []
+    )
     what = "per target (throughput)"
     lines.append(_line("Throughput", c, by_throughput, c.throughput, what, alone, same, _AS_FAST))
     return lines

@@ -33,7 +33,7 @@ from ikcompare.report.agreement import qp_agreement
 from ikcompare.report.atomic import write_atomic
 from ikcompare.report.document import Doc, pct
 from ikcompare.report.findings import failure_causes, findings
-from ikcompare.report.recommend import THROUGHPUT_TIE, recommendations
+from ikcompare.report.recommend import TIME_TIE_PERCENT, recommendations
 from ikcompare.report.summary import (
     MAIN_SETS,
     latency_summary,
@@ -208,7 +208,7 @@ def _recommendation_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -
         "feasible targets, equal success broken by the lower latency (latencies whose 95 % "
         "intervals of the p50 overlap are equal: those solvers are named together); for "
         "throughput, the lowest time per target within 5 points of the best success (times "
-        f"within {round(100 * (THROUGHPUT_TIE - 1))} % of it are equal, the run-to-run "
+        f"within {TIME_TIE_PERCENT} % of it are equal, the run-to-run "
         "spread: those solvers are named together)."
     )
     doc.bullets(recommendations(summary, f.run["solvers"]))

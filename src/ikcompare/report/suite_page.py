@@ -18,7 +18,7 @@ from typing import Any
 from ikcompare.report.atomic import write_atomic
 from ikcompare.report.document import Doc, pct
 from ikcompare.report.findings import MARGIN, tied
-from ikcompare.report.recommend import THROUGHPUT_TIE
+from ikcompare.report.recommend import TIME_TIE_PERCENT, as_fast
 
 
 def _settings(entry: dict[str, Any]) -> tuple[str, str, str]:
@@ -38,8 +38,9 @@ def suite_findings(run: dict[str, Any], summ: dict[str, Any]) -> list[str]:
     """A part's findings on its QP solvers, by stated rules (see the page's text).
 
     At ikcompare's settings: the range of success, the best with its ties and the fastest
-    of those (median time per target), with those within :data:`THROUGHPUT_TIE` of it named
-    as fast (the Recommendation's throughput rule). At a backend's own defaults: which leave the
+    of those (median time per target), with those within
+    :data:`~ikcompare.report.recommend.TIME_TIE` of it named as fast (the Recommendation's
+    throughput rule). At a backend's own defaults: which leave the
     limits, and which fall more than the margin below the best at ikcompare's settings,
     with their dominant failure cause.
     """
@@ -71,16 +72,13 @@ def suite_findings(run: dict[str, Any], summ: dict[str, Any]) -> list[str]:
                 f"{pct(rate(best))} ({', '.join(f'`{s}`' for s in ties)})."
             )
         by_time = sorted(ties, key=time)
-        fast, same = (
-            by_time[0],
-            [s for s in by_time[1:] if time(s) <= THROUGHPUT_TIE * time(by_time[0])],
-        )
+        fast, same = by_time[0], as_fast(time(by_time[0]), by_time[1:], time)
         line = (
             f"Fastest at the best success: `{fast}`, {time(fast):.0f} µs per target "
             "(median throughput)"
         )
         if same:
-            line += f"; as fast (within {round(100 * (THROUGHPUT_TIE - 1))} %): " + ", ".join(
+            line += f"; as fast (within {TIME_TIE_PERCENT} %): " + ", ".join(
                 f"`{s}` ({time(s):.0f} µs)" for s in same
             )
         out.append(line + ".")
