@@ -50,8 +50,11 @@ def column_array(typ: str, values: Sequence[Any]) -> np.ndarray:
     """One column's values as the array a :class:`Table` holds for type text ``typ``."""
     dtype = _DTYPES.get(typ)
     if dtype is None:  # str, optional, or a vector handled by the caller
+        # equal strings made one object: a column repeats a few labels, and a string per
+        # row costs about 58 bytes (a status column of 1.24 M rows: 72 MB, and its pickle)
+        seen: dict[str, str] = {}
         arr = np.empty(len(values), dtype=object)
-        arr[:] = list(values)
+        arr[:] = [seen.setdefault(v, v) if isinstance(v, str) else v for v in values]
         return arr
     return np.asarray(values, dtype=dtype)
 
