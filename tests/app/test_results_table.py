@@ -249,3 +249,32 @@ def test_a_map_is_the_text_csv_writes_row_by_row(kind: str) -> None:
     empty = MapData(kind, ix.ravel()[:0], iy.ravel()[:0], u[:0], v[:0],
                     {k: [] for k in fixed}, {s: [] for s in outcomes})  # fmt: skip
     assert map_text(empty) == _csv_text(empty)
+
+
+def test_draining_parts_gives_their_concatenation_and_uses_them_up() -> None:
+    parts = [Table.from_rows(ResultRow, [_row(k) for k in range(a, b)], 2) for a, b in
+             ((0, 3), (3, 4), (4, 9))]  # fmt: skip
+    whole = write_table(Table.concat(ResultRow, parts, 2))
+    calls = []
+    drained = Table.drain(ResultRow, parts, 2, lambda: calls.append(1))
+    assert write_table(drained) == whole
+    assert len(calls) == len(drained.columns)  # after every column
+    assert all(not p.columns for p in parts)  # each part's columns let go
+
+
+def test_equal_strings_of_a_column_are_one_object_and_signed_zeros_stay_apart() -> None:
+    rows = [_row(k, status="".join(["conver", "ged"]), phi_target=-0.0 if k else 0.0)
+            for k in range(4)]  # fmt: skip
+    table = Table.from_rows(ResultRow, rows, 2)
+    assert len({id(s) for s in table.columns["status"]}) == 1
+    assert [math.copysign(1.0, v) for v in table.columns["phi_target"]] == [1.0, -1.0, -1.0, -1.0]
+
+
+def test_freed_memory_is_handed_back_on_glibc_and_the_call_is_safe_everywhere() -> None:
+    import platform
+
+    from ikcompare import memory
+
+    if platform.libc_ver()[0] == "glibc":
+        assert memory._TRIM is not None  # malloc_trim found: the gathers hand memory back
+    memory.release_freed_memory()  # never raises, found or not

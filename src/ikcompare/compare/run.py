@@ -23,6 +23,7 @@ from ikcompare.compare.targets import Target, initial_guesses, make_targets
 from ikcompare.compare.verify import SINGULAR_FRACTION, default_q0, sigma_min, zero_q0
 from ikcompare.compare.worker import Task, Work, target_rng, work
 from ikcompare.interrupt import checkpoint
+from ikcompare.memory import release_freed_memory
 from ikcompare.models import Chain, ChainModel
 from ikcompare.pool import pool
 from ikcompare.results.map_data import MapData
@@ -109,7 +110,7 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
     if ("sample", 0, "", 0) in results:
         outs.append(results.pop(("sample", 0, "", 0)))  # the sample solvers' rows follow
     output = RunOutput(
-        Table.concat(ResultRow, [o[0] for o in outs], n),
+        Table.drain(ResultRow, [o[0] for o in outs], n, release_freed_memory),
         np.concatenate([o[1] for o in outs]) if outs else np.empty(0),
         [b for o in outs for b in o[2]],
         [i for o in outs for i in o[3]],
@@ -118,7 +119,8 @@ def run(spec: RunSpec, workers: int | None = None, progress: bool | None = None)
         [],
         targets,
     )
-    del outs  # the chunks' tables, now concatenated
+    del outs  # the chunks' tables, now gathered
+    release_freed_memory()
     for i, plan in enumerate(plans):
         solves: list[MapSolve] = [
             merge([results[("map", i, s, b)] for b in range(blocks[(i, s)])]) for s in spec.solvers

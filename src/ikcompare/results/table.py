@@ -15,7 +15,7 @@ row (:mod:`ikcompare.results.csv_io`). :meth:`Table.row` gives one typed row bac
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from typing import Any, Generic, TypeVar
 
 import numpy as np
@@ -121,6 +121,28 @@ class Table(Generic[R]):
         cols = {
             name: np.concatenate([p.columns[name] for p in parts]) for name, _ in fields(row_type)
         }
+        return cls(row_type, n, cols)
+
+    @classmethod
+    def drain(
+        cls,
+        row_type: type[R],
+        parts: Sequence[Table[R]],
+        n: int,
+        after_column: Callable[[], None] = lambda: None,
+    ) -> Table[R]:
+        """:meth:`concat`, emptying ``parts`` column by column (the parts are used up).
+
+        Each part's column is let go once it is copied, and ``after_column()`` runs after
+        each column (to hand the freed memory back), so a large gather holds the whole
+        table and one column of the parts, not the table twice.
+        """
+        if not parts:
+            return cls.empty(row_type, n)
+        cols = {}
+        for name, _ in fields(row_type):
+            cols[name] = np.concatenate([p.columns.pop(name) for p in parts])
+            after_column()
         return cls(row_type, n, cols)
 
     def take(self, index: np.ndarray) -> Table[R]:
