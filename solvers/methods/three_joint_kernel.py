@@ -150,6 +150,7 @@ class _Config:
     sigma: DampingOptions | None = None  # sigma damping's options (position targets only)
     clamp: bool = False  # the clamping loop (``limits = clamp``) in place of the QP
     mid_range: MidRange | None = None  # DLS's mid-range pull (None: none)
+    unit_signs: bool = False  # every joint's sign is +1 (the angle row is all ones)
 
 
 def _start_function(
@@ -190,6 +191,7 @@ def _start_function(
         sigma_options(opt),
         clamp,
         mid,
+        all(sign == 1.0 for _, _, sign, _, _ in kin._joints),
     )
     return functools.partial(_start, cfg)
 
@@ -295,7 +297,17 @@ def _qp_step(
     (lo0, hi0, circ0), (lo1, hi1, circ1), (lo2, hi2, circ2) = cfg.bounds
     # build_qp's P = JᵀJ + λ²I (entry (r, c) = column r · column c, summed row by row)
     # and c = −Jᵀe, written out; P as its upper triangle
-    if e2 is not None:
+    if e2 is not None and cfg.unit_signs:  # the products with the signs (1.0) are exact
+        p = (
+            u0 * u0 + v0 * v0 + 1.0 + lam2,
+            u0 * u1 + v0 * v1 + 1.0,
+            u0 * u2 + v0 * v2 + 1.0,
+            u1 * u1 + v1 * v1 + 1.0 + lam2,
+            u1 * u2 + v1 * v2 + 1.0,
+            u2 * u2 + v2 * v2 + 1.0 + lam2,
+        )
+        cv = (-(u0 * e0 + v0 * e1 + e2), -(u1 * e0 + v1 * e1 + e2), -(u2 * e0 + v2 * e1 + e2))
+    elif e2 is not None:
         (_, s0, _, _), (_, s1, _, _), (_, s2, _, _) = cfg.joints
         p = (
             u0 * u0 + v0 * v0 + s0 * s0 + lam2,
@@ -385,13 +397,44 @@ def _step_pose(
     return u0 * w0 + v0 * w1 + s1 * w2, u1 * w0 + v1 * w1 + s2 * w2, u2 * w0 + v2 * w1 + s3 * w2
 
 
+def _step_pose_unit(
+    u0: float, u1: float, u2: float, v0: float, v1: float, v2: float, s: Q3, ex: float,
+    ey: float, ep: float, lam2: float,
+) -> Q3 | None:  # fmt: skip
+    """:func:`_step_pose` where every joint's sign is +1 (``s`` ignored), the same bits.
+
+    A product with 1.0 is exact and 1.0 + 1.0 + 1.0 is 3.0, so the angle row's products
+    drop out: 0.94–0.96× per pose solve of ``dls``, ``gn`` and ``lm`` (1,000 RRR pose
+    targets from random legal starts, old and new alternating three times).
+    """
+    g00 = u0 * u0 + u1 * u1 + u2 * u2 + lam2
+    g01 = u0 * v0 + u1 * v1 + u2 * v2
+    g02 = u0 + u1 + u2
+    g11 = v0 * v0 + v1 * v1 + v2 * v2 + lam2
+    g12 = v0 + v1 + v2
+    g22 = 3.0 + lam2
+    c00 = g11 * g22 - g12 * g12
+    c01 = g02 * g12 - g01 * g22
+    c02 = g01 * g12 - g02 * g11
+    c11 = g00 * g22 - g02 * g02
+    c12 = g01 * g02 - g00 * g12
+    c22 = g00 * g11 - g01 * g01
+    det = g00 * c00 + g01 * c01 + g02 * c02
+    if det == 0.0:
+        return None
+    w0 = (c00 * ex + c01 * ey + c02 * ep) / det
+    w1 = (c01 * ex + c11 * ey + c12 * ep) / det
+    w2 = (c02 * ex + c12 * ey + c22 * ep) / det
+    return u0 * w0 + v0 * w1 + w2, u1 * w0 + v1 * w1 + w2, u2 * w0 + v2 * w1 + w2
+
+
 def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
     """One start from ``q`` to ``t`` (≤ ``cap`` steps), the general loop's (and FK's) bits."""
     (p1, s1, o1, l1), (p2, s2, o2, l2), (p3, s3, o3, l3) = cfg.joints
     project, lm, fixed, bias, lam_fixed = cfg.project, cfg.lm, cfg.fixed, cfg.bias, cfg.lam_fixed
     (mu, mu_up, mu_down, mu_min), tol, window, keep = cfg.mu, cfg.tol, cfg.window, cfg.keep
     step_max, signs, qp, damped = cfg.step_max, (s1, s2, s3), cfg.qp, not cfg.qp or cfg.shortcut
-    pose = len(t) == 3
+    pose, step_pose = len(t) == 3, _step_pose_unit if s1 == s2 == s3 == 1.0 else _step_pose
     tx, ty, tphi = float(t[0]), float(t[1]), float(t[2]) if pose else 0.0
     (bl0, bh0, bc0), (bl1, bh1, bc1), (bl2, bh2, bc2) = cfg.bounds
     hist: list[float] = []
@@ -441,7 +484,7 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
             lam2 = mu * lam2 if lm else sigma_lam2(sig, (u0, u1, u2), (v0, v1, v2))
         dq = None  # the damped step (DLS, LM, and QP IK's shortcut)
         if damped:
-            dq = _step_pose(u0, u1, u2, v0, v1, v2, signs, ex, ey, ep, lam2) if pose else (
+            dq = step_pose(u0, u1, u2, v0, v1, v2, signs, ex, ey, ep, lam2) if pose else (
                 _step_position(u0, u1, u2, v0, v1, v2, ex, ey, lam2))  # fmt: skip
         if qp:  # the shortcut (the damped step, if it respects every bound), else the QP
             if dq is None or not (
