@@ -371,48 +371,27 @@ def _step_position(
 
 
 def _step_pose(
-    u0: float, u1: float, u2: float, v0: float, v1: float, v2: float, s: Q3, ex: float,
+    u0: float, u1: float, u2: float, v0: float, v1: float, v2: float, s: Q3 | None, ex: float,
     ey: float, ep: float, lam2: float,
 ) -> Q3 | None:  # fmt: skip
-    """``gram_entries``, ``sym_solve`` (Cramer, upper triangle), ``jt_entries`` (None: singular)."""
-    s1, s2, s3 = s
-    g00 = u0 * u0 + u1 * u1 + u2 * u2 + lam2
-    g01 = u0 * v0 + u1 * v1 + u2 * v2
-    g02 = u0 * s1 + u1 * s2 + u2 * s3
-    g11 = v0 * v0 + v1 * v1 + v2 * v2 + lam2
-    g12 = v0 * s1 + v1 * s2 + v2 * s3
-    g22 = s1 * s1 + s2 * s2 + s3 * s3 + lam2
-    c00 = g11 * g22 - g12 * g12
-    c01 = g02 * g12 - g01 * g22
-    c02 = g01 * g12 - g02 * g11
-    c11 = g00 * g22 - g02 * g02
-    c12 = g01 * g02 - g00 * g12
-    c22 = g00 * g11 - g01 * g01
-    det = g00 * c00 + g01 * c01 + g02 * c02
-    if det == 0.0:
-        return None
-    w0 = (c00 * ex + c01 * ey + c02 * ep) / det
-    w1 = (c01 * ex + c11 * ey + c12 * ep) / det
-    w2 = (c02 * ex + c12 * ey + c22 * ep) / det
-    return u0 * w0 + v0 * w1 + s1 * w2, u1 * w0 + v1 * w1 + s2 * w2, u2 * w0 + v2 * w1 + s3 * w2
+    """``gram_entries``, ``sym_solve`` (Cramer, upper triangle), ``jt_entries`` (None: singular).
 
-
-def _step_pose_unit(
-    u0: float, u1: float, u2: float, v0: float, v1: float, v2: float, s: Q3, ex: float,
-    ey: float, ep: float, lam2: float,
-) -> Q3 | None:  # fmt: skip
-    """:func:`_step_pose` where every joint's sign is +1 (``s`` ignored), the same bits.
-
-    A product with 1.0 is exact and 1.0 + 1.0 + 1.0 is 3.0, so the angle row's products
-    drop out: 0.94–0.96× per pose solve of ``dls``, ``gn`` and ``lm`` (1,000 RRR pose
+    ``s``: the joints' signs (the angle row of J), or None where every one is +1: a
+    product with 1.0 is exact and 1.0 + 1.0 + 1.0 is 3.0, so those products drop out with
+    the same bits (0.94–0.96× per pose solve of ``dls``, ``gn`` and ``lm``: 1,000 RRR pose
     targets from random legal starts, old and new alternating three times).
     """
     g00 = u0 * u0 + u1 * u1 + u2 * u2 + lam2
     g01 = u0 * v0 + u1 * v1 + u2 * v2
-    g02 = u0 + u1 + u2
     g11 = v0 * v0 + v1 * v1 + v2 * v2 + lam2
-    g12 = v0 + v1 + v2
-    g22 = 3.0 + lam2
+    if s is None:
+        s1 = s2 = s3 = 1.0
+        g02, g12, g22 = u0 + u1 + u2, v0 + v1 + v2, 3.0 + lam2
+    else:
+        s1, s2, s3 = s
+        g02 = u0 * s1 + u1 * s2 + u2 * s3
+        g12 = v0 * s1 + v1 * s2 + v2 * s3
+        g22 = s1 * s1 + s2 * s2 + s3 * s3 + lam2
     c00 = g11 * g22 - g12 * g12
     c01 = g02 * g12 - g01 * g22
     c02 = g01 * g12 - g02 * g11
@@ -425,7 +404,9 @@ def _step_pose_unit(
     w0 = (c00 * ex + c01 * ey + c02 * ep) / det
     w1 = (c01 * ex + c11 * ey + c12 * ep) / det
     w2 = (c02 * ex + c12 * ey + c22 * ep) / det
-    return u0 * w0 + v0 * w1 + w2, u1 * w0 + v1 * w1 + w2, u2 * w0 + v2 * w1 + w2
+    if s is None:
+        return u0 * w0 + v0 * w1 + w2, u1 * w0 + v1 * w1 + w2, u2 * w0 + v2 * w1 + w2
+    return u0 * w0 + v0 * w1 + s1 * w2, u1 * w0 + v1 * w1 + s2 * w2, u2 * w0 + v2 * w1 + s3 * w2
 
 
 def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
@@ -433,8 +414,8 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
     (p1, s1, o1, l1), (p2, s2, o2, l2), (p3, s3, o3, l3) = cfg.joints
     project, lm, fixed, bias, lam_fixed = cfg.project, cfg.lm, cfg.fixed, cfg.bias, cfg.lam_fixed
     (mu, mu_up, mu_down, mu_min), tol, window, keep = cfg.mu, cfg.tol, cfg.window, cfg.keep
-    step_max, signs, qp, damped = cfg.step_max, (s1, s2, s3), cfg.qp, not cfg.qp or cfg.shortcut
-    pose, step_pose = len(t) == 3, _step_pose_unit if s1 == s2 == s3 == 1.0 else _step_pose
+    step_max, qp, damped = cfg.step_max, cfg.qp, not cfg.qp or cfg.shortcut
+    pose, signs = len(t) == 3, None if cfg.unit_signs else (s1, s2, s3)
     tx, ty, tphi = float(t[0]), float(t[1]), float(t[2]) if pose else 0.0
     (bl0, bh0, bc0), (bl1, bh1, bc1), (bl2, bh2, bc2) = cfg.bounds
     hist: list[float] = []
@@ -484,7 +465,7 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
             lam2 = mu * lam2 if lm else sigma_lam2(sig, (u0, u1, u2), (v0, v1, v2))
         dq = None  # the damped step (DLS, LM, and QP IK's shortcut)
         if damped:
-            dq = step_pose(u0, u1, u2, v0, v1, v2, signs, ex, ey, ep, lam2) if pose else (
+            dq = _step_pose(u0, u1, u2, v0, v1, v2, signs, ex, ey, ep, lam2) if pose else (
                 _step_position(u0, u1, u2, v0, v1, v2, ex, ey, lam2))  # fmt: skip
         if qp:  # the shortcut (the damped step, if it respects every bound), else the QP
             if dq is None or not (
