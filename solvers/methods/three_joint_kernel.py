@@ -297,17 +297,7 @@ def _qp_step(
     (lo0, hi0, circ0), (lo1, hi1, circ1), (lo2, hi2, circ2) = cfg.bounds
     # build_qp's P = JᵀJ + λ²I (entry (r, c) = column r · column c, summed row by row)
     # and c = −Jᵀe, written out; P as its upper triangle
-    if e2 is not None and cfg.unit_signs:  # the products with the signs (1.0) are exact
-        p = (
-            u0 * u0 + v0 * v0 + 1.0 + lam2,
-            u0 * u1 + v0 * v1 + 1.0,
-            u0 * u2 + v0 * v2 + 1.0,
-            u1 * u1 + v1 * v1 + 1.0 + lam2,
-            u1 * u2 + v1 * v2 + 1.0,
-            u2 * u2 + v2 * v2 + 1.0 + lam2,
-        )
-        cv = (-(u0 * e0 + v0 * e1 + e2), -(u1 * e0 + v1 * e1 + e2), -(u2 * e0 + v2 * e1 + e2))
-    elif e2 is not None:
+    if e2 is not None:
         (_, s0, _, _), (_, s1, _, _), (_, s2, _, _) = cfg.joints
         p = (
             u0 * u0 + v0 * v0 + s0 * s0 + lam2,
