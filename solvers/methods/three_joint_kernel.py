@@ -375,7 +375,6 @@ def _step_pose(
     g01 = u0 * v0 + u1 * v1 + u2 * v2
     g11 = v0 * v0 + v1 * v1 + v2 * v2 + lam2
     if s is None:
-        s1 = s2 = s3 = 1.0
         g02, g12, g22 = u0 + u1 + u2, v0 + v1 + v2, 3.0 + lam2
     else:
         s1, s2, s3 = s
