@@ -28,10 +28,13 @@ calls that leave the loop are ``cos``, ``sin``, ``sqrt``, ``remainder``, the dam
 the loop (0.94–0.96× per ``dls`` solve against a call to ``_projector``'s function).
 The angle error's ``float(round(w))`` is ``w - remainder(w, 1.0)``: both round half to
 even, and the difference is exact (the integer is a double); 0.96–0.98× per pose solve.
+On pose targets of plain, bounded joints (the RRR presets) :func:`_start_pose` runs
+instead: ``_start`` with the tests those settle left out and the step written in.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Callable, Sequence
@@ -151,6 +154,10 @@ class _Config:
     clamp: bool = False  # the clamping loop (``limits = clamp``) in place of the QP
     mid_range: MidRange | None = None  # DLS's mid-range pull (None: none)
     unit_signs: bool = False  # every joint's sign is +1 (the angle row is all ones)
+    #: Pose targets take :func:`_start_pose`: every joint plain (s = 1, o = 0) and bounded,
+    #: limits projected, no clamping loop or pull. It is ``_start`` without the tests those
+    #: settle, the damped step written in and LM's accepted state kept in one tuple.
+    plain_pose: bool = False
 
 
 def _start_function(
@@ -193,7 +200,17 @@ def _start_function(
         mid,
         all(sign == 1.0 for _, _, sign, _, _ in kin._joints),
     )
-    return functools.partial(_start, cfg)
+    plain = all(p for p, _, _, _ in cfg.joints)  # s = 1, o = 0
+    bounded = not any(circ for _, _, circ in cfg.bounds)
+    if not (plain and bounded and cfg.project is not None and cfg.sigma is None
+            and not cfg.clamp and cfg.mid_range is None):  # fmt: skip
+        return functools.partial(_start, cfg)
+    cfg = dataclasses.replace(cfg, plain_pose=True)
+
+    def start(t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
+        return _start_pose(cfg, t, q, cap) if len(t) == 3 else _start(cfg, t, q, cap)
+
+    return start
 
 
 def _mid_range_step(mid: MidRange, q: Q3, u: Q3, v: Q3, ex: float, ey: float, lam2: float) -> Q3:
@@ -478,3 +495,84 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
             na = bl0 + (na - bl0) % TWO_PI if bc0 else bl0 if na < bl0 else bh0 if na > bh0 else na
             nb = bl1 + (nb - bl1) % TWO_PI if bc1 else bl1 if nb < bl1 else bh1 if nb > bh1 else nb
             nc = bl2 + (nc - bl2) % TWO_PI if bc2 else bl2 if nc < bl2 else bh2 if nc > bh2 else nc
+
+
+def _start_pose(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
+    """:func:`_start` on a pose target, for a :attr:`_Config.plain_pose` chain: its bits."""
+    (_, _, _, l1), (_, _, _, l2), (_, _, _, l3) = cfg.joints
+    lm, fixed, bias, lam_fixed = cfg.lm, cfg.fixed, cfg.bias, cfg.lam_fixed
+    (mu, mu_up, mu_down, mu_min), tol, window, keep = cfg.mu, cfg.tol, cfg.window, cfg.keep
+    step_max, qp, damped = cfg.step_max, cfg.qp, not cfg.qp or cfg.shortcut
+    tx, ty, tphi = float(t[0]), float(t[1]), float(t[2])
+    (lo0, hi0, _), (lo1, hi1, _), (lo2, hi2, _) = cfg.bounds
+    hist: list[float] = []
+    (a, b, c), it, first, kept = q, 0, True, (0.0,) * 14
+    while True:
+        cum = 0.0 + a
+        px, py = 0.0 + l1 * cos(cum), 0.0 + l1 * sin(cum)
+        x2, y2, cum = px, py, cum + b
+        px, py = px + l2 * cos(cum), py + l2 * sin(cum)
+        x3, y3, cum = px, py, cum + c
+        px, py = px + l3 * cos(cum), py + l3 * sin(cum)
+        ex, ey = tx - px, ty - py
+        e2 = ex * ex + ey * ey
+        err = sqrt(e2)  # IKProblem.residual's arithmetic
+        d = tphi - ((cum + pi) % TWO_PI - pi)
+        ep = d - TWO_PI * ((w := d / TWO_PI) - remainder(w, 1.0))  # float(round(w))
+        err = aep if (aep := abs(ep)) > err else err  # max(), NaN included
+        e2 += ep * ep
+        if lm:  # LM keeps a step that lowers ‖e‖², else goes back to the state it kept
+            if first or e2 < kept[13]:
+                mu = mu if first else max(mu * mu_down, mu_min)
+                kept = (a, b, c, px, py, x2, y2, x3, y3, ex, ey, ep, err, e2)
+            else:
+                mu *= mu_up
+                a, b, c, px, py, x2, y2, x3, y3, ex, ey, ep, err, e2 = kept
+        it += not first  # the first pass evaluates q itself: no iteration
+        first = False
+        if not isfinite(err) or err <= tol or it == cap:  # stop_rule.error_status, inlined
+            code = MAX_ITERATIONS if err > tol else CONVERGED
+            return (a, b, c), code if isfinite(err) else NON_FINITE, err, it
+        hist.append(err)
+        if window and it >= window and err > keep * hist[it - window]:
+            return (a, b, c), STALLED, err, it
+        u0, u1, u2 = -py, -(py - y2), -(py - y3)  # _start's with s = 1 (−1.0 · x is −x)
+        v0, v1, v2 = px, px - x2, px - x3
+        lam2 = lam_fixed if fixed else 0.5 * e2 + bias
+        lam2 = lam2 * mu if lm else lam2  # LM's μ·λ² (a product commutes, bit for bit)
+        dq = None
+        if damped:  # _step_pose(..., None, ...), written in
+            g00 = u0 * u0 + u1 * u1 + u2 * u2 + lam2
+            g01 = u0 * v0 + u1 * v1 + u2 * v2
+            g11 = v0 * v0 + v1 * v1 + v2 * v2 + lam2
+            g02, g12, g22 = u0 + u1 + u2, v0 + v1 + v2, 3.0 + lam2
+            k0, k1, k2 = g11 * g22 - g12 * g12, g02 * g12 - g01 * g22, g01 * g12 - g02 * g11
+            det = g00 * k0 + g01 * k1 + g02 * k2
+            if det != 0.0:
+                k11, k12, k22 = g00 * g22 - g02 * g02, g01 * g02 - g00 * g12, g00 * g11 - g01 * g01
+                w0 = (k0 * ex + k1 * ey + k2 * ep) / det
+                w1 = (k1 * ex + k11 * ey + k12 * ep) / det
+                w2 = (k2 * ex + k12 * ey + k22 * ep) / det
+                dq = u0 * w0 + v0 * w1 + w2, u1 * w0 + v1 * w1 + w2, u2 * w0 + v2 * w1 + w2
+        if qp:  # the shortcut (the damped step, if it respects every bound), else the QP
+            if dq is None or not (
+                abs(dq[0]) <= step_max and lo0 <= a + dq[0] <= hi0
+                and abs(dq[1]) <= step_max and lo1 <= b + dq[1] <= hi1
+                and abs(dq[2]) <= step_max and lo2 <= c + dq[2] <= hi2
+            ):  # fmt: skip
+                dq = _qp_step(cfg, a, b, c, u0, u1, u2, v0, v1, v2, ex, ey, ep, lam2, dq)
+                if dq is None:
+                    return (a, b, c), QP_FAILED, err, it
+        elif dq is None:  # singular and undamped: no step
+            return (a, b, c), NON_FINITE, err, it
+        d0, d1, d2 = dq
+        norm = sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        if not norm > VANISH or not isfinite(norm):  # a NaN norm is not finite
+            return (a, b, c), STALLED if isfinite(norm) else NON_FINITE, err, it
+        if norm > step_max:
+            k = step_max / norm
+            d0, d1, d2 = k * d0, k * d1, k * d2
+        a, b, c = a + d0, b + d1, c + d2  # then JointBox.project_list
+        a = lo0 if a < lo0 else hi0 if a > hi0 else a
+        b = lo1 if b < lo1 else hi1 if b > hi1 else b
+        c = lo2 if c < lo2 else hi2 if c > hi2 else c

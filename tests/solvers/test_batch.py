@@ -498,6 +498,48 @@ def test_three_joint_kernel_equals_the_general_loop(chain_name, pose, spec) -> N
 
 
 @pytest.mark.parametrize(
+    ("chain_name", "spec", "taken"),
+    [
+        ("rrr", "dls", True),
+        ("rrr", "lm[step_max=0.3]", True),
+        ("rrr", "qp[shortcut=false]", True),
+        ("random_1", "gn", True),
+        ("random_2", "dls", False),  # a full-circle joint
+        ("ur5", "dls", False),  # joint signs of -1
+        ("rrr", "dls_clamp", False),
+        ("rrr", "lm[limits=ignore]", False),
+    ],
+)
+def test_pose_targets_of_plain_bounded_joints_take_the_pose_loop(
+    chain_name, spec, taken, monkeypatch
+) -> None:
+    """``_start_pose`` runs exactly where it applies (so the property test above pins both
+    loops), and never on position targets."""
+    from ikcompare.solvers.methods import three_joint_kernel
+
+    calls: list[int] = []
+    original = three_joint_kernel._start_pose
+
+    def counted(*args):
+        calls.append(1)
+        return original(*args)
+
+    monkeypatch.setattr(three_joint_kernel, "_start_pose", counted)
+    if chain_name.startswith("random"):
+        chain = _random_rrr(int(chain_name[-1]))
+    else:
+        chain = load_chain(chain_name) if chain_name == "rrr" else quiet_robot(chain_name)
+    for pose in (False, True):
+        model, targets, q0 = work(chain, 5, seed=5, pose=pose)
+        solver = make_solver(model, spec)
+        assert solver.path_for(targets.shape[1]) == "kernel"
+        for t, q in zip(targets, q0, strict=True):
+            solver.solve(t, q)
+        assert bool(calls) == (taken and pose), pose
+        calls.clear()
+
+
+@pytest.mark.parametrize(
     "spec",
     ["dls[secondary=initial]", "dls_clamp[secondary=mid_range]", "dls[time_limit_ms=50]",
      "dls[kinematics=pinocchio]", "qp[backend=osqp,defaults=true]"],
