@@ -28,13 +28,15 @@ calls that leave the loop are ``cos``, ``sin``, ``sqrt``, ``remainder``, the dam
 the loop (0.94–0.96× per ``dls`` solve against a call to ``_projector``'s function).
 The angle error's ``float(round(w))`` is ``w - remainder(w, 1.0)``: both round half to
 even, and the difference is exact (the integer is a double); 0.96–0.98× per pose solve.
-On pose targets of plain, bounded joints (the RRR presets) :func:`_start_pose` runs
-instead: ``_start`` with the tests those settle left out and the step written in.
+On plain, bounded joints (the RRR presets) :func:`_start_pose` and
+:func:`_start_position` run instead: ``_start`` for one target kind, with the tests those
+settle left out and the step written in (per solve on 2,000 RRR targets, old and new
+alternating in ``bench``: pose ``dls`` 0.86×, ``lm`` 0.93×, ``gn`` 0.89×, ``qp`` 0.92×;
+position ``dls`` 0.87×, ``lm`` 0.93×, ``gn`` 0.88×, ``qp`` 0.88×).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 from collections.abc import Callable, Sequence
@@ -154,10 +156,6 @@ class _Config:
     clamp: bool = False  # the clamping loop (``limits = clamp``) in place of the QP
     mid_range: MidRange | None = None  # DLS's mid-range pull (None: none)
     unit_signs: bool = False  # every joint's sign is +1 (the angle row is all ones)
-    #: Pose targets take :func:`_start_pose`: every joint plain (s = 1, o = 0) and bounded,
-    #: limits projected, no clamping loop or pull. It is ``_start`` without the tests those
-    #: settle, the damped step written in and LM's accepted state kept in one tuple.
-    plain_pose: bool = False
 
 
 def _start_function(
@@ -200,15 +198,18 @@ def _start_function(
         mid,
         all(sign == 1.0 for _, _, sign, _, _ in kin._joints),
     )
+    # plain, bounded joints (the RRR presets), limits projected, no sigma damping, clamping
+    # loop or pull: ``_start_pose`` and ``_start_position``, each ``_start`` for one target
+    # kind without the tests those settle, the damped step written in and LM's accepted
+    # state kept in one tuple
     plain = all(p for p, _, _, _ in cfg.joints)  # s = 1, o = 0
     bounded = not any(circ for _, _, circ in cfg.bounds)
     if not (plain and bounded and cfg.project is not None and cfg.sigma is None
             and not cfg.clamp and cfg.mid_range is None):  # fmt: skip
         return functools.partial(_start, cfg)
-    cfg = dataclasses.replace(cfg, plain_pose=True)
 
     def start(t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
-        return _start_pose(cfg, t, q, cap) if len(t) == 3 else _start(cfg, t, q, cap)
+        return _start_pose(cfg, t, q, cap) if len(t) == 3 else _start_position(cfg, t, q, cap)
 
     return start
 
@@ -498,7 +499,7 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
 
 
 def _start_pose(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
-    """:func:`_start` on a pose target, for a :attr:`_Config.plain_pose` chain: its bits."""
+    """:func:`_start`'s bits on a pose target of plain, bounded joints (see its caller)."""
     (_, _, _, l1), (_, _, _, l2), (_, _, _, l3) = cfg.joints
     lm, fixed, bias, lam_fixed = cfg.lm, cfg.fixed, cfg.bias, cfg.lam_fixed
     (mu, mu_up, mu_down, mu_min), tol, window, keep = cfg.mu, cfg.tol, cfg.window, cfg.keep
@@ -561,6 +562,80 @@ def _start_pose(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, 
                 and abs(dq[2]) <= step_max and lo2 <= c + dq[2] <= hi2
             ):  # fmt: skip
                 dq = _qp_step(cfg, a, b, c, u0, u1, u2, v0, v1, v2, ex, ey, ep, lam2, dq)
+                if dq is None:
+                    return (a, b, c), QP_FAILED, err, it
+        elif dq is None:  # singular and undamped: no step
+            return (a, b, c), NON_FINITE, err, it
+        d0, d1, d2 = dq
+        norm = sqrt(d0 * d0 + d1 * d1 + d2 * d2)
+        if not norm > VANISH or not isfinite(norm):  # a NaN norm is not finite
+            return (a, b, c), STALLED if isfinite(norm) else NON_FINITE, err, it
+        if norm > step_max:
+            k = step_max / norm
+            d0, d1, d2 = k * d0, k * d1, k * d2
+        a, b, c = a + d0, b + d1, c + d2  # then JointBox.project_list
+        a = lo0 if a < lo0 else hi0 if a > hi0 else a
+        b = lo1 if b < lo1 else hi1 if b > hi1 else b
+        c = lo2 if c < lo2 else hi2 if c > hi2 else c
+
+
+def _start_position(
+    cfg: _Config, t: Sequence[float], q: Q3, cap: int
+) -> tuple[Q3, str, float, int]:
+    """:func:`_start`'s bits on a position target of plain, bounded joints (see its caller)."""
+    (_, _, _, l1), (_, _, _, l2), (_, _, _, l3) = cfg.joints
+    lm, fixed, bias, lam_fixed = cfg.lm, cfg.fixed, cfg.bias, cfg.lam_fixed
+    (mu, mu_up, mu_down, mu_min), tol, window, keep = cfg.mu, cfg.tol, cfg.window, cfg.keep
+    step_max, qp, damped = cfg.step_max, cfg.qp, not cfg.qp or cfg.shortcut
+    tx, ty = float(t[0]), float(t[1])
+    (lo0, hi0, _), (lo1, hi1, _), (lo2, hi2, _) = cfg.bounds
+    hist: list[float] = []
+    (a, b, c), it, first, kept = q, 0, True, (0.0,) * 13
+    while True:
+        cum = 0.0 + a
+        px, py = 0.0 + l1 * cos(cum), 0.0 + l1 * sin(cum)
+        x2, y2, cum = px, py, cum + b
+        px, py = px + l2 * cos(cum), py + l2 * sin(cum)
+        x3, y3, cum = px, py, cum + c
+        px, py = px + l3 * cos(cum), py + l3 * sin(cum)
+        ex, ey = tx - px, ty - py
+        e2 = ex * ex + ey * ey
+        err = sqrt(e2)  # IKProblem.residual's arithmetic
+        if lm:  # LM keeps a step that lowers ‖e‖², else goes back to the state it kept
+            if first or e2 < kept[12]:
+                mu = mu if first else max(mu * mu_down, mu_min)
+                kept = (a, b, c, px, py, x2, y2, x3, y3, ex, ey, err, e2)
+            else:
+                mu *= mu_up
+                a, b, c, px, py, x2, y2, x3, y3, ex, ey, err, e2 = kept
+        it += not first  # the first pass evaluates q itself: no iteration
+        first = False
+        if not isfinite(err) or err <= tol or it == cap:  # stop_rule.error_status, inlined
+            code = MAX_ITERATIONS if err > tol else CONVERGED
+            return (a, b, c), code if isfinite(err) else NON_FINITE, err, it
+        hist.append(err)
+        if window and it >= window and err > keep * hist[it - window]:
+            return (a, b, c), STALLED, err, it
+        u0, u1, u2 = -py, -(py - y2), -(py - y3)  # _start's with s = 1 (−1.0 · x is −x)
+        v0, v1, v2 = px, px - x2, px - x3
+        lam2 = lam_fixed if fixed else 0.5 * e2 + bias
+        lam2 = lam2 * mu if lm else lam2  # LM's μ·λ² (a product commutes, bit for bit)
+        dq = None
+        if damped:  # _step_position, written in
+            a00 = 0.0 + u0 * u0 + u1 * u1 + u2 * u2 + lam2
+            a11 = 0.0 + v0 * v0 + v1 * v1 + v2 * v2 + lam2
+            a01 = 0.0 + u0 * v0 + u1 * v1 + u2 * v2
+            det = a00 * a11 - a01 * a01
+            if det != 0.0:
+                w0, w1 = (a11 * ex - a01 * ey) / det, (a00 * ey - a01 * ex) / det
+                dq = u0 * w0 + v0 * w1, u1 * w0 + v1 * w1, u2 * w0 + v2 * w1
+        if qp:  # the shortcut (the damped step, if it respects every bound), else the QP
+            if dq is None or not (
+                abs(dq[0]) <= step_max and lo0 <= a + dq[0] <= hi0
+                and abs(dq[1]) <= step_max and lo1 <= b + dq[1] <= hi1
+                and abs(dq[2]) <= step_max and lo2 <= c + dq[2] <= hi2
+            ):  # fmt: skip
+                dq = _qp_step(cfg, a, b, c, u0, u1, u2, v0, v1, v2, ex, ey, None, lam2, dq)
                 if dq is None:
                     return (a, b, c), QP_FAILED, err, it
         elif dq is None:  # singular and undamped: no step

@@ -510,32 +510,31 @@ def test_three_joint_kernel_equals_the_general_loop(chain_name, pose, spec) -> N
         ("rrr", "lm[limits=ignore]", False),
     ],
 )
-def test_pose_targets_of_plain_bounded_joints_take_the_pose_loop(
-    chain_name, spec, taken, monkeypatch
-) -> None:
-    """``_start_pose`` runs exactly where it applies (so the property test above pins both
-    loops), and never on position targets."""
+def test_plain_bounded_joints_take_the_plain_loops(chain_name, spec, taken, monkeypatch) -> None:
+    """``_start_pose`` and ``_start_position`` run exactly where they apply, each on its
+    target kind (so the property test above pins them and the general ``_start`` both)."""
     from ikcompare.solvers.methods import three_joint_kernel
 
-    calls: list[int] = []
-    original = three_joint_kernel._start_pose
+    calls: list[str] = []
+    for name in ("_start_pose", "_start_position"):
+        original = getattr(three_joint_kernel, name)
 
-    def counted(*args):
-        calls.append(1)
-        return original(*args)
+        def counted(*args, _name=name, _original=original):
+            calls.append(_name)
+            return _original(*args)
 
-    monkeypatch.setattr(three_joint_kernel, "_start_pose", counted)
+        monkeypatch.setattr(three_joint_kernel, name, counted)
     if chain_name.startswith("random"):
         chain = _random_rrr(int(chain_name[-1]))
     else:
         chain = load_chain(chain_name) if chain_name == "rrr" else quiet_robot(chain_name)
-    for pose in (False, True):
+    for pose, loop in ((False, "_start_position"), (True, "_start_pose")):
         model, targets, q0 = work(chain, 5, seed=5, pose=pose)
         solver = make_solver(model, spec)
         assert solver.path_for(targets.shape[1]) == "kernel"
         for t, q in zip(targets, q0, strict=True):
             solver.solve(t, q)
-        assert bool(calls) == (taken and pose), pose
+        assert set(calls) == ({loop} if taken else set()), pose
         calls.clear()
 
 
