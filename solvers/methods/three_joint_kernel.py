@@ -30,9 +30,11 @@ The angle error's ``float(round(w))`` is ``w - remainder(w, 1.0)``: both round h
 even, and the difference is exact (the integer is a double); 0.96–0.98× per pose solve.
 On plain, bounded joints (the RRR presets) :func:`_start_pose` and
 :func:`_start_position` run instead: ``_start`` for one target kind, with the tests those
-settle left out and the step written in (per solve on 2,000 RRR targets, old and new
-alternating in ``bench``: pose ``dls`` 0.86×, ``lm`` 0.93×, ``gn`` 0.89×, ``qp`` 0.92×;
-position ``dls`` 0.87×, ``lm`` 0.93×, ``gn`` 0.88×, ``qp`` 0.88×).
+settle left out and the step written in (the latency p50 of one solve on 2,000 RRR
+targets from random legal starts, old and new alternating three times in ``bench``: pose
+``dls`` 25.3–26.3 → 22.3–23.3 µs, ``lm`` 23.1–24.1 → 21.2–22.7, ``gn`` 18.1–18.5 →
+16.3–17.0, ``qp`` 31.4–31.7 → 29.0–30.6; position ``dls`` 14.9–15.2 → 12.5–12.7, ``lm``
+14.3–14.9 → 13.0–13.3, ``gn`` 12.0–12.3 → 10.1–10.5, ``qp`` 16.9–17.4 → 14.5–14.8).
 """
 
 from __future__ import annotations
