@@ -200,14 +200,14 @@ def _start_function(
         mid,
         all(sign == 1.0 for _, _, sign, _, _ in kin._joints),
     )
-    # plain, bounded joints (the RRR presets), limits projected, no sigma damping, clamping
-    # loop or pull: ``_start_pose`` and ``_start_position``, each ``_start`` for one target
-    # kind without the tests those settle, the damped step written in and LM's accepted
-    # state kept in one tuple
+    # plain, bounded joints (the RRR presets), limits projected: ``_start_pose`` and
+    # ``_start_position``, each ``_start`` for one target kind without the tests those
+    # settle, the damped step written in and LM's accepted state kept in one tuple (the
+    # clamping loop and the pull are ``_qp_step``'s, as in ``_start``; sigma damping
+    # takes position targets only)
     plain = all(p for p, _, _, _ in cfg.joints)  # s = 1, o = 0
     bounded = not any(circ for _, _, circ in cfg.bounds)
-    if not (plain and bounded and cfg.project is not None and cfg.sigma is None
-            and not cfg.clamp and cfg.mid_range is None):  # fmt: skip
+    if not (plain and bounded and cfg.project is not None):
         return functools.partial(_start, cfg)
 
     def start(t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
@@ -588,7 +588,7 @@ def _start_position(
     (_, _, _, l1), (_, _, _, l2), (_, _, _, l3) = cfg.joints
     lm, fixed, bias, lam_fixed = cfg.lm, cfg.fixed, cfg.bias, cfg.lam_fixed
     (mu, mu_up, mu_down, mu_min), tol, window, keep = cfg.mu, cfg.tol, cfg.window, cfg.keep
-    step_max, qp, damped = cfg.step_max, cfg.qp, not cfg.qp or cfg.shortcut
+    step_max, qp, damped, sig = cfg.step_max, cfg.qp, not cfg.qp or cfg.shortcut, cfg.sigma
     tx, ty = float(t[0]), float(t[1])
     (lo0, hi0, _), (lo1, hi1, _), (lo2, hi2, _) = cfg.bounds
     hist: list[float] = []
@@ -621,7 +621,8 @@ def _start_position(
         u0, u1, u2 = -py, -(py - y2), -(py - y3)  # _start's with s = 1 (−1.0 · x is −x)
         v0, v1, v2 = px, px - x2, px - x3
         lam2 = lam_fixed if fixed else 0.5 * e2 + bias
-        lam2 = lam2 * mu if lm else lam2  # LM's μ·λ² (a product commutes, bit for bit)
+        if lm or sig is not None:  # LM's μ·λ² (a product commutes, bit for bit), or sigma's
+            lam2 = lam2 * mu if lm else sigma_lam2(sig, (u0, u1, u2), (v0, v1, v2))
         dq = None
         if damped:  # _step_position, written in
             a00 = 0.0 + u0 * u0 + u1 * u1 + u2 * u2 + lam2

@@ -500,19 +500,22 @@ def test_three_joint_kernel_equals_the_general_loop(chain_name, pose, spec) -> N
 @pytest.mark.parametrize(
     ("chain_name", "spec", "taken"),
     [
-        ("rrr", "dls", True),
-        ("rrr", "lm[step_max=0.3]", True),
-        ("rrr", "qp[shortcut=false]", True),
-        ("random_1", "gn", True),
-        ("random_2", "dls", False),  # a full-circle joint
-        ("ur5", "dls", False),  # joint signs of -1
-        ("rrr", "dls_clamp", False),
-        ("rrr", "lm[limits=ignore]", False),
+        ("rrr", "dls", (True, True)),
+        ("rrr", "lm[step_max=0.3]", (True, True)),
+        ("rrr", "qp[shortcut=false]", (True, True)),
+        ("random_1", "gn", (True, True)),
+        ("rrr", "dls_clamp", (True, True)),
+        ("random_1", "lm[limits=clamp]", (True, True)),
+        ("rrr", "dls_midrange", (True, False)),  # the pull: position targets only
+        ("random_2", "dls", (False, False)),  # a full-circle joint
+        ("ur5", "dls", (False, False)),  # joint signs of -1
+        ("rrr", "dls_sigma", (True, False)),  # sigma damping: position targets only
+        ("rrr", "lm[limits=ignore]", (False, False)),
     ],
 )
 def test_plain_bounded_joints_take_the_plain_loops(chain_name, spec, taken, monkeypatch) -> None:
     """``_start_pose`` and ``_start_position`` run exactly where they apply, each on its
-    target kind (so the property test above pins them and the general ``_start`` both)."""
+    target kind (so the property tests above pin them and the general ``_start`` both)."""
     from ikcompare.solvers.methods import three_joint_kernel
 
     calls: list[str] = []
@@ -528,13 +531,14 @@ def test_plain_bounded_joints_take_the_plain_loops(chain_name, spec, taken, monk
         chain = _random_rrr(int(chain_name[-1]))
     else:
         chain = load_chain(chain_name) if chain_name == "rrr" else quiet_robot(chain_name)
-    for pose, loop in ((False, "_start_position"), (True, "_start_pose")):
+    for pose, loop, expected in ((False, "_start_position", taken[0]),
+                                 (True, "_start_pose", taken[1])):  # fmt: skip
         model, targets, q0 = work(chain, 5, seed=5, pose=pose)
         solver = make_solver(model, spec)
-        assert solver.path_for(targets.shape[1]) == "kernel"
+        assert solver.path_for(targets.shape[1]) == "kernel" or not expected
         for t, q in zip(targets, q0, strict=True):
             solver.solve(t, q)
-        assert set(calls) == ({loop} if taken else set()), pose
+        assert set(calls) == ({loop} if expected else set()), pose
         calls.clear()
 
 
