@@ -200,14 +200,12 @@ def _start_function(
         mid,
         all(sign == 1.0 for _, _, sign, _, _ in kin._joints),
     )
-    # plain, bounded joints (the RRR presets), limits projected: ``_start_pose`` and
-    # ``_start_position``, each ``_start`` for one target kind without the tests those
-    # settle, the damped step written in and LM's accepted state kept in one tuple (the
-    # clamping loop and the pull are ``_qp_step``'s, as in ``_start``; sigma damping
-    # takes position targets only)
+    # plain, bounded joints (the RRR presets): ``_start_pose`` and ``_start_position``,
+    # each ``_start`` for one target kind without the tests those settle, the damped step
+    # written in and LM's accepted state kept in one tuple (the clamping loop and the pull
+    # are ``_qp_step``'s, as in ``_start``; sigma damping takes position targets only)
     plain = all(p for p, _, _, _ in cfg.joints)  # s = 1, o = 0
-    bounded = not any(circ for _, _, circ in cfg.bounds)
-    if not (plain and bounded and cfg.project is not None):
+    if not plain or any(circ for _, _, circ in cfg.bounds):
         return functools.partial(_start, cfg)
 
     def start(t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
@@ -506,7 +504,7 @@ def _start_pose(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, 
     lm, fixed, bias, lam_fixed = cfg.lm, cfg.fixed, cfg.bias, cfg.lam_fixed
     (mu, mu_up, mu_down, mu_min), tol, window, keep = cfg.mu, cfg.tol, cfg.window, cfg.keep
     step_max, qp, damped = cfg.step_max, cfg.qp, not cfg.qp or cfg.shortcut
-    tx, ty, tphi = float(t[0]), float(t[1]), float(t[2])
+    tx, ty, tphi, limited = float(t[0]), float(t[1]), float(t[2]), cfg.project is not None
     (lo0, hi0, _), (lo1, hi1, _), (lo2, hi2, _) = cfg.bounds
     hist: list[float] = []
     (a, b, c), it, first, kept = q, 0, True, (0.0,) * 14
@@ -575,10 +573,11 @@ def _start_pose(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, 
         if norm > step_max:
             k = step_max / norm
             d0, d1, d2 = k * d0, k * d1, k * d2
-        a, b, c = a + d0, b + d1, c + d2  # then JointBox.project_list
-        a = lo0 if a < lo0 else hi0 if a > hi0 else a
-        b = lo1 if b < lo1 else hi1 if b > hi1 else b
-        c = lo2 if c < lo2 else hi2 if c > hi2 else c
+        a, b, c = a + d0, b + d1, c + d2
+        if limited:  # JointBox.project_list
+            a = lo0 if a < lo0 else hi0 if a > hi0 else a
+            b = lo1 if b < lo1 else hi1 if b > hi1 else b
+            c = lo2 if c < lo2 else hi2 if c > hi2 else c
 
 
 def _start_position(
@@ -589,7 +588,7 @@ def _start_position(
     lm, fixed, bias, lam_fixed = cfg.lm, cfg.fixed, cfg.bias, cfg.lam_fixed
     (mu, mu_up, mu_down, mu_min), tol, window, keep = cfg.mu, cfg.tol, cfg.window, cfg.keep
     step_max, qp, damped, sig = cfg.step_max, cfg.qp, not cfg.qp or cfg.shortcut, cfg.sigma
-    tx, ty = float(t[0]), float(t[1])
+    tx, ty, limited = float(t[0]), float(t[1]), cfg.project is not None
     (lo0, hi0, _), (lo1, hi1, _), (lo2, hi2, _) = cfg.bounds
     hist: list[float] = []
     (a, b, c), it, first, kept = q, 0, True, (0.0,) * 13
@@ -650,7 +649,8 @@ def _start_position(
         if norm > step_max:
             k = step_max / norm
             d0, d1, d2 = k * d0, k * d1, k * d2
-        a, b, c = a + d0, b + d1, c + d2  # then JointBox.project_list
-        a = lo0 if a < lo0 else hi0 if a > hi0 else a
-        b = lo1 if b < lo1 else hi1 if b > hi1 else b
-        c = lo2 if c < lo2 else hi2 if c > hi2 else c
+        a, b, c = a + d0, b + d1, c + d2
+        if limited:  # JointBox.project_list
+            a = lo0 if a < lo0 else hi0 if a > hi0 else a
+            b = lo1 if b < lo1 else hi1 if b > hi1 else b
+            c = lo2 if c < lo2 else hi2 if c > hi2 else c

@@ -510,7 +510,8 @@ def test_three_joint_kernel_equals_the_general_loop(chain_name, pose, spec) -> N
         ("random_2", "dls", (False, False)),  # a full-circle joint
         ("ur5", "dls", (False, False)),  # joint signs of -1
         ("rrr", "dls_sigma", (True, False)),  # sigma damping: position targets only
-        ("rrr", "lm[limits=ignore]", (False, False)),
+        ("rrr", "lm[limits=ignore]", (True, True)),
+        ("random_1", "dls_nolimits", (True, True)),
     ],
 )
 def test_plain_bounded_joints_take_the_plain_loops(chain_name, spec, taken, monkeypatch) -> None:
