@@ -132,7 +132,7 @@ class Solver:
 
         Every result records the path that ran it: ``IKResult.extras["path"]``.
 
-        ``kernel``: the plain-float loop of a two- or three-joint revolute chain
+        ``kernel``: the plain-float loop of an RR, RP or RRR chain
         (:mod:`two_joint_kernel`, :mod:`three_joint_kernel`), bit for bit the general
         loop's arithmetic; ``general``: :func:`ik_loop.run` (every other option, and
         ``sigma`` damping's pose targets on three joints).

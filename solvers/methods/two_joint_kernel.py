@@ -1,8 +1,9 @@
-r"""The per-target DLS, LM and QP loop of a two-joint revolute chain, in plain floats.
+r"""The per-target DLS, LM and QP loop of a two-joint chain (RR or RP), in plain floats.
 
 The same algorithm, options and statuses as :func:`ik_loop.run` with
 :class:`DLSMethod` or :class:`LMMethod` and the planar kinematics, for the case
-that dominates single solves: two revolute joints, a position target, DLS with
+that dominates single solves: two revolute joints, or a revolute and a prismatic joint
+(the RP arm), a position target, DLS with
 ``error``, ``fixed``, ``sigma`` or ``none`` damping (so ``gn``) and no secondary objective,
 LM with any rule, or QP IK with the exact box QP (:class:`QPMethod`: the damped step when
 it respects every bound, else ``build_qp``'s box QP solved by ``solve_box_qp2``);
@@ -16,7 +17,13 @@ With :math:`\theta_1 = s_1 q_1 + o_1`, :math:`\theta_{12} = \theta_1 + s_2 q_2 +
     p = l_1 u(\theta_1) + l_2 u(\theta_{12}), \quad
     J = \begin{bmatrix} -s_1 p_y & -s_2 l_2 \sin\theta_{12} \\
                          s_1 p_x &  s_2 l_2 \cos\theta_{12} \end{bmatrix}, \quad
-    \Delta q = J^T (J J^T + \lambda^2 I)^{-1} e .
+    \Delta q = J^T (J J^T + \lambda^2 I)^{-1} e ;
+
+on the RP arm :math:`p = l_1 u(\theta_1) + (l_2 + q_2)\,u(\theta_1)` and the second
+column of :math:`J` is the slide direction :math:`u(\theta_1)` [m/m]. The RP branches
+cost an RR solve 1–2 % (latency p50 ratio to ``ik_LM`` on ``rr_limited``, 0.75–0.76 →
+0.76–0.77, old and new alternating); they took one RP solve from the general loop's
+53 µs to 9 µs.
 
 Nothing is allocated per iteration and no call leaves the function but
 ``cos``, ``sin`` and ``sqrt``: a solve takes a few microseconds per iteration.
@@ -56,7 +63,9 @@ if TYPE_CHECKING:
 def covers(
     kin: PlanarKinematics, opt: object, loop: LoopOptions, joints: int, dampings: tuple[str, ...]
 ) -> bool:
-    """Whether a written-out kernel of ``joints`` revolute joints implements this configuration.
+    """Whether a written-out kernel of ``joints`` joints implements this configuration.
+
+    Revolute joints, or (two joints) a revolute then a prismatic one.
 
     DLS with a damping of ``dampings`` and no secondary objective (on three joints, also
     ``mid_range`` without ``clamp``), or LM with any rule; on
@@ -76,7 +85,7 @@ def covers(
     return (
         method_ok
         and kin.n == joints
-        and all(kin.revolute)
+        and (all(kin.revolute) or (joints == 2 and tuple(kin.revolute) == (True, False)))
         and not loop.trace
         and loop.time_limit_ms == 0.0
         and loop.kinematics == "planar"
@@ -308,6 +317,7 @@ class _Config(NamedTuple):
     hi2: float
     w1: bool  # joint 1 wrapped (full circle)
     w2: bool
+    rp: bool = False  # joint 2 is prismatic (the RP arm): its reach is l2 + q2
 
 
 def _start_function(
@@ -332,7 +342,7 @@ def _start_function(
         loop.tol, loop.stall_window, 1.0 - loop.stall_ratio, step_max,
         qp,
         qp is None or clamp is not None or bool(getattr(opt, "shortcut", False)),
-        lo1, lo2, hi1, hi2, bool(w1), bool(w2),
+        lo1, lo2, hi1, hi2, bool(w1), bool(w2), not kin.revolute[1],
     )  # fmt: skip
     return functools.partial(_start, cfg)
 
@@ -346,18 +356,18 @@ def _start(
     into the loop: at a microsecond per iteration, a call each was a fifth of it.
     """
     (l1, l2, s1, s2, o1, o2, limited, lm, fixed, bias, lam_fixed, (mu, mu_up, mu_down, mu_min),
-     sig, tol, window, keep, step_max, qp, damped, lo1, lo2, hi1, hi2, w1, w2) = cfg  # fmt: skip
+     sig, tol, window, keep, step_max, qp, damped, lo1, lo2, hi1, hi2, w1, w2, rp,
+     ) = cfg  # fmt: skip
     tx, ty, a, b = t[0], t[1], q[0], q[1]
     hist: list[float] = []
     t1 = s1 * a + o1
-    t12 = t1 + (s2 * b + o2)  # the planar kinematics' sum, in its order
+    t12 = t1 if rp else t1 + (s2 * b + o2)  # the kinematics' sum (a prismatic joint turns none)
     c1, n1 = cos(t1), sin(t1)
-    px = l1 * c1 + l2 * cos(t12)
-    py = l1 * n1 + l2 * sin(t12)
+    r2 = l2 + b if rp else l2  # joint 2's reach
+    px, py = l1 * c1 + r2 * cos(t12), l1 * n1 + r2 * sin(t12)
     ex, ey = tx - px, ty - py
     err = sqrt(ex * ex + ey * ey)
-    it = 0
-    d0 = d1 = 0.0
+    it, d0, d1 = 0, 0.0, 0.0
     while True:
         if not isfinite(err) or err <= tol or it == cap:  # stop_rule.error_status
             code = MAX_ITERATIONS if err > tol else CONVERGED
@@ -365,9 +375,9 @@ def _start(
         hist.append(err)
         if window and it >= window and err > keep * hist[it - window]:  # stop_rule.stalled
             return (a, b), STALLED, err, it
-        # Jacobian rows as the planar kinematics computes them (axis of joint 2 at l1 u(θ1))
-        j00, j01 = -s1 * py, -s2 * (py - l1 * n1)
-        j10, j11 = s1 * px, s2 * (px - l1 * c1)
+        # the kinematics' Jacobian rows (joint 2: axis at l1 u(θ1), or a slide along u(θ1))
+        j00, j10 = -s1 * py, s1 * px
+        j01, j11 = (c1, n1) if rp else (-s2 * (py - l1 * n1), s2 * (px - l1 * c1))
         lam2 = lam_fixed if fixed else 0.5 * (ex * ex + ey * ey) + bias
         if lm:
             lam2 = mu * lam2
@@ -401,10 +411,12 @@ def _start(
             na = lo1 + (na - lo1) % TWO_PI if w1 else lo1 if na < lo1 else hi1 if na > hi1 else na
             nb = lo2 + (nb - lo2) % TWO_PI if w2 else lo2 if nb < lo2 else hi2 if nb > hi2 else nb
         u1 = s1 * na + o1
-        u12 = u1 + (s2 * nb + o2)
         k1, m1 = cos(u1), sin(u1)
-        qx = l1 * k1 + l2 * cos(u12)
-        qy = l1 * m1 + l2 * sin(u12)
+        if rp:  # (0.0 + l1 k1) + (l2 + q2) k1: the general sum (0.0 + x is x but for −0.0)
+            qx, qy = l1 * k1 + (l2 + nb) * k1, l1 * m1 + (l2 + nb) * m1
+        else:
+            u12 = u1 + (s2 * nb + o2)
+            qx, qy = l1 * k1 + l2 * cos(u12), l1 * m1 + l2 * sin(u12)
         fx, fy = tx - qx, ty - qy
         err_new = sqrt(fx * fx + fy * fy)
         # LM keeps a step that lowers ‖e‖² (LMMethod.accept: dot's order)

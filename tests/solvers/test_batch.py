@@ -428,11 +428,20 @@ TWO_JOINT_SPECS = [
 ]
 
 
-@pytest.mark.parametrize("chain_name", ["rr_limited", "rr", "double_pendulum_simple", "asr_twodof"])
+@pytest.mark.parametrize(
+    "chain_name", ["rr_limited", "rr", "rp", "rp_limited", "double_pendulum_simple", "asr_twodof"]
+)
 @pytest.mark.parametrize("spec", TWO_JOINT_SPECS)
 def test_two_joint_kernel_equals_the_general_loop(chain_name, spec) -> None:
-    """The written-out RR kernel against the general loop: the same bits (status, q, error)."""
-    chain = load_chain(chain_name) if chain_name.startswith("rr") else quiet_robot(chain_name)
+    """The written-out RR and RP kernel against the general loop: the same bits (status,
+    q, error). ``rp_limited``: the RP arm with its revolute joint limited (no full circle)
+    and its lengths not zero."""
+    if chain_name == "rp_limited":
+        chain = load_chain("rp", limits=[(-2.0, 2.5), (0.2, 1.5)]).with_lengths([0.3, 0.5])
+    elif chain_name.startswith("r"):
+        chain = load_chain(chain_name)
+    else:
+        chain = quiet_robot(chain_name)
     model, targets, q0 = work(chain, 80, seed=3)
     solver = make_solver(model, spec)
     assert solver._kernel is not None  # the fast path is the one under test
