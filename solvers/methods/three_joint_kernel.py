@@ -22,9 +22,10 @@ the damped step when it respects every bound, else the box QP of ``build_qp`` so
 in its order (:meth:`PlanarKinematics.fk_jacobian_lists`, :meth:`IKProblem.residual`,
 :func:`damping_lam2`, :func:`dls_step`, :func:`small_linalg.sym_solve`), so a kernel
 solve and a general solve give the same bits; a property test pins them together.
-Nothing is allocated per iteration but the stall history and the step's tuple; the
-calls that leave the loop are ``cos``, ``sin``, ``sqrt``, ``remainder``, the damped step
-(:func:`_step_pose`, :func:`_step_position`) and the QP. The projection is written into
+Nothing is allocated per iteration but the stall history and the step's tuple (and, in
+the plain loops below, LM's kept state); the calls that leave the loop are ``cos``,
+``sin``, ``sqrt``, ``remainder``, the damped step (:func:`_step_pose`,
+:func:`_step_position`; written in in the plain loops) and the QP. The projection is written into
 the loop (0.94–0.96× per ``dls`` solve against a call to ``_projector``'s function).
 The angle error's ``float(round(w))`` is ``w - remainder(w, 1.0)``: both round half to
 even, and the difference is exact (the integer is a double); 0.96–0.98× per pose solve.
