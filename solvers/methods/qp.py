@@ -30,6 +30,7 @@ from ikcompare.solvers.core.option_fields import validate
 from ikcompare.solvers.core.small_linalg import jt_times, normal
 from ikcompare.solvers.methods.dls import dls_step, dls_step_batch
 from ikcompare.solvers.qp.box_qp import solve_box_qp
+from ikcompare.solvers.qp.box_qp3_batch import solve_box_qp3_batch
 from ikcompare.solvers.qp.box_qp_columns import COLUMNS, solve_box_qp_columns
 from ikcompare.solvers.qp.exact_backend import ExactBackend
 from ikcompare.solvers.qp.problem import build_qp
@@ -122,8 +123,10 @@ class ExactQPMethod(BatchDefaults, QPMethod):
         """:meth:`step` for M iterates, the QPs solved exactly.
 
         Two or three joints and at most :data:`~ikcompare.solvers.qp.box_qp_columns.COLUMNS`
-        QPs: column by column as the per-target path does (:mod:`box_qp_columns`); else every
-        face of every QP at once (:mod:`box_qp`).
+        QPs: column by column as the per-target path does (:mod:`box_qp_columns`); more QPs
+        of three joints: the per-target path's guessed faces on whole columns
+        (:mod:`box_qp3_batch`, the same bits); of two: every face of every QP at once
+        (:mod:`box_qp`).
         """
         lam2 = damping_lam2_batch(self.options, e, jac)
         m = q.shape[1]
@@ -143,7 +146,10 @@ class ExactQPMethod(BatchDefaults, QPMethod):
             lb = np.where(circle, -step_max, np.maximum(lo - qr, -step_max))
             ub = np.where(circle, step_max, np.minimum(hi - qr, step_max))
             P, c = normal(jr, lam2[rest]), -jt_times(jr, e[:, rest])
-            box = solve_box_qp_columns if rest.size <= COLUMNS.get(len(c), 0) else solve_box_qp
+            if rest.size <= COLUMNS.get(len(c), 0):
+                box = solve_box_qp_columns
+            else:  # three variables: the guessed faces on whole columns; else every face
+                box = solve_box_qp3_batch if len(c) == 3 else solve_box_qp
             dq[:, rest] = box(P, c, lb, ub, skip_free=self.options.shortcut)
         failed = ~np.all(np.isfinite(dq), axis=0)
         return dq, failed

@@ -24,9 +24,10 @@ from ikcompare.models.arrays import FloatArray
 from ikcompare.solvers.qp.box_qp2 import solve_box_qp2
 from ikcompare.solvers.qp.box_qp3 import solve_box_qp3
 
-#: Per number of variables, at most this many QPs are solved column by column (more:
-#: the enumeration, which is faster per QP on wide batches).
-COLUMNS = {2: 64, 3: 512}
+#: Per number of variables, at most this many QPs are solved column by column (more: the
+#: enumeration of two variables, the vectorised guesses of three, ``box_qp3_batch``; each
+#: faster per QP on wider batches).
+COLUMNS = {2: 64, 3: 96}
 
 
 def solve_box_qp_columns(

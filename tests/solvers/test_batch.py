@@ -118,9 +118,7 @@ def test_batched_and_per_target_paths_agree(chain_name, pose, spec, monkeypatch)
     assert "feasible" in classes and classes & {"unreachable", "limit_blocked"}
 
 
-@pytest.mark.parametrize(
-    "columns", [{}, {2: 10**9, 3: 10**9}], ids=["enumerated", "column_by_column"]
-)
+@pytest.mark.parametrize("columns", [{}, {2: 10**9, 3: 10**9}], ids=["wide", "column_by_column"])
 @pytest.mark.parametrize(
     ("chain_name", "pose", "spec"),
     [
@@ -133,15 +131,20 @@ def test_batched_and_per_target_paths_agree(chain_name, pose, spec, monkeypatch)
         ("rr", False, "qp_box"),
     ],
 )
-def test_batched_qp_agrees_on_either_box_qp_path(
+def test_batched_qp_agrees_on_every_box_qp_path(
     columns, chain_name, pose, spec, monkeypatch
 ) -> None:
-    """Two and three joints: the batch's box QPs enumerated (every face at once) or solved
-    column by column (the per-target arithmetic, up to ``COLUMNS``) give the per-target rows."""
+    """The batch's box QPs solved column by column (the per-target arithmetic, up to
+    ``COLUMNS``), or wider: three joints' by the vectorised guesses (``box_qp3_batch``), two
+    joints' by the enumeration (every face at once); each gives the per-target rows."""
     import ikcompare.solvers.methods.qp as qp_method
 
-    calls = {"columns": 0, "enumerated": 0}
-    by_columns, enumerated = qp_method.solve_box_qp_columns, qp_method.solve_box_qp
+    calls = {"columns": 0, "guessed": 0, "enumerated": 0}
+    originals = {
+        "columns": ("solve_box_qp_columns", qp_method.solve_box_qp_columns),
+        "guessed": ("solve_box_qp3_batch", qp_method.solve_box_qp3_batch),
+        "enumerated": ("solve_box_qp", qp_method.solve_box_qp),
+    }
 
     def count(name, fn):  # type: ignore[no-untyped-def]
         def counted(*args, **kwargs):  # type: ignore[no-untyped-def]
@@ -151,16 +154,16 @@ def test_batched_qp_agrees_on_either_box_qp_path(
         return counted
 
     monkeypatch.setattr(qp_method, "COLUMNS", columns)
-    monkeypatch.setattr(qp_method, "solve_box_qp_columns", count("columns", by_columns))
-    monkeypatch.setattr(qp_method, "solve_box_qp", count("enumerated", enumerated))
+    for name, (attr, fn) in originals.items():
+        monkeypatch.setattr(qp_method, attr, count(name, fn))
     monkeypatch.setattr(batch_loop, "TAIL", -1)
     monkeypatch.setattr(batch_loop, "LAST", -1)
     model, targets, q0 = work(load_chain(chain_name), 120, seed=11, pose=pose)
     solver = make_solver(model, spec)
     batch = solver.solve_batch(targets, q0, mode="batch")
     scalar = solver.solve_batch(targets, q0, mode="scalar")
-    assert calls["columns" if columns else "enumerated"] > 0
-    assert calls["enumerated" if columns else "columns"] == 0
+    path = "columns" if columns else "guessed" if chain_name == "rrr" else "enumerated"
+    assert calls[path] > 0 and sum(calls.values()) == calls[path], calls
     assert batch.status.tolist() == scalar.status.tolist()
     assert batch.iterations.tolist() == scalar.iterations.tolist()
     assert np.array_equal(batch.q, scalar.q) and np.array_equal(batch.error, scalar.error)

@@ -134,3 +134,50 @@ def test_the_two_variable_qp_returns_the_bits_of_the_general_solver() -> None:
     want = solve_box_qp_small([[0.0, 0.0], [0.0, 0.0]], [1.0, -1.0], [-1.0, -1.0], [1.0, 1.0])
     got = solve_box_qp2(0.0, 0.0, 0.0, (1.0, -1.0), *box)
     assert want is not None and got == tuple(want)  # singular P: the enumeration's corner
+
+
+def _bits(x: np.ndarray) -> np.ndarray:
+    """The float64 bits of ``x``, every NaN as one pattern (signed zeros kept apart)."""
+    return np.where(np.isnan(x), np.nan, x).view(np.int64)
+
+
+def test_the_vectorised_guesses_are_solve_box_qp3_column_by_column() -> None:
+    """``solve_box_qp3_batch``: column k has ``solve_box_qp3``'s bits (NaN where None), with
+    and without the free face, on IK-like QPs with infinite and pinned bounds, QPs with a
+    singular P or a non-finite entry, an overflowing sum and a free face on its bound; and
+    most columns end on a guessed face without the per-column solver."""
+    import ikcompare.solvers.qp.box_qp3_batch as mod
+
+    qps = _qps(21, 4000)
+    rng = np.random.default_rng(4)
+    singular = [[1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+    qps[5] = (singular, qps[5][1], qps[5][2], qps[5][3])
+    qps[6] = (qps[6][0], [float("nan"), 0.0, 0.0], qps[6][2], qps[6][3])
+    qps[7] = (qps[7][0], [1e308, 1e308, 0.0], qps[7][2], qps[7][3])  # an overflowing sum
+    qps[8] = ([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], [-0.5, 0.0, 0.0],
+              [-1.0, -1.0, -1.0], [0.5, 1.0, 1.0])  # fmt: skip
+    qps[9] = (qps[9][0], qps[9][1], [-np.inf, -np.inf, 0.0], [np.inf, 0.0, np.inf])
+    for k in rng.choice(np.arange(10, len(qps)), 200, replace=False).tolist():
+        lo = qps[k][2]
+        qps[k] = (qps[k][0], qps[k][1], lo, [lo[0], *qps[k][3][1:]])  # a zero-width range
+    P = np.stack([np.array(q[0]) for q in qps], axis=2)
+    c, lb, ub = (np.array([q[i] for q in qps]).T for i in (1, 2, 3))
+    original, slow = mod.solve_box_qp3, 0
+
+    def counting(*args):  # type: ignore[no-untyped-def]
+        nonlocal slow
+        slow += 1
+        return original(*args)
+
+    mod.solve_box_qp3 = counting  # type: ignore[assignment]
+    try:
+        for skip in (False, True):
+            got = mod.solve_box_qp3_batch(P, c, lb, ub, skip)
+            for k, (Pk, ck, lk, uk) in enumerate(qps):
+                p = (Pk[0][0], Pk[0][1], Pk[0][2], Pk[1][1], Pk[1][2], Pk[2][2])
+                want = original(p, tuple(ck), tuple(lk), tuple(uk), skip)  # type: ignore[arg-type]
+                ref = np.full(3, np.nan) if want is None else np.array(want)
+                assert np.array_equal(_bits(got[:, k]), _bits(ref)), (k, skip, got[:, k], want)
+    finally:
+        mod.solve_box_qp3 = original  # type: ignore[assignment]
+    assert slow < 0.4 * 2 * len(qps)  # skip_free sends the feasible free faces per column
