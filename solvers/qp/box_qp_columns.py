@@ -10,8 +10,10 @@ bound. On a two- or three-joint chain the per-target path's guessed faces
 vectorised enumeration (:func:`~ikcompare.solvers.qp.box_qp.solve_box_qp`) visits all
 :math:`3^n` for every column, each with a few dozen numpy calls. Up to
 :data:`COLUMNS` QPs, each column is solved by the function the per-target path calls, so
-the batched row also has the per-target row's bits for a degenerate QP (two KKT faces).
-The measurement that set :data:`COLUMNS` is in ``docs/DECISIONS.md``.
+the batched row also has the per-target row's bits for a degenerate QP (two KKT faces);
+more QPs of three variables take the same guesses on whole columns
+(:mod:`~ikcompare.solvers.qp.box_qp3_batch`, the same bits), more of two the enumeration.
+The measurements that set :data:`COLUMNS` are in ``docs/DECISIONS.md``.
 """
 
 from __future__ import annotations
