@@ -20,9 +20,10 @@ phase of the machine).
 
 from __future__ import annotations
 
+import itertools
 import math
 
-from ikcompare.solvers.qp.box_qp import FEASIBLE_TOL, solve_box_qp_small
+from ikcompare.solvers.qp.box_qp import FEASIBLE_TOL, feasibility_slack
 
 Vec3 = tuple[float, float, float]
 Sym3 = tuple[float, float, float, float, float, float]  # p00, p01, p02, p11, p12, p22
@@ -175,8 +176,109 @@ def _guessed(
 
 
 def _enumerate(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool) -> Vec3 | None:
-    """The general code's face enumeration (neither guessed face passed)."""
+    """The general code's face enumeration (neither guessed face passed), written out.
+
+    :func:`~ikcompare.solvers.qp.box_qp.solve_box_qp_small` without its guesses, for
+    three variables: the faces in :func:`~ikcompare.solvers.qp.box_qp.faces`' order (by
+    their number of active bounds), each face's minimiser by :func:`_face_point` (the
+    general code's arithmetic), the first that satisfies the KKT conditions, else the
+    feasible one of least objective ½ xᵀ(g + c); None when no face has a feasible
+    minimiser. Its bits (a test pins them): 7.0 against 26.7 µs per enumeration (2,000
+    IK-like QPs without the free face).
+    """
     p00, p01, p02, p11, p12, p22 = p
-    P = [[p00, p01, p02], [p01, p11, p12], [p02, p12, p22]]
-    x = solve_box_qp_small(P, list(c), list(lb), list(ub), skip_free, guess=False)
-    return None if x is None else (x[0], x[1], x[2])
+    c0, c1, c2 = c
+    l0, l1, l2 = lb
+    u0, u1, u2 = ub
+    s0, s1, s2 = (feasibility_slack(ci, lo, hi) for ci, lo, hi in zip(c, lb, ub, strict=True))
+    top = 0.0
+    for ci in c:
+        top = aci if (aci := abs(ci)) > top else top
+    gtol = 1e-12 * (1.0 + top)
+    best: Vec3 | None = None
+    best_f = math.inf
+    for f0, f1, f2 in _FACES3:
+        if skip_free and not (f0 or f1 or f2):
+            continue
+        x = _face_point(p, c, lb, ub, f0, f1, f2)
+        if x is None:
+            continue
+        x0, x1, x2 = x
+        if not (l0 - s0 <= x0 <= u0 + s0 and l1 - s1 <= x1 <= u1 + s1
+                and l2 - s2 <= x2 <= u2 + s2):  # fmt: skip
+            continue
+        g0 = ((p00 * x0 + p01 * x1) + p02 * x2) + c0  # g = P x + c, each row in order
+        g1 = ((p01 * x0 + p11 * x1) + p12 * x2) + c1
+        g2 = ((p02 * x0 + p12 * x1) + p22 * x2) + c2
+        obj = 0.5 * ((x0 * (g0 + c0) + x1 * (g1 + c1)) + x2 * (g2 + c2))
+        if obj < best_f:
+            best, best_f = x, obj
+        if (
+            (not f0 or f0 * g0 <= gtol)
+            and (not f1 or f1 * g1 <= gtol)
+            and (not f2 or f2 * g2 <= gtol)
+        ):
+            best = x
+            break
+    if best is None:
+        return None
+    x0, x1, x2 = best
+    m0, m1, m2 = (l0 if l0 > x0 else x0), (l1 if l1 > x1 else x1), (l2 if l2 > x2 else x2)
+    return (u0 if u0 < m0 else m0), (u1 if u1 < m1 else m1), (u2 if u2 < m2 else m2)
+
+
+#: :func:`~ikcompare.solvers.qp.box_qp.faces` of three variables, in its order.
+_FACES3 = tuple(sorted(itertools.product((0, -1, 1), repeat=3), key=lambda f: sum(map(abs, f))))
+
+
+def _face_point(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, f0: int, f1: int, f2: int) -> Vec3 | None:
+    """The minimiser on the face ``(f0, f1, f2)``: ``box_qp._point_small``'s arithmetic.
+
+    The active variables at their bound, the free rows solving
+    :math:`P_{FF} x_F = -(c_F + P_{FA} x_A)` (right-hand side summed over the active
+    variables in order) by Cramer's rule or division. None: an active bound is not
+    finite, or the free system is singular (a division by zero). :func:`_guessed` has the
+    same formulas written in: a call per guess cost it 7 % per QP (1.55–1.58 against
+    1.65–1.72 µs on 10,077 QPs of RRR pose solves, alternating).
+    """
+    p00, p01, p02, p11, p12, p22 = p
+    c0, c1, c2 = c
+    x0 = x1 = x2 = 0.0
+    if f0 and not math.isfinite(x0 := lb[0] if f0 < 0 else ub[0]):
+        return None
+    if f1 and not math.isfinite(x1 := lb[1] if f1 < 0 else ub[1]):
+        return None
+    if f2 and not math.isfinite(x2 := lb[2] if f2 < 0 else ub[2]):
+        return None
+    try:
+        if not (f0 or f1 or f2):  # the free face: P x = -c (sym_solve's Cramer's rule)
+            k00 = p11 * p22 - p12 * p12
+            k01 = p02 * p12 - p01 * p22
+            k02 = p01 * p12 - p02 * p11
+            det = p00 * k00 + p01 * k01 + p02 * k02
+            k11, k12, k22 = p00 * p22 - p02 * p02, p01 * p02 - p00 * p12, p00 * p11 - p01 * p01
+            b0, b1, b2 = -c0, -c1, -c2
+            x0 = (k00 * b0 + k01 * b1 + k02 * b2) / det
+            x1 = (k01 * b0 + k11 * b1 + k12 * b2) / det
+            x2 = (k02 * b0 + k12 * b1 + k22 * b2) / det
+        elif not f0 and not f1:  # x0, x1 free, x2 active
+            a, b = -c0 - p02 * x2, -c1 - p12 * x2
+            det = p00 * p11 - p01 * p01
+            x0, x1 = (p11 * a - p01 * b) / det, (p00 * b - p01 * a) / det
+        elif not f0 and not f2:  # x0, x2 free, x1 active
+            a, b = -c0 - p01 * x1, -c2 - p12 * x1
+            det = p00 * p22 - p02 * p02
+            x0, x2 = (p22 * a - p02 * b) / det, (p00 * b - p02 * a) / det
+        elif not f1 and not f2:  # x1, x2 free, x0 active
+            a, b = -c1 - p01 * x0, -c2 - p02 * x0
+            det = p11 * p22 - p12 * p12
+            x1, x2 = (p22 * a - p12 * b) / det, (p11 * b - p12 * a) / det
+        elif not f0:  # x0 free
+            x0 = ((-c0 - p01 * x1) - p02 * x2) / p00
+        elif not f1:  # x1 free
+            x1 = ((-c1 - p01 * x0) - p12 * x2) / p11
+        elif not f2:  # x2 free
+            x2 = ((-c2 - p02 * x0) - p12 * x1) / p22
+    except ZeroDivisionError:
+        return None
+    return x0, x1, x2

@@ -181,3 +181,32 @@ def test_the_vectorised_guesses_are_solve_box_qp3_column_by_column() -> None:
     finally:
         mod.solve_box_qp3 = original  # type: ignore[assignment]
     assert slow < 0.4 * 2 * len(qps)  # skip_free sends the feasible free faces per column
+
+
+def test_the_written_out_enumeration_is_the_general_one() -> None:
+    """``box_qp3._enumerate`` (where the guesses end) against ``solve_box_qp_small`` without
+    its guesses: the same tuple, bit for bit, or None, with and without the free face, on
+    IK-like QPs, singular ones (a face's division by zero), infinite and pinned bounds and a
+    degenerate QP (a bound met with a zero multiplier: two KKT faces)."""
+    import struct
+
+    from ikcompare.solvers.qp.box_qp3 import _enumerate
+
+    qps = _qps(33, 3000)
+    qps[0] = ([[1.0, 1.0, 0.0], [1.0, 1.0, 0.0], [0.0, 0.0, 1.0]], [0.3, -0.2, 0.1],
+              [-1.0, -1.0, -1.0], [1.0, 1.0, 1.0])  # fmt: skip
+    qps[1] = ([[0.0, 0.0, 0.0], [0.0, 2.0, 0.0], [0.0, 0.0, 1.0]], [0.0, 1.0, -3.0],
+              [-1.0, -1.0, -1.0], [1.0, 1.0, 1.0])  # fmt: skip
+    qps[2] = ([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], [-1.0, 0.5, 0.0],
+              [-1.0, -1.0, 0.0], [1.0, 1.0, 0.0])  # fmt: skip
+    qps[3] = (qps[3][0], qps[3][1], [-np.inf, 0.0, -np.inf], [np.inf, 0.0, 0.1])
+    for i, (P, c, lb, ub) in enumerate(qps):
+        p = (P[0][0], P[0][1], P[0][2], P[1][1], P[1][2], P[2][2])
+        for skip in (False, True):
+            want = solve_box_qp_small(P, c, lb, ub, skip, guess=False)
+            got = _enumerate(p, tuple(c), tuple(lb), tuple(ub), skip)  # type: ignore[arg-type]
+            assert (got is None) == (want is None), (i, skip)
+            if want is not None:
+                assert got is not None
+                pack = [struct.pack("<3d", *v) for v in (got, want)]
+                assert pack[0] == pack[1], (i, skip, got, want)
