@@ -8,10 +8,11 @@ faces written out: the free face's minimiser (Cramer's rule), the face that clam
 the bounds it violates, then one active-set correction. Each face's minimiser, the
 feasibility slack, the gradient :math:`g = P x + c` and the KKT test use the same
 operations in the same order as the general code, so a face that passes here gives
-its bits; when neither guess passes, the general code enumerates the faces (16 of the
-10,077 QPs of 1,000 RRR pose solves). The guessed path is written out on locals, with
-one call for the guesses after the free face and no list or tuple but the guesses'
-bounds and the result. This is most of the QP solver's time on a three-joint chain:
+its bits; when neither guess passes, the faces are enumerated in the general code's
+order and arithmetic (:func:`_enumerate`; 16 of the 10,077 QPs of 1,000 RRR pose solves,
+and 1,058 of the 245,469 of batched ``qp`` on 20,000). The guessed path is written out
+on locals, with one call for the guesses after the free face and no list or tuple but the
+guesses' bounds and the result. This is most of the QP solver's time on a three-joint chain:
 3.02 → 2.46 µs per QP (those 10,077 QPs, old and new code alternating), from a guess
 loop with the face and the slack as helpers and a list of the faces tried (13.1–16.6 µs
 with a helper call per test, 7.8–9.2 µs with those helpers, in an earlier and slower
