@@ -218,9 +218,19 @@ class Solver:
         return q, code, err, its, rest
 
     def _finish(
-        self, targets: FloatArray, q: FloatArray, caps: np.ndarray
+        self,
+        targets: FloatArray,
+        q: FloatArray,
+        caps: np.ndarray,
+        it: int,
+        history: FloatArray,
+        mu: FloatArray | None,
     ) -> tuple[FloatArray, np.ndarray, FloatArray, np.ndarray]:
-        """One start of each problem from ``q``, by the kernel (a batch's last problems)."""
+        """The rest of each problem's start, by the kernel (a batch's last problems).
+
+        From the iterate ``q`` it reached at iteration ``it``, with the errors of its last
+        iterations (``history``, the stall window's) and LM's μ (see ``batch.loop.Finish``).
+        """
         start = self._start
         assert start is not None
         k = targets.shape[0]
@@ -228,9 +238,11 @@ class Solver:
         code = np.empty(k, dtype=np.int64)
         err = np.empty(k)
         its = np.empty(k, dtype=np.int64)
-        rows = zip(targets.tolist(), q.tolist(), caps.tolist(), strict=True)
-        for i, (t, g, cap) in enumerate(rows):
-            qe, status, err[i], its[i] = start(t, tuple(g), cap)
+        pad = [0.0] * (it - history.shape[1])  # iterations the stall test no longer reads
+        mus = [None] * k if mu is None else mu.tolist()
+        rows = zip(targets.tolist(), q.tolist(), caps.tolist(), history.tolist(), mus, strict=True)
+        for i, (t, g, cap, past, m) in enumerate(rows):
+            qe, status, err[i], its[i] = start(t, tuple(g), cap, (it, pad + past, m))
             q_out[i], code[i] = qe, STATUS_CODES[status]
         return q_out, code, err, its
 

@@ -16,7 +16,9 @@ few of its problems still iterate: two problems that run to the iteration cap
 would keep a block of thousands going for a thousand more iterations. When at
 most :data:`TAIL` problems of a start still iterate, the per-target solver given as
 ``tail`` (:class:`PerTarget`) finishes that start for them, one problem after
-another, and they go on to their next start in the block with the others. When at
+another, from the iterate each has reached (with the errors the stall test reads and
+LM's μ: :meth:`BatchStepper.batch_state`), and they go on to their next start in the
+block with the others. When at
 most :data:`LAST` problems of the block are left (a multi-start solve's last ones),
 they leave the block: the per-target solver takes each up at the start it is at,
 with the counts and the best result of the starts before (:class:`Handed`), so no
@@ -59,10 +61,10 @@ from ikcompare.solvers.core.task_space import TASK_SPACES
 #: Targets per block.
 BLOCK = 32768
 #: At most this many problems still iterating in a start: the per-target solver
-#: (``tail``) finishes their start. Measured (``docs/DECISIONS.md``): 16 was fastest of 0,
-#: 16, 64, 256 and 1024 on 2000 RRR targets from random starts, and 8 to 128 were alike
-#: on the default reports' chunks and maps with :data:`LAST` at 128.
-TAIL = 16
+#: (``tail``) finishes their start, from where each is. Measured (``docs/DECISIONS.md``):
+#: 48 was the fastest of 16, 32, 48, 64, 96, 128 and 256 on 20,000 RRR targets from
+#: random starts at a cap of 1000 iterations, and alike with 16 at the default cap.
+TAIL = 48
 #: At most this many problems of a block left (between two starts): they leave the block,
 #: each taken up per target at the start it is at (where the kernel can resume). Measured
 #: on the default reports' chunks and maps against 16, 48 and 384 (``docs/DECISIONS.md``).
@@ -105,10 +107,13 @@ Tail = Callable[
     [FloatArray, FloatArray, Handed],
     tuple[FloatArray, np.ndarray, FloatArray, np.ndarray, np.ndarray],
 ]
-#: ``start(targets (k, r), q (k, n), caps (k,))`` → ``(q (k, n), status codes, errors,
-#: iterations)``: one start of ``k`` problems from ``q``, per target.
+#: ``start(targets (k, r), q (k, n), caps (k,), it, history (k, w), mu (k,) or None)`` →
+#: ``(q (k, n), status codes, errors, iterations)``: the rest of one start of ``k``
+#: problems per target, from the iterates ``q`` they reached at iteration ``it``, with the
+#: errors of their last ``w`` iterations (the stall window's) and LM's μ.
 Finish = Callable[
-    [FloatArray, FloatArray, np.ndarray], tuple[FloatArray, np.ndarray, FloatArray, np.ndarray]
+    [FloatArray, FloatArray, np.ndarray, int, FloatArray, FloatArray | None],
+    tuple[FloatArray, np.ndarray, FloatArray, np.ndarray],
 ]
 
 
@@ -380,8 +385,8 @@ def _batch_start(
     is recorded at once and no longer counts; its column leaves the arrays at
     the next compaction (when fewer than :data:`COMPACT` of them still iterate).
     ``tail = (at, finish)``: when at most ``at`` problems still iterate, ``finish``
-    runs their start per target, or (None) they stop with the code ``_HANDED``
-    (for the per-target solver; see the module).
+    runs the rest of their start per target, or (None) they stop with the code
+    ``_HANDED`` (for the per-target solver; see the module).
     """
     tail_at, finish = tail if tail is not None else (-1, None)
     m = targets.shape[1]
@@ -420,7 +425,8 @@ def _batch_start(
                     break
             left = int(alive.sum())
             if left <= tail_at:
-                _leave(w, alive, it, q, finish, (q_out, code_out, err_out, its_out))
+                state = (it, loop.stall_window, method.batch_state())
+                _leave(w, alive, state, finish, (q_out, code_out, err_out, its_out))
                 break
             if left < COMPACT * alive.size:
                 w, dq, norm = w.select(alive, method), dq[:, alive], norm[alive]
@@ -445,22 +451,28 @@ def _batch_start(
 def _leave(
     w: _Working,
     alive: np.ndarray,
-    it: int,
-    q_start: FloatArray,
+    state: tuple[int, int, FloatArray | None],
     finish: Finish | None,
     out: tuple[FloatArray, np.ndarray, FloatArray, np.ndarray],
 ) -> None:
     """The ``alive`` columns leave the start, finished per target or handed over.
 
-    ``finish`` runs their start again from where it began (``q_start``, by original
-    column); without one, they are recorded as ``_HANDED``.
+    ``state = (it, window, mu)``: the iteration they are at, the stall window and the
+    method's per-column state (LM's μ, or None). ``finish`` takes their start up at the
+    iterate each has reached, with the errors of its last ``window`` iterations (the
+    stall test's); without one, they are recorded as ``_HANDED``.
     """
     q_out, code_out, err_out, its_out = out
+    it, window, mu = state
     if finish is None:
         w.record(np.where(alive, _HANDED, -1), it, alive, q_out, code_out, err_out, its_out)
         return
     ids = w.ids[alive]
-    fq, fcode, ferr, fits = finish(w.targets[:, alive].T, q_start[:, ids].T, w.cap[alive])
+    back = min(it, window)  # the ring's rows of iterations it - back ... it - 1, in order
+    history = w.hist[[j % (window + 1) for j in range(it - back, it)]][:, alive].T
+    got = finish(w.targets[:, alive].T, w.q[:, alive].T, w.cap[alive], it, history,
+                 None if mu is None else mu[alive])  # fmt: skip
+    fq, fcode, ferr, fits = got
     q_out[:, ids] = fq.T
     code_out[ids], err_out[ids], its_out[ids] = fcode, ferr, fits
 

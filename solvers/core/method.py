@@ -130,6 +130,10 @@ class BatchStepper(Protocol):
         """
         ...
 
+    def batch_state(self) -> FloatArray | None:
+        """(M,) the state a per-target loop takes a start up with (LM's μ); None: none."""
+        ...
+
 
 class BatchDefaults:
     """``batch_begin``, ``batch_select`` and ``batch_accept`` of a method without state."""
@@ -142,6 +146,10 @@ class BatchDefaults:
 
     def batch_accept(self, e: FloatArray, e_new: FloatArray) -> np.ndarray | None:
         """Every step kept (None)."""
+        return None
+
+    def batch_state(self) -> FloatArray | None:
+        """No state between iterations (None)."""
         return None
 
 

@@ -28,8 +28,20 @@ if TYPE_CHECKING:
     from ikcompare.solvers.core.problem import JointBox, Kinematics
 
 Q = tuple[float, ...]
-#: ``start(target, q, cap) -> (q, status, error, iterations)``: one start of a kernel.
-Start = Callable[[Sequence[float], Q, int], tuple[Q, str, float, int]]
+#: Where a start is taken up: ``(iterations so far, the stall history, LM's μ)``, the
+#: history one error per iteration (only the last ``stall_window`` are read), μ None for
+#: a method without one; a start given None begins at its first iteration.
+At = tuple[int, list[float], float | None]
+#: ``start(target, q, cap, at) -> (q, status, error, iterations)``: one start of a kernel
+#: from ``q``, or (``at``) its rest from the iterate ``q`` it had reached.
+Start = Callable[[Sequence[float], Q, int, At | None], tuple[Q, str, float, int]]
+
+
+def resumed(at: At | None, mu: float) -> tuple[int, list[float], float]:
+    """A start's first ``(iteration, stall history, μ)``: 0, [] and ``mu``, or ``at``'s."""
+    if at is None:
+        return 0, [], mu
+    return at[0], at[1], mu if at[2] is None else at[2]
 
 
 #: ``resume(target, q, total, restarts, crossings, used, best) -> (q, status, error,
@@ -88,7 +100,7 @@ def make_solve(
     def solve(target: Sequence[float], q0: Q) -> IKResult:
         t0 = clock()
         q = project(*q0) if limited else q0
-        qe, status, err, its = start(target, q, first_cap)
+        qe, status, err, its = start(target, q, first_cap, None)
         if status == CONVERGED:  # most solves: the first start succeeds, nothing else runs
             viol = violation(qe)
             if not limited or viol <= LIMIT_TOL:
@@ -198,7 +210,7 @@ def _starts_function(
                 else:
                     break
             cap = min(max_it, budget - total) if budget else max_it
-            qe, status, err, its = start(target, q, cap)
+            qe, status, err, its = start(target, q, cap, None)
             q = None
             total += its
             if status == QP_FAILED:

@@ -139,6 +139,10 @@ class LMMethod(IKMethod):
         """Narrow the multipliers with the working set."""
         self._mus = self._mus[keep]
 
+    def batch_state(self) -> FloatArray:
+        r"""Each working column's :math:`\mu`, for the per-target loop to go on with."""
+        return self._mus
+
     def batch_step(
         self,
         limits: JointBox,

@@ -58,7 +58,7 @@ from ikcompare.solvers.core.result import (
 from ikcompare.solvers.core.stop_rule import VANISH
 from ikcompare.solvers.methods import two_joint_kernel
 from ikcompare.solvers.methods.dls import DLSOptions
-from ikcompare.solvers.methods.kernel_starts import Kernel, make_solve
+from ikcompare.solvers.methods.kernel_starts import At, Kernel, make_solve, resumed
 from ikcompare.solvers.methods.lm import LMOptions
 from ikcompare.solvers.methods.two_joint_kernel import damping_rule
 from ikcompare.solvers.qp.box_qp3 import solve_box_qp3
@@ -77,8 +77,11 @@ if TYPE_CHECKING:
 Q3 = tuple[float, float, float]
 #: DLS's mid-range pull: (gain, the joints' middles [rad], full circle per joint).
 MidRange = tuple[float, Q3, tuple[bool, bool, bool]]
-#: ``start(target, q, cap) -> (q, status, error, iterations)``: one start.
-Start = Callable[[Sequence[float], Q3, int], tuple[Q3, str, float, int]]
+#: How a start ends: ``(q, status, error, iterations)``.
+Ended = tuple[Q3, str, float, int]
+#: ``start(target, q, cap, at) -> Ended``: one start
+#: (:data:`~ikcompare.solvers.methods.kernel_starts.Start`).
+Start = Callable[[Sequence[float], Q3, int, At | None], Ended]
 
 
 def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
@@ -209,8 +212,10 @@ def _start_function(
     if not plain or any(circ for _, _, circ in cfg.bounds):
         return functools.partial(_start, cfg)
 
-    def start(t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
-        return _start_pose(cfg, t, q, cap) if len(t) == 3 else _start_position(cfg, t, q, cap)
+    def start(t: Sequence[float], q: Q3, cap: int, at: At | None = None) -> Ended:
+        if len(t) == 3:
+            return _start_pose(cfg, t, q, cap, at)
+        return _start_position(cfg, t, q, cap, at)
 
     return start
 
@@ -417,7 +422,7 @@ def _step_pose(
     return u0 * w0 + v0 * w1 + s1 * w2, u1 * w0 + v1 * w1 + s2 * w2, u2 * w0 + v2 * w1 + s3 * w2
 
 
-def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
+def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int, at: At | None = None) -> Ended:
     """One start from ``q`` to ``t`` (≤ ``cap`` steps), the general loop's (and FK's) bits."""
     (p1, s1, o1, l1), (p2, s2, o2, l2), (p3, s3, o3, l3) = cfg.joints
     project, lm, fixed, bias, lam_fixed = cfg.project, cfg.lm, cfg.fixed, cfg.bias, cfg.lam_fixed
@@ -426,9 +431,9 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
     pose, signs = len(t) == 3, None if cfg.unit_signs else (s1, s2, s3)
     tx, ty, tphi = float(t[0]), float(t[1]), float(t[2]) if pose else 0.0
     (bl0, bh0, bc0), (bl1, bh1, bc1), (bl2, bh2, bc2) = cfg.bounds
-    hist: list[float] = []
+    it, hist, mu = resumed(at, mu)  # from the start's first iteration, or from ``at``'s
     a = b = c = px = py = x2 = y2 = x3 = y3 = ex = ey = ep = err = e2 = 0.0
-    (na, nb, nc), it, first, sig = q, 0, True, cfg.sigma
+    (na, nb, nc), first, sig = q, True, cfg.sigma
     while True:
         cum = 0.0
         cum += na if p1 else s1 * na + o1
@@ -499,7 +504,7 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, 
             nc = bl2 + (nc - bl2) % TWO_PI if bc2 else bl2 if nc < bl2 else bh2 if nc > bh2 else nc
 
 
-def _start_pose(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, str, float, int]:
+def _start_pose(cfg: _Config, t: Sequence[float], q: Q3, cap: int, at: At | None = None) -> Ended:
     """:func:`_start`'s bits on a pose target of plain, bounded joints (see its caller)."""
     (_, _, _, l1), (_, _, _, l2), (_, _, _, l3) = cfg.joints
     lm, fixed, bias, lam_fixed = cfg.lm, cfg.fixed, cfg.bias, cfg.lam_fixed
@@ -507,8 +512,8 @@ def _start_pose(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, 
     step_max, qp, damped = cfg.step_max, cfg.qp, not cfg.qp or cfg.shortcut
     tx, ty, tphi, limited = float(t[0]), float(t[1]), float(t[2]), cfg.project is not None
     (lo0, hi0, _), (lo1, hi1, _), (lo2, hi2, _) = cfg.bounds
-    hist: list[float] = []
-    (a, b, c), it, first, kept = q, 0, True, (0.0,) * 14
+    it, hist, mu = resumed(at, mu)
+    (a, b, c), first, kept = q, True, (0.0,) * 14
     while True:
         cum = 0.0 + a
         px, py = 0.0 + l1 * cos(cum), 0.0 + l1 * sin(cum)
@@ -582,8 +587,8 @@ def _start_pose(cfg: _Config, t: Sequence[float], q: Q3, cap: int) -> tuple[Q3, 
 
 
 def _start_position(
-    cfg: _Config, t: Sequence[float], q: Q3, cap: int
-) -> tuple[Q3, str, float, int]:
+    cfg: _Config, t: Sequence[float], q: Q3, cap: int, at: At | None = None
+) -> Ended:
     """:func:`_start`'s bits on a position target of plain, bounded joints (see its caller)."""
     (_, _, _, l1), (_, _, _, l2), (_, _, _, l3) = cfg.joints
     lm, fixed, bias, lam_fixed = cfg.lm, cfg.fixed, cfg.bias, cfg.lam_fixed
@@ -591,8 +596,8 @@ def _start_position(
     step_max, qp, damped, sig = cfg.step_max, cfg.qp, not cfg.qp or cfg.shortcut, cfg.sigma
     tx, ty, limited = float(t[0]), float(t[1]), cfg.project is not None
     (lo0, hi0, _), (lo1, hi1, _), (lo2, hi2, _) = cfg.bounds
-    hist: list[float] = []
-    (a, b, c), it, first, kept = q, 0, True, (0.0,) * 13
+    it, hist, mu = resumed(at, mu)
+    (a, b, c), first, kept = q, True, (0.0,) * 13
     while True:
         cum = 0.0 + a
         px, py = 0.0 + l1 * cos(cum), 0.0 + l1 * sin(cum)

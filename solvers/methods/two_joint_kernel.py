@@ -48,7 +48,7 @@ from ikcompare.solvers.core.result import (
     IKResult,
 )
 from ikcompare.solvers.core.stop_rule import VANISH
-from ikcompare.solvers.methods.kernel_starts import Kernel, Q, make_solve
+from ikcompare.solvers.methods.kernel_starts import At, Kernel, Q, make_solve, resumed
 
 if TYPE_CHECKING:
     from ikcompare.solvers.core.damping import DampingOptions
@@ -282,8 +282,8 @@ def _clamp_step_function(limits: JointBox, opt: object) -> Any:
     return step
 
 
-#: ``start(target, q, cap) -> ((q1, q2), status, error, iterations)``: one start.
-Start = Callable[[Sequence[float], Sequence[float], int], tuple[Q, str, float, int]]
+#: ``start(target, q, cap, at) -> ((q1, q2), status, error, iterations)``: one start.
+Start = Callable[[Sequence[float], Sequence[float], int, At | None], tuple[Q, str, float, int]]
 
 
 class _Config(NamedTuple):
@@ -348,7 +348,7 @@ def _start_function(
 
 
 def _start(
-    cfg: _Config, t: Sequence[float], q: Sequence[float], cap: int
+    cfg: _Config, t: Sequence[float], q: Sequence[float], cap: int, at: At | None = None
 ) -> tuple[Q, str, float, int]:
     r"""One start from ``q`` to ``t`` (≤ ``cap`` steps), the general loop's bits.
 
@@ -359,7 +359,7 @@ def _start(
      sig, tol, window, keep, step_max, qp, damped, lo1, lo2, hi1, hi2, w1, w2, rp,
      ) = cfg  # fmt: skip
     tx, ty, a, b = t[0], t[1], q[0], q[1]
-    hist: list[float] = []
+    it, hist, mu = resumed(at, mu)  # from the start's first iteration, or from ``at``'s
     t1 = s1 * a + o1
     t12 = t1 if rp else t1 + (s2 * b + o2)  # the kinematics' sum (a prismatic joint turns none)
     c1, n1 = cos(t1), sin(t1)
@@ -367,7 +367,7 @@ def _start(
     px, py = l1 * c1 + r2 * cos(t12), l1 * n1 + r2 * sin(t12)
     ex, ey = tx - px, ty - py
     err = sqrt(ex * ex + ey * ey)
-    it, d0, d1 = 0, 0.0, 0.0
+    d0 = d1 = 0.0
     while True:
         if not isfinite(err) or err <= tol or it == cap:  # stop_rule.error_status
             code = MAX_ITERATIONS if err > tol else CONVERGED

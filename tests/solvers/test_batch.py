@@ -172,7 +172,7 @@ def test_batched_qp_agrees_on_every_box_qp_path(
 def spy_tail(solver, monkeypatch):  # type: ignore[no-untyped-def]
     """Count what ``solver``'s batches hand to its per-target side: whole rows (and how many
     of them after their first start) and rows whose start it finishes."""
-    seen = {"rows": 0, "later": 0, "finished": 0, "resumed": 0}
+    seen = {"rows": 0, "later": 0, "finished": 0, "resumed": 0, "late": 0}
 
     def spied(per):  # type: ignore[no-untyped-def]
         def rows(t, q, given):  # type: ignore[no-untyped-def]
@@ -180,9 +180,10 @@ def spy_tail(solver, monkeypatch):  # type: ignore[no-untyped-def]
             seen["later"] += int((~given.first).sum())
             return per.rows(t, q, given)
 
-        def finish(t, q, caps):  # type: ignore[no-untyped-def]
+        def finish(t, q, caps, it, history, mu):  # type: ignore[no-untyped-def]
             seen["finished"] += len(t)
-            return per.start(t, q, caps)
+            seen["late"] += len(t) if it > history.shape[1] else 0  # taken up past the window
+            return per.start(t, q, caps, it, history, mu)
 
         return batch_loop.PerTarget(rows, finish if per.start is not None else None)
 
@@ -220,8 +221,9 @@ def assert_rows_equal(batch, scalar) -> None:  # type: ignore[no-untyped-def]
 def test_the_tail_hands_the_last_rows_to_the_per_target_solver(
     chain_name, spec, path, monkeypatch
 ) -> None:
-    """With the tail on, a start's last rows are finished per target (the kernels' own start),
-    or on the general path leave the block whole; no row changes."""
+    """With the tail on, a start's last rows are finished per target (the kernels' own start,
+    taken up at the iterate the block had reached, with its stall history and LM's μ), or on
+    the general path leave the block whole; no row changes."""
     model, targets, q0 = work(load_chain(chain_name), 160, seed=7)
     solver = make_solver(model, spec)
     assert solver.path == path
@@ -230,6 +232,7 @@ def test_the_tail_hands_the_last_rows_to_the_per_target_solver(
     scalar = solver.solve_batch(targets, q0, mode="scalar")
     if path == "kernel":
         assert 0 < seen["finished"] and seen["rows"] < len(targets)
+        assert seen["late"] > 0
     else:
         assert seen["finished"] == 0 and 0 < seen["rows"] < len(targets)
         assert seen["resumed"] == 0
