@@ -431,7 +431,7 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int, at: At | None = No
     pose, signs = len(t) == 3, None if cfg.unit_signs else (s1, s2, s3)
     tx, ty, tphi = float(t[0]), float(t[1]), float(t[2]) if pose else 0.0
     (bl0, bh0, bc0), (bl1, bh1, bc1), (bl2, bh2, bc2) = cfg.bounds
-    it, hist, mu = resumed(at, mu)  # from the start's first iteration, or from ``at``'s
+    it, hist, mu = (0, [], mu) if at is None else resumed(at, mu)  # ``at``: where it was
     a = b = c = px = py = x2 = y2 = x3 = y3 = ex = ey = ep = err = e2 = 0.0
     (na, nb, nc), first, sig = q, True, cfg.sigma
     while True:
@@ -512,7 +512,7 @@ def _start_pose(cfg: _Config, t: Sequence[float], q: Q3, cap: int, at: At | None
     step_max, qp, damped = cfg.step_max, cfg.qp, not cfg.qp or cfg.shortcut
     tx, ty, tphi, limited = float(t[0]), float(t[1]), float(t[2]), cfg.project is not None
     (lo0, hi0, _), (lo1, hi1, _), (lo2, hi2, _) = cfg.bounds
-    it, hist, mu = resumed(at, mu)
+    it, hist, mu = (0, [], mu) if at is None else resumed(at, mu)
     (a, b, c), first, kept = q, True, (0.0,) * 14
     while True:
         cum = 0.0 + a
@@ -596,7 +596,7 @@ def _start_position(
     step_max, qp, damped, sig = cfg.step_max, cfg.qp, not cfg.qp or cfg.shortcut, cfg.sigma
     tx, ty, limited = float(t[0]), float(t[1]), cfg.project is not None
     (lo0, hi0, _), (lo1, hi1, _), (lo2, hi2, _) = cfg.bounds
-    it, hist, mu = resumed(at, mu)
+    it, hist, mu = (0, [], mu) if at is None else resumed(at, mu)
     (a, b, c), first, kept = q, True, (0.0,) * 13
     while True:
         cum = 0.0 + a

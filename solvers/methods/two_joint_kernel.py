@@ -359,7 +359,7 @@ def _start(
      sig, tol, window, keep, step_max, qp, damped, lo1, lo2, hi1, hi2, w1, w2, rp,
      ) = cfg  # fmt: skip
     tx, ty, a, b = t[0], t[1], q[0], q[1]
-    it, hist, mu = resumed(at, mu)  # from the start's first iteration, or from ``at``'s
+    it, hist, mu = (0, [], mu) if at is None else resumed(at, mu)  # ``at``: where it was
     t1 = s1 * a + o1
     t12 = t1 if rp else t1 + (s2 * b + o2)  # the kinematics' sum (a prismatic joint turns none)
     c1, n1 = cos(t1), sin(t1)
