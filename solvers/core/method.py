@@ -136,7 +136,7 @@ class BatchStepper(Protocol):
 
 
 class BatchDefaults:
-    """``batch_begin``, ``batch_select`` and ``batch_accept`` of a method without state."""
+    """The batched hooks (``batch_begin`` ... ``batch_state``) of a method without state."""
 
     def batch_begin(self, m: int) -> None:
         """Called before each batched start of ``m`` problems (no state to reset)."""
