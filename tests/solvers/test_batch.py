@@ -172,7 +172,7 @@ def test_batched_qp_agrees_on_every_box_qp_path(
 def spy_tail(solver, monkeypatch):  # type: ignore[no-untyped-def]
     """Count what ``solver``'s batches hand to its per-target side: whole rows (and how many
     of them after their first start) and rows whose start it finishes."""
-    seen = {"rows": 0, "later": 0, "finished": 0, "resumed": 0, "late": 0}
+    seen = {"rows": 0, "later": 0, "finished": 0, "resumed": 0, "midway": 0, "late": 0}
 
     def spied(per):  # type: ignore[no-untyped-def]
         def rows(t, q, given):  # type: ignore[no-untyped-def]
@@ -182,7 +182,8 @@ def spy_tail(solver, monkeypatch):  # type: ignore[no-untyped-def]
 
         def finish(t, q, caps, it, history, mu):  # type: ignore[no-untyped-def]
             seen["finished"] += len(t)
-            seen["late"] += len(t) if it > history.shape[1] else 0  # taken up past the window
+            seen["midway"] += len(t) if it > 0 else 0  # taken up at the iterate reached
+            seen["late"] += len(t) if it > history.shape[1] else 0  # past the stall window
             return per.start(t, q, caps, it, history, mu)
 
         return batch_loop.PerTarget(rows, finish if per.start is not None else None)
@@ -236,6 +237,34 @@ def test_the_tail_hands_the_last_rows_to_the_per_target_solver(
     else:
         assert seen["finished"] == 0 and 0 < seen["rows"] < len(targets)
         assert seen["resumed"] == 0
+    assert_rows_equal(batch, scalar)
+
+
+@pytest.mark.parametrize(
+    ("chain_name", "pose"),
+    [("rr_limited", False), ("rp", False), ("rrr", False), ("rrr", True), ("ur5", True)],
+)
+@pytest.mark.parametrize(
+    "spec",
+    ["dls", "gn", "lm", "lm[rule=levenberg,mu_up=3]", "qp", "dls_clamp", "dls_sigma",
+     "dls[step_max=0.2,stall_window=5]", "qp[shortcut=false]"],
+)  # fmt: skip
+def test_rows_taken_up_midway_by_the_tail_are_the_per_target_rows(
+    chain_name, pose, spec, monkeypatch
+) -> None:
+    """A large tail hands many rows to the kernel midway through a start (LM with its μ):
+    every row still equals its per-target solve, bit for bit."""
+    monkeypatch.setattr(batch_loop, "TAIL", 100)
+    chain = quiet_robot(chain_name) if chain_name == "ur5" else load_chain(chain_name)
+    model, targets, q0 = work(chain, 160, seed=17, pose=pose)
+    solver = make_solver(model, spec)
+    seen = spy_tail(solver, monkeypatch)
+    batch = solver.solve_batch(targets, q0, mode="batch")
+    scalar = solver.solve_batch(targets, q0, mode="scalar")
+    if solver.path_for(targets.shape[1]) == "kernel":
+        assert seen["midway"] > 0
+    else:  # sigma damping of a pose: the general loop, whose rows leave the block whole
+        assert seen["finished"] == 0 and seen["rows"] > 0
     assert_rows_equal(batch, scalar)
 
 
