@@ -21,10 +21,9 @@ phase of the machine).
 
 from __future__ import annotations
 
-import itertools
 import math
 
-from ikcompare.solvers.qp.box_qp import FEASIBLE_TOL, feasibility_slack
+from ikcompare.solvers.qp.box_qp import FEASIBLE_TOL, faces, feasibility_slack
 
 Vec3 = tuple[float, float, float]
 Sym3 = tuple[float, float, float, float, float, float]  # p00, p01, p02, p11, p12, p22
@@ -229,7 +228,7 @@ def _enumerate(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, skip_free: bool) -> Vec3 | 
 
 
 #: :func:`~ikcompare.solvers.qp.box_qp.faces` of three variables, in its order.
-_FACES3 = tuple(sorted(itertools.product((0, -1, 1), repeat=3), key=lambda f: sum(map(abs, f))))
+_FACES3 = tuple(faces(3))
 
 
 def _face_point(p: Sym3, c: Vec3, lb: Vec3, ub: Vec3, f0: int, f1: int, f2: int) -> Vec3 | None:

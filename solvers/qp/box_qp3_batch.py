@@ -96,7 +96,8 @@ def _widened(
     """The bounds widened by each variable's feasibility slack, and the sign tolerance.
 
     ``solve_box_qp3``'s: FEASIBLE_TOL · (1 + max(|l|, |u|)) (1 + |c| where a bound is
-    infinite); 1e-12 · (1 + max |c|), the largest compared in order.
+    infinite); 1e-12 · (1 + max |c|), the largest compared in order. Not
+    ``box_qp._scales``: its ``np.maximum`` takes a NaN bound where these comparisons do not.
     """
     a, b, ac = np.abs(lb), np.abs(ub), np.abs(c)
     w = 1.0 + np.where(b > a, b, a)
