@@ -22,7 +22,7 @@ from __future__ import annotations
 import functools
 import math
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -97,16 +97,18 @@ class Solver:
         self._kin: Kinematics = (
             planar.fk_jacobian_lists if planar is not None else pinocchio_kinematics(model)
         )
-        self._kernel = self._kernel3 = None
+        #: The kernel's ``solve(target, q0)`` (plain floats), or None: the general loop only.
+        self._kernel: Callable[[Sequence[float], tuple[float, ...]], IKResult] | None = None
         #: The target lengths the kernel solves (the rest: the general loop).
         self._kernel_sizes: tuple[int, ...] = ()
+        self._joints = model.chain.n
         self._resume: Resume | None = None
         self._start: Start | None = None
         opts, loop = config.options, config.loop
         backend = getattr(self.method, "backend", None)  # a QP method's: its warm state
         kernel: Kernel | None = None
         if planar is not None and two_joint_kernel.applies(planar, opts, loop):
-            self._kernel, kernel = two_joint_kernel.make_kernel(
+            kernel = two_joint_kernel.make_kernel(
                 planar, self._limits, opts, loop, config.spec, backend
             )
             self._kernel_sizes = (2,)
@@ -114,10 +116,9 @@ class Solver:
             kernel = three_joint_kernel.make_kernel(
                 planar, self._limits, opts, loop, config.spec, backend
             )
-            self._kernel3 = kernel.solve
             self._kernel_sizes = three_joint_kernel.target_sizes(opts)
         if kernel is not None:
-            self._resume, self._start = kernel.resume, kernel.start
+            self._kernel, self._resume, self._start = kernel.solve, kernel.resume, kernel.start
         self._per_target = PerTarget(self._tail, self._finish if kernel is not None else None)
         #: A batch of targets the kernel does not solve: whole rows to :meth:`solve`.
         self._per_target_general = PerTarget(functools.partial(self._tail, general=True), None)
@@ -157,18 +158,20 @@ class Solver:
         Raises:
             TargetError, SolverError: the target or ``q0`` is malformed.
         """
-        if self._kernel is not None or self._kernel3 is not None:
+        kernel = self._kernel
+        if kernel is not None:  # plain floats of the kernel's sizes: its loop, no checks
             t, q = plain_values(target), plain_values(q0)
             if (
                 t is not None
                 and q is not None
+                and len(t) in self._kernel_sizes
+                and len(q) == self._joints
                 and math.isfinite(sum(t) + sum(q))
                 and angle_in_range(t)
             ):
-                if self._kernel is not None and len(t) == 2 and len(q) == 2:
-                    return self._kernel(float(t[0]), float(t[1]), float(q[0]), float(q[1]))
-                if self._kernel3 is not None and len(t) in self._kernel_sizes and len(q) == 3:
-                    return self._kernel3(t, (float(q[0]), float(q[1]), float(q[2])))
+                if len(q) == 3:  # float(): a float32 or an int taken as the double it is
+                    return kernel(t, (float(q[0]), float(q[1]), float(q[2])))
+                return kernel((float(t[0]), float(t[1])), (float(q[0]), float(q[1])))
         problem = IKProblem(self.model, self._limits, target, q0, self._kin)
         return run(problem, self.method, self.config.loop, self.config.spec)
 

@@ -105,7 +105,7 @@ def make_solve(
             viol = violation(qe)
             if not limited or viol <= LIMIT_TOL:
                 return IKResult(name, np.array(qe), status, True, err, its, clock() - t0, viol,
-                                0, extras=dict(own))  # fmt: skip
+                                0, None, own.copy())  # fmt: skip
         failed = 1 if status == QP_FAILED else 0
         (err, qe, status), total, restarts, crossings, failed = starts(
             target, None, (qe, status), its, 0, 0, 0, failed, (err, qe, status)

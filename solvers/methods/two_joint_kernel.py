@@ -45,7 +45,6 @@ from ikcompare.solvers.core.result import (
     NON_FINITE,
     QP_FAILED,
     STALLED,
-    IKResult,
 )
 from ikcompare.solvers.core.stop_rule import VANISH
 from ikcompare.solvers.methods.kernel_starts import At, Kernel, Q, make_solve, resumed
@@ -117,10 +116,11 @@ def make_kernel(
     loop: LoopOptions,
     name: str,
     backend: QPBackend | None = None,
-) -> tuple[Callable[[float, float, float, float], IKResult], Kernel]:
-    """``solve(x, y, q1, q2) -> IKResult`` for this chain and configuration, and its kernel.
+) -> Kernel:
+    """The kernel of this chain and configuration: ``solve((x, y), (q1, q2)) -> IKResult``.
 
-    The kernel: :func:`~ikcompare.solvers.methods.kernel_starts.make_solve`'s entry points.
+    Floats in (the target's too: the loop takes them as they are); the entry points:
+    :func:`~ikcompare.solvers.methods.kernel_starts.make_solve`'s.
 
     ``backend``: a QP method's backend object (None or the exact one: the written-out box QP).
     """
@@ -128,11 +128,9 @@ def make_kernel(
     start = _start_function(kin, limits, opt, loop, backend)
     limited = getattr(opt, "limits", "project") != "ignore"
     name_of = backend_name(opt, backend)
-    kernel = make_solve(
+    return make_solve(
         start, _clipper(limits), limits, limited, loop, name, name_of, kin.fk_jacobian_lists
     )
-    solve = kernel.solve
-    return (lambda x, y, a, b: solve((x, y), (a, b))), kernel
 
 
 def external_backend(backend: QPBackend | None) -> QPBackend | None:

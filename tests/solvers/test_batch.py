@@ -537,7 +537,7 @@ def test_three_joint_kernel_equals_the_general_loop(chain_name, pose, spec) -> N
         chain = load_chain(chain_name) if chain_name == "rrr" else quiet_robot(chain_name)
     model, targets, q0 = work(chain, 60, seed=5, pose=pose)
     solver = make_solver(model, spec)
-    assert solver._kernel3 is not None and solver.path == "kernel"
+    assert solver._kernel is not None and solver.path == "kernel"
     _assert_kernel_is_the_general_loop(model, solver, spec, targets, q0)
 
 

@@ -167,6 +167,22 @@ def test_misuse_raises_project_exceptions(rr_lim) -> None:
         run_solver("qp", model, {1.0, 0.5}, [0.0, 0.2])
 
 
+@pytest.mark.parametrize("spec", ["dls", "lm", "qp"])
+def test_a_kernel_solver_refuses_a_start_of_another_chains_arity(rrr, rr_lim, spec) -> None:
+    """A plain-float q0 of the wrong length never reaches a kernel of the other size: the
+    three-joint kernel given two joints (a target of either kind) and the two-joint one given
+    three, each a SolverError naming the values."""
+    solver = make_solver(rrr.build(), spec)
+    assert solver.path_for(2) == solver.path_for(3) == "kernel"
+    for target in ((1.0, 0.5), (1.0, 0.5, 0.2)):
+        with pytest.raises(SolverError, match=r"q0 has 2 values \[0.1, 0.2\]; expected 3"):
+            solver.solve(target, [0.1, 0.2])
+    solver = make_solver(rr_lim[1], spec)
+    assert solver.path == "kernel"
+    with pytest.raises(SolverError, match=r"q0 has 3 values .*; expected 2"):
+        solver.solve((1.0, 0.5), (0.1, 0.2, 0.3))
+
+
 @pytest.mark.parametrize("spec", ["dls", "qp", "dls_midrange"])  # two kernels, the general loop
 def test_a_pose_angle_beyond_phi_max_is_refused_on_every_path(rrr, spec) -> None:
     """|φ| > 1e6 rad: a TargetError from one solve and from a batch, never a "convergence"
