@@ -43,7 +43,10 @@ def test_each_job_names_a_candidate_its_runner_up_and_the_margins() -> None:
     assert restarts.startswith("**With restarts allowed:** `restarts`, 100.0 % success")
     assert "runner-up `lm`, 99.5 % (0.5 points lower)" in restarts
     # within 5 points of the best (100 %): dls is the fastest per target
-    assert throughput.startswith("**Throughput:** `dls`, 99.0 % success, 2.0 µs per target")
+    assert throughput.startswith(
+        "**Throughput:** `dls`, 99.0 % success, 2.0 µs per target (throughput, shifted "
+        "geometric mean)"
+    )  # the statistic named, as in the Findings: the table shows p50 / p95 beside it
     assert "runner-up `lm`" in throughput and "(0.5 µs slower)" in throughput
 
 

@@ -129,6 +129,6 @@ def recommendations(summary: dict[str, Any], run_solvers: list[dict[str, Any]]) 
         if by_throughput
         else []
     )
-    what = "per target (throughput)"
+    what = "per target (throughput, shifted geometric mean)"  # as the Findings say it
     lines.append(_line("Throughput", c, by_throughput, c.throughput, what, alone, same, _AS_FAST))
     return lines

@@ -207,8 +207,9 @@ def _recommendation_section(doc: Doc, f: ReportFiles, summary: dict[str, Any]) -
         "highest success on "
         "feasible targets, equal success broken by the lower latency (latencies whose 95 % "
         "intervals of the p50 overlap are equal: those solvers are named together); for "
-        "throughput, the lowest time per target within 5 points of the best success (times "
-        f"within {TIME_TIE_PERCENT} % of it are equal, the run-to-run "
+        "throughput, the lowest time per target (its shifted geometric mean over the "
+        "targets, the table's sh.geo before normalising) within 5 points of the best success "
+        f"(times within {TIME_TIE_PERCENT} % of it are equal, the run-to-run "
         "spread: those solvers are named together)."
     )
     doc.bullets(recommendations(summary, f.run["solvers"]))
