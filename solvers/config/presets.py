@@ -91,12 +91,12 @@ PRESETS: dict[str, Preset] = {
     "qp": Preset(
         "qp",
         {},
-        "QP IK, the box QP solved exactly (faces of the box), unconstrained-minimiser shortcut",
+        "QP IK, unconstrained-minimiser shortcut",
     ),
     "qp_osqp": Preset(
         "qp",
         {"backend": "osqp", "shortcut": False},
-        "QP IK, OSQP fast path on every iteration (no shortcut)",
+        "QP IK, a QP on every iteration (no shortcut)",
     ),
     "qp_box": Preset(
         "qp",
@@ -107,6 +107,6 @@ PRESETS: dict[str, Preset] = {
     "qp_qpsolvers": Preset(
         "qp",
         {"interface": "qpsolvers", "shortcut": False},
-        "QP IK through qpsolvers.solve_problem on every iteration (backend=NAME, default osqp)",
+        "QP IK through qpsolvers.solve_problem on every iteration (no shortcut)",
     ),
 }

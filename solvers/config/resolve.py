@@ -97,8 +97,14 @@ class SolverConfig:
 
     @property
     def summary(self) -> str:
-        """The preset's one-line description, with the spec's own keys."""
+        """The preset's one-line description, the QP solver QP IK runs, the spec's own keys.
+
+        The QP solver as resolved (a spec key, ``--qp-solver`` or the preset's), so the
+        description never names another one than what runs.
+        """
         text = PRESETS[self.preset].summary
+        qp_solver = getattr(self.options, "qp_solver", "")
+        text += f"; {qp_solver}" if qp_solver else ""
         keys = parse_spec(self.spec).keys
         return text + (" — " + ", ".join(f"{k}={v}" for k, v in keys) if keys else "")
 

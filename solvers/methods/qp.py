@@ -65,6 +65,15 @@ class QPOptions(DampingOptions):
     shortcut: bool = True
     defaults: bool = False
 
+    @property
+    def qp_solver(self) -> str:
+        """Which QP solver runs, in words, for a solver's one-line summary (as resolved)."""
+        if self.backend == EXACT:
+            return "the box QP solved exactly (faces of the box, no QP solver)"
+        via = "through qpsolvers" if self.interface == "qpsolvers" else "its own interface"
+        own = ", at its own default settings" if self.defaults else ""
+        return f"the box QP solved by {self.backend} ({via}{own})"
+
     def __post_init__(self) -> None:
         """Validate every field (and that the backend is installed)."""
         validate(self, "qp options")

@@ -136,6 +136,30 @@ def test_a_common_option_that_contradicts_a_preset_is_an_error(spec: str, common
         resolve(spec, common)
 
 
+@pytest.mark.parametrize(
+    ("spec", "common", "named"),
+    [
+        ("qp", None, "the box QP solved exactly"),
+        ("qp", {"backend": "daqp"}, "the box QP solved by daqp (its own interface)"),  # --qp-solver
+        ("qp[backend=osqp]", None, "the box QP solved by osqp (its own interface)"),
+        ("qp_osqp", None, "the box QP solved by osqp (its own interface)"),
+        ("qp_box[backend=daqp]", None, "the box QP solved by daqp"),
+        ("qp_qpsolvers", None, "the box QP solved by osqp (through qpsolvers)"),
+        ("qp[defaults=true,backend=osqp]", None, "by osqp (through qpsolvers, at its own default"),
+    ],
+)
+def test_a_qp_summary_names_the_qp_solver_that_runs(spec: str, common, named: str) -> None:
+    """The one-line description (the reports' Solvers table, run.json) names the resolved QP
+    solver, however it was chosen: a preset, a spec key or the common ``--qp-solver``; never
+    "exactly" beside another backend, nor another backend beside the exact QP."""
+    config = resolve(spec, common)
+    assert named in config.summary
+    exact = config.options.backend == "exact"
+    assert ("exactly" in config.summary) == exact
+    assert ("solved by" in config.summary) == (not exact)
+    assert "shortcut" not in resolve("dls").summary and "QP" not in resolve("dls").summary
+
+
 def test_restarts_flag_is_honoured(rr_lim) -> None:
     """``--restarts 2`` on dls runs at most 2 restarts; the budget caps iterations."""
     _, model = rr_lim
