@@ -51,6 +51,22 @@ def test_the_rules_name_the_best_and_explain_the_rest() -> None:
     assert all("summary.json" in line or "run.json" in line for line in text)  # cited
 
 
+def test_counts_of_one_take_the_singular() -> None:
+    """One false success, one run outside the limits, one failure: not "1 false successes"
+    (as ``peer:mink``'s line read in ``peers_rrr``)."""
+    summary = {
+        "solvers": {
+            "best": solver(1.0, 10.0),
+            "one": solver(0.98, 3.0, fs=1, out=1, causes={"outside limits": 1}, runs=50),
+            "lone": solver(0.0, 3.0, causes={"stalled (local minimum)": 1}, runs=1),
+        }
+    }
+    joined = "\n".join(findings(summary, [entry("best"), entry("one"), entry("lone")]))
+    assert "`one`: 1 false success (claimed, not verified) and 1 run outside the limits" in joined
+    assert "(1 of 1 failure, 100.0 %)" in joined and "failures" not in joined.split("`lone`")[-1]
+    assert "1 false successes" not in joined and "1 runs" not in joined
+
+
 def test_a_fast_solver_that_breaks_the_limits_is_never_best_or_fastest() -> None:
     """The issue's case: a limit-ignoring baseline was "fastest" in 5 of 7 reports."""
     summary = {

@@ -106,3 +106,18 @@ def test_throughputs_within_the_tie_factor_are_named_together() -> None:
     summary["solvers"]["qp"]["time_shgeom_us"] = 22.1  # 10.5 % slower: apart, the runner-up
     throughput = recommendations(summary, run)[2]
     assert "as fast" not in throughput and "runner-up `qp`" in throughput
+
+
+def test_a_margin_is_the_difference_of_the_figures_as_printed() -> None:
+    """8.96 and 10.04 µs print as 9.0 and 10.0: the runner-up is 1.0 µs slower, as a reader
+    subtracts (``peers_rrr`` read "9.0 ... 10.0 µs ... (1.1 µs slower)"); points likewise."""
+    summary = {
+        "solvers": {
+            "qp": solver(0.99149, 8.96, 5.0),
+            "dls_clamp": solver(0.99049, 10.04, 6.0),
+        }
+    }
+    one = recommendations(summary, [entry("qp"), entry("dls_clamp")])[0]
+    assert "`qp`, 99.1 % success, 9.0 µs per call" in one
+    assert "runner-up `dls_clamp`, 99.0 % (0.1 points lower) at 10.0 µs" in one
+    assert "(1.0 µs slower)" in one

@@ -131,3 +131,8 @@ def _inline(text: str) -> str:
 def pct(v: Any) -> str:
     """A share as a percentage with one decimal (``93.1 %``), or ``–`` for none."""
     return "–" if v is None else f"{100 * float(v):.1f} %"
+
+
+def counted(n: int, one: str, many: str) -> str:
+    """``n`` and the noun that agrees with it: ``1 false success``, ``2 false successes``."""
+    return f"{n} {one if n == 1 else many}"

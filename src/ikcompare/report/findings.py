@@ -60,7 +60,7 @@ import numpy as np
 
 from ikcompare.models.joint import FULL_CIRCLE
 from ikcompare.models.tolerances import LIMIT_TOL, Tolerances
-from ikcompare.report.document import pct
+from ikcompare.report.document import counted, pct
 from ikcompare.results.rows import ResultRow
 from ikcompare.results.table import Table
 
@@ -290,7 +290,7 @@ def _names(t: Candidates, solvers: Sequence[str], value: Callable[[str], float],
     names = ", ".join(f"`{s}`" for s in solvers)
     if len(set(counts.values())) == 1:
         k, n = counts[solvers[0]]
-        return f"{names}: {pct(value(solvers[0]))} ({k} of {n} runs)"
+        return f"{names}: {pct(value(solvers[0]))} ({k} of {counted(n, 'run', 'runs')})"
     each = "; ".join(f"`{s}` {k} of {n}" for s, (k, n) in counts.items())
     return f"{names}: {pct(value(solvers[0]))} ({each})"
 
@@ -371,12 +371,14 @@ def _below_best_lines(t: Candidates, one: list[str], best: str | None) -> list[s
         if total:
             cause, n = max(causes.items(), key=lambda kv: (kv[1], -CAUSES.index(kv[0])))
             share = pct(n / total)
-            why = f"its dominant failure cause is {cause} ({n} of {total} failures, {share})"
+            of = counted(total, "failure", "failures")
+            why = f"its dominant failure cause is {cause} ({n} of {of}, {share})"
         else:
             why = "no failure cause recorded"
         out.append(
             f"`{s}` succeeds on {pct(t.rate(s))}, "
-            f"{100 * (t.rate(best) - t.rate(s)):.1f} points below `{best}`: "
+            f"{round(100 * t.rate(best), 1) - round(100 * t.rate(s), 1):.1f} points below "
+            f"`{best}`: "  # the difference of the shares as printed
             f"{why} {_cite(s, 'failure_causes')}."
         )
     return out
@@ -405,7 +407,8 @@ def _violation_lines(t: Candidates) -> list[str]:
         fs, out_lim = t.per[s]["false_successes"], t.per[s].get("violations_above_tol", 0)
         if fs or out_lim:
             out.append(
-                f"`{s}`: {fs} false successes (claimed, not verified) and {out_lim} runs outside "
+                f"`{s}`: {counted(fs, 'false success', 'false successes')} (claimed, not "
+                f"verified) and {counted(out_lim, 'run', 'runs')} outside "
                 f"the limits, largest violation {t.per[s].get('max_limit_violation', 0.0):.1e}; "
                 f"not a candidate {_cite(s, 'false_successes')}."
             )
@@ -456,7 +459,8 @@ def _agreement_lines(agree: dict[str, Any], t: Candidates) -> list[str]:
         split = a["success_reference_only"] + a["success_other_only"]
         verdict = "agrees with" if not split else "disagrees with"
         text = (
-            f"`{s}` {verdict} `qp` (the exact box QP) {where}over {a['runs']} runs: "
+            f"`{s}` {verdict} `qp` (the exact box QP) {where}over "
+            f"{counted(a['runs'], 'run', 'runs')}: "
             f"{a['success_both']} solved by both, {a['success_reference_only']} by `qp` only, "
             f"{a['success_other_only']} by `{s}` only"
         )

@@ -61,8 +61,12 @@ def _ranked(c: Candidates, solvers: list[str]) -> list[str]:
 
 
 def _margin(c: Candidates, a: str, b: str, time: Callable[[str], float], what: str) -> str:
-    points = 100 * (c.rate(a) - c.rate(b))
-    dt = time(b) - time(a)
+    """The runner-up and its margins, each the difference of the figures as printed.
+
+    (8.96 and 10.04 µs print as 9.0 and 10.0: "1.0 µs slower", not "1.1".)
+    """
+    points = round(100 * c.rate(a), 1) - round(100 * c.rate(b), 1)
+    dt = round(time(b), 1) - round(time(a), 1)
     faster = "slower" if dt >= 0 else "faster"
     lower = f"{points:.1f} points lower" if points >= 0 else f"{-points:.1f} points higher"
     return (
