@@ -34,3 +34,15 @@ def test_a_lone_fastest_is_named_alone_and_baselines_never() -> None:
     text = recommendation(docs, {"gn": "undamped"})
     assert "`dls` the fastest of them at 4.0 µs per step. " in text + " "
     assert "as fast" not in text and "`gn`" not in text
+
+
+def test_counts_agree_with_their_nouns() -> None:
+    """ "over 1 path, 1 avoidable flip", "over 2 paths, 0 avoidable flips": never "flip(s)"."""
+    one = recommendation([_doc({"dls": (1.0, 1, 4.0), "qp": (0.5, 1, 5.0)})], {})
+    assert (
+        "over 1 path, 1 avoidable flip;" in one
+        and "Runner-up `qp`: 50.0 %, 1 avoidable flip." in one
+    )
+    two = recommendation([_doc({"dls": (1.0, 0, 4.0)}), _doc({"dls": (1.0, 0, 4.0)})], {})
+    assert "over 2 paths, 0 avoidable flips;" in two
+    assert "(s)" not in one + two

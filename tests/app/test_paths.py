@@ -146,7 +146,7 @@ def test_cli_table_and_json(capsys) -> None:
             "--solvers", "dls,qp"]  # fmt: skip
     assert main(argv) == 0
     out = capsys.readouterr().out
-    assert "1 switch(es) needed" in out and "forced" in out
+    assert "1 switch needed" in out and "forced" in out
     assert main([*argv, "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert [r["solver"] for r in doc["solvers"]] == ["dls", "qp"]

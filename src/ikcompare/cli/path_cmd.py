@@ -16,6 +16,7 @@ from ikcompare.cli.common import (
     tolerances_from_args,
 )
 from ikcompare.cli.values import ArgumentError, parse_list, parse_number
+from ikcompare.report.document import counted
 
 DEFAULT_SOLVERS = "dls,qp,lm"
 
@@ -122,10 +123,10 @@ def format_path(doc: dict[str, Any]) -> str:
     gaps = e["steps_without_legal_branch"]
     windows = ", ".join(f"s in [{a:.3g}, {b:.3g}]" for a, b in e["windows_s"]) or "none"
     lines.append(
-        f"exact track: {e['switches']} switch(es) needed (windows: {windows}); "
+        f"exact track: {counted(e['switches'], 'switch', 'switches')} needed (windows: {windows}); "
         f"largest jump {e['max_jump']:.3g}, travel {e['travel']:.3g}"
         + (f" (self-motion families, on a φ grid of {e['phi_step']:g} rad)" if e["family"] else "")
-        + (f"; {len(gaps)} step(s) with no legal solution" if gaps else "")
+        + (f"; {counted(len(gaps), 'step', 'steps')} with no legal solution" if gaps else "")
     )
     lines.append(
         f"{'solver':<28} {'completion':>10} {'1st fail s':>10} {'flips':>5} {'avoid':>5} "

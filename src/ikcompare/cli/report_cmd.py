@@ -27,6 +27,7 @@ from ikcompare.cli.values import ArgumentError
 from ikcompare.folders import check_name, check_replaceable
 from ikcompare.interrupt import checkpoint
 from ikcompare.models.exceptions import PeerNotInstalledError
+from ikcompare.report.document import counted
 from ikcompare.solvers.peers.registry import check_installed
 
 #: Upper bounds of the sizes a user can ask for.
@@ -120,7 +121,10 @@ def run(args: argparse.Namespace) -> int:
     _publish_cleanly(items, out, args.workers)
     if not args.chains:
         write_atomic(out / "README.md", _index(out))
-    print(f"{len(items)} report(s) in {time.perf_counter() - started:.1f} s", file=sys.stderr)
+    print(
+        f"{counted(len(items), 'report', 'reports')} in {time.perf_counter() - started:.1f} s",
+        file=sys.stderr,
+    )
     return 0
 
 

@@ -34,7 +34,7 @@ from ikcompare.paths.plots import joint_trajectories, path_panels
 from ikcompare.paths.study import PathStudy
 from ikcompare.provenance import provenance, provenance_lines
 from ikcompare.report.atomic import staged_folder
-from ikcompare.report.document import Doc, pct
+from ikcompare.report.document import Doc, counted, pct
 from ikcompare.report.recommend import TIME_TIE_PERCENT, as_fast
 from ikcompare.results.csv_io import save
 from ikcompare.solvers.config.resolve import resolve
@@ -87,10 +87,10 @@ def path_findings(doc: dict[str, Any], about: str) -> list[str]:
     windows = ", ".join(f"s ∈ [{a:.3g}, {b:.3g}] m" for a, b in e["windows_s"])
     gaps = len(e["steps_without_legal_branch"])
     out.append(
-        f"The exact track needs {e['switches']} branch switch(es)"
+        f"The exact track needs {counted(e['switches'], 'branch switch', 'branch switches')}"
         + (f" (windows {windows})" if windows else "")
         + f"; its largest joint jump is {e['max_jump']:.3g}"
-        + (f"; {gaps} step(s) have no legal solution" if gaps else "")
+        + (f"; {counted(gaps, 'step has', 'steps have')} no legal solution" if gaps else "")
         + " (`summary.json` exact)."
     )
     full = [r["solver"] for r in per if r["completion"] == 1.0]
@@ -103,9 +103,11 @@ def path_findings(doc: dict[str, Any], about: str) -> list[str]:
                 f"at s = {r['first_failure_s']:.3g} m."
             )
         if r["flips_avoidable"]:
-            out.append(f"`{r['solver']}`: {r['flips_avoidable']} avoidable flip(s).")
+            flips = _flips(r["flips_avoidable"])
+            out.append(f"`{r['solver']}`: {flips}.")
         if r["flips_forced"]:
-            out.append(f"`{r['solver']}`: {r['flips_forced']} forced flip(s), inside a window.")
+            flips = counted(r["flips_forced"], "forced flip", "forced flips")
+            out.append(f"`{r['solver']}`: {flips}, inside a window.")
         exact_jump = r["exact_max_jump"]
         if exact_jump is not None and r["max_jump"] > exact_jump + doc["jump_threshold"]:
             out.append(
@@ -113,6 +115,10 @@ def path_findings(doc: dict[str, Any], about: str) -> list[str]:
                 f"largest jump is {exact_jump:.3g}."
             )
     return out
+
+
+def _flips(n: int) -> str:
+    return counted(n, "avoidable flip", "avoidable flips")
 
 
 def recommendation(docs: list[dict[str, Any]], baselines: dict[str, str]) -> str:
@@ -136,7 +142,7 @@ def recommendation(docs: list[dict[str, Any]], baselines: dict[str, str]) -> str
     fast = as_fast(lat, ties[1:], lambda s: figures(s)[2])
     text = (
         f"**Tracking paths on this chain:** {_names(ties)}: mean completion {pct(c)} over "
-        f"{len(docs)} paths, {a} avoidable flip(s); `{best}` the fastest of them at "
+        f"{counted(len(docs), 'path', 'paths')}, {_flips(a)}; `{best}` the fastest of them at "
         f"{lat:.1f} µs per step"
     )
     if fast:
@@ -147,7 +153,7 @@ def recommendation(docs: list[dict[str, Any]], baselines: dict[str, str]) -> str
     rest = [s for s in ranked if s not in ties]
     if rest:
         c2, a2, _ = figures(rest[0])
-        text += f" Runner-up `{rest[0]}`: {pct(c2)}, {a2} avoidable flip(s)."
+        text += f" Runner-up `{rest[0]}`: {pct(c2)}, {_flips(a2)}."
     return text
 
 
