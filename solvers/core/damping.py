@@ -22,9 +22,13 @@ from typing import Any
 
 import numpy as np
 
+from ikcompare.models.joint import MAX_METRES
 from ikcompare.solvers.core.small_linalg import dot, dot_rows, gram, gram_entries
 
 DAMPING_SCHEMES = ("fixed", "error", "sigma", "none")
+#: Largest λ₀ and ε [m], the chains' largest length: λ₀² stays finite (``1e200 ** 2`` is an
+#: OverflowError, not inf), and a damping past the chain's size leaves no step.
+LENGTH_MAX = MAX_METRES
 
 
 @dataclass(frozen=True)
@@ -39,9 +43,9 @@ class DampingOptions:
     """
 
     damping: str = field(default="error", metadata={"choices": DAMPING_SCHEMES})
-    damping_value: float = field(default=0.05, metadata={"positive": True, "inf": False})
+    damping_value: float = field(default=0.05, metadata={"positive": True, "max": LENGTH_MAX})
     damping_bias: float = field(default=1e-6, metadata={"min": 0.0, "inf": False})
-    sigma_threshold: float = field(default=0.05, metadata={"positive": True, "inf": False})
+    sigma_threshold: float = field(default=0.05, metadata={"positive": True, "max": LENGTH_MAX})
 
 
 def damping_lam2(opt: DampingOptions, e: list[float], jac: list[list[float]]) -> float:

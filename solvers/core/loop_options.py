@@ -26,6 +26,9 @@ MAX_CROSSINGS = 100
 MAX_ITERATIONS = 1_000_000
 #: Largest number of iterations one solve may take over all its starts.
 MAX_TOTAL_ITERATIONS = 10_000_000
+#: Largest stop tolerance [m, rad]: its square (roboticstoolbox's ``tol = ½ tol²``) stays
+#: finite, and a larger one accepts any configuration of a chain of at most 1e6 m.
+TOL_MAX = 1e6
 
 
 @dataclass(frozen=True)
@@ -60,7 +63,7 @@ class LoopOptions:
             only). The verdict always uses Pinocchio.
     """
 
-    tol: float = field(default=1e-6, metadata={"positive": True, "inf": False})
+    tol: float = field(default=1e-6, metadata={"positive": True, "max": TOL_MAX})
     max_iterations: int = field(default=100, metadata={"min": 1, "max": MAX_ITERATIONS})
     restarts: int = field(default=0, metadata={"max": MAX_RESTARTS})
     crossings: int = field(default=3, metadata={"max": MAX_CROSSINGS})

@@ -40,6 +40,7 @@ from typing import TYPE_CHECKING, TypeVar
 
 import numpy as np
 
+from ikcompare.solvers.core.damping import LENGTH_MAX
 from ikcompare.solvers.core.method import IKMethod, MethodEntry, always
 from ikcompare.solvers.core.option_fields import validate
 from ikcompare.solvers.core.small_linalg import dot, dot_rows
@@ -76,7 +77,7 @@ class LMOptions:
     mu_down: float = field(default=0.1, metadata={"positive": True, "max": 1.0})
     mu_min: float = field(default=1e-6, metadata={"positive": True, "inf": False})
     damping_bias: float = field(default=1e-6, metadata={"min": 0.0, "inf": False})
-    damping_value: float = field(default=0.05, metadata={"positive": True, "inf": False})
+    damping_value: float = field(default=0.05, metadata={"positive": True, "max": LENGTH_MAX})
     limits: str = field(default="project", metadata={"choices": STEP_LIMIT_MODES})
 
     def __post_init__(self) -> None:

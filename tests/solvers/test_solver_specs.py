@@ -70,6 +70,14 @@ def test_malformed_lists(text: str) -> None:
         ("qp[shortcut=maybe]", "shortcut = 'maybe': expected true or false"),
         ("qp[interface=magic]", "interface = 'magic'"),
         ("dls[restarts=100000000]", "restarts"),
+        # their squares must stay finite: 1e200 ** 2 raised an OverflowError ("internal error")
+        (
+            "dls[damping=fixed,damping_value=1e200]",
+            "damping_value = 1e.200: expected a finite number > 0 and <= 1e.06",
+        ),
+        ("lm[rule=levenberg,damping_value=1e7]", "damping_value = 10000000.0: expected"),
+        ("qp[damping=sigma,sigma_threshold=1e7]", "sigma_threshold = 10000000.0: expected"),
+        ("peer:rtb_ik_LM[tol=1e200]", "tol = 1e.200: expected a finite number > 0 and <= 1e.06"),
     ],
 )
 def test_bad_keys_and_values(spec: str, fragment: str) -> None:
@@ -215,6 +223,9 @@ def test_two_backends_in_one_solve_command(capsys) -> None:
         ["--solvers", "dls", "--seed", "-1"],
         ["--solvers", "dls", "--success-tol", "-1"],
         ["--solvers", "dls", "--tol", "pi/0"],
+        ["--solvers", "dls[damping=fixed,damping_value=1e200]"],  # was an OverflowError
+        ["--solvers", "dls_fixed", "--damping-value", "1e300"],
+        ["--solvers", "dls", "--tol", "1e200"],
     ],
 )
 def test_bad_solver_input_exits_2_with_one_line(capsys, argv) -> None:
