@@ -156,8 +156,9 @@ def urdf_chain(
     model, names = reduce_urdf(src)
     if len(names) not in (2, 3):
         raise NotPlanarError(
-            f"URDF {path!r}: {len(names)} active joints {names}; a closed form exists for "
-            "2 or 3 revolute joints (choose them with active joints)"
+            f"URDF {path!r}: {len(names)} active joint{'' if len(names) == 1 else 's'} "
+            f"{names}; a closed form exists for 2 or 3 revolute joints (choose them with "
+            "active joints)"
         )
     data = model.createData()
     pin.computeJointJacobians(model, data, np.zeros(model.nq))
