@@ -139,6 +139,17 @@ def test_two_reports_of_one_name_in_one_run_are_refused(tmp_path: Path, out: Pat
     assert not (out / "same").exists()
 
 
+def test_an_out_that_is_a_file_is_refused_naming_the_option(tmp_path: Path, capsys) -> None:
+    """``--out`` on a file: one line naming ``--out`` and what it expects (it was the bare
+    "cannot use '...': File exists" of the folder's ``mkdir``), and the file untouched."""
+    target = tmp_path / "notes.txt"
+    target.write_text("mine")
+    assert main(["report", "rp", "--out", str(target), *SMALL]) == 2
+    err = capsys.readouterr().err
+    assert f"--out {str(target)!r} is a file; expected a folder" in err
+    assert len(err.strip().splitlines()) == 1 and target.read_text() == "mine"
+
+
 def test_check_replaceable_accepts_what_ikcompare_wrote(tmp_path: Path) -> None:
     check_replaceable(tmp_path / "absent")
     (tmp_path / "empty").mkdir()

@@ -359,6 +359,8 @@ def check_folders(out: Path, items: list[Any]) -> list[str]:
     from ikcompare.compare.plan import RunSpec
     from ikcompare.publish import replaced_run
 
+    if out.exists() and not out.is_dir():  # else mkdir's "File exists" names no option
+        raise ArgumentError(f"--out {str(out)!r} is a file; expected a folder (made if absent)")
     seen: set[str] = set()
     lines = []
     for item in items:
