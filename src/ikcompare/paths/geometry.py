@@ -140,7 +140,8 @@ def sample(spec: PathSpec, reach: float, pose: bool) -> SampledPath:
     if spec.kind in ("line", "polyline", "points"):
         need = 2
         if len(pts) < need:
-            raise PathError(f"a {spec.kind} needs at least {need} points; got {len(pts)}")
+            what = "a path of points" if spec.kind == "points" else f"a {spec.kind}"
+            raise PathError(f"{what} needs at least {need} points; got {len(pts)}")
         arr = np.array(pts, dtype=np.float64)
         if spec.kind == "line" and len(pts) != 2:
             raise PathError(f"a line has two points (A:B); got {len(pts)}")
