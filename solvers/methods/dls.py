@@ -14,7 +14,10 @@ is held on it and the step re-solved for the others, Baerlocher & Boulic 2004), 
 projects; with ``ignore`` the limits are ignored, as a limit-unaware solver does. For a
 redundant target (RRR, position only) the step is the damped minimum-norm step, so the
 solver stays near its start on the self-motion family; ``secondary`` adds a null-space
-step towards the middle of the joint ranges (Liégeois 1977) or the initial guess.
+step towards the middle of the joint ranges (Liégeois 1977) or the initial guess. A task
+with as many rows as joints (an RR or RP position, an RRR pose) has no null space: the
+step is then the primary one itself, not that step plus a zero (so the kernels run it as
+plain DLS, with the same bits).
 """
 
 from __future__ import annotations
@@ -192,11 +195,13 @@ class DLSMethod(BatchDefaults, IKMethod):
     def step(
         self, problem: IKProblem, q: list[float], e: list[float], jac: list[list[float]], err: float
     ) -> list[float]:
-        """The damped step, plus the secondary null-space step if configured."""
+        """The damped step, plus the secondary null-space step if configured (redundant only)."""
         opt = self.options
         lam2 = damping_lam2(opt, e, jac)
         primary = limited_step(self.clamp, problem.limits, q, e, jac, lam2)
-        if opt.secondary == "none" or not math.isfinite(primary[0]):
+        # a null-space objective moves a redundant task only: with as many rows as joints
+        # (an RR or RP position, an RRR pose) the step is the primary one itself
+        if opt.secondary == "none" or len(jac) >= len(q) or not math.isfinite(primary[0]):
             return primary
         extra = secondary_step(problem, opt, q, jac, lam2)
         return [a + b for a, b in zip(primary, extra, strict=True)]
@@ -214,7 +219,7 @@ class DLSMethod(BatchDefaults, IKMethod):
         opt = self.options
         lam2 = damping_lam2_batch(opt, e, jac)
         dq = limited_step_batch(self.clamp, limits, q, e, jac, lam2)
-        if opt.secondary != "none":
+        if opt.secondary != "none" and jac.shape[0] < jac.shape[1]:  # redundant only (step)
             dq = dq + secondary_step_batch(limits, opt, q, q0, jac, lam2)
         return dq, None
 

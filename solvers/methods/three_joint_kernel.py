@@ -40,6 +40,7 @@ targets from random legal starts, old and new alternating three times in ``bench
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from collections.abc import Callable, Sequence
@@ -87,20 +88,27 @@ Start = Callable[[Sequence[float], Q3, int, At | None], Ended]
 def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
     """Whether the kernel implements this configuration exactly (the rest: the general path).
 
-    For the target lengths of :func:`target_sizes` only.
+    For the target lengths of :func:`target_sizes` only (none: no kernel).
     """
-    return two_joint_kernel.applies(kin, opt, loop, joints=3)
+    return two_joint_kernel.applies(kin, opt, loop, joints=3) and bool(target_sizes(opt))
 
 
 def target_sizes(opt: object) -> tuple[int, ...]:
-    r"""The target lengths the kernel solves: (2,) for ``sigma`` and a null-space pull.
+    r"""The target lengths the kernel solves: (2, 3), less what two options leave out.
 
-    Else (2, 3). ``sigma``'s :math:`\sigma_{min}^2` is closed-form for two task rows; a
-    pose's three take it from LAPACK's ``eigvalsh`` on the general path, whose bits no
-    float code has. A null-space objective acts on redundant (position) targets only.
+    ``sigma`` damping: position targets only. Its :math:`\sigma_{min}^2` is closed-form
+    for two task rows; a pose's three take it from LAPACK's ``eigvalsh`` on the general
+    path, whose bits no float code has. A null-space objective moves a redundant
+    (position) target only, so a pose is the plain loop's (``DLSMethod.step``); on a
+    position target the kernel writes out the ``mid_range`` pull, not ``initial``'s (its
+    reference is each solve's q0) nor the pull under ``clamp``: pose targets only, then.
     """
-    secondary = getattr(opt, "secondary", "none") != "none"
-    return (2,) if secondary or sigma_options(opt) is not None else (2, 3)
+    sizes: tuple[int, ...] = (2,) if sigma_options(opt) is not None else (2, 3)
+    secondary = getattr(opt, "secondary", "none")
+    clamped = getattr(opt, "limits", "") == "clamp"
+    if secondary == "initial" or (secondary == "mid_range" and clamped):
+        sizes = tuple(size for size in sizes if size == 3)
+    return sizes
 
 
 def make_kernel(
@@ -208,13 +216,21 @@ def _start_function(
     # each ``_start`` for one target kind without the tests those settle, the damped step
     # written in and LM's accepted state kept in one tuple (the clamping loop and the pull
     # are ``_qp_step``'s, as in ``_start``; sigma damping takes position targets only)
+    # a pose is not redundant: no pull (DLSMethod.step), the plain step or the clamping loop
+    posed = cfg if mid is None else dataclasses.replace(cfg, qp=clamp, mid_range=None)
     plain = all(p for p, _, _, _ in cfg.joints)  # s = 1, o = 0
     if not plain or any(circ for _, _, circ in cfg.bounds):
-        return functools.partial(_start, cfg)
+        if posed is cfg:
+            return functools.partial(_start, cfg)
+
+        def general(t: Sequence[float], q: Q3, cap: int, at: At | None = None) -> Ended:
+            return _start(posed if len(t) == 3 else cfg, t, q, cap, at)
+
+        return general
 
     def start(t: Sequence[float], q: Q3, cap: int, at: At | None = None) -> Ended:
         if len(t) == 3:
-            return _start_pose(cfg, t, q, cap, at)
+            return _start_pose(posed, t, q, cap, at)
         return _start_position(cfg, t, q, cap, at)
 
     return start

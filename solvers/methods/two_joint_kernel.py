@@ -3,10 +3,11 @@ r"""The per-target DLS, LM and QP loop of a two-joint chain (RR or RP), in plain
 The same algorithm, options and statuses as :func:`ik_loop.run` with
 :class:`DLSMethod` or :class:`LMMethod` and the planar kinematics, for the case
 that dominates single solves: two revolute joints, or a revolute and a prismatic joint
-(the RP arm), a position target, DLS with
-``error``, ``fixed``, ``sigma`` or ``none`` damping (so ``gn``) and no secondary objective,
-LM with any rule, or QP IK with the exact box QP (:class:`QPMethod`: the damped step when
-it respects every bound, else ``build_qp``'s box QP solved by ``solve_box_qp2``);
+(the RP arm), a position target, DLS with ``error``, ``fixed``, ``sigma`` or ``none``
+damping (so ``gn``) and any secondary objective (none moves a task that is not
+redundant: ``dls_midrange`` here is ``dls``), LM with any rule, or QP IK with the exact
+box QP (:class:`QPMethod`: the damped step when it respects every bound, else
+``build_qp``'s box QP solved by ``solve_box_qp2``);
 no trace and no time limit; DLS and LM with any limit treatment (``project``, ``clamp``:
 the clamping loop written out, :func:`_clamp_step_function`, or ``ignore``). LM keeps a
 step only if it reduces the error and adapts its multiplier :math:`\mu` (:mod:`lm_method`).
@@ -66,19 +67,17 @@ def covers(
 
     Revolute joints, or (two joints) a revolute then a prismatic one.
 
-    DLS with a damping of ``dampings`` and no secondary objective (on three joints, also
-    ``mid_range`` without ``clamp``), or LM with any rule; on
-    the planar kinematics, with no trace and no time limit (the rest: the general loop).
+    DLS with a damping of ``dampings``, or LM with any rule; on the planar kinematics, with
+    no trace and no time limit (the rest: the general loop). A DLS null-space objective
+    acts on redundant targets only (``DLSMethod.step``): two joints have none, and which
+    target kinds a three-joint kernel takes with one is
+    :func:`three_joint_kernel.target_sizes`'.
     """
     from ikcompare.solvers.methods.dls import DLSOptions
     from ikcompare.solvers.methods.lm import LMOptions
 
     if isinstance(opt, DLSOptions):
-        # the three-joint kernel also takes the mid-range null-space pull (not clamped)
-        secondary = opt.secondary == "none" or (
-            joints == 3 and opt.secondary == "mid_range" and opt.limits != "clamp"
-        )
-        method_ok = opt.damping in dampings and secondary
+        method_ok = opt.damping in dampings
     else:
         method_ok = isinstance(opt, LMOptions)
     return (

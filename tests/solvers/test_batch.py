@@ -460,6 +460,10 @@ TWO_JOINT_SPECS = [
     "qp[damping=sigma]",
     "qp[damping=sigma,sigma_threshold=0.4,step_max=0.3,restarts=2]",
     "dls_clamp[damping=sigma]",
+    # a null-space objective moves no two-joint task: the plain loop, the general loop's bits
+    "dls_midrange",
+    "dls[secondary=initial,secondary_gain=0.5]",
+    "dls_clamp[secondary=mid_range,restarts=2]",
 ]
 
 
@@ -550,7 +554,9 @@ def test_three_joint_kernel_equals_the_general_loop(chain_name, pose, spec) -> N
         ("random_1", "gn", (True, True)),
         ("rrr", "dls_clamp", (True, True)),
         ("random_1", "lm[limits=clamp]", (True, True)),
-        ("rrr", "dls_midrange", (True, False)),  # the pull: position targets only
+        ("rrr", "dls_midrange", (True, True)),  # the pull on positions; a pose has none
+        ("rrr", "dls[secondary=initial]", (False, True)),  # its pull: the general loop
+        ("random_1", "dls_clamp[secondary=mid_range]", (False, True)),
         ("random_2", "dls", (False, False)),  # a full-circle joint
         ("ur5", "dls", (False, False)),  # joint signs of -1
         ("rrr", "dls_sigma", (True, False)),  # sigma damping: position targets only
@@ -589,7 +595,7 @@ def test_plain_bounded_joints_take_the_plain_loops(chain_name, spec, taken, monk
 
 @pytest.mark.parametrize(
     "spec",
-    ["dls[secondary=initial]", "dls_clamp[secondary=mid_range]", "dls[time_limit_ms=50]",
+    ["dls[secondary=initial,damping=sigma]", "dls[time_limit_ms=50]",
      "dls[kinematics=pinocchio]", "qp[backend=osqp,defaults=true]"],
 )  # fmt: skip
 def test_options_the_three_joint_kernel_does_not_cover_run_the_general_path(spec) -> None:
@@ -599,7 +605,8 @@ def test_options_the_three_joint_kernel_does_not_cover_run_the_general_path(spec
     assert res.status == "converged"
 
 
-#: The mid-range null-space pull: the three-joint kernel takes position targets only.
+#: The mid-range null-space pull: the three-joint kernel takes both target kinds (a pose
+#: is not redundant: the plain loop), on positions with the pull written out.
 MID_RANGE_SPECS = [
     "dls_midrange",
     "dls[secondary=mid_range,secondary_gain=0.5,step_max=0.3]",
@@ -608,18 +615,31 @@ MID_RANGE_SPECS = [
 ]
 
 
+#: A pull the kernel does not write out on positions (``initial``'s reference is each solve's
+#: q0; the pull under ``clamp``): the kernel takes pose targets only, where none acts.
+POSE_ONLY_SPECS = [
+    "dls[secondary=initial]",
+    "dls[secondary=initial,secondary_gain=0.5,restarts=2,budget=300]",
+    "dls_clamp[secondary=mid_range]",
+    "dls_clamp[secondary=initial,step_max=0.3]",
+]
+
+
 @pytest.mark.parametrize("chain_name", ["rrr", "random_1", "random_2"])
-@pytest.mark.parametrize("spec", SIGMA_SPECS + MID_RANGE_SPECS)
-def test_three_joint_kernel_takes_sigma_and_the_pull_on_positions_only(chain_name, spec) -> None:
-    """Position targets: the kernel, the general loop's bits; poses: the general loop (σ_min
-    is LAPACK's ``eigvalsh``; a pose leaves no null space). Batched rows of both equal the
-    per-target solves."""
+@pytest.mark.parametrize("spec", SIGMA_SPECS + MID_RANGE_SPECS + POSE_ONLY_SPECS)
+def test_three_joint_kernel_takes_each_target_kind_it_writes_out(chain_name, spec) -> None:
+    """sigma damping: the kernel on positions, the general loop on poses (σ_min is LAPACK's
+    ``eigvalsh``); the mid-range pull: the kernel on both; ``initial`` and a clamped pull:
+    the kernel on poses only (a pose leaves no null space). Wherever it runs, the general
+    loop's bits; batched rows of both kinds equal the per-target solves."""
     chain = _random_rrr(int(chain_name[-1])) if chain_name.startswith("random") else load_chain(
         chain_name)  # fmt: skip
+    sigma = "sigma" in spec
     for pose in (False, True):
         model, targets, q0 = work(chain, 60, seed=9, pose=pose)
         solver = make_solver(model, spec)
-        assert solver.path_for(3 if pose else 2) == ("general" if pose else "kernel")
+        kernel = not sigma if pose else spec not in POSE_ONLY_SPECS
+        assert solver.path_for(3 if pose else 2) == ("kernel" if kernel else "general")
         _assert_kernel_is_the_general_loop(model, solver, spec, targets, q0)
         batch = solver.solve_batch(targets, q0, mode="batch")
         assert_rows_equal(batch, solver.solve_batch(targets, q0, mode="scalar"))
