@@ -73,15 +73,10 @@ CHAINS = [
 ]
 
 
-#: Null-space objectives exist on redundant chains only (RRR position targets).
-NULL_SPACE = ("dls_midrange", "dls[secondary=initial]")
-REDUNDANT = ("rrr", "ur5", "ur5_limited")
-CASES = [
-    (c, p, s)
-    for c, p in CHAINS
-    for s in BATCHED
-    if s not in NULL_SPACE or (c in REDUNDANT and not p)
-]
+#: Every spec on every chain and target kind: a null-space objective (``dls_midrange``,
+#: ``dls[secondary=initial]``) acts on RRR positions; on the other tasks, which have no
+#: null space, both paths take the plain step.
+CASES = [(c, p, s) for c, p in CHAINS for s in BATCHED]
 
 
 @pytest.mark.parametrize(("chain_name", "pose", "spec"), CASES)
