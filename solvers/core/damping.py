@@ -24,6 +24,7 @@ import numpy as np
 
 from ikcompare.models.joint import MAX_METRES
 from ikcompare.solvers.core.small_linalg import dot, dot_rows, gram, gram_entries
+from ikcompare.solvers.core.sym3_eigen import lowest_eigenvalue, lowest_eigenvalue_rows
 
 DAMPING_SCHEMES = ("fixed", "error", "sigma", "none")
 #: Largest λ₀ and ε [m], the chains' largest length: λ₀² stays finite (``1e200 ** 2`` is an
@@ -61,8 +62,8 @@ def damping_lam2(opt: DampingOptions, e: list[float], jac: list[list[float]]) ->
         return 0.0
     if len(jac) == 2:
         return sigma_lam2(opt, jac[0], jac[1])
-    low = float(np.linalg.eigvalsh(np.array(gram_entries(jac, 0.0)))[0])
-    return _sigma_ramp(opt, max(0.0, low))
+    g = gram_entries(jac, 0.0)
+    return sigma_lam2_3(opt, g[0][0], g[0][1], g[0][2], g[1][1], g[1][2], g[2][2])
 
 
 def sigma_options(opt: object) -> DampingOptions | None:
@@ -86,6 +87,42 @@ def sigma_lam2(opt: DampingOptions, u: Sequence[float], v: Sequence[float]) -> f
     return _sigma_ramp(opt, max(0.0, low))
 
 
+def sigma_lam2_3(
+    opt: DampingOptions, g00: float, g01: float, g02: float, g11: float, g12: float, g22: float
+) -> float:
+    r"""``sigma``'s :math:`\lambda^2` for three task rows, from :math:`G = J J^T`'s triangle.
+
+    The upper triangle is ``gram_entries(jac, 0.0)``'s (the kernels call this too).
+    :math:`\sigma_{min}^2` is :math:`G`'s smallest eigenvalue by Jacobi rotations
+    (:func:`~ikcompare.solvers.core.sym3_eigen.lowest_eigenvalue`), clipped at 0, unless
+    :func:`_bound_terms` shows it above :math:`\epsilon^2`, where λ² is :math:`\bar w` whatever
+    its value (so most iterations rotate nothing).
+    """
+    det, c2 = _bound_terms(g00, g01, g02, g11, g12, g22)
+    eps2 = opt.sigma_threshold * opt.sigma_threshold
+    if det > CLEAR * eps2 * c2:
+        return opt.damping_bias  # _sigma_ramp's value for any σ_min² ≥ ε²
+    return _sigma_ramp(opt, max(0.0, lowest_eigenvalue(g00, g01, g02, g11, g12, g22)))
+
+
+#: How far above ε² the bound det/c₂ must lie to settle ``sigma`` without the eigenvalue
+#: (a margin over the bound's rounding; near ε² the ramp is 0 either way).
+CLEAR = 1.001
+
+
+def _bound_terms(g00: Any, g01: Any, g02: Any, g11: Any, g12: Any, g22: Any) -> tuple[Any, Any]:
+    r"""``(det G, c₂)`` of a symmetric 3 × 3 (floats or rows), c₂: its 2 × 2 principal minors.
+
+    :math:`\det G / c_2 \le \lambda_{min}`, because :math:`c_2 = \lambda_1\lambda_2 +
+    \lambda_1\lambda_3 + \lambda_2\lambda_3 \ge \lambda_1\lambda_2` for
+    :math:`G \succeq 0`; so ``det > k · ε² · c₂`` (k ≥ 1) puts :math:`\lambda_{min}` above
+    ε² without computing it.
+    """
+    c00 = g11 * g22 - g12 * g12
+    det = g00 * c00 + g01 * (g02 * g12 - g01 * g22) + g02 * (g01 * g12 - g02 * g11)
+    return det, c00 + (g00 * g22 - g02 * g02) + (g00 * g11 - g01 * g01)
+
+
 def _sigma_ramp(opt: DampingOptions, sigma2: Any) -> Any:
     r"""``sigma``'s :math:`\lambda^2` from :math:`\sigma_{min}^2` (a float or a row)."""
     eps2 = opt.sigma_threshold * opt.sigma_threshold
@@ -99,7 +136,8 @@ def damping_lam2_batch(opt: DampingOptions, e: np.ndarray, jac: np.ndarray) -> n
     r"""(M,) :math:`\lambda^2` of :func:`damping_lam2` for ``e`` (r, M) and ``jac`` (r, n, M).
 
     ``sigma``: :math:`\sigma_{min}^2` of :math:`J J^T` in closed form for two task rows
-    (:math:`\det / \lambda_{max}`, no cancellation), by ``eigvalsh`` for three.
+    (:math:`\det / \lambda_{max}`, no cancellation), by Jacobi rotations for three
+    (:mod:`~ikcompare.solvers.core.sym3_eigen`): the float functions' bits.
     """
     if opt.damping == "error":
         out: np.ndarray = 0.5 * dot_rows(e, e) + opt.damping_bias
@@ -115,7 +153,13 @@ def damping_lam2_batch(opt: DampingOptions, e: np.ndarray, jac: np.ndarray) -> n
         top = 0.5 * (a + c) + np.sqrt(half * half + b * b)
         with np.errstate(all="ignore"):
             low = np.where(top > 0.0, (a * c - b * b) / top, 0.0)
-    else:
-        low = np.linalg.eigvalsh(np.moveaxis(g, -1, 0))[:, 0]
+    else:  # sigma_lam2_3 on rows: the bound, then Jacobi on the rows it leaves open
+        entries = (g[0, 0], g[0, 1], g[0, 2], g[1, 1], g[1, 2], g[2, 2])
+        det, c2 = _bound_terms(*entries)
+        eps2 = opt.sigma_threshold * opt.sigma_threshold
+        low = np.full(g.shape[2], np.inf)  # inf: above ε², λ² = w̄ as the float path's
+        need = ~(det > CLEAR * eps2 * c2)
+        if need.any():
+            low[need] = lowest_eigenvalue_rows(*(x[need] for x in entries))
     res: np.ndarray = _sigma_ramp(opt, np.maximum(0.0, low))
     return res

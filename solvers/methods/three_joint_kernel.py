@@ -4,8 +4,9 @@ The same algorithm, options, statuses and bits as :func:`ik_loop.run` with
 :class:`DLSMethod`, :class:`LMMethod` or the exact :class:`QPMethod` and the planar
 kinematics, for RRR chains: position targets (two task rows, the damped minimum-norm
 step on the redundant chain) and pose targets (three rows); DLS with ``error``,
-``fixed`` or ``none`` damping (and ``sigma`` on position targets: :func:`target_sizes`)
-and no secondary objective, LM with any rule (DLS and LM with any limit treatment:
+``fixed``, ``none`` or ``sigma`` damping (a pose's :math:`\sigma_{min}^2` by
+:func:`_sigma_pose`) and a null-space objective where :func:`target_sizes` says, LM
+with any rule (DLS and LM with any limit treatment:
 ``project``, ``clamp``, the clamping loop written out in :func:`_clamp_loop`, or
 ``ignore``), or QP IK with the exact box QP (``qp``:
 the damped step when it respects every bound, else the box QP of ``build_qp`` solved by
@@ -48,7 +49,12 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 from ikcompare.models.arrays import TWO_PI
-from ikcompare.solvers.core.damping import DampingOptions, sigma_lam2, sigma_options
+from ikcompare.solvers.core.damping import (
+    DampingOptions,
+    sigma_lam2,
+    sigma_lam2_3,
+    sigma_options,
+)
 from ikcompare.solvers.core.result import (
     CONVERGED,
     MAX_ITERATIONS,
@@ -94,16 +100,15 @@ def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions) -> bool:
 
 
 def target_sizes(opt: object) -> tuple[int, ...]:
-    r"""The target lengths the kernel solves: (2, 3), less what two options leave out.
+    r"""The target lengths the kernel solves: (2, 3), less what a null-space objective leaves.
 
-    ``sigma`` damping: position targets only. Its :math:`\sigma_{min}^2` is closed-form
-    for two task rows; a pose's three take it from LAPACK's ``eigvalsh`` on the general
-    path, whose bits no float code has. A null-space objective moves a redundant
+    (``sigma`` damping's :math:`\sigma_{min}^2`: closed-form for two task rows, Jacobi
+    rotations for a pose's three, :func:`_sigma_pose`.) A null-space objective moves a redundant
     (position) target only, so a pose is the plain loop's (``DLSMethod.step``); on a
     position target the kernel writes out the ``mid_range`` pull, not ``initial``'s (its
     reference is each solve's q0) nor the pull under ``clamp``: pose targets only, then.
     """
-    sizes: tuple[int, ...] = (2,) if sigma_options(opt) is not None else (2, 3)
+    sizes: tuple[int, ...] = (2, 3)
     secondary = getattr(opt, "secondary", "none")
     clamped = getattr(opt, "limits", "") == "clamp"
     if secondary == "initial" or (secondary == "mid_range" and clamped):
@@ -166,7 +171,7 @@ class _Config:
     shortcut: bool = False
     bounds: tuple[tuple[float, float, bool], ...] = ()  # (lo, hi, full circle) per joint
     backend: QPBackend | None = None  # an external QP backend (None: the exact box QP)
-    sigma: DampingOptions | None = None  # sigma damping's options (position targets only)
+    sigma: DampingOptions | None = None  # sigma damping's options
     clamp: bool = False  # the clamping loop (``limits = clamp``) in place of the QP
     mid_range: MidRange | None = None  # DLS's mid-range pull (None: none)
     unit_signs: bool = False  # every joint's sign is +1 (the angle row is all ones)
@@ -438,6 +443,32 @@ def _step_pose(
     return u0 * w0 + v0 * w1 + s1 * w2, u1 * w0 + v1 * w1 + s2 * w2, u2 * w0 + v2 * w1 + s3 * w2
 
 
+def _sigma_pose(
+    sig: DampingOptions, u0: float, u1: float, u2: float, v0: float, v1: float, v2: float,
+    s: Q3 | None, pose: bool = True,
+) -> float:  # fmt: skip
+    """``sigma``'s λ² of a pose's three task rows, ``gram_entries(jac, 0.0)``'s arithmetic.
+
+    ``s``: the angle row (the joints' signs), or None where every one is +1 (a product with
+    1.0 is exact and 1.0 + 1.0 + 1.0 is 3.0, as in :func:`_step_pose`). ``pose`` False:
+    a position target's two rows (:func:`sigma_lam2`). In the plain loop, λ² · 1.0 for a
+    method without LM's μ is λ² itself, bit for bit.
+    """
+    if not pose:
+        return sigma_lam2(sig, (u0, u1, u2), (v0, v1, v2))
+    g00 = u0 * u0 + u1 * u1 + u2 * u2 + 0.0
+    g01 = u0 * v0 + u1 * v1 + u2 * v2
+    g11 = v0 * v0 + v1 * v1 + v2 * v2 + 0.0
+    if s is None:
+        g02, g12, g22 = u0 + u1 + u2, v0 + v1 + v2, 3.0
+    else:
+        s0, s1, s2 = s
+        g02 = u0 * s0 + u1 * s1 + u2 * s2
+        g12 = v0 * s0 + v1 * s1 + v2 * s2
+        g22 = s0 * s0 + s1 * s1 + s2 * s2 + 0.0
+    return sigma_lam2_3(sig, g00, g01, g02, g11, g12, g22)
+
+
 def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int, at: At | None = None) -> Ended:
     """One start from ``q`` to ``t`` (≤ ``cap`` steps), the general loop's (and FK's) bits."""
     (p1, s1, o1, l1), (p2, s2, o2, l2), (p3, s3, o3, l3) = cfg.joints
@@ -490,8 +521,8 @@ def _start(cfg: _Config, t: Sequence[float], q: Q3, cap: int, at: At | None = No
         u0, u1, u2 = -s1 * py, -s2 * (py - y2), -s3 * (py - y3)  # (p − 0.0 is p)
         v0, v1, v2 = s1 * px, s2 * (px - x2), s3 * (px - x3)
         lam2 = lam_fixed if fixed else 0.5 * e2 + bias  # LM's 0.0·e² + λ₀² is λ₀² (e finite)
-        if lm or sig is not None:  # LM's μ·λ², or sigma's λ² (position targets only)
-            lam2 = mu * lam2 if lm else sigma_lam2(sig, (u0, u1, u2), (v0, v1, v2))
+        if lm or sig is not None:  # LM's μ·λ², or sigma's λ² (two or three task rows)
+            lam2 = mu * lam2 if lm else _sigma_pose(sig, u0, u1, u2, v0, v1, v2, signs, pose)
         dq = None  # the damped step (DLS, LM, and QP IK's shortcut)
         if damped:
             dq = _step_pose(u0, u1, u2, v0, v1, v2, signs, ex, ey, ep, lam2) if pose else (
@@ -529,7 +560,7 @@ def _start_pose(cfg: _Config, t: Sequence[float], q: Q3, cap: int, at: At | None
     tx, ty, tphi, limited = float(t[0]), float(t[1]), float(t[2]), cfg.project is not None
     (lo0, hi0, _), (lo1, hi1, _), (lo2, hi2, _) = cfg.bounds
     it, hist, mu = (0, [], mu) if at is None else resumed(at, mu)
-    (a, b, c), first, kept = q, True, (0.0,) * 14
+    (a, b, c), first, kept, sig = q, True, (0.0,) * 14, cfg.sigma
     while True:
         cum = 0.0 + a
         px, py = 0.0 + l1 * cos(cum), 0.0 + l1 * sin(cum)
@@ -561,8 +592,8 @@ def _start_pose(cfg: _Config, t: Sequence[float], q: Q3, cap: int, at: At | None
             return (a, b, c), STALLED, err, it
         u0, u1, u2 = -py, -(py - y2), -(py - y3)  # _start's with s = 1 (−1.0 · x is −x)
         v0, v1, v2 = px, px - x2, px - x3
-        lam2 = lam_fixed if fixed else 0.5 * e2 + bias
-        lam2 = lam2 * mu if lm else lam2  # LM's μ·λ² (a product commutes, bit for bit)
+        lam2 = _sigma_pose(sig, u0, u1, u2, v0, v1, v2, None) if sig is not None else (
+            lam_fixed if fixed else 0.5 * e2 + bias) * (mu if lm else 1.0)  # fmt: skip
         dq = None
         if damped:  # _step_pose(..., None, ...), written in
             g00 = u0 * u0 + u1 * u1 + u2 * u2 + lam2

@@ -503,7 +503,7 @@ def _assert_kernel_is_the_general_loop(model, solver, spec, targets, q0) -> None
 
 
 THREE_JOINT_SPECS = [*KERNEL_SPECS, "dls[damping=fixed,damping_value=0.2]"]
-#: sigma damping: the three-joint kernel takes position targets (two task rows) only.
+#: sigma damping: σ_min² in closed form for two task rows, by Jacobi rotations for three.
 SIGMA_SPECS = [
     "dls_sigma",
     "dls[damping=sigma,sigma_threshold=0.4,damping_value=0.2]",
@@ -554,7 +554,7 @@ def test_three_joint_kernel_equals_the_general_loop(chain_name, pose, spec) -> N
         ("random_1", "dls_clamp[secondary=mid_range]", (False, True)),
         ("random_2", "dls", (False, False)),  # a full-circle joint
         ("ur5", "dls", (False, False)),  # joint signs of -1
-        ("rrr", "dls_sigma", (True, False)),  # sigma damping: position targets only
+        ("rrr", "dls_sigma", (True, True)),  # sigma's σ_min²: closed form, Jacobi on poses
         ("rrr", "lm[limits=ignore]", (True, True)),
         ("random_1", "dls_nolimits", (True, True)),
     ],
@@ -590,8 +590,7 @@ def test_plain_bounded_joints_take_the_plain_loops(chain_name, spec, taken, monk
 
 @pytest.mark.parametrize(
     "spec",
-    ["dls[secondary=initial,damping=sigma]", "dls[time_limit_ms=50]",
-     "dls[kinematics=pinocchio]", "qp[backend=osqp,defaults=true]"],
+    ["dls[time_limit_ms=50]", "dls[kinematics=pinocchio]", "qp[backend=osqp,defaults=true]"],
 )  # fmt: skip
 def test_options_the_three_joint_kernel_does_not_cover_run_the_general_path(spec) -> None:
     solver = make_solver(load_chain("rrr").build(), spec)
@@ -620,20 +619,21 @@ POSE_ONLY_SPECS = [
 ]
 
 
-@pytest.mark.parametrize("chain_name", ["rrr", "random_1", "random_2"])
+@pytest.mark.parametrize("chain_name", ["rrr", "random_1", "random_2", "ur5"])
 @pytest.mark.parametrize("spec", SIGMA_SPECS + MID_RANGE_SPECS + POSE_ONLY_SPECS)
 def test_three_joint_kernel_takes_each_target_kind_it_writes_out(chain_name, spec) -> None:
-    """sigma damping: the kernel on positions, the general loop on poses (σ_min is LAPACK's
-    ``eigvalsh``); the mid-range pull: the kernel on both; ``initial`` and a clamped pull:
-    the kernel on poses only (a pose leaves no null space). Wherever it runs, the general
-    loop's bits; batched rows of both kinds equal the per-target solves."""
-    chain = _random_rrr(int(chain_name[-1])) if chain_name.startswith("random") else load_chain(
-        chain_name)  # fmt: skip
-    sigma = "sigma" in spec
+    """sigma damping and the mid-range pull: the kernel on both kinds (a pose's σ_min² by
+    Jacobi rotations, as the general loop's; a pose leaves no null space); ``initial`` and
+    a clamped pull: the kernel on poses only. Wherever it runs, the general loop's bits;
+    batched rows of both kinds equal the per-target solves."""
+    if chain_name.startswith("random"):
+        chain = _random_rrr(int(chain_name[-1]))
+    else:  # ur5: joint signs of -1, so the general kernel loop with its angle row
+        chain = load_chain(chain_name) if chain_name == "rrr" else quiet_robot(chain_name)
     for pose in (False, True):
         model, targets, q0 = work(chain, 60, seed=9, pose=pose)
         solver = make_solver(model, spec)
-        kernel = not sigma if pose else spec not in POSE_ONLY_SPECS
+        kernel = pose or spec not in POSE_ONLY_SPECS
         assert solver.path_for(3 if pose else 2) == ("kernel" if kernel else "general")
         _assert_kernel_is_the_general_loop(model, solver, spec, targets, q0)
         batch = solver.solve_batch(targets, q0, mode="batch")
