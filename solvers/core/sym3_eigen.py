@@ -48,37 +48,37 @@ def lowest_eigenvalue(
     a00: float, a01: float, a02: float, a11: float, a12: float, a22: float
 ) -> float:
     """The smallest eigenvalue of the symmetric matrix with this upper triangle (see module)."""
-    sqrt, copysign = math.sqrt, math.copysign
     for _ in range(SWEEPS):
         rotated = False
-        if abs(a01) > NEGLIGIBLE * (abs(a00) + abs(a11)):  # (p, q, r) = (0, 1, 2)
-            th = (a11 - a00) / (a01 + a01)
-            t = copysign(1.0, th) / (abs(th) + sqrt(th * th + 1.0))
-            c = 1.0 / sqrt(t * t + 1.0)
-            s = t * c
-            a00, a11, a01 = a00 - t * a01, a11 + t * a01, 0.0
-            a02, a12 = c * a02 - s * a12, s * a02 + c * a12
-            rotated = True
-        if abs(a02) > NEGLIGIBLE * (abs(a00) + abs(a22)):  # (0, 2, 1)
-            th = (a22 - a00) / (a02 + a02)
-            t = copysign(1.0, th) / (abs(th) + sqrt(th * th + 1.0))
-            c = 1.0 / sqrt(t * t + 1.0)
-            s = t * c
-            a00, a22, a02 = a00 - t * a02, a22 + t * a02, 0.0
-            a01, a12 = c * a01 - s * a12, s * a01 + c * a12
-            rotated = True
-        if abs(a12) > NEGLIGIBLE * (abs(a11) + abs(a22)):  # (1, 2, 0)
-            th = (a22 - a11) / (a12 + a12)
-            t = copysign(1.0, th) / (abs(th) + sqrt(th * th + 1.0))
-            c = 1.0 / sqrt(t * t + 1.0)
-            s = t * c
-            a11, a22, a12 = a11 - t * a12, a22 + t * a12, 0.0
-            a01, a02 = c * a01 - s * a02, s * a01 + c * a02
-            rotated = True
+        got = _turn(a00, a11, a01, a02, a12)  # (p, q, r) = (0, 1, 2)
+        if got is not None:
+            a00, a11, a02, a12 = got
+            a01, rotated = 0.0, True
+        got = _turn(a00, a22, a02, a01, a12)  # (0, 2, 1)
+        if got is not None:
+            a00, a22, a01, a12 = got
+            a02, rotated = 0.0, True
+        got = _turn(a11, a22, a12, a01, a02)  # (1, 2, 0)
+        if got is not None:
+            a11, a22, a01, a02 = got
+            a12, rotated = 0.0, True
         if not rotated:
             break
     low = a11 if a11 < a00 else a00
     return a22 if a22 < low else low
+
+
+def _turn(
+    app: float, aqq: float, apq: float, arp: float, arq: float
+) -> tuple[float, float, float, float] | None:
+    """The rotation of pair (p, q): new ``(app, aqq, arp, arq)``, or None (negligible apq)."""
+    if not abs(apq) > NEGLIGIBLE * (abs(app) + abs(aqq)):
+        return None
+    th = (aqq - app) / (apq + apq)
+    t = math.copysign(1.0, th) / (abs(th) + math.sqrt(th * th + 1.0))
+    c = 1.0 / math.sqrt(t * t + 1.0)
+    s = t * c
+    return app - t * apq, aqq + t * apq, c * arp - s * arq, s * arp + c * arq
 
 
 def lowest_eigenvalue_rows(
@@ -99,34 +99,34 @@ def lowest_eigenvalue_rows(
         np.array(a, dtype=np.float64) for a in (a00, a01, a02, a11, a12, a22)
     )
     for _ in range(SWEEPS):
-        rotated = np.zeros(a00.shape, dtype=bool)
-        with np.errstate(all="ignore"):  # rows not rotated may divide by zero
-            do = np.abs(a01) > NEGLIGIBLE * (np.abs(a00) + np.abs(a11))
-            t, c, s = _rotation(a00, a11, a01)
-            n00, n11 = a00 - t * a01, a11 + t * a01
-            n02, n12 = c * a02 - s * a12, s * a02 + c * a12
-            a00, a11, a01 = np.where(do, n00, a00), np.where(do, n11, a11), np.where(do, 0.0, a01)
-            a02, a12 = np.where(do, n02, a02), np.where(do, n12, a12)
-            rotated |= do
-            do = np.abs(a02) > NEGLIGIBLE * (np.abs(a00) + np.abs(a22))
-            t, c, s = _rotation(a00, a22, a02)
-            n00, n22 = a00 - t * a02, a22 + t * a02
-            n01, n12 = c * a01 - s * a12, s * a01 + c * a12
-            a00, a22, a02 = np.where(do, n00, a00), np.where(do, n22, a22), np.where(do, 0.0, a02)
-            a01, a12 = np.where(do, n01, a01), np.where(do, n12, a12)
-            rotated |= do
-            do = np.abs(a12) > NEGLIGIBLE * (np.abs(a11) + np.abs(a22))
-            t, c, s = _rotation(a11, a22, a12)
-            n11, n22 = a11 - t * a12, a22 + t * a12
-            n01, n02 = c * a01 - s * a02, s * a01 + c * a02
-            a11, a22, a12 = np.where(do, n11, a11), np.where(do, n22, a22), np.where(do, 0.0, a12)
-            a01, a02 = np.where(do, n01, a01), np.where(do, n02, a02)
-            rotated |= do
-        if not rotated.any():
+        do01, (a00, a11, a02, a12) = _turn_rows(a00, a11, a01, a02, a12)
+        a01 = np.where(do01, 0.0, a01)
+        do02, (a00, a22, a01, a12) = _turn_rows(a00, a22, a02, a01, a12)
+        a02 = np.where(do02, 0.0, a02)
+        do12, (a11, a22, a01, a02) = _turn_rows(a11, a22, a12, a01, a02)
+        a12 = np.where(do12, 0.0, a12)
+        if not (do01 | do02 | do12).any():
             break
     low = np.where(a11 < a00, a11, a00)
     out: FloatArray = np.where(a22 < low, a22, low)
     return out
+
+
+def _turn_rows(
+    app: FloatArray, aqq: FloatArray, apq: FloatArray, arp: FloatArray, arq: FloatArray
+) -> tuple[np.ndarray, tuple[FloatArray, FloatArray, FloatArray, FloatArray]]:
+    """:func:`_turn` on rows: which rows rotate, and the four entries (the others kept)."""
+    with np.errstate(all="ignore"):  # rows not rotated may divide by zero
+        do = np.abs(apq) > NEGLIGIBLE * (np.abs(app) + np.abs(aqq))
+        t, c, s = _rotation(app, aqq, apq)
+        new = (app - t * apq, aqq + t * apq, c * arp - s * arq, s * arp + c * arq)
+    old = (app, aqq, arp, arq)
+    return do, (
+        np.where(do, new[0], old[0]),
+        np.where(do, new[1], old[1]),
+        np.where(do, new[2], old[2]),
+        np.where(do, new[3], old[3]),
+    )
 
 
 def _rotation(
