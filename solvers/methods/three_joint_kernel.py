@@ -220,7 +220,7 @@ def _start_function(
     # plain, bounded joints (the RRR presets): ``_start_pose`` and ``_start_position``,
     # each ``_start`` for one target kind without the tests those settle, the damped step
     # written in and LM's accepted state kept in one tuple (the clamping loop and the pull
-    # are ``_qp_step``'s, as in ``_start``; sigma damping takes position targets only)
+    # are ``_qp_step``'s, as in ``_start``; sigma damping: sigma_lam2 or _sigma_pose)
     # a pose is not redundant: no pull (DLSMethod.step), the plain step or the clamping loop
     posed = cfg if mid is None else dataclasses.replace(cfg, qp=clamp, mid_range=None)
     plain = all(p for p, _, _, _ in cfg.joints)  # s = 1, o = 0

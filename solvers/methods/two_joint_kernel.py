@@ -94,8 +94,8 @@ def applies(kin: PlanarKinematics, opt: object, loop: LoopOptions, joints: int =
     """Whether a kernel of ``joints`` joints implements the configuration exactly.
 
     DLS (any damping) and LM as :func:`covers` says, and QP IK with ``error``, ``fixed`` or
-    ``sigma`` damping at the solver's own settings (``sigma`` on three joints: position
-    targets only, :func:`three_joint_kernel.target_sizes`): the exact box QP written out,
+    ``sigma`` damping at the solver's own settings (on three joints, both target kinds:
+    :func:`three_joint_kernel.target_sizes`): the exact box QP written out,
     any other backend called on ``build_qp``'s QP (the solver's backend object, so its warm
     state is the one the general loop would leave).
     """

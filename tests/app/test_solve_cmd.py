@@ -58,21 +58,29 @@ def test_a_position_target_skips_a_pose_only_peer_and_pose_peers_solve_poses(cap
 
 def test_each_result_says_which_loop_ran_it(capsys) -> None:
     """``path``: the written-out kernel where it covers the options, else the general loop
-    (``sigma`` damping on a pose, the bounded least squares), null for a peer library; the
-    text table shows it too."""
-    argv = ["solve", "rrr", "--target", "1.2,0.5,0.3", "--solvers",
-            "dls,dls_sigma,lsq,qp[backend=daqp],peer:rtb_ik_LM"]  # fmt: skip
+    (Pinocchio's kinematics in the loop, the bounded least squares; ``initial``'s pull on a
+    position), null for a peer library; the text table shows it too."""
+    expected = {
+        "dls": "kernel",
+        "dls_sigma": "kernel",
+        "dls[kinematics=pinocchio]": "general",
+        "lsq": "general",
+        "qp[backend=daqp]": "kernel",
+        "peer:rtb_ik_LM": None,
+    }
+    argv = ["solve", "rrr", "--target", "1.2,0.5,0.3", "--solvers", ",".join(expected)]
     assert main([*argv, "--json"]) == 0
     doc = json.loads(capsys.readouterr().out)
     paths = {r["solver"]: r["path"] for r in doc["results"]}
-    assert paths == {"dls": "kernel", "dls_sigma": "general", "lsq": "general",
-                     "qp[backend=daqp]": "kernel", "peer:rtb_ik_LM": None}  # fmt: skip
-    assert main(["solve", "rrr", "--target", "1.2,0.5", "--solvers", "dls_sigma", "--json"]) == 0
-    assert json.loads(capsys.readouterr().out)["results"][0]["path"] == "kernel"  # a position
+    assert paths == expected
+    position = ["solve", "rrr", "--target", "1.2,0.5", "--json", "--solvers"]
+    assert main([*position, "dls_sigma,dls[secondary=initial]"]) == 0
+    got = {r["solver"]: r["path"] for r in json.loads(capsys.readouterr().out)["results"]}
+    assert got == {"dls_sigma": "kernel", "dls[secondary=initial]": "general"}
     assert main(argv) == 0
     lines = capsys.readouterr().out.splitlines()
     header = next(ln for ln in lines if ln.startswith("solver "))
     assert header.split()[-2:] == ["path", "branch"]
     row = {ln.split()[0]: ln.split() for ln in lines if ln.split() and ln.split()[0] in paths}
-    assert row["dls"][8] == "kernel" and row["dls_sigma"][8] == "general"
+    assert row["dls"][8] == "kernel" and row["dls[kinematics=pinocchio]"][8] == "general"
     assert row["peer:rtb_ik_LM"][8] == "-"
