@@ -173,6 +173,8 @@ def test_a_study_file_describes_a_report(tmp_path: Path, monkeypatch) -> None:
         ("pose = 'yes'", "pose = 'yes'"),
         ("colour = 1", "unknown key 'colour'"),
         ("solvers = ['magic']", "unknown solver 'magic'"),
+        (f"title = '{'x' * 201}'", "title 'xxxxxxxx"),  # a paragraph, not a title
+        ('title = "two\\nlines"', "expected one line of at most 200"),  # breaks the heading
     ],
 )
 def test_bad_study_files_are_bad_input(tmp_path: Path, capsys, line: str, fragment: str) -> None:
@@ -181,6 +183,19 @@ def test_bad_study_files_are_bad_input(tmp_path: Path, capsys, line: str, fragme
     assert main(["report", str(f), "--out", str(tmp_path / "o")]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and fragment in err[0]
+
+
+def test_a_study_may_name_the_closed_form_as_the_command_line_does(tmp_path: Path) -> None:
+    """``closed_form`` in a study's solvers is the ground truth every report has: dropped, as
+    ``--solvers`` drops it (alone, or ``[]``: the closed form only); it was refused."""
+    for solvers, ran in (('["closed_form", "dls"]', ["dls"]), ('["closed_form"]', []),
+                         ("[]", [])):  # fmt: skip
+        f = tmp_path / "s.toml"
+        body = STUDY.replace('chain = "arm.toml"', 'chain = "rr"').replace("limits", "# limits")
+        f.write_text(body.replace('solvers = ["dls", "lm"]', f"solvers = {solvers}"))
+        assert main(["report", str(f), "--out", str(tmp_path / "o"), "--workers", "1"]) == 0
+        run = json.loads((tmp_path / "o" / "my_arm" / "run.json").read_text())
+        assert [s["solver"] for s in run["solvers"]] == ran, solvers
 
 
 def test_the_default_set_is_the_package_study_files() -> None:

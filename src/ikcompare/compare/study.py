@@ -45,6 +45,7 @@ from ikcompare.models import Chain, load_chain
 from ikcompare.models.exceptions import CaseFileError, IKCompareError
 from ikcompare.models.tolerances import Tolerances
 from ikcompare.models.toml_fields import Fields, parse_toml
+from ikcompare.solvers.config.resolve import CLOSED_FORM
 from ikcompare.solvers.core.spec import check_spec_list
 
 #: Bounds of the sizes a study may ask for (as on the command line).
@@ -73,6 +74,26 @@ SIZES = {
     "sample_targets": ("sample_targets", 100),
     "seed": ("seed", 2**63 - 1),
 }
+
+
+#: Longest report title [characters]: one heading line.
+TITLE_MAX = 200
+
+
+def _title(f: Fields, source: str) -> str:
+    """The study's ``title``: one line of at most :data:`TITLE_MAX` characters.
+
+    A newline would break the report's heading; a longer text is a paragraph, not a title.
+    """
+    title = f.string("title", default="")
+    if len(title) > TITLE_MAX or any(c in title for c in "\n\r"):
+        shown = title if len(title) <= 40 else title[:40] + "..."
+        raise StudyFileError(
+            f"{source}: [study]: title {shown!r} ({len(title)} characters): expected one "
+            f"line of at most {TITLE_MAX}",
+            path=source,
+        )
+    return title
 
 
 class StudyFileError(CaseFileError):
@@ -135,6 +156,8 @@ def parse_study(
         kw[field] = v
     for key, field in (("solvers", "solvers"), ("sample_solvers", "sampled")):
         specs = f.strings(key)
+        if specs is not None and key == "solvers":  # as --solvers: every report has the
+            specs = [s for s in specs if s.strip() != CLOSED_FORM]  # closed form (alone: [])
         if specs is not None:
             try:
                 kw[field] = check_spec_list(specs, f"{source}: [study] {key}")
@@ -152,7 +175,7 @@ def parse_study(
         solvers=kw.pop("solvers", BASE_SOLVERS),
         common=dict(common or {}),
         tolerances=tolerances or Tolerances(),
-        title=f.string("title", default=""),
+        title=_title(f, source),
         **kw,
     )
     _ = spec.configs  # every solver spec resolved now: a bad one names this file
