@@ -44,7 +44,7 @@ def load_chain_file(path: str) -> Chain:
     doc = parse_toml(file.read_bytes(), path, ChainFileError, "chain file")
     top = Fields(doc, f"chain file {path!r}", ChainFileError)
     top.allow(KEYS)
-    name = top.string("name", default=file.stem)
+    name = top.label("name", default=file.stem)
     if top.has("urdf"):
         if top.has("joint"):
             raise ChainFileError(f"{path}: give [[joint]] tables or urdf = ..., not both")
@@ -83,7 +83,7 @@ def load_chain_file(path: str) -> Chain:
                 raise ChainFileError(f"{path}: joint {i + 1} needs a length [m]", path=path)
             length = 0.0
         try:
-            joints.append(Joint(f.string("name", default=f"joint{i + 1}"), jtype, length, lo, hi))
+            joints.append(Joint(f.label("name", default=f"joint{i + 1}"), jtype, length, lo, hi))
         except ChainError as exc:
             raise ChainError(f"{path}: {exc}", joint=exc.joint, value=exc.value) from exc
     return Chain(name=name, joints=tuple(joints), plane=PlaneMap.xy(len(joints)), source=str(path))

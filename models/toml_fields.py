@@ -17,6 +17,8 @@ from ikcompare.models.numbers import FORMS, finite_number
 
 #: Largest TOML file read [bytes]: chain and case files are small.
 MAX_BYTES = 10_000_000
+#: Longest name or title [characters] (:meth:`Fields.label`): one line of a table or heading.
+LABEL_MAX = 200
 
 
 def parse_toml(data: bytes, source: str, error: type[ChainFileError], kind: str) -> dict[str, Any]:
@@ -78,6 +80,21 @@ class Fields:
         v = self.table[key]
         if not isinstance(v, str) or (choices and v not in choices):
             raise self.fail(key, f"one of {', '.join(choices)}" if choices else "a string")
+        return v
+
+    def label(self, key: str, default: str | None = None) -> str:
+        """A string shown on one line (a name, a title), at most :data:`LABEL_MAX` characters.
+
+        A line break (any that ``str.splitlines`` splits at) is refused; the message quotes
+        a long value cut short.
+        """
+        v = self.string(key, default)
+        if len(v) > LABEL_MAX or "".join(v.splitlines()) != v:
+            shown = v if len(v) <= 40 else v[:40] + "..."
+            raise self.error(
+                f"{self.where}: {key} {shown!r} ({len(v)} characters): expected one line "
+                f"of at most {LABEL_MAX} characters"
+            )
         return v
 
     def boolean(self, key: str) -> bool | None:

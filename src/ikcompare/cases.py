@@ -107,6 +107,8 @@ def parse_cases(data: bytes | str, source: str, base_dir: str = ".") -> list[Cas
     cases = []
     for i, c in enumerate(raw):
         name = c.get("name") if isinstance(c, dict) else None
+        if isinstance(name, str) and len(name) > 40:  # the message names it, cut short
+            name = name[:40] + "..."
         where = f"{source}: case {i + 1}" + (f" ({name!r})" if isinstance(name, str) else "")
         f = Fields(c, where, CaseFileError)
         f.allow(KEYS)
@@ -128,7 +130,7 @@ def parse_cases(data: bytes | str, source: str, base_dir: str = ".") -> list[Cas
             raise CaseFileError(str(exc), path=source) from None
         cases.append(
             Case(
-                name=f.string("name"),
+                name=f.label("name"),
                 chain=f.string("chain"),
                 target=target,
                 expect_class=f.string("expect_class", choices=TARGET_CLASSES),

@@ -85,6 +85,10 @@ BAD_CHAINS = [
     ("[[joint]]\nlength = 1\ntype = 'slider'\n[[joint]]\nlength = 1\n", "type = 'slider'"),
     ("[[joint]]\nlength = 1\nlimits = [0, 'a']\n[[joint]]\nlength = 1\n", "[lower, upper]"),
     ("joint = 5\n", "expected [[joint]] tables"),
+    # names are shown on one line of a table: no line break, at most 200 characters
+    ('name = "a\\nb"\n[[joint]]\nlength = 1\n[[joint]]\nlength = 1\n', "expected one line"),
+    ("[[joint]]\nlength = 1\nname = 'x\u2028y'\n[[joint]]\nlength = 1\n", "expected one line"),
+    (f"name = '{'n' * 201}'\n[[joint]]\nlength = 1\n[[joint]]\nlength = 1\n", "(201 characters)"),
 ]
 
 
@@ -113,6 +117,18 @@ def test_unreadable_toml_is_bad_input(tmp_path: Path, capsys, kind, data, fragme
     assert main(argv) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and fragment in err[0]
+
+
+@pytest.mark.parametrize("name", ["two\\nlines", "y" * 201])
+def test_a_case_name_is_one_short_line(tmp_path: Path, capsys, name: str) -> None:
+    """A newline broke the ``cases`` table's row; the message quotes a long name cut short."""
+    f = tmp_path / "c.toml"
+    body = 'chain = "rr"\ntarget = [1.2, 0.4]\nexpect_class = "feasible"\n'
+    f.write_text(f'[[case]]\nname = "{name}"\n{body}expect_branches = ["elbow_down", "elbow_up"]\n')
+    assert main(["cases", str(f)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "expected one line of at most 200 characters" in err[0]
+    assert len(err[0]) < 300
 
 
 @pytest.mark.parametrize("option", ["--target", "--q0", "--lengths"])

@@ -76,26 +76,6 @@ SIZES = {
 }
 
 
-#: Longest report title [characters]: one heading line.
-TITLE_MAX = 200
-
-
-def _title(f: Fields, source: str) -> str:
-    """The study's ``title``: one line of at most :data:`TITLE_MAX` characters.
-
-    A newline would break the report's heading; a longer text is a paragraph, not a title.
-    """
-    title = f.string("title", default="")
-    if len(title) > TITLE_MAX or any(c in title for c in "\n\r"):
-        shown = title if len(title) <= 40 else title[:40] + "..."
-        raise StudyFileError(
-            f"{source}: [study]: title {shown!r} ({len(title)} characters): expected one "
-            f"line of at most {TITLE_MAX}",
-            path=source,
-        )
-    return title
-
-
 class StudyFileError(CaseFileError):
     """A study file is missing or malformed."""
 
@@ -175,7 +155,7 @@ def parse_study(
         solvers=kw.pop("solvers", BASE_SOLVERS),
         common=dict(common or {}),
         tolerances=tolerances or Tolerances(),
-        title=_title(f, source),
+        title=f.label("title", default=""),
         **kw,
     )
     _ = spec.configs  # every solver spec resolved now: a bad one names this file
