@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pinocchio as pin
 
+from ikcompare.models.exceptions import ChainError
 from ikcompare.models.frames import EE_FRAME
 from ikcompare.models.plane_map import FloatArray, PlaneMap
 
@@ -91,12 +92,32 @@ class ChainModel:
         return int(self.model.nq)
 
     def fk(self, q: FloatArray) -> tuple[float, float, float]:
-        """End-effector (x [m], y [m], φ [rad]) of ``q`` in the chain's 2-D frame."""
-        pin.forwardKinematics(self.model, self.data, np.asarray(q, dtype=np.float64))
+        """End-effector (x [m], y [m], φ [rad]) of ``q`` in the chain's 2-D frame.
+
+        Raises:
+            ChainError: ``q`` is not one real value per joint (Pinocchio's own message
+                would be its C++ assertion).
+        """
+        pin.forwardKinematics(self.model, self.data, self._configurations(q, 1))
         oMf = pin.updateFramePlacement(self.model, self.data, self.frame_id)
         if self._axes:
             return self._project_axes(oMf.homogeneous.tolist())
         return self._project(oMf.translation, oMf.rotation)
+
+    def _configurations(self, q: Any, ndim: int) -> FloatArray:
+        """``q`` as float64 of shape (nq,) (``ndim`` 1) or (N, nq) (2), else a ChainError."""
+        try:
+            arr = np.asarray(q, dtype=np.float64)
+        except (TypeError, ValueError):
+            arr = None
+        nq = self.model.nq
+        if arr is None or arr.ndim != ndim or arr.shape[-1] != nq:
+            shape = "not real numbers" if arr is None else f"shape {arr.shape}"
+            want = f"({nq},)" if ndim == 1 else f"(N, {nq})"
+            raise ChainError(
+                f"q: {shape}; expected {want}, one value per joint of {self.chain.name!r}"
+            )
+        return arr
 
     def _project_axes(self, h: list[list[float]]) -> tuple[float, float, float]:
         """:meth:`_project` in floats, for a plane of signed unit axes (``_axes``): its bits.
@@ -119,8 +140,12 @@ class ChainModel:
         return 0.0 + a1 * d1 + a2 * d2 + a3 * d3, 0.0 + b1 * d1 + b2 * d2 + b3 * d3, phi
 
     def fk_many(self, q: FloatArray) -> FloatArray:
-        """(N, 3) :meth:`fk` of (N, nq) configurations: Pinocchio per row, projection vectorised."""
-        q = np.asarray(q, dtype=np.float64)
+        """(N, 3) :meth:`fk` of (N, nq) configurations: Pinocchio per row, projection vectorised.
+
+        Raises:
+            ChainError: ``q`` is not (N, nq) real values.
+        """
+        q = self._configurations(q, 2)
         m = q.shape[0]
         placements = np.empty((m, 4, 4))  # one copy per row: the 4 × 4 homogeneous matrix
         model, data, fid = self.model, self.data, self.frame_id

@@ -204,3 +204,23 @@ def test_fk_in_floats_has_numpys_bits_on_a_plane_of_unit_axes(name: str) -> None
             assert bits(m.fk(q)) == bits(m._project(o.translation, o.rotation)), (plane, q)
             checked += 1
     assert checked > 1000
+
+
+@pytest.mark.parametrize(
+    ("q", "many"),
+    [
+        (np.zeros(3), False),  # a joint too many
+        (np.zeros((1, 2)), False),  # a batch given to fk
+        ("ab", False),
+        (np.zeros(2), True),  # one configuration given to fk_many
+        (np.zeros((3, 5)), True),
+        ([["a", "b"]], True),
+    ],
+)
+def test_fk_refuses_a_configuration_of_the_wrong_shape(q, many: bool) -> None:
+    """A ChainError naming the shape and what was expected, not Pinocchio's C++ assertion."""
+    model = load_chain("rr").build()
+    with pytest.raises(ChainError, match=r"expected \((N, )?2,?\), one value per joint of 'rr'"):
+        (model.fk_many if many else model.fk)(q)
+    assert model.fk(np.zeros(2)) == pytest.approx((1.7, 0.0, 0.0))
+    assert model.fk_many(np.zeros((4, 2))).shape == (4, 3)
