@@ -30,6 +30,9 @@ DAMPING_SCHEMES = ("fixed", "error", "sigma", "none")
 #: Largest λ₀ and ε [m], the chains' largest length: λ₀² stays finite (``1e200 ** 2`` is an
 #: OverflowError, not inf), and a damping past the chain's size leaves no step.
 LENGTH_MAX = MAX_METRES
+#: How far above ε² the bound det/c₂ must lie to settle ``sigma`` on three task rows without
+#: the eigenvalue (a margin over the bound's rounding; near ε² the ramp is 0 either way).
+CLEAR = 1.001
 
 
 @dataclass(frozen=True)
@@ -103,11 +106,6 @@ def sigma_lam2_3(
     if det > CLEAR * eps2 * c2:
         return opt.damping_bias  # _sigma_ramp's value for any σ_min² ≥ ε²
     return _sigma_ramp(opt, max(0.0, lowest_eigenvalue(g00, g01, g02, g11, g12, g22)))
-
-
-#: How far above ε² the bound det/c₂ must lie to settle ``sigma`` without the eigenvalue
-#: (a margin over the bound's rounding; near ε² the ramp is 0 either way).
-CLEAR = 1.001
 
 
 def _bound_terms(g00: Any, g01: Any, g02: Any, g11: Any, g12: Any, g22: Any) -> tuple[Any, Any]:
