@@ -39,6 +39,11 @@ def parse_toml(data: bytes, source: str, error: type[ChainFileError], kind: str)
         raise error(f"{kind} {source!r} is nested too deeply to be a {kind}") from None
 
 
+def shortened(text: str, most: int = 40) -> str:
+    """``text``, or its first ``most`` characters and "..." (a value quoted in a message)."""
+    return text if len(text) <= most else text[:most] + "..."
+
+
 class Fields:
     """Typed access to one TOML table, with its place in the file for messages."""
 
@@ -90,9 +95,8 @@ class Fields:
         """
         v = self.string(key, default)
         if len(v) > LABEL_MAX or "".join(v.splitlines()) != v:
-            shown = v if len(v) <= 40 else v[:40] + "..."
             raise self.error(
-                f"{self.where}: {key} {shown!r} ({len(v)} characters): expected one line "
+                f"{self.where}: {key} {shortened(v)!r} ({len(v)} characters): expected one line "
                 f"of at most {LABEL_MAX} characters"
             )
         return v

@@ -31,7 +31,7 @@ from ikcompare.compare.verify import default_q0, verify
 from ikcompare.models import Chain, load_chain
 from ikcompare.models.exceptions import CaseFileError, IKCompareError
 from ikcompare.models.tolerances import FAMILY_TOL, Tolerances, branch_fk_tol
-from ikcompare.models.toml_fields import Fields, parse_toml
+from ikcompare.models.toml_fields import Fields, parse_toml, shortened
 from ikcompare.solvers import closed_form
 from ikcompare.solvers.closed_form.solutions import INFEASIBLE, TARGET_CLASSES, Family
 from ikcompare.solvers.core.spec import check_spec_list
@@ -107,9 +107,8 @@ def parse_cases(data: bytes | str, source: str, base_dir: str = ".") -> list[Cas
     cases = []
     for i, c in enumerate(raw):
         name = c.get("name") if isinstance(c, dict) else None
-        if isinstance(name, str) and len(name) > 40:  # the message names it, cut short
-            name = name[:40] + "..."
-        where = f"{source}: case {i + 1}" + (f" ({name!r})" if isinstance(name, str) else "")
+        shown = f" ({shortened(name)!r})" if isinstance(name, str) else ""  # cut short
+        where = f"{source}: case {i + 1}{shown}"
         f = Fields(c, where, CaseFileError)
         f.allow(KEYS)
         for key in ("name", "chain", "target", "expect_class"):

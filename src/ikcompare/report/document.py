@@ -136,3 +136,11 @@ def pct(v: Any) -> str:
 def counted(n: int, one: str, many: str) -> str:
     """``n`` and the noun that agrees with it: ``1 false success``, ``2 false successes``."""
     return f"{n} {one if n == 1 else many}"
+
+
+def printed_gap(a: float, b: float) -> float:
+    """``a − b`` as a reader subtracts them from the page: each rounded to one decimal first.
+
+    (8.96 and 10.04 print as 9.0 and 10.0, a gap of 1.0, not 1.1.)
+    """
+    return round(a, 1) - round(b, 1)

@@ -60,7 +60,7 @@ import numpy as np
 
 from ikcompare.models.joint import FULL_CIRCLE
 from ikcompare.models.tolerances import LIMIT_TOL, Tolerances
-from ikcompare.report.document import counted, pct
+from ikcompare.report.document import counted, pct, printed_gap
 from ikcompare.results.rows import ResultRow
 from ikcompare.results.table import Table
 
@@ -377,8 +377,7 @@ def _below_best_lines(t: Candidates, one: list[str], best: str | None) -> list[s
             why = "no failure cause recorded"
         out.append(
             f"`{s}` succeeds on {pct(t.rate(s))}, "
-            f"{round(100 * t.rate(best), 1) - round(100 * t.rate(s), 1):.1f} points below "
-            f"`{best}`: "  # the difference of the shares as printed
+            f"{printed_gap(100 * t.rate(best), 100 * t.rate(s)):.1f} points below `{best}`: "
             f"{why} {_cite(s, 'failure_causes')}."
         )
     return out

@@ -25,7 +25,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from ikcompare.report.document import pct
+from ikcompare.report.document import pct, printed_gap
 from ikcompare.report.findings import MARGIN, Candidates, tied
 
 #: Two times that have no interval (throughputs, a path report's latencies per step) are
@@ -61,12 +61,9 @@ def _ranked(c: Candidates, solvers: list[str]) -> list[str]:
 
 
 def _margin(c: Candidates, a: str, b: str, time: Callable[[str], float], what: str) -> str:
-    """The runner-up and its margins, each the difference of the figures as printed.
-
-    (8.96 and 10.04 µs print as 9.0 and 10.0: "1.0 µs slower", not "1.1".)
-    """
-    points = round(100 * c.rate(a), 1) - round(100 * c.rate(b), 1)
-    dt = round(time(b), 1) - round(time(a), 1)
+    """The runner-up and its margins, each the difference of the figures as printed."""
+    points = printed_gap(100 * c.rate(a), 100 * c.rate(b))
+    dt = printed_gap(time(b), time(a))
     faster = "slower" if dt >= 0 else "faster"
     lower = f"{points:.1f} points lower" if points >= 0 else f"{-points:.1f} points higher"
     return (
